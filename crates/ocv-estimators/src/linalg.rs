@@ -1,0 +1,347 @@
+//! Small dense linear algebra: normal equations of a least-squares fit and their solution.
+//!
+//! The regressions here have at most a few dozen columns and three right-hand sides (RGB),
+//! so everything is plain `f64` loops over packed storage, allocated once per estimator.
+
+use crate::Rgb;
+
+/// Running sums of a least-squares problem `y ≈ b_0 + Σ_k b_k x_k` with `d` regressors.
+///
+/// Accumulates `n`, `Σx`, `Σxxᵀ` (upper triangle), `Σy` and `Σx yᵀ` in `f64` as rows
+/// arrive; no design matrix is stored.
+#[derive(Debug, Clone)]
+pub(crate) struct NormalEquations {
+    d: usize,
+    n: f64,
+    sx: Vec<f64>,
+    /// Row-major `d × d`, only `k <= l` is written.
+    sxx: Vec<f64>,
+    sy: Rgb,
+    sxy: Vec<Rgb>,
+}
+
+/// How the ridge penalty treats the intercept `b_0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Intercept {
+    /// No intercept column at all (`y ≈ Σ b_k x_k`).
+    None,
+    /// Intercept fitted but not penalised (equivalently: centred columns).
+    Free,
+    /// Intercept penalised like every other coefficient (the paper's literal `λI`).
+    Penalised,
+}
+
+/// The solution of a fit: intercept, coefficients, and how many columns were dropped as
+/// linearly dependent (their coefficient is zero).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Solution {
+    pub intercept: Rgb,
+    pub beta: Vec<Rgb>,
+    pub dropped: usize,
+    /// Room for the intercept and the coefficients together (penalised-intercept solve).
+    work: Vec<Rgb>,
+}
+
+impl Solution {
+    pub(crate) fn new(d: usize) -> Self {
+        Self {
+            intercept: [0.0; 3],
+            beta: vec![[0.0; 3]; d],
+            dropped: 0,
+            work: vec![[0.0; 3]; d + 1],
+        }
+    }
+}
+
+impl NormalEquations {
+    pub(crate) fn new(d: usize) -> Self {
+        Self {
+            d,
+            n: 0.0,
+            sx: vec![0.0; d],
+            sxx: vec![0.0; d * d],
+            sy: [0.0; 3],
+            sxy: vec![[0.0; 3]; d],
+        }
+    }
+
+    pub(crate) fn reset(&mut self) {
+        self.n = 0.0;
+        self.sx.fill(0.0);
+        self.sxx.fill(0.0);
+        self.sy = [0.0; 3];
+        self.sxy.fill([0.0; 3]);
+    }
+
+    /// Adds one row. `x.len()` must be `d`.
+    #[inline]
+    pub(crate) fn add(&mut self, x: &[f64], y: Rgb) {
+        let d = self.d;
+        let x = &x[..d];
+        self.n += 1.0;
+        for c in 0..3 {
+            self.sy[c] += y[c];
+        }
+        for k in 0..d {
+            let xk = x[k];
+            self.sx[k] += xk;
+            let sxy = &mut self.sxy[k];
+            sxy[0] += xk * y[0];
+            sxy[1] += xk * y[1];
+            sxy[2] += xk * y[2];
+            let row = &mut self.sxx[k * d + k..k * d + d];
+            for (s, xl) in row.iter_mut().zip(&x[k..]) {
+                *s += xk * xl;
+            }
+        }
+    }
+
+    /// Mean residual `(1/n) Σ_i (y_i − Σ_k b_k x_ik)` of coefficients `beta` (zero rows: 0).
+    pub(crate) fn residual_mean(&self, beta: &[Rgb]) -> Rgb {
+        if self.n == 0.0 {
+            return [0.0; 3];
+        }
+        let mut r = self.sy;
+        for (b, sx) in beta.iter().zip(&self.sx) {
+            for c in 0..3 {
+                r[c] -= b[c] * sx;
+            }
+        }
+        r.map(|v| v / self.n)
+    }
+
+    /// Solves the ridge problem `min ‖y − b_0 − X b‖² + λ‖b‖²` (and `+ λ b_0²` when the
+    /// intercept is penalised) into `out`, using `scratch` (`(d+1)²` entries) for the matrix.
+    pub(crate) fn solve(
+        &self,
+        lambda: f64,
+        intercept: Intercept,
+        scratch: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        out: &mut Solution,
+    ) {
+        let d = self.d;
+        out.intercept = [0.0; 3];
+        out.dropped = 0;
+        if self.n == 0.0 {
+            out.beta.fill([0.0; 3]);
+            return;
+        }
+        match intercept {
+            Intercept::Free => {
+                // Centred system: (Sxx − sx sxᵀ/n + λI) b = Sxy − sx syᵀ/n.
+                let inv_n = 1.0 / self.n;
+                scratch.clear();
+                scratch.resize(d * d, 0.0);
+                rhs.clear();
+                for k in 0..d {
+                    for l in k..d {
+                        let v = self.sxx[k * d + l] - self.sx[k] * self.sx[l] * inv_n;
+                        scratch[k * d + l] = v;
+                        scratch[l * d + k] = v;
+                    }
+                    scratch[k * d + k] += lambda;
+                    let mut r = self.sxy[k];
+                    for c in 0..3 {
+                        r[c] -= self.sx[k] * self.sy[c] * inv_n;
+                    }
+                    rhs.push(r);
+                }
+                out.dropped = solve_psd(scratch, d, rhs, &mut out.beta);
+                out.intercept = self.residual_mean(&out.beta);
+            }
+            Intercept::Penalised => {
+                // Full system over (b_0, b): [[n, sxᵀ], [sx, Sxx]] + λI.
+                let e = d + 1;
+                scratch.clear();
+                scratch.resize(e * e, 0.0);
+                rhs.clear();
+                scratch[0] = self.n + lambda;
+                rhs.push(self.sy);
+                for k in 0..d {
+                    scratch[k + 1] = self.sx[k];
+                    scratch[(k + 1) * e] = self.sx[k];
+                    for l in k..d {
+                        let v = self.sxx[k * d + l];
+                        scratch[(k + 1) * e + l + 1] = v;
+                        scratch[(l + 1) * e + k + 1] = v;
+                    }
+                    scratch[(k + 1) * e + k + 1] += lambda;
+                    rhs.push(self.sxy[k]);
+                }
+                out.dropped = solve_psd(scratch, e, rhs, &mut out.work);
+                out.intercept = out.work[0];
+                out.beta.copy_from_slice(&out.work[1..]);
+            }
+            Intercept::None => {
+                scratch.clear();
+                scratch.resize(d * d, 0.0);
+                rhs.clear();
+                for k in 0..d {
+                    for l in k..d {
+                        let v = self.sxx[k * d + l];
+                        scratch[k * d + l] = v;
+                        scratch[l * d + k] = v;
+                    }
+                    scratch[k * d + k] += lambda;
+                    rhs.push(self.sxy[k]);
+                }
+                out.dropped = solve_psd(scratch, d, rhs, &mut out.beta);
+            }
+        }
+    }
+}
+
+/// Relative size below which a Cholesky pivot counts as zero (the column is dependent).
+const PIVOT_TOLERANCE: f64 = 1e-10;
+
+/// Solves `M x = b` for a symmetric positive semi-definite `d × d` matrix `m` (row-major,
+/// both triangles filled; overwritten by its Cholesky factor) and three right-hand sides.
+///
+/// Rank-revealing: a column whose pivot is below `PIVOT_TOLERANCE` times its diagonal (it
+/// is a linear combination of earlier columns, or all zero) is fixed at `x_k = 0` and left
+/// out; the rest is solved exactly. Returns the number of columns left out. Never produces
+/// NaN from finite input.
+pub(crate) fn solve_psd(m: &mut [f64], d: usize, b: &[Rgb], x: &mut [Rgb]) -> usize {
+    let mut dropped = 0;
+    // In-place Cholesky, lower triangle holds L. A left-out column k gets an all-zero row
+    // and column in L, so later sums need no special case.
+    for k in 0..d {
+        let diag = m[k * d + k];
+        let mut s = diag;
+        for j in 0..k {
+            s -= m[k * d + j] * m[k * d + j];
+        }
+        if !(s.is_finite() && s > PIVOT_TOLERANCE * diag && s > f64::MIN_POSITIVE) {
+            dropped += 1;
+            for j in 0..d {
+                m[k * d + j] = 0.0;
+            }
+            for i in k + 1..d {
+                m[i * d + k] = 0.0;
+            }
+            continue;
+        }
+        let lkk = s.sqrt();
+        m[k * d + k] = lkk;
+        for i in k + 1..d {
+            let mut v = m[i * d + k];
+            for j in 0..k {
+                v -= m[i * d + j] * m[k * d + j];
+            }
+            m[i * d + k] = v / lkk;
+        }
+    }
+    // Forward substitution L z = b, then back substitution Lᵀ x = z.
+    for k in 0..d {
+        let lkk = m[k * d + k];
+        if lkk == 0.0 {
+            x[k] = [0.0; 3];
+            continue;
+        }
+        let mut z = b[k];
+        for j in 0..k {
+            let l = m[k * d + j];
+            for c in 0..3 {
+                z[c] -= l * x[j][c];
+            }
+        }
+        x[k] = [z[0] / lkk, z[1] / lkk, z[2] / lkk];
+    }
+    for k in (0..d).rev() {
+        let lkk = m[k * d + k];
+        if lkk == 0.0 {
+            continue;
+        }
+        let mut z = x[k];
+        for i in k + 1..d {
+            let l = m[i * d + k];
+            for c in 0..3 {
+                z[c] -= l * x[i][c];
+            }
+        }
+        x[k] = [z[0] / lkk, z[1] / lkk, z[2] / lkk];
+    }
+    dropped
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn solves_spd_system() {
+        // M = [[4,2,0],[2,3,1],[0,1,2]], x = [1,-2,3] per channel scaled.
+        let m0 = [4.0, 2.0, 0.0, 2.0, 3.0, 1.0, 0.0, 1.0, 2.0];
+        let xs = [[1.0, 2.0, -1.0], [-2.0, 0.5, 0.0], [3.0, 1.0, 4.0]];
+        let mut b = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                for c in 0..3 {
+                    b[i][c] += m0[i * 3 + j] * xs[j][c];
+                }
+            }
+        }
+        let mut m = m0;
+        let mut x = [[0.0; 3]; 3];
+        assert_eq!(solve_psd(&mut m, 3, &b, &mut x), 0);
+        for j in 0..3 {
+            for c in 0..3 {
+                assert!(close(x[j][c], xs[j][c]), "{x:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn drops_dependent_and_zero_columns() {
+        // Column 1 = 2 × column 0, column 2 all zero.
+        let mut eq = NormalEquations::new(3);
+        for i in 0..10 {
+            let t = i as f64 * 0.1;
+            eq.add(&[t, 2.0 * t, 0.0], [1.0 + 3.0 * t, 0.0, -t]);
+        }
+        let mut sol = Solution::new(3);
+        eq.solve(0.0, Intercept::Free, &mut Vec::new(), &mut Vec::new(), &mut sol);
+        assert_eq!(sol.dropped, 2);
+        assert!(close(sol.intercept[0], 1.0) && close(sol.beta[0][0], 3.0), "{sol:?}");
+        assert!(close(sol.beta[0][2], -1.0) && sol.beta[1] == [0.0; 3] && sol.beta[2] == [0.0; 3]);
+    }
+
+    #[test]
+    fn free_intercept_matches_penalised_at_zero_lambda() {
+        let mut eq = NormalEquations::new(2);
+        let mut s = 7u64;
+        for _ in 0..50 {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            let a = (s >> 40) as f64 / (1u64 << 24) as f64;
+            let b = (s >> 16 & 0xffff) as f64 / 65536.0;
+            eq.add(&[a, b], [2.0 + a - 3.0 * b + 0.1 * a * b, a * a, b]);
+        }
+        let (mut s1, mut s2) = (Solution::new(2), Solution::new(2));
+        let (mut m, mut r) = (Vec::new(), Vec::new());
+        eq.solve(0.0, Intercept::Free, &mut m, &mut r, &mut s1);
+        eq.solve(0.0, Intercept::Penalised, &mut m, &mut r, &mut s2);
+        for c in 0..3 {
+            assert!(close(s1.intercept[c], s2.intercept[c]));
+            for k in 0..2 {
+                assert!(close(s1.beta[k][c], s2.beta[k][c]));
+            }
+        }
+        // A ridge shrinks the coefficients.
+        eq.solve(10.0, Intercept::Free, &mut m, &mut r, &mut s2);
+        assert!(s2.beta[1][0].abs() < s1.beta[1][0].abs());
+    }
+
+    #[test]
+    fn non_finite_matrix_does_not_produce_nan() {
+        let mut m = [f64::NAN, 0.0, 0.0, 1.0];
+        let mut x = [[0.0; 3]; 2];
+        let dropped = solve_psd(&mut m, 2, &[[1.0; 3], [2.0; 3]], &mut x);
+        assert_eq!(dropped, 1);
+        assert_eq!(x, [[0.0; 3], [2.0; 3]]);
+    }
+}
