@@ -109,10 +109,10 @@ impl CrossFit {
 impl Accumulator for CrossFit {
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
-        s.controls(&self.columns, &self.alphas, &mut self.row);
-        let y = s.y();
         let half = &mut self.halves[s.index & 1];
-        half.eq.add(&self.row, y);
+        half.eq
+            .add_sample::<true>(s, &self.columns, &self.alphas, &mut self.row);
+        let y = s.y();
         let t = s.technique;
         half.count[t] += 1;
         for c in 0..3 {

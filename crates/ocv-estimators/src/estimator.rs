@@ -86,8 +86,9 @@ impl EstimatorKind {
     /// True when the estimate's expectation is exactly the integral (for any N).
     pub fn is_unbiased(&self) -> bool {
         match self {
-            Self::Single { .. } | Self::Balance | Self::Power => true,
-            Self::OcvCrossFit(o) => !o.penalise_intercept,
+            // Cross-fitting applies only β fitted elsewhere (never b_0): unbiased for any
+            // ridge option.
+            Self::Single { .. } | Self::Balance | Self::Power | Self::OcvCrossFit(_) => true,
             Self::Ocv(_) | Self::OptimalMis | Self::Correlated { .. } => false,
         }
     }
@@ -132,6 +133,9 @@ pub(crate) trait Accumulator {
     }
 }
 
+// Estimators live long and are few (one per thread); boxing the large variant would only
+// add an indirection to every sample.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum State {
     Single(SingleTechnique),
@@ -265,10 +269,11 @@ impl Estimator {
         let m = self.layout.components();
         let t = s.technique;
         if t >= m {
-            self.error.get_or_insert(EstimatorError::TechniqueOutOfRange {
-                technique: t,
-                components: m,
-            });
+            self.error
+                .get_or_insert(EstimatorError::TechniqueOutOfRange {
+                    technique: t,
+                    components: m,
+                });
             return;
         }
         if s.pdfs.len() != m {
@@ -326,11 +331,13 @@ impl Estimator {
             .zip(self.layout.counts())
             .enumerate()
             .find(|(_, (got, expected))| got != expected)
-            .map(|(technique, (&got, &expected))| EstimatorError::CountMismatch {
-                technique,
-                expected,
-                got,
-            });
+            .map(
+                |(technique, (&got, &expected))| EstimatorError::CountMismatch {
+                    technique,
+                    expected,
+                    got,
+                },
+            );
         let value = dispatch!(&mut self.state, acc => acc.finish(&self.layout));
         let estimate = Estimate {
             value,

@@ -49,10 +49,7 @@ impl MixtureLayout {
         if samples < needed {
             return Err(LayoutError::TooFewSamples { samples, needed });
         }
-        let quota: Vec<f64> = weights
-            .iter()
-            .map(|w| w / total * samples as f64)
-            .collect();
+        let quota: Vec<f64> = weights.iter().map(|w| w / total * samples as f64).collect();
         let mut counts: Vec<usize> = quota
             .iter()
             .zip(weights)
@@ -68,7 +65,11 @@ impl MixtureLayout {
         let mut assigned: usize = counts.iter().sum();
         // Too few: give one more to the largest remainders.
         while assigned < samples {
-            let j = argbest(&counts, |j| quota[j] - counts[j] as f64, |j| weights[j] > 0.0);
+            let j = argbest(
+                &counts,
+                |j| quota[j] - counts[j] as f64,
+                |j| weights[j] > 0.0,
+            );
             counts[j] += 1;
             assigned += 1;
         }
@@ -94,10 +95,7 @@ impl MixtureLayout {
 
     fn from_valid_counts(counts: Vec<usize>) -> Self {
         let samples: usize = counts.iter().sum();
-        let alphas = counts
-            .iter()
-            .map(|c| *c as f64 / samples as f64)
-            .collect();
+        let alphas = counts.iter().map(|c| *c as f64 / samples as f64).collect();
         Self {
             counts,
             alphas,
@@ -230,7 +228,9 @@ mod tests {
             let m = (1 + n % 6).min(n);
             let w: Vec<f64> = (0..m)
                 .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     0.05 + (state >> 11) as f64 / (1u64 << 53) as f64
                 })
                 .collect();
@@ -241,7 +241,10 @@ mod tests {
                 let q = w[j] / total * n as f64;
                 assert!(l.count(j) >= 1);
                 if q >= 1.0 {
-                    assert!((l.count(j) as f64 - q).abs() < 1.0 + 1e-9, "{w:?} {n} {l:?}");
+                    assert!(
+                        (l.count(j) as f64 - q).abs() < 1.0 + 1e-9,
+                        "{w:?} {n} {l:?}"
+                    );
                 }
             }
         }
@@ -261,15 +264,30 @@ mod tests {
         ));
         assert_eq!(
             MixtureLayout::new(&[0.5, -1.0], 4),
-            Err(LayoutError::InvalidWeight { index: 1, value: -1.0 })
+            Err(LayoutError::InvalidWeight {
+                index: 1,
+                value: -1.0
+            })
         );
-        assert_eq!(MixtureLayout::new(&[0.0, 0.0], 4), Err(LayoutError::AllZero));
+        assert_eq!(
+            MixtureLayout::new(&[0.0, 0.0], 4),
+            Err(LayoutError::AllZero)
+        );
         assert_eq!(
             MixtureLayout::new(&[1.0, 1.0, 1.0], 2),
-            Err(LayoutError::TooFewSamples { samples: 2, needed: 3 })
+            Err(LayoutError::TooFewSamples {
+                samples: 2,
+                needed: 3
+            })
         );
-        assert_eq!(MixtureLayout::from_counts(&[0, 0]), Err(LayoutError::AllZero));
-        assert_eq!(MixtureLayout::from_counts(&[]), Err(LayoutError::NoComponents));
+        assert_eq!(
+            MixtureLayout::from_counts(&[0, 0]),
+            Err(LayoutError::AllZero)
+        );
+        assert_eq!(
+            MixtureLayout::from_counts(&[]),
+            Err(LayoutError::NoComponents)
+        );
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! The regressions here have at most a few dozen columns and three right-hand sides (RGB),
 //! so everything is plain `f64` loops over packed storage, allocated once per estimator.
 
+use crate::sample::Prepared;
 use crate::Rgb;
 
 /// Running sums of a least-squares problem `y ≈ b_0 + Σ_k b_k x_k` with `d` regressors.
@@ -40,6 +41,8 @@ pub(crate) struct Solution {
     pub dropped: usize,
     /// Room for the intercept and the coefficients together (penalised-intercept solve).
     work: Vec<Rgb>,
+    /// Per column, the magnitude its pivot is compared with.
+    reference: Vec<f64>,
 }
 
 impl Solution {
@@ -49,6 +52,7 @@ impl Solution {
             beta: vec![[0.0; 3]; d],
             dropped: 0,
             work: vec![[0.0; 3]; d + 1],
+            reference: Vec::with_capacity(d + 1),
         }
     }
 }
@@ -73,9 +77,82 @@ impl NormalEquations {
         self.sxy.fill([0.0; 3]);
     }
 
-    /// Adds one row. `x.len()` must be `d`.
+    /// Adds the row of a sample: its controls `w_j` for the components in `columns`
+    /// (`columns.len() == d`) and target `y = f/p_α`. With `KEEP`, the row is also written
+    /// to `row` for callers that keep further sums of it (`row` is scratch otherwise).
     #[inline]
-    pub(crate) fn add(&mut self, x: &[f64], y: Rgb) {
+    pub(crate) fn add_sample<const KEEP: bool>(
+        &mut self,
+        s: &Prepared<'_>,
+        columns: &[usize],
+        alphas: &[f64],
+        row: &mut [f64],
+    ) {
+        // Fixed-size fast paths for the common small fits: the loops unroll and the bounds
+        // checks vanish.
+        match self.d {
+            0 => self.add_fixed::<0>(&[], s.y()),
+            1 => self.add_sample_fixed::<1, KEEP>(s, columns, alphas, row),
+            2 => self.add_sample_fixed::<2, KEEP>(s, columns, alphas, row),
+            3 => self.add_sample_fixed::<3, KEEP>(s, columns, alphas, row),
+            4 => self.add_sample_fixed::<4, KEEP>(s, columns, alphas, row),
+            5 => self.add_sample_fixed::<5, KEEP>(s, columns, alphas, row),
+            _ => {
+                s.controls(columns, alphas, row);
+                self.add_any(row, s.y());
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn add_sample_fixed<const D: usize, const KEEP: bool>(
+        &mut self,
+        s: &Prepared<'_>,
+        columns: &[usize],
+        alphas: &[f64],
+        row: &mut [f64],
+    ) {
+        let x = s.controls_fixed::<D>(columns, alphas);
+        self.add_fixed::<D>(&x, s.y());
+        if KEEP {
+            if let Some(row) = row.first_chunk_mut::<D>() {
+                *row = x;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn add_fixed<const D: usize>(&mut self, x: &[f64], y: Rgb) {
+        let (Some(x), Some(sx), Some(sxy), Some(sxx)) = (
+            x.first_chunk::<D>(),
+            self.sx.first_chunk_mut::<D>(),
+            self.sxy.first_chunk_mut::<D>(),
+            self.sxx
+                .as_mut_slice()
+                .as_chunks_mut::<D>()
+                .0
+                .first_chunk_mut::<D>(),
+        ) else {
+            return;
+        };
+        self.n += 1.0;
+        for c in 0..3 {
+            self.sy[c] += y[c];
+        }
+        for k in 0..D {
+            let xk = x[k];
+            sx[k] += xk;
+            for c in 0..3 {
+                sxy[k][c] += xk * y[c];
+            }
+            for l in k..D {
+                sxx[k][l] += xk * x[l];
+            }
+        }
+    }
+
+    /// Adds one row `x` (`x.len() == d`) with target `y`.
+    pub(crate) fn add_any(&mut self, x: &[f64], y: Rgb) {
         let d = self.d;
         let x = &x[..d];
         self.n += 1.0;
@@ -134,6 +211,7 @@ impl NormalEquations {
                 scratch.clear();
                 scratch.resize(d * d, 0.0);
                 rhs.clear();
+                out.reference.clear();
                 for k in 0..d {
                     for l in k..d {
                         let v = self.sxx[k * d + l] - self.sx[k] * self.sx[l] * inv_n;
@@ -141,13 +219,16 @@ impl NormalEquations {
                         scratch[l * d + k] = v;
                     }
                     scratch[k * d + k] += lambda;
+                    // Centring cancels: a column is constant when its centred square sum
+                    // is rounding noise next to the uncentred one.
+                    out.reference.push(self.sxx[k * d + k] + lambda);
                     let mut r = self.sxy[k];
                     for c in 0..3 {
                         r[c] -= self.sx[k] * self.sy[c] * inv_n;
                     }
                     rhs.push(r);
                 }
-                out.dropped = solve_psd(scratch, d, rhs, &mut out.beta);
+                out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
                 out.intercept = self.residual_mean(&out.beta);
             }
             Intercept::Penalised => {
@@ -169,7 +250,9 @@ impl NormalEquations {
                     scratch[(k + 1) * e + k + 1] += lambda;
                     rhs.push(self.sxy[k]);
                 }
-                out.dropped = solve_psd(scratch, e, rhs, &mut out.work);
+                out.reference.clear();
+                out.reference.extend((0..e).map(|k| scratch[k * e + k]));
+                out.dropped = solve_psd(scratch, e, rhs, &out.reference, &mut out.work);
                 out.intercept = out.work[0];
                 out.beta.copy_from_slice(&out.work[1..]);
             }
@@ -186,7 +269,9 @@ impl NormalEquations {
                     scratch[k * d + k] += lambda;
                     rhs.push(self.sxy[k]);
                 }
-                out.dropped = solve_psd(scratch, d, rhs, &mut out.beta);
+                out.reference.clear();
+                out.reference.extend((0..d).map(|k| scratch[k * d + k]));
+                out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
             }
         }
     }
@@ -198,21 +283,27 @@ const PIVOT_TOLERANCE: f64 = 1e-10;
 /// Solves `M x = b` for a symmetric positive semi-definite `d × d` matrix `m` (row-major,
 /// both triangles filled; overwritten by its Cholesky factor) and three right-hand sides.
 ///
-/// Rank-revealing: a column whose pivot is below `PIVOT_TOLERANCE` times its diagonal (it
-/// is a linear combination of earlier columns, or all zero) is fixed at `x_k = 0` and left
-/// out; the rest is solved exactly. Returns the number of columns left out. Never produces
+/// Rank-revealing: a column whose pivot is below `PIVOT_TOLERANCE` times `reference[k]`
+/// (normally its diagonal; it is then a linear combination of earlier columns, or all
+/// zero) is fixed at `x_k = 0` and left out; the rest is solved exactly. Returns the number of columns left out. Never produces
 /// NaN from finite input.
-pub(crate) fn solve_psd(m: &mut [f64], d: usize, b: &[Rgb], x: &mut [Rgb]) -> usize {
+pub(crate) fn solve_psd(
+    m: &mut [f64],
+    d: usize,
+    b: &[Rgb],
+    reference: &[f64],
+    x: &mut [Rgb],
+) -> usize {
     let mut dropped = 0;
     // In-place Cholesky, lower triangle holds L. A left-out column k gets an all-zero row
     // and column in L, so later sums need no special case.
     for k in 0..d {
-        let diag = m[k * d + k];
-        let mut s = diag;
+        let mut s = m[k * d + k];
         for j in 0..k {
             s -= m[k * d + j] * m[k * d + j];
         }
-        if !(s.is_finite() && s > PIVOT_TOLERANCE * diag && s > f64::MIN_POSITIVE) {
+        let floor = PIVOT_TOLERANCE * reference[k].max(m[k * d + k]);
+        if !(s.is_finite() && s > floor && s > f64::MIN_POSITIVE) {
             dropped += 1;
             for j in 0..d {
                 m[k * d + j] = 0.0;
@@ -288,7 +379,7 @@ mod tests {
         }
         let mut m = m0;
         let mut x = [[0.0; 3]; 3];
-        assert_eq!(solve_psd(&mut m, 3, &b, &mut x), 0);
+        assert_eq!(solve_psd(&mut m, 3, &b, &[4.0, 3.0, 2.0], &mut x), 0);
         for j in 0..3 {
             for c in 0..3 {
                 assert!(close(x[j][c], xs[j][c]), "{x:?}");
@@ -302,12 +393,21 @@ mod tests {
         let mut eq = NormalEquations::new(3);
         for i in 0..10 {
             let t = i as f64 * 0.1;
-            eq.add(&[t, 2.0 * t, 0.0], [1.0 + 3.0 * t, 0.0, -t]);
+            eq.add_any(&[t, 2.0 * t, 0.0], [1.0 + 3.0 * t, 0.0, -t]);
         }
         let mut sol = Solution::new(3);
-        eq.solve(0.0, Intercept::Free, &mut Vec::new(), &mut Vec::new(), &mut sol);
+        eq.solve(
+            0.0,
+            Intercept::Free,
+            &mut Vec::new(),
+            &mut Vec::new(),
+            &mut sol,
+        );
         assert_eq!(sol.dropped, 2);
-        assert!(close(sol.intercept[0], 1.0) && close(sol.beta[0][0], 3.0), "{sol:?}");
+        assert!(
+            close(sol.intercept[0], 1.0) && close(sol.beta[0][0], 3.0),
+            "{sol:?}"
+        );
         assert!(close(sol.beta[0][2], -1.0) && sol.beta[1] == [0.0; 3] && sol.beta[2] == [0.0; 3]);
     }
 
@@ -319,7 +419,7 @@ mod tests {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
             let a = (s >> 40) as f64 / (1u64 << 24) as f64;
             let b = (s >> 16 & 0xffff) as f64 / 65536.0;
-            eq.add(&[a, b], [2.0 + a - 3.0 * b + 0.1 * a * b, a * a, b]);
+            eq.add_any(&[a, b], [2.0 + a - 3.0 * b + 0.1 * a * b, a * a, b]);
         }
         let (mut s1, mut s2) = (Solution::new(2), Solution::new(2));
         let (mut m, mut r) = (Vec::new(), Vec::new());
@@ -340,7 +440,7 @@ mod tests {
     fn non_finite_matrix_does_not_produce_nan() {
         let mut m = [f64::NAN, 0.0, 0.0, 1.0];
         let mut x = [[0.0; 3]; 2];
-        let dropped = solve_psd(&mut m, 2, &[[1.0; 3], [2.0; 3]], &mut x);
+        let dropped = solve_psd(&mut m, 2, &[[1.0; 3], [2.0; 3]], &[f64::NAN, 1.0], &mut x);
         assert_eq!(dropped, 1);
         assert_eq!(x, [[0.0; 3], [2.0; 3]]);
     }

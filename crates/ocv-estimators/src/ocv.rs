@@ -80,8 +80,8 @@ impl Ocv {
 impl Accumulator for Ocv {
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
-        s.controls(&self.columns, &self.alphas, &mut self.row);
-        self.eq.add(&self.row, s.y());
+        self.eq
+            .add_sample::<false>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
     fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {

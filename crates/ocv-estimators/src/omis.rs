@@ -47,8 +47,8 @@ impl OptimalMis {
 impl Accumulator for OptimalMis {
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
-        s.controls(&self.columns, &self.alphas, &mut self.row);
-        self.eq.add(&self.row, s.y());
+        self.eq
+            .add_sample::<false>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
     fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {

@@ -107,6 +107,31 @@ impl Prepared<'_> {
         }
     }
 
+    /// [`controls`](Self::controls) into a fixed-size row (`D == columns.len()`).
+    #[inline(always)]
+    pub(crate) fn controls_fixed<const D: usize>(
+        &self,
+        columns: &[usize],
+        alphas: &[f64],
+    ) -> [f64; D] {
+        let mut row = [0.0; D];
+        let Some(columns) = columns.first_chunk::<D>() else {
+            return row;
+        };
+        if self.null {
+            for k in 0..D {
+                if columns[k] == self.technique {
+                    row[k] = 1.0 / alphas[self.technique];
+                }
+            }
+        } else {
+            for k in 0..D {
+                row[k] = self.pdfs[columns[k]] * self.inv_p_alpha;
+            }
+        }
+        row
+    }
+
     /// `y = f(x) / p_α(x)` (zero for a null sample).
     #[inline]
     pub(crate) fn y(&self) -> Rgb {

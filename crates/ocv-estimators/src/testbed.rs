@@ -127,12 +127,8 @@ impl Density {
             Self::RightHalf2 => 2.0 * f64::from((0.5..=1.0).contains(&x[0]) && in01(x[1])),
             Self::UniformSphere => 0.25 / PI,
             Self::CosineHemisphere => x[2].max(0.0) / PI,
-            Self::Cone { axis, cos_max } => {
-                if dot(x, &axis) >= cos_max {
-                    1.0 / (2.0 * PI * (1.0 - cos_max))
-                } else {
-                    0.0
-                }
+            Self::Cone { axis, cos_max } if dot(x, &axis) >= cos_max => {
+                1.0 / (2.0 * PI * (1.0 - cos_max))
             }
             _ => 0.0,
         }
@@ -424,10 +420,18 @@ mod tests {
                     };
                     sum += c.pdf(&x) * inv_pdf;
                     let s = c.sample(u);
-                    assert!(c.pdf(&s) > 0.0, "{} component {j} sampled {s:?} outside its support", p.name);
+                    assert!(
+                        c.pdf(&s) > 0.0,
+                        "{} component {j} sampled {s:?} outside its support",
+                        p.name
+                    );
                 }
                 let mean = sum / n as f64;
-                assert!((mean - 1.0).abs() < 0.02, "{} component {j}: ∫p = {mean}", p.name);
+                assert!(
+                    (mean - 1.0).abs() < 0.02,
+                    "{} component {j}: ∫p = {mean}",
+                    p.name
+                );
             }
         }
     }

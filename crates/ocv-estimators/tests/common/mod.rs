@@ -1,0 +1,71 @@
+//! Shared helpers of the statistical tests.
+#![allow(dead_code)]
+
+use ocv_estimators::testbed::{Problem, Rng, Stats};
+use ocv_estimators::{Estimator, EstimatorError, EstimatorKind, MixtureLayout};
+
+/// Runs `reps` independent estimates of `problem` with every kind (common random numbers)
+/// and returns the statistics of each.
+pub fn run(
+    problem: &Problem,
+    layout: &MixtureLayout,
+    kinds: &[EstimatorKind],
+    reps: u64,
+    seed: u64,
+) -> Result<Vec<Stats>, EstimatorError> {
+    let mut estimators = kinds
+        .iter()
+        .map(|k| Estimator::new(*k, layout))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut stats = vec![Stats::default(); kinds.len()];
+    let mut out = vec![[0.0; 3]; kinds.len()];
+    for r in 0..reps {
+        let mut rng = Rng::new(seed, r);
+        problem.estimate_all(layout, &mut rng, &mut estimators, &mut out)?;
+        for (s, o) in stats.iter_mut().zip(&out) {
+            s.add(*o);
+        }
+    }
+    Ok(stats)
+}
+
+/// Largest |z| = |mean − truth| / SE over the channels (channels with zero spread and an
+/// exact mean count as 0).
+pub fn max_z(stats: &Stats, truth: &[f64; 3]) -> f64 {
+    let (m, se) = (stats.mean(), stats.std_error());
+    (0..3)
+        .map(|c| {
+            let d = (m[c] - truth[c]).abs();
+            if se[c] > 0.0 {
+                d / se[c]
+            } else if d <= 1e-12 * truth[c].abs().max(1e-300) {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Largest relative bias |mean − truth| / |truth| over the channels.
+pub fn max_relative_bias(stats: &Stats, truth: &[f64; 3]) -> f64 {
+    let m = stats.mean();
+    (0..3)
+        .map(|c| (m[c] - truth[c]).abs() / truth[c].abs())
+        .fold(0.0, f64::max)
+}
+
+/// The estimator kinds that are unbiased for a layout (cross-fitting needs two samples of
+/// every component).
+pub fn unbiased_kinds(problem: &Problem, layout: &MixtureLayout) -> Vec<EstimatorKind> {
+    let mut kinds = vec![
+        EstimatorKind::Single { technique: 0 },
+        EstimatorKind::Balance,
+        EstimatorKind::Power,
+    ];
+    if layout.active().all(|j| layout.count(j) >= 2) {
+        kinds.push(EstimatorKind::OCV_UNBIASED);
+    }
+    let _ = problem;
+    kinds
+}

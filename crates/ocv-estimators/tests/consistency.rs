@@ -1,0 +1,158 @@
+//! OCV is consistent, not unbiased: its bias must shrink with N (measured at N = 8, 32,
+//! 128), while cross-fitted OCV shows no bias even at small N. Optimal MIS and correlated
+//! sampling are consistent too: their bias at large N must be small.
+
+mod common;
+
+use ocv_estimators::testbed::problems;
+use ocv_estimators::{EstimatorError, EstimatorKind, OcvOptions};
+
+const REPS: u64 = 100_000;
+
+#[test]
+fn ocv_bias_shrinks_with_samples() -> Result<(), EstimatorError> {
+    let mut biased_at_8 = 0;
+    for problem in problems() {
+        let mut rel = Vec::new();
+        for n in [8, 32, 128] {
+            let layout = problem.layout(n)?;
+            let s = common::run(&problem, &layout, &[EstimatorKind::OCV], REPS, 5)?;
+            let r = common::max_relative_bias(&s[0], &problem.truth);
+            let z = common::max_z(&s[0], &problem.truth);
+            println!(
+                "{:18} N={n:3} ocv max relative bias {r:.3e} (max |z| {z:.1})",
+                problem.name
+            );
+            if n == 8 && z > 4.0 {
+                biased_at_8 += 1;
+            }
+            rel.push(r);
+        }
+        assert!(
+            rel[1] < rel[0] && rel[2] < rel[1],
+            "{}: OCV bias does not shrink with N: {rel:?}",
+            problem.name
+        );
+        // O(1/N) predicts a 16-fold drop from N = 8 to 128; demand at least 4-fold.
+        assert!(rel[2] <= rel[0] / 4.0, "{}: bias {rel:?}", problem.name);
+    }
+    // The test has power: the bias it tracks is really there at N = 8.
+    assert!(
+        biased_at_8 >= 2,
+        "OCV showed significant bias on only {biased_at_8} problems"
+    );
+    Ok(())
+}
+
+#[test]
+fn cross_fitted_ocv_is_unbiased_where_ocv_is_not() -> Result<(), EstimatorError> {
+    for problem in problems() {
+        // Smallest N giving every component two samples.
+        let layout = (4..64)
+            .filter_map(|n| problem.layout(n).ok())
+            .find(|l| l.active().all(|j| l.count(j) >= 2))
+            .ok_or(EstimatorError::NoSamplesFor { technique: 0 })?;
+        let kinds = [EstimatorKind::OCV, EstimatorKind::OCV_UNBIASED];
+        let s = common::run(&problem, &layout, &kinds, REPS, 9)?;
+        let (z_ocv, z_cf) = (
+            common::max_z(&s[0], &problem.truth),
+            common::max_z(&s[1], &problem.truth),
+        );
+        println!(
+            "{:18} N={:3} |z| ocv {z_ocv:6.1}  ocv-unbiased {z_cf:4.2}",
+            problem.name,
+            layout.samples()
+        );
+        assert!(
+            z_cf <= 4.0,
+            "{}: cross-fitted OCV biased, |z| = {z_cf}",
+            problem.name
+        );
+        assert!(
+            z_ocv > 4.0,
+            "{}: no OCV bias to remove at N = {}",
+            problem.name,
+            layout.samples()
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn paper_literal_ridge_is_biased_and_free_intercept_is_not() -> Result<(), EstimatorError> {
+    // Penalising the intercept shrinks the estimate towards zero. Cross-fitting uses only
+    // the fitted β (never b_0), so with it even the literal form is unbiased.
+    let problem = problems().remove(0);
+    let layout = problem.layout(8)?;
+    let literal = OcvOptions {
+        lambda: 1.0,
+        penalise_intercept: true,
+    };
+    let kinds = [
+        EstimatorKind::Ocv(literal),
+        EstimatorKind::OCV,
+        EstimatorKind::OcvCrossFit(literal),
+    ];
+    let s = common::run(&problem, &layout, &kinds, REPS, 2)?;
+    let bias: Vec<f64> = s
+        .iter()
+        .map(|s| common::max_relative_bias(s, &problem.truth))
+        .collect();
+    println!(
+        "relative bias at N=8: literal {:.3e}, free {:.3e}, literal cross-fit {:.3e}",
+        bias[0], bias[1], bias[2]
+    );
+    assert!(
+        bias[0] > 2.0 * bias[1],
+        "literal λI should bias more: {bias:?}"
+    );
+    assert!(common::max_z(&s[0], &problem.truth) > 4.0);
+    assert!(common::max_z(&s[2], &problem.truth) <= 4.0);
+    Ok(())
+}
+
+#[test]
+fn optimal_mis_and_correlated_sampling_converge() -> Result<(), EstimatorError> {
+    for problem in problems() {
+        let Some(control) = problem.control else {
+            continue;
+        };
+        let cs = EstimatorKind::Correlated {
+            technique: control.technique,
+            integral: control.integral,
+        };
+        let kinds = [EstimatorKind::OptimalMis, cs];
+        let mut rel = Vec::new();
+        let mut z = Vec::new();
+        for n in [16, 256] {
+            let layout = problem.layout(n)?;
+            let s = common::run(&problem, &layout, &kinds, 20_000, 4)?;
+            rel.push([0, 1].map(|k| common::max_relative_bias(&s[k], &problem.truth)));
+            z.push([0, 1].map(|k| common::max_z(&s[k], &problem.truth)));
+            println!(
+                "{:18} N={n:3} relative bias omis {:.3e} (|z| {:.1}) cs {:.3e} (|z| {:.1})",
+                problem.name,
+                rel.last().map_or(0.0, |r| r[0]),
+                z.last().map_or(0.0, |z| z[0]),
+                rel.last().map_or(0.0, |r| r[1]),
+                z.last().map_or(0.0, |z| z[1])
+            );
+        }
+        for k in 0..2 {
+            // Either unmeasurable at N = 256 or smaller than at N = 16.
+            assert!(
+                z[1][k] <= 4.0 || rel[1][k] < rel[0][k],
+                "{} {}: bias does not shrink: {rel:?}",
+                problem.name,
+                kinds[k].name()
+            );
+        }
+        assert!(
+            rel[1][0] < 0.01,
+            "{}: optimal MIS bias {:.3e} at N=256",
+            problem.name,
+            rel[1][0]
+        );
+    }
+    Ok(())
+}
