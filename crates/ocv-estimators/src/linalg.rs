@@ -123,6 +123,15 @@ impl NormalEquations {
 
     #[inline(always)]
     fn add_fixed<const D: usize>(&mut self, x: &[f64], y: Rgb) {
+        if D == 0 {
+            // No regressors (one component): only the count and Σy (and `as_chunks_mut`
+            // rejects a chunk size of zero).
+            self.n += 1.0;
+            for c in 0..3 {
+                self.sy[c] += y[c];
+            }
+            return;
+        }
         let (Some(x), Some(sx), Some(sxy), Some(sxx)) = (
             x.first_chunk::<D>(),
             self.sx.first_chunk_mut::<D>(),
@@ -434,6 +443,43 @@ mod tests {
         // A ridge shrinks the coefficients.
         eq.solve(10.0, Intercept::Free, &mut m, &mut r, &mut s2);
         assert!(s2.beta[1][0].abs() < s1.beta[1][0].abs());
+    }
+
+    #[test]
+    fn fixed_size_rows_match_the_generic_path() {
+        let mut state = 99u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for d in 0..=5 {
+            let (mut fixed, mut generic) = (NormalEquations::new(d), NormalEquations::new(d));
+            for _ in 0..20 {
+                let x: Vec<f64> = (0..d).map(|_| next()).collect();
+                let y = [next(), next(), -next()];
+                match d {
+                    0 => fixed.add_fixed::<0>(&x, y),
+                    1 => fixed.add_fixed::<1>(&x, y),
+                    2 => fixed.add_fixed::<2>(&x, y),
+                    3 => fixed.add_fixed::<3>(&x, y),
+                    4 => fixed.add_fixed::<4>(&x, y),
+                    _ => fixed.add_fixed::<5>(&x, y),
+                }
+                generic.add_any(&x, y);
+            }
+            assert_eq!(fixed.n, generic.n);
+            assert_eq!(fixed.sy, generic.sy);
+            assert_eq!(fixed.sx, generic.sx, "d = {d}");
+            assert_eq!(fixed.sxy, generic.sxy, "d = {d}");
+            for k in 0..d {
+                assert_eq!(
+                    fixed.sxx[k * d + k..(k + 1) * d],
+                    generic.sxx[k * d + k..(k + 1) * d]
+                );
+            }
+        }
     }
 
     #[test]

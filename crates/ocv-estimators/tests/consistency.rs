@@ -4,8 +4,8 @@
 
 mod common;
 
-use ocv_estimators::testbed::problems;
-use ocv_estimators::{EstimatorError, EstimatorKind, OcvOptions};
+use ocv_estimators::testbed::{problems, Density, Problem, Rng};
+use ocv_estimators::{Estimator, EstimatorError, EstimatorKind, OcvOptions};
 
 const REPS: u64 = 100_000;
 
@@ -154,5 +154,80 @@ fn optimal_mis_and_correlated_sampling_converge() -> Result<(), EstimatorError> 
             rel[1][0]
         );
     }
+    Ok(())
+}
+
+#[test]
+fn ocv_without_ridge_equals_optimal_mis() -> Result<(), EstimatorError> {
+    // The same least-squares projection in two parametrisations (intercept + m−1 controls
+    // vs all m controls), solved by two code paths: the estimates must agree.
+    let lambda0 = EstimatorKind::Ocv(OcvOptions {
+        lambda: 0.0,
+        penalise_intercept: false,
+    });
+    for problem in problems() {
+        let layout = problem.layout(64)?;
+        let mut est = [
+            Estimator::new(lambda0, &layout)?,
+            Estimator::new(EstimatorKind::OptimalMis, &layout)?,
+        ];
+        let mut out = [[0.0; 3]; 2];
+        for r in 0..200 {
+            problem.estimate_all(&layout, &mut Rng::new(12, r), &mut est, &mut out)?;
+            for c in 0..3 {
+                let scale = problem.truth[c].abs();
+                assert!(
+                    (out[0][c] - out[1][c]).abs() <= 1e-8 * scale,
+                    "{} estimate {r}: OCV(λ=0) {:?} vs optimal MIS {:?}",
+                    problem.name,
+                    out[0],
+                    out[1]
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn many_components_take_the_generic_path() -> Result<(), EstimatorError> {
+    // Eight components: OCV's fit has 7 regressors and optimal MIS 8, beyond the
+    // fixed-size fast paths. Cross-fitted OCV must stay unbiased, OCV close.
+    let mut components = vec![Density::Uniform1, Density::Falling1];
+    components.extend((1..=6).map(|k| Density::Power1(f64::from(k))));
+    let problem = Problem {
+        name: "eight-components",
+        description: "x^2 + 0.1 with eight components",
+        weights: vec![1.0; components.len()],
+        components,
+        f: |x| [x[0] * x[0] + 0.1, x[0], 1.0],
+        truth: [1.0 / 3.0 + 0.1, 0.5, 1.0],
+        control: None,
+    };
+    let layout = problem.layout(48)?;
+    let kinds = [
+        EstimatorKind::Balance,
+        EstimatorKind::OCV,
+        EstimatorKind::OCV_UNBIASED,
+        EstimatorKind::OptimalMis,
+    ];
+    let s = common::run(&problem, &layout, &kinds, 20_000, 3)?;
+    for (k, st) in kinds.iter().zip(&s) {
+        let (z, rel) = (
+            common::max_z(st, &problem.truth),
+            common::max_relative_bias(st, &problem.truth),
+        );
+        println!(
+            "eight components {:13} |z| {z:.2} relative bias {rel:.2e} Var {:.3e}",
+            k.name(),
+            st.total_variance()
+        );
+        if k.is_unbiased() {
+            assert!(z <= 4.0, "{}: |z| = {z}", k.name());
+        } else {
+            assert!(rel < 0.02, "{}: relative bias {rel}", k.name());
+        }
+    }
+    assert!(s[1].total_variance() < s[0].total_variance());
     Ok(())
 }
