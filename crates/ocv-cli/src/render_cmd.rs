@@ -1,0 +1,80 @@
+//! `ocv render`: render a Mitsuba 3 scene to a linear EXR and an sRGB PNG beside it.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use ocv_render::render::render;
+use ocv_render::scene::load_file;
+
+use crate::progress::Progress;
+use crate::scene_args::SceneArgs;
+
+/// Arguments of `ocv render`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Output EXR file (a PNG preview is written beside it).
+    #[arg(short, long, default_value = "out.exr")]
+    output: PathBuf,
+    /// Worker threads (0: one per core). The image is the same for any count.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// Renders.
+pub fn run(args: &Args) -> Result<(), String> {
+    if args.output.extension().and_then(|e| e.to_str()) != Some("exr") {
+        return Err(format!(
+            "the output {} must end in .exr (a .png preview is written beside it)",
+            args.output.display()
+        ));
+    }
+    let t0 = Instant::now();
+    let scene =
+        load_file(&args.scene.scene, &args.scene.load_options()).map_err(|e| e.to_string())?;
+    let load_time = t0.elapsed();
+    if !args.quiet {
+        eprintln!(
+            "loaded {} in {:.2}s: {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
+            args.scene.scene.display(),
+            load_time.as_secs_f64(),
+            scene.shapes.len(),
+            scene.triangle_count(),
+            scene.emitters.len(),
+            scene.film.width,
+            scene.film.height,
+            scene.sampler.sample_count,
+            scene.integrator.name()
+        );
+    }
+    let progress = Progress::new("rendering", !args.quiet);
+    let t1 = Instant::now();
+    let (image, stats) = render(&scene, args.threads, 0, &|d, t| progress.update(d, t))?;
+    let render_time = t1.elapsed().as_secs_f64();
+    image.write_exr(&args.output)?;
+    let png = args.output.with_extension("png");
+    image.write_png(&png)?;
+    if stats.invalid > 0 {
+        eprintln!(
+            "warning: {} of {} samples were NaN or infinite and were dropped",
+            stats.invalid, stats.samples
+        );
+    }
+    eprintln!(
+        "wrote {} and {}; render {:.2}s, {:.3} M samples/s ({} threads)",
+        args.output.display(),
+        png.display(),
+        render_time,
+        stats.samples as f64 / render_time / 1e6,
+        if args.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            args.threads
+        }
+    );
+    Ok(())
+}

@@ -1,0 +1,61 @@
+//! Flags shared by the subcommands that load a scene.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use ocv_render::scene::LoadOptions;
+
+/// Scene file and the overrides every scene command accepts.
+#[derive(Debug, clap::Args)]
+pub struct SceneArgs {
+    /// A Mitsuba 3 XML scene file.
+    pub scene: PathBuf,
+    /// Scene parameter `name=value` (overrides `<default>`; repeatable).
+    #[arg(short = 'D', value_name = "NAME=VALUE", value_parser = parse_pair)]
+    pub define: Vec<(String, String)>,
+    /// Replace the scene's integrator (public scenes often name one Mitsuba lacks).
+    #[arg(long, value_name = "TYPE")]
+    pub integrator: Option<String>,
+    /// A property `name=value` of the integrator given by --integrator (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_pair, requires = "integrator")]
+    pub params: Vec<(String, String)>,
+    /// Samples per pixel (overrides the scene's sampler).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16_777_216))]
+    pub spp: Option<u32>,
+    /// Image width in pixels.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65_536))]
+    pub width: Option<u32>,
+    /// Image height in pixels.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65_536))]
+    pub height: Option<u32>,
+    /// Random seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+fn parse_pair(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((k, v))
+            if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') =>
+        {
+            Ok((k.to_string(), v.to_string()))
+        }
+        _ => Err(format!(
+            "expected NAME=VALUE (NAME of letters, digits and _), got {s:?}"
+        )),
+    }
+}
+
+impl SceneArgs {
+    /// The loader options these flags describe.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            params: self.define.iter().cloned().collect::<HashMap<_, _>>(),
+            integrator: self.integrator.clone().map(|t| (t, self.params.clone())),
+            spp: self.spp,
+            width: self.width,
+            height: self.height,
+            seed: self.seed,
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! Ray intersection behind one small trait. The default backend is the pure-Rust CWBVH of
+//! the `obvhs` crate, built over every primitive (triangles and analytic shapes alike);
+//! intersection tests run in f64 on our own geometry, the BVH nodes in f32.
+
+use std::time::Duration;
+
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::{builder::build_cwbvh, CwBvh};
+use obvhs::ray::{Ray as BvhRay, RayHit};
+use obvhs::{Boundable, BvhBuildParams};
+
+use crate::math::{Ray, Vec3};
+use crate::shape::Geometry;
+
+/// The nearest hit of a ray.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// Distance along the ray.
+    pub t: f64,
+    /// Shape index.
+    pub shape: u32,
+    /// Primitive (triangle) within the shape.
+    pub prim: u32,
+}
+
+/// A ray-intersection backend.
+pub trait Intersector: Send + Sync {
+    /// Nearest hit in `(0, ray.t_max)`.
+    fn intersect(&self, shapes: &[Geometry], ray: &Ray) -> Option<Hit>;
+    /// True when anything lies in `(0, ray.t_max)`.
+    fn occluded(&self, shapes: &[Geometry], ray: &Ray) -> bool;
+    /// Calls `f` for every hit in `(0, ray.t_max)` with shape `shape`, in no order.
+    fn for_each_hit(&self, shapes: &[Geometry], ray: &Ray, shape: u32, f: &mut dyn FnMut(Hit));
+    /// Backend name.
+    fn name(&self) -> &'static str;
+}
+
+#[derive(Clone, Copy)]
+struct PrimBox(Aabb);
+
+impl Boundable for PrimBox {
+    fn aabb(&self) -> Aabb {
+        self.0
+    }
+}
+
+/// The `obvhs` CWBVH backend.
+pub struct ObvhsBvh {
+    bvh: CwBvh,
+    /// BVH primitive → (shape, primitive), in BVH order.
+    prims: Vec<(u32, u32)>,
+}
+
+fn to_f32(v: Vec3) -> glam::Vec3A {
+    glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+fn bvh_ray(ray: &Ray) -> BvhRay {
+    let t_max = if ray.t_max.is_finite() {
+        (ray.t_max as f32) * (1.0 + 1e-6) + 1e-6
+    } else {
+        f32::INFINITY
+    };
+    BvhRay::new(to_f32(ray.o), to_f32(ray.d), 0.0, t_max)
+}
+
+impl ObvhsBvh {
+    /// Builds the BVH over every primitive of `shapes`.
+    pub fn build(shapes: &[Geometry]) -> Self {
+        let mut boxes = Vec::new();
+        let mut ids = Vec::new();
+        for (s, g) in shapes.iter().enumerate() {
+            for p in 0..g.primitive_count() {
+                let (lo, hi) = g.bounds(p);
+                // Pad in f32 so that rounding never cuts a primitive off.
+                let pad = |v: Vec3, sign: f64| {
+                    v + v.map(|c| c.abs() * 1e-6 * sign) + Vec3::splat(1e-7 * sign)
+                };
+                boxes.push(PrimBox(Aabb::new(
+                    to_f32(pad(lo, -1.0)),
+                    to_f32(pad(hi, 1.0)),
+                )));
+                ids.push((s as u32, p as u32));
+            }
+        }
+        let bvh = if boxes.is_empty() {
+            CwBvh::default()
+        } else {
+            build_cwbvh(
+                &boxes,
+                BvhBuildParams::medium_build(),
+                &mut Duration::default(),
+            )
+        };
+        let prims = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| ids[i as usize])
+            .collect();
+        Self { bvh, prims }
+    }
+}
+
+impl Intersector for ObvhsBvh {
+    fn intersect(&self, shapes: &[Geometry], ray: &Ray) -> Option<Hit> {
+        if self.prims.is_empty() {
+            return None;
+        }
+        let mut best: Option<Hit> = None;
+        let mut r = *ray;
+        let mut rh = RayHit::none();
+        self.bvh.ray_traverse(bvh_ray(ray), &mut rh, |_, id| {
+            let (s, p) = self.prims[id];
+            match shapes[s as usize].intersect(p as usize, &r, 0.0) {
+                Some(t) => {
+                    r.t_max = t;
+                    best = Some(Hit {
+                        t,
+                        shape: s,
+                        prim: p,
+                    });
+                    (t as f32) * (1.0 + 1e-6) + 1e-6
+                }
+                None => f32::INFINITY,
+            }
+        });
+        best
+    }
+
+    fn occluded(&self, shapes: &[Geometry], ray: &Ray) -> bool {
+        if self.prims.is_empty() {
+            return false;
+        }
+        !self.bvh.ray_traverse_miss(bvh_ray(ray), |_, id| {
+            let (s, p) = self.prims[id];
+            if shapes[s as usize].intersect(p as usize, ray, 0.0).is_some() {
+                0.0
+            } else {
+                f32::INFINITY
+            }
+        })
+    }
+
+    fn for_each_hit(&self, shapes: &[Geometry], ray: &Ray, shape: u32, f: &mut dyn FnMut(Hit)) {
+        if self.prims.is_empty() {
+            return;
+        }
+        self.bvh.ray_traverse_anyhit(bvh_ray(ray), |_, id| {
+            let (s, p) = self.prims[id];
+            if s == shape {
+                if let Some(t) = shapes[s as usize].intersect(p as usize, ray, 0.0) {
+                    f(Hit {
+                        t,
+                        shape: s,
+                        prim: p,
+                    });
+                }
+            }
+        });
+    }
+
+    fn name(&self) -> &'static str {
+        "obvhs-cwbvh"
+    }
+}
+
+/// Brute force over every primitive: the reference the BVH is tested against.
+pub struct BruteForce;
+
+impl Intersector for BruteForce {
+    fn intersect(&self, shapes: &[Geometry], ray: &Ray) -> Option<Hit> {
+        let mut r = *ray;
+        let mut best = None;
+        for (s, g) in shapes.iter().enumerate() {
+            for p in 0..g.primitive_count() {
+                if let Some(t) = g.intersect(p, &r, 0.0) {
+                    r.t_max = t;
+                    best = Some(Hit {
+                        t,
+                        shape: s as u32,
+                        prim: p as u32,
+                    });
+                }
+            }
+        }
+        best
+    }
+
+    fn occluded(&self, shapes: &[Geometry], ray: &Ray) -> bool {
+        self.intersect(shapes, ray).is_some()
+    }
+
+    fn for_each_hit(&self, shapes: &[Geometry], ray: &Ray, shape: u32, f: &mut dyn FnMut(Hit)) {
+        let g = &shapes[shape as usize];
+        for p in 0..g.primitive_count() {
+            if let Some(t) = g.intersect(p, ray, 0.0) {
+                f(Hit {
+                    t,
+                    shape,
+                    prim: p as u32,
+                });
+            }
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "brute-force"
+    }
+}

@@ -1,0 +1,96 @@
+//! BSDFs in Mitsuba 3's conventions, in the local shading frame (z = shading normal).
+//!
+//! Directions follow the literature: `wo` points towards the viewer, `wi` towards the light
+//! (the sampled direction). As in Mitsuba, `eval` **includes the cosine** `|cos θ_wi|`, and
+//! `sample` returns the weight `eval / pdf`.
+
+pub mod conductor;
+pub mod diffuse;
+pub mod fresnel;
+pub mod microfacet;
+pub mod roughconductor;
+pub mod twosided;
+
+use crate::math::{Color, Vec3};
+
+pub use conductor::Conductor;
+pub use diffuse::Diffuse;
+pub use roughconductor::RoughConductor;
+pub use twosided::TwoSided;
+
+/// A sampled direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BsdfSample {
+    /// Direction towards the light (local frame).
+    pub wi: Vec3,
+    /// `f · |cos θ_wi| / pdf`.
+    pub weight: Color,
+    /// Solid-angle density (meaningless for delta lobes).
+    pub pdf: f64,
+    /// Drawn from a Dirac lobe.
+    pub delta: bool,
+}
+
+/// Every BSDF (enum dispatch).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Bsdf {
+    /// Lambertian.
+    Diffuse(Diffuse),
+    /// Smooth conductor (Dirac reflection).
+    Conductor(Conductor),
+    /// Rough conductor (microfacet).
+    RoughConductor(RoughConductor),
+    /// Two-sided adapter.
+    TwoSided(TwoSided),
+}
+
+impl Bsdf {
+    /// `f(wo, wi) · |cos θ_wi|` (zero for Dirac lobes).
+    pub fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+        match self {
+            Self::Diffuse(b) => b.eval(uv, wo, wi),
+            Self::Conductor(_) => Color::ZERO,
+            Self::RoughConductor(b) => b.eval(uv, wo, wi),
+            Self::TwoSided(b) => b.eval(uv, wo, wi),
+        }
+    }
+
+    /// Density of `sample` producing `wi` (zero for Dirac lobes).
+    pub fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+        match self {
+            Self::Diffuse(b) => b.pdf(wo, wi),
+            Self::Conductor(_) => 0.0,
+            Self::RoughConductor(b) => b.pdf(wo, wi),
+            Self::TwoSided(b) => b.pdf(uv, wo, wi),
+        }
+    }
+
+    /// Draws `wi` given `wo`; `None` when the draw fails (e.g. below the horizon).
+    pub fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
+        match self {
+            Self::Diffuse(b) => b.sample(uv, wo, u2),
+            Self::Conductor(b) => b.sample(uv, wo),
+            Self::RoughConductor(b) => b.sample(uv, wo, u2),
+            Self::TwoSided(b) => b.sample(uv, wo, u1, u2),
+        }
+    }
+
+    /// True when every lobe is a Dirac delta (no density to combine in a mixture).
+    pub fn is_delta(&self) -> bool {
+        match self {
+            Self::Conductor(_) => true,
+            Self::Diffuse(_) | Self::RoughConductor(_) => false,
+            Self::TwoSided(b) => b.front.is_delta() && b.back.is_delta(),
+        }
+    }
+
+    /// Short name (the Mitsuba plugin name).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Diffuse(_) => "diffuse",
+            Self::Conductor(_) => "conductor",
+            Self::RoughConductor(_) => "roughconductor",
+            Self::TwoSided(_) => "twosided",
+        }
+    }
+}

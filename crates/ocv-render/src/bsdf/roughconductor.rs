@@ -1,0 +1,84 @@
+//! `roughconductor`: a microfacet metal (Mitsuba 3 semantics).
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `distribution` | string `beckmann` / `ggx` | `beckmann` |
+//! | `alpha` or `alpha_u` + `alpha_v` | float | 0.1 (clamped to ≥ 1e-4) |
+//! | `eta`, `k` | rgb or float | — (with `material` "none": F = 1) |
+//! | `material` | string | `none` |
+//! | `specular_reflectance` | rgb, float or texture | 1 |
+//! | `sample_visible` | boolean | true |
+//!
+//! Value `D(m) G(wo, wi) F(wo·m) / (4 cos θ_wo)` (the cosine of `wi` included).
+//!
+//! ```xml
+//! <bsdf type="roughconductor"><string name="distribution" value="ggx"/><float name="alpha" value="0.2"/></bsdf>
+//! ```
+
+use super::conductor::Ior;
+use super::microfacet::Microfacet;
+use super::BsdfSample;
+use crate::math::{Color, Vec3};
+use crate::texture::Texture;
+
+/// Rough conductor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughConductor {
+    /// Microfacet distribution.
+    pub distribution: Microfacet,
+    /// Index of refraction.
+    pub ior: Ior,
+    /// Multiplier.
+    pub specular_reflectance: Texture,
+}
+
+impl RoughConductor {
+    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return Color::ZERO;
+        }
+        let m = (wo + wi).normalize();
+        let d = self.distribution.d(m);
+        if d == 0.0 {
+            return Color::ZERO;
+        }
+        let g = self.distribution.g(wo, wi, m);
+        let f = self.ior.fresnel(wo.dot(m)) * self.specular_reflectance.eval(uv);
+        f * (d * g / (4.0 * wo.z))
+    }
+
+    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return 0.0;
+        }
+        let m = (wo + wi).normalize();
+        let p = self.distribution.normal_pdf(wo, m) / (4.0 * wo.dot(m).abs());
+        if p.is_finite() {
+            p
+        } else {
+            0.0
+        }
+    }
+
+    pub(crate) fn sample(&self, uv: [f64; 2], wo: Vec3, u: [f64; 2]) -> Option<BsdfSample> {
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let m = self.distribution.sample_normal(wo, u);
+        let wi = m * (2.0 * wo.dot(m)) - wo;
+        if wi.z <= 0.0 || wo.dot(m) <= 0.0 {
+            return None;
+        }
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let weight = self.eval(uv, wo, wi) / pdf;
+        weight.is_finite().then_some(BsdfSample {
+            wi,
+            weight,
+            pdf,
+            delta: false,
+        })
+    }
+}

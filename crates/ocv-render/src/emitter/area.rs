@@ -1,0 +1,109 @@
+//! `area`: an emitter on a shape, emitting `radiance` from its front side only.
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `radiance` | rgb, float or spectrum | required |
+//!
+//! Sampling: by area (`p = dist² / (|cos θ_l| A)` in solid angle) for meshes and disks;
+//! spheres seen from outside are sampled uniformly in the cone they subtend
+//! (`p = 1 / (2π (1 − cos θ_max))`), from inside by area — as Mitsuba 3 does.
+//!
+//! ```xml
+//! <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="10"/></emitter></shape>
+//! ```
+
+use crate::math::{Color, Frame, Vec3};
+use crate::sampling::{square_to_uniform_cone, uniform_cone_pdf};
+use crate::shape::{Geometry, SurfacePoint};
+
+use super::DirectionSample;
+
+/// Area light.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AreaLight {
+    /// Index of the shape it is attached to.
+    pub shape: usize,
+    /// Emitted radiance.
+    pub radiance: Color,
+}
+
+impl AreaLight {
+    /// Radiance leaving `q` towards the viewer, the ray travelling along `d`.
+    pub fn eval(&self, q: &SurfacePoint, d: Vec3) -> Color {
+        if q.ns.dot(-d) > 0.0 {
+            self.radiance
+        } else {
+            Color::ZERO
+        }
+    }
+
+    pub(crate) fn sample_direction(
+        &self,
+        g: &Geometry,
+        p: Vec3,
+        u: [f64; 2],
+    ) -> Option<DirectionSample> {
+        let q = match g {
+            Geometry::Sphere(s) if (p - s.center).length_squared() > s.radius * s.radius => {
+                let to_c = s.center - p;
+                let dc = to_c.length();
+                let sin_max = s.radius / dc;
+                let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
+                let frame = Frame::from_normal(to_c / dc);
+                let d = frame.to_world(square_to_uniform_cone(u, cos_max));
+                // Intersect the sampled direction with the sphere (nearest point).
+                let ray = crate::math::Ray::new(p, d);
+                let t = s.intersect(&ray, 0.0).unwrap_or(dc * cos_max);
+                let q = s.surface(ray.at(t));
+                let pdf = uniform_cone_pdf(cos_max);
+                return Some(DirectionSample {
+                    d,
+                    dist: t,
+                    pdf,
+                    weight: self.eval(&q, d) / pdf,
+                    delta: false,
+                });
+            }
+            _ => g.sample_area(u),
+        };
+        let to = q.p - p;
+        let dist2 = to.length_squared();
+        let dist = dist2.sqrt();
+        if dist == 0.0 {
+            return None;
+        }
+        let d = to / dist;
+        let cos = q.ng.dot(-d).abs();
+        let pdf = dist2 / (cos * g.area());
+        if !(pdf.is_finite() && pdf > 0.0) {
+            return None;
+        }
+        Some(DirectionSample {
+            d,
+            dist,
+            pdf,
+            weight: self.eval(&q, d) / pdf,
+            delta: false,
+        })
+    }
+
+    /// Density of sampling the direction from `p` that reaches `q` on this light.
+    pub fn pdf_direction(&self, g: &Geometry, p: Vec3, q: &SurfacePoint) -> f64 {
+        if let Geometry::Sphere(s) = g {
+            let dc2 = (p - s.center).length_squared();
+            if dc2 > s.radius * s.radius {
+                let sin2 = s.radius * s.radius / dc2;
+                return uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt());
+            }
+        }
+        let to = q.p - p;
+        let dist2 = to.length_squared();
+        let cos = q.ng.dot(to).abs() / dist2.sqrt();
+        let pdf = dist2 / (cos * g.area());
+        if pdf.is_finite() {
+            pdf
+        } else {
+            0.0
+        }
+    }
+}

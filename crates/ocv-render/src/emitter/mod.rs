@@ -1,0 +1,99 @@
+//! Emitters: `area` (on any shape, one-sided), `point`, `constant` (environment).
+//!
+//! Every emitter samples a direction from a reference point and gives the exact
+//! solid-angle density of that sampling for a direction that reaches it, so that the
+//! mixture estimators can weigh every sample by every component.
+
+pub mod area;
+pub mod constant;
+pub mod point;
+
+use crate::math::{Color, Vec3};
+use crate::shape::{Geometry, SurfacePoint};
+
+pub use area::AreaLight;
+pub use constant::ConstantLight;
+pub use point::PointLight;
+
+/// A direction sampled towards an emitter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectionSample {
+    /// Unit direction from the reference point towards the emitter.
+    pub d: Vec3,
+    /// Distance to the sampled point (infinite for environments).
+    pub dist: f64,
+    /// Solid-angle density (1 for delta emitters).
+    pub pdf: f64,
+    /// Emitted radiance (intensity / dist² for point lights) divided by `pdf`, ignoring
+    /// occlusion; zero when the point is seen from the back.
+    pub weight: Color,
+    /// A point light: no density, cannot be hit.
+    pub delta: bool,
+}
+
+/// Every emitter (enum dispatch).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Emitter {
+    /// Area light on a shape.
+    Area(AreaLight),
+    /// Point light.
+    Point(PointLight),
+    /// Uniform environment.
+    Constant(ConstantLight),
+}
+
+impl Emitter {
+    /// Samples a direction from `p`.
+    pub fn sample_direction(
+        &self,
+        shapes: &[Geometry],
+        p: Vec3,
+        u: [f64; 2],
+    ) -> Option<DirectionSample> {
+        match self {
+            Self::Area(e) => e.sample_direction(&shapes[e.shape], p, u),
+            Self::Point(e) => e.sample_direction(p),
+            Self::Constant(e) => e.sample_direction(u),
+        }
+    }
+
+    /// Density of `sample_direction` from `p` producing the direction that reaches this
+    /// emitter at `q` (an environment: `q` is ignored, `d` is used).
+    pub fn pdf_direction(
+        &self,
+        shapes: &[Geometry],
+        p: Vec3,
+        d: Vec3,
+        q: Option<&SurfacePoint>,
+    ) -> f64 {
+        match self {
+            Self::Area(e) => q.map_or(0.0, |q| e.pdf_direction(&shapes[e.shape], p, q)),
+            Self::Point(_) => 0.0,
+            Self::Constant(_) => constant::pdf(d),
+        }
+    }
+
+    /// Radiance arriving along `d` (pointing away from the emitter towards the viewer is
+    /// `-d`) from the surface point `q` of an area light, or from the environment.
+    pub fn eval(&self, q: Option<&SurfacePoint>, d: Vec3) -> Color {
+        match self {
+            Self::Area(e) => q.map_or(Color::ZERO, |q| e.eval(q, d)),
+            Self::Point(_) => Color::ZERO,
+            Self::Constant(e) => e.radiance,
+        }
+    }
+
+    /// True for emitters that cannot be hit by a ray (point lights).
+    pub fn is_delta(&self) -> bool {
+        matches!(self, Self::Point(_))
+    }
+
+    /// Short name (Mitsuba plugin name).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Area(_) => "area",
+            Self::Point(_) => "point",
+            Self::Constant(_) => "constant",
+        }
+    }
+}

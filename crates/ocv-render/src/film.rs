@@ -1,0 +1,195 @@
+//! `hdrfilm` and reconstruction filters (`box`, `tent`, `gaussian`) with Mitsuba 3's
+//! semantics: every sample is splatted to every pixel whose centre lies within the filter
+//! radius, weighted by the separable filter, and a pixel is `Σ w L / Σ w`.
+
+/// A reconstruction filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Filter {
+    /// Box of radius ½ (one pixel).
+    Box,
+    /// Tent `max(0, 1 − |x|/r)`, radius `r` (default 1).
+    Tent {
+        /// Radius in pixels.
+        radius: f64,
+    },
+    /// Gaussian `exp(−x²/2σ²) − exp(−r²/2σ²)` clamped at 0, `r = 4σ` (default σ = 0.5).
+    Gaussian {
+        /// Standard deviation in pixels.
+        stddev: f64,
+    },
+}
+
+impl Filter {
+    /// Radius of the support in pixels.
+    pub fn radius(&self) -> f64 {
+        match self {
+            Self::Box => 0.5,
+            Self::Tent { radius } => *radius,
+            Self::Gaussian { stddev } => 4.0 * stddev,
+        }
+    }
+
+    /// 1-D filter value at offset `x`.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        match self {
+            Self::Box => f64::from(x.abs() <= 0.5),
+            Self::Tent { radius } => (1.0 - x.abs() / radius).max(0.0),
+            Self::Gaussian { stddev } => {
+                let alpha = -1.0 / (2.0 * stddev * stddev);
+                let r = 4.0 * stddev;
+                ((alpha * x * x).exp() - (alpha * r * r).exp()).max(0.0)
+            }
+        }
+    }
+
+    /// Mitsuba plugin name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Box => "box",
+            Self::Tent { .. } => "tent",
+            Self::Gaussian { .. } => "gaussian",
+        }
+    }
+}
+
+/// Film settings (`<film type="hdrfilm">`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilmSpec {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Reconstruction filter.
+    pub filter: Filter,
+}
+
+/// A rectangle of accumulated, filter-weighted samples: `(Σ w L, Σ w)` per pixel.
+#[derive(Debug, Clone)]
+pub struct Block {
+    /// Left edge (may be negative: the margin for the filter).
+    pub x0: i64,
+    /// Top edge.
+    pub y0: i64,
+    /// Width.
+    pub w: usize,
+    /// Height.
+    pub h: usize,
+    /// `[r, g, b, weight]` per pixel, row-major.
+    pub data: Vec<[f64; 4]>,
+}
+
+impl Block {
+    /// An empty block covering pixels `[x0, x0+w) × [y0, y0+h)`.
+    pub fn new(x0: i64, y0: i64, w: usize, h: usize) -> Self {
+        Self {
+            x0,
+            y0,
+            w,
+            h,
+            data: vec![[0.0; 4]; w * h],
+        }
+    }
+
+    /// Splats radiance `l` at continuous film position `(px, py)` (pixels).
+    #[inline]
+    pub fn splat(&mut self, filter: &Filter, px: f64, py: f64, l: [f64; 3]) {
+        let r = filter.radius();
+        let (xa, xb) = ((px - 0.5 - r).ceil() as i64, (px - 0.5 + r).floor() as i64);
+        let (ya, yb) = ((py - 0.5 - r).ceil() as i64, (py - 0.5 + r).floor() as i64);
+        for y in ya.max(self.y0)..=yb.min(self.y0 + self.h as i64 - 1) {
+            let wy = filter.eval(y as f64 + 0.5 - py);
+            if wy == 0.0 {
+                continue;
+            }
+            for x in xa.max(self.x0)..=xb.min(self.x0 + self.w as i64 - 1) {
+                let w = wy * filter.eval(x as f64 + 0.5 - px);
+                if w == 0.0 {
+                    continue;
+                }
+                let cell = &mut self.data[(y - self.y0) as usize * self.w + (x - self.x0) as usize];
+                cell[0] += w * l[0];
+                cell[1] += w * l[1];
+                cell[2] += w * l[2];
+                cell[3] += w;
+            }
+        }
+    }
+
+    /// Adds `other` (which must lie within this block's rows/columns where they overlap).
+    pub fn add(&mut self, other: &Block) {
+        for oy in 0..other.h {
+            let y = other.y0 + oy as i64;
+            if y < self.y0 || y >= self.y0 + self.h as i64 {
+                continue;
+            }
+            for ox in 0..other.w {
+                let x = other.x0 + ox as i64;
+                if x < self.x0 || x >= self.x0 + self.w as i64 {
+                    continue;
+                }
+                let src = other.data[oy * other.w + ox];
+                let dst = &mut self.data[(y - self.y0) as usize * self.w + (x - self.x0) as usize];
+                for c in 0..4 {
+                    dst[c] += src[c];
+                }
+            }
+        }
+    }
+
+    /// The normalised image `Σ w L / Σ w` (zero where no weight arrived).
+    pub fn resolve(&self) -> Vec<[f64; 3]> {
+        self.data
+            .iter()
+            .map(|c| {
+                if c[3] > 0.0 {
+                    [c[0] / c[3], c[1] / c[3], c[2] / c[3]]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_filter_keeps_samples_in_their_pixel() {
+        let mut b = Block::new(0, 0, 3, 3);
+        b.splat(&Filter::Box, 1.3, 1.7, [2.0, 0.0, 0.0]);
+        let img = b.resolve();
+        assert_eq!(img[4], [2.0, 0.0, 0.0]);
+        assert_eq!(b.data.iter().filter(|c| c[3] > 0.0).count(), 1);
+    }
+
+    #[test]
+    fn filters_are_normalisable_and_vanish_at_their_radius() {
+        for f in [
+            Filter::Tent { radius: 1.0 },
+            Filter::Gaussian { stddev: 0.5 },
+        ] {
+            assert_eq!(f.eval(f.radius()), 0.0);
+            assert!(f.eval(0.0) > 0.0 && f.eval(0.3) < f.eval(0.0));
+        }
+        // A constant image stays constant under any filter.
+        for f in [
+            Filter::Box,
+            Filter::Tent { radius: 1.0 },
+            Filter::Gaussian { stddev: 0.5 },
+        ] {
+            let mut b = Block::new(-2, -2, 9, 9);
+            for i in 0..400 {
+                let (x, y) = (0.013 * i as f64 % 5.0, 0.029 * i as f64 % 5.0);
+                b.splat(&f, x, y, [1.0; 3]);
+            }
+            for (i, v) in b.resolve().iter().enumerate() {
+                if b.data[i][3] > 0.0 {
+                    assert!((v[0] - 1.0).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}

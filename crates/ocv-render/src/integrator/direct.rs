@@ -1,0 +1,139 @@
+//! `direct`: direct illumination with Mitsuba 3's semantics (src/integrators/direct.cpp).
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `emitter_samples` | integer | 1 (or `shading_samples`) |
+//! | `bsdf_samples` | integer | 1 (or `shading_samples`) |
+//! | `shading_samples` | integer | sets both |
+//! | `hide_emitters` | boolean | false |
+//!
+//! At the first hit: `emitter_samples` emitter samples (one emitter chosen uniformly per
+//! sample, visibility tested) and `bsdf_samples` BSDF samples, combined with the power
+//! heuristic (β = 2) on densities scaled by the sample fractions, each weighted by
+//! 1/count; non-finite weights become 0. Camera rays that hit an emitter add its radiance.
+//!
+//! ```xml
+//! <integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>
+//! ```
+
+use crate::math::{Color, Ray};
+use crate::sampler::PixelSampler;
+use crate::scene::Scene;
+
+/// Settings of `direct`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DirectSettings {
+    /// Emitter samples per hit.
+    pub emitter_samples: u32,
+    /// BSDF samples per hit.
+    pub bsdf_samples: u32,
+    /// Do not show emitters seen directly by the camera.
+    pub hide_emitters: bool,
+}
+
+impl Default for DirectSettings {
+    fn default() -> Self {
+        Self {
+            emitter_samples: 1,
+            bsdf_samples: 1,
+            hide_emitters: false,
+        }
+    }
+}
+
+fn power_heuristic(a: f64, b: f64) -> f64 {
+    let w = a * a / (a * a + b * b);
+    if w.is_finite() {
+        w
+    } else {
+        0.0
+    }
+}
+
+/// Radiance along `ray`.
+pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
+    let Some(si) = scene.intersect(ray) else {
+        return match (scene.environment, s.hide_emitters) {
+            (Some(e), false) => scene.emitters[e].eval(None, ray.d),
+            _ => Color::ZERO,
+        };
+    };
+    let info = &scene.shapes[si.shape];
+    let mut result = Color::ZERO;
+    if let (Some(e), false) = (info.emitter, s.hide_emitters) {
+        result += scene.emitters[e].eval(Some(&si.sp), ray.d);
+    }
+    let total = f64::from(s.emitter_samples + s.bsdf_samples);
+    if total == 0.0 {
+        return result;
+    }
+    let (frac_bsdf, frac_lum) = (
+        f64::from(s.bsdf_samples) / total,
+        f64::from(s.emitter_samples) / total,
+    );
+    let bsdf = &scene.bsdfs[info.bsdf];
+    let uv = si.sp.uv;
+    let wo = si.frame.to_local(-ray.d);
+    let n_emitters = scene.emitters.len();
+
+    if n_emitters > 0 {
+        let select_pdf = 1.0 / n_emitters as f64;
+        for _ in 0..s.emitter_samples {
+            // Mitsuba draws one 2-D sample and reuses it for selection and position.
+            let mut u = sampler.next_2d();
+            let idx = ((u[0] * n_emitters as f64) as usize).min(n_emitters - 1);
+            u[0] = (u[0] * n_emitters as f64 - idx as f64).clamp(0.0, 1.0 - f64::EPSILON);
+            let emitter = &scene.emitters[idx];
+            let Some(ds) = emitter.sample_direction(&scene.geometry, si.sp.p, u) else {
+                continue;
+            };
+            if ds.weight.is_black() || !scene.unoccluded(si.sp.p, si.sp.ng, ds.d, ds.dist) {
+                continue;
+            }
+            let pdf = ds.pdf * select_pdf;
+            let value = ds.weight / select_pdf;
+            let wi = si.frame.to_local(ds.d);
+            let f = bsdf.eval(uv, wo, wi);
+            let mis = if ds.delta {
+                1.0
+            } else {
+                power_heuristic(pdf * frac_lum, bsdf.pdf(uv, wo, wi) * frac_bsdf)
+            };
+            result += f * value * (mis / f64::from(s.emitter_samples));
+        }
+    }
+
+    for _ in 0..s.bsdf_samples {
+        let u1 = sampler.next_1d();
+        let u2 = sampler.next_2d();
+        let Some(bs) = bsdf.sample(uv, wo, u1, u2) else {
+            continue;
+        };
+        let d = si.frame.to_world(bs.wi);
+        let ray2 = Scene::spawn_ray(si.sp.p, si.sp.ng, d);
+        let (emitter, hit) = match scene.intersect(&ray2) {
+            Some(h) => match scene.shapes[h.shape].emitter {
+                Some(e) => (e, Some(h)),
+                None => continue,
+            },
+            None => match scene.environment {
+                Some(e) => (e, None),
+                None => continue,
+            },
+        };
+        let em = &scene.emitters[emitter];
+        let le = em.eval(hit.as_ref().map(|h| &h.sp), d);
+        if le.is_black() {
+            continue;
+        }
+        let emitter_pdf = if bs.delta {
+            0.0
+        } else {
+            em.pdf_direction(&scene.geometry, si.sp.p, d, hit.as_ref().map(|h| &h.sp))
+                / n_emitters as f64
+        };
+        let mis = power_heuristic(bs.pdf * frac_bsdf, emitter_pdf * frac_lum);
+        result += bs.weight * le * (mis / f64::from(s.bsdf_samples));
+    }
+    result
+}

@@ -1,0 +1,112 @@
+//! Rendering an image: 16×16 tiles in parallel (rayon), each sample's random numbers a
+//! pure function of (seed, pixel, sample, dimension), tiles merged in a fixed order — so
+//! the image is bit-identical for any thread count.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use crate::film::Block;
+use crate::image::Image;
+use crate::sampler::PixelSampler;
+use crate::scene::Scene;
+
+/// Tile edge in pixels.
+pub const TILE: usize = 16;
+
+/// What a render did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderStats {
+    /// Camera samples taken.
+    pub samples: u64,
+    /// Samples whose radiance was NaN or infinite (dropped).
+    pub invalid: u64,
+}
+
+/// Renders `scene` with `threads` worker threads (0: all cores), reporting progress as
+/// `(tiles done, tiles total)`. `stream` separates independent renders of one scene
+/// (different random numbers with the same seed).
+pub fn render(
+    scene: &Scene,
+    threads: usize,
+    stream: u64,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Image, RenderStats), String> {
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let tiles: Vec<(usize, usize)> = (0..h.div_ceil(TILE))
+        .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty)))
+        .collect();
+    let done = AtomicUsize::new(0);
+    let total = tiles.len();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+    let blocks: Vec<(Block, RenderStats)> = pool.install(|| {
+        tiles
+            .par_iter()
+            .map(|&(tx, ty)| {
+                let r = render_tile(scene, tx, ty, stream);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                r
+            })
+            .collect()
+    });
+    let mut film = Block::new(0, 0, w, h);
+    let mut stats = RenderStats {
+        samples: 0,
+        invalid: 0,
+    };
+    for (b, s) in &blocks {
+        film.add(b);
+        stats.samples += s.samples;
+        stats.invalid += s.invalid;
+    }
+    Ok((
+        Image {
+            width: w,
+            height: h,
+            data: film.resolve(),
+        },
+        stats,
+    ))
+}
+
+fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, RenderStats) {
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let filter = scene.film.filter;
+    let margin = filter.radius().ceil() as usize + 1;
+    let (x0, y0) = (tx * TILE, ty * TILE);
+    let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+    let mut block = Block::new(
+        x0 as i64 - margin as i64,
+        y0 as i64 - margin as i64,
+        x1 - x0 + 2 * margin,
+        y1 - y0 + 2 * margin,
+    );
+    let spp = scene.sampler.sample_count;
+    let mut stats = RenderStats {
+        samples: 0,
+        invalid: 0,
+    };
+    let (fw, fh) = (w as f64, h as f64);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let pixel = (y * w + x) as u64;
+            for s in 0..spp {
+                let mut sampler = PixelSampler::new(&scene.sampler, pixel, s, stream);
+                let u = sampler.next_2d();
+                let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
+                let ray = scene.camera.ray(px / fw, py / fh);
+                let l = scene.integrator.li(scene, &ray, &mut sampler);
+                stats.samples += 1;
+                if !l.is_finite() {
+                    stats.invalid += 1;
+                    continue;
+                }
+                block.splat(&filter, px, py, l.to_array());
+            }
+        }
+    }
+    (block, stats)
+}

@@ -1,0 +1,762 @@
+//! Stage 3 of loading: resolved nodes → scene objects.
+//!
+//! Registries (one line per plugin) live in the `match`es of `shape`, `bsdf`, `texture`,
+//! `emitter` and `integrator`. Every property a plugin does not read is an error.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use super::props::{transform_of, Props};
+use super::resolve::{resolve, Params};
+use super::source::{SceneError, SceneResult};
+use super::xml::{parse_file, parse_str, Attr, Node};
+use super::{Scene, ShapeInfo};
+use crate::accel::ObvhsBvh;
+use crate::bsdf::conductor::Ior;
+use crate::bsdf::microfacet::{Kind, Microfacet};
+use crate::bsdf::{Bsdf, Conductor, Diffuse, RoughConductor, TwoSided};
+use crate::camera::{FovAxis, Perspective};
+use crate::emitter::{AreaLight, ConstantLight, Emitter, PointLight};
+use crate::film::{FilmSpec, Filter};
+use crate::integrator::{DirectSettings, IntegratorSpec};
+use crate::math::{Color, Transform, Vec3};
+use crate::sampler::{SamplerKind, SamplerSpec};
+use crate::shape::mesh::{Mesh, MeshData};
+use crate::shape::{obj, ply, primitives, Disk, Geometry, Sphere};
+use crate::texture::Texture;
+
+/// What the command line adds to or overrides in a scene.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// `-D name=value`.
+    pub params: Params,
+    /// `--integrator TYPE` with `--param name=value`: replaces the scene's integrator.
+    pub integrator: Option<(String, Vec<(String, String)>)>,
+    /// `--spp`.
+    pub spp: Option<u32>,
+    /// `--width`.
+    pub width: Option<u32>,
+    /// `--height`.
+    pub height: Option<u32>,
+    /// `--seed`.
+    pub seed: Option<u64>,
+}
+
+/// Loads a scene file.
+pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Scene> {
+    let root = parse_file(path)?;
+    build(path, root, opts)
+}
+
+/// Loads a scene from text (`path` names it in messages and anchors relative paths).
+pub fn load_str(path: &Path, text: &str, opts: &LoadOptions) -> SceneResult<Scene> {
+    let root = parse_str(path, text.to_string())?;
+    build(path, root, opts)
+}
+
+fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
+    let root = resolve(root, &opts.params)?;
+    let mut ids = HashMap::new();
+    collect_ids(&root, &mut ids);
+    let mut l = Loader {
+        ids,
+        bsdf_by_id: HashMap::new(),
+        bsdfs: Vec::new(),
+        geometry: Vec::new(),
+        shapes: Vec::new(),
+        emitters: Vec::new(),
+        environment: None,
+    };
+    let (mut sensor, mut integrator) = (None, None);
+    for child in &root.children {
+        match child.tag.as_str() {
+            "shape" => l.shape(child)?,
+            "sensor" => {
+                if sensor.replace(child).is_some() {
+                    return Err(SceneError::at(&child.loc, "a second <sensor>")
+                        .hint("ocv renders one sensor per scene; remove the others"));
+                }
+            }
+            "integrator" => {
+                if integrator.replace(child).is_some() {
+                    return Err(SceneError::at(&child.loc, "a second <integrator>"));
+                }
+            }
+            "emitter" => l.top_emitter(child)?,
+            // Referenced by id and instantiated where used; check the type now.
+            "bsdf" => {
+                if child.attr("id").is_none() {
+                    l.bsdf(child)?;
+                } else {
+                    known_type(child, BSDF_TYPES)?;
+                }
+            }
+            "texture" => {
+                known_type(child, TEXTURE_TYPES)?;
+            }
+            other => return Err(SceneError::at(
+                &child.loc,
+                format!("unsupported element <{other}> in <scene>"),
+            )
+            .hint(
+                "supported: shape, bsdf, texture, emitter, sensor, integrator, default, include",
+            )),
+        }
+    }
+    let (camera, film, mut sampler) = match sensor {
+        Some(s) => sensor_of(s, opts)?,
+        None => default_sensor(opts),
+    };
+    if let Some(seed) = opts.seed {
+        sampler.seed = seed;
+    }
+    let integrator = match &opts.integrator {
+        Some((kind, params)) => {
+            let synthetic = cli_node(&root, kind, params);
+            integrator_of(&synthetic)?
+        }
+        None => match integrator {
+            Some(n) => integrator_of(n)?,
+            None => IntegratorSpec::Direct(DirectSettings::default()),
+        },
+    };
+    let accel = Box::new(ObvhsBvh::build(&l.geometry));
+    Ok(Scene {
+        path: path.to_path_buf(),
+        geometry: l.geometry,
+        shapes: l.shapes,
+        bsdfs: l.bsdfs,
+        emitters: l.emitters,
+        environment: l.environment,
+        camera,
+        film,
+        sampler,
+        integrator,
+        accel,
+    })
+}
+
+/// An `<integrator>` node made from the command line, located at the scene root.
+fn cli_node(root: &Node, kind: &str, params: &[(String, String)]) -> Node {
+    let loc = root.loc.clone();
+    let attr = |name: &str, value: &str| Attr {
+        name: name.into(),
+        value: value.into(),
+        loc: loc.clone(),
+    };
+    Node {
+        tag: "integrator".into(),
+        attrs: vec![attr("type", kind)],
+        children: params
+            .iter()
+            .map(|(k, v)| Node {
+                tag: "cli".into(),
+                attrs: vec![attr("name", k), attr("value", v)],
+                children: Vec::new(),
+                loc: loc.clone(),
+            })
+            .collect(),
+        loc,
+    }
+}
+
+fn collect_ids<'a>(n: &'a Node, ids: &mut HashMap<String, &'a Node>) {
+    if n.tag != "ref" {
+        if let Some(id) = n.attr("id") {
+            ids.insert(id.value.clone(), n);
+        }
+    }
+    for c in &n.children {
+        collect_ids(c, ids);
+    }
+}
+
+const SHAPE_TYPES: &[&str] = &["obj", "ply", "rectangle", "cube", "sphere", "disk"];
+const BSDF_TYPES: &[&str] = &["diffuse", "twosided", "conductor", "roughconductor"];
+const TEXTURE_TYPES: &[&str] = &["checkerboard"];
+const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
+const INTEGRATOR_TYPES: &[&str] = &["direct"];
+
+fn known_type<'a>(n: &'a Node, types: &[&str]) -> SceneResult<&'a str> {
+    let t = n.required("type")?;
+    if types.contains(&t.value.as_str()) {
+        Ok(&t.value)
+    } else {
+        Err(
+            SceneError::at(&t.loc, format!("unknown {} type \"{}\"", n.tag, t.value))
+                .hint(format!("supported {} types: {}", n.tag, types.join(", "))),
+        )
+    }
+}
+
+struct Loader<'a> {
+    ids: HashMap<String, &'a Node>,
+    bsdf_by_id: HashMap<String, usize>,
+    bsdfs: Vec<Bsdf>,
+    geometry: Vec<Geometry>,
+    shapes: Vec<ShapeInfo>,
+    emitters: Vec<Emitter>,
+    environment: Option<usize>,
+}
+
+impl<'a> Loader<'a> {
+    /// The node a `<ref>` points at (ids were checked by the resolver), with the tag it must have.
+    fn deref(&self, n: &'a Node, tag: &str) -> SceneResult<&'a Node> {
+        if n.tag != "ref" {
+            return Ok(n);
+        }
+        let id = n.required("id")?;
+        let target = self.ids.get(&id.value).copied().ok_or_else(|| {
+            SceneError::at(&id.loc, format!("<ref> to unknown id \"{}\"", id.value))
+        })?;
+        if target.tag != tag {
+            return Err(SceneError::at(
+                &id.loc,
+                format!(
+                    "\"{}\" is a <{}>, but a <{tag}> is expected here",
+                    id.value, target.tag
+                ),
+            ));
+        }
+        Ok(target)
+    }
+
+    fn shape(&mut self, n: &'a Node) -> SceneResult<()> {
+        let kind = known_type(n, SHAPE_TYPES)?;
+        let mut p = Props::new(n)?;
+        let to_world = p.transform("to_world")?;
+        let flip = p.bool("flip_normals", false)?;
+        let geometry = match kind {
+            "obj" | "ply" => {
+                let face_normals = p.bool("face_normals", false)?;
+                let flip_tex = p.bool("flip_tex_coords", kind == "obj")?;
+                let (file, fnode) = p.string("filename")?.ok_or_else(|| {
+                    SceneError::at(
+                        &n.loc,
+                        format!("a {kind} shape needs a \"filename\" string"),
+                    )
+                })?;
+                let data = read_mesh(kind, &file, fnode, flip_tex)?;
+                Geometry::Mesh(Mesh::new(data, &to_world, flip, face_normals))
+            }
+            "rectangle" => {
+                Geometry::Mesh(Mesh::new(primitives::rectangle(), &to_world, flip, true))
+            }
+            "cube" => Geometry::Mesh(Mesh::new(primitives::cube(), &to_world, flip, true)),
+            "sphere" => {
+                let center = p.vec3("center", Vec3::ZERO)?;
+                let radius = p.float("radius", 1.0)?;
+                if radius <= 0.0 {
+                    return Err(SceneError::at(
+                        &n.loc,
+                        format!("sphere radius must be > 0, got {radius}"),
+                    ));
+                }
+                // Mitsuba: to_world applies to the unit sphere placed by center/radius.
+                let c = to_world.point(center);
+                let r = radius * to_world.vector(Vec3::new(1.0, 0.0, 0.0)).length();
+                Geometry::Sphere(Sphere {
+                    center: c,
+                    radius: r,
+                    flip,
+                })
+            }
+            "disk" => Geometry::Disk(Disk::new(to_world, flip)),
+            _ => unreachable_type(n)?,
+        };
+        if !(geometry.area() > 0.0 && geometry.area().is_finite()) {
+            return Err(SceneError::at(
+                &n.loc,
+                format!("the {kind} shape has zero or non-finite area"),
+            )
+            .hint("check its to_world transform and its file"));
+        }
+        let mut bsdf = None;
+        let mut emitter = None;
+        for obj in p.objects(&["bsdf", "emitter"]) {
+            let target = self.deref(
+                obj,
+                if obj.tag == "ref" {
+                    self.ids
+                        .get(&obj.required("id")?.value)
+                        .map_or("bsdf", |t| t.tag.as_str())
+                } else {
+                    &obj.tag
+                },
+            )?;
+            match target.tag.as_str() {
+                "bsdf" => {
+                    if bsdf.is_some() {
+                        return Err(SceneError::at(&obj.loc, "a shape can have only one BSDF"));
+                    }
+                    bsdf = Some(self.bsdf(target)?);
+                }
+                "emitter" => {
+                    if emitter.is_some() {
+                        return Err(SceneError::at(
+                            &obj.loc,
+                            "a shape can have only one emitter",
+                        ));
+                    }
+                    emitter = Some(target);
+                }
+                other => {
+                    return Err(SceneError::at(
+                        &obj.loc,
+                        format!("a shape cannot hold a <{other}>"),
+                    ))
+                }
+            }
+        }
+        p.finish()?;
+        let bsdf = match bsdf {
+            Some(b) => b,
+            None => {
+                self.bsdfs.push(Bsdf::Diffuse(Diffuse {
+                    reflectance: Texture::Constant(Color::splat(0.5)),
+                }));
+                self.bsdfs.len() - 1
+            }
+        };
+        let shape_index = self.geometry.len();
+        let emitter = match emitter {
+            Some(e) => {
+                let t = known_type(e, EMITTER_TYPES)?;
+                if t != "area" {
+                    return Err(SceneError::at(
+                        &e.loc,
+                        format!("a shape can only hold an \"area\" emitter, not \"{t}\""),
+                    ));
+                }
+                let mut ep = Props::new(e)?;
+                let radiance = ep.color_opt("radiance")?.ok_or_else(|| {
+                    SceneError::at(&e.loc, "an area emitter needs a \"radiance\"")
+                })?;
+                ep.finish()?;
+                self.emitters.push(Emitter::Area(AreaLight {
+                    shape: shape_index,
+                    radiance,
+                }));
+                Some(self.emitters.len() - 1)
+            }
+            None => None,
+        };
+        self.geometry.push(geometry);
+        self.shapes.push(ShapeInfo {
+            kind: static_name(SHAPE_TYPES, kind),
+            id: n.attr("id").map(|a| a.value.clone()),
+            bsdf,
+            emitter,
+        });
+        Ok(())
+    }
+
+    fn bsdf(&mut self, n: &'a Node) -> SceneResult<usize> {
+        let n = self.deref(n, "bsdf")?;
+        let id = n.attr("id").map(|a| a.value.clone());
+        if let Some(i) = id.as_ref().and_then(|id| self.bsdf_by_id.get(id)) {
+            return Ok(*i);
+        }
+        let b = self.bsdf_value(n)?;
+        self.bsdfs.push(b);
+        let i = self.bsdfs.len() - 1;
+        if let Some(id) = id {
+            self.bsdf_by_id.insert(id, i);
+        }
+        Ok(i)
+    }
+
+    fn bsdf_value(&mut self, n: &'a Node) -> SceneResult<Bsdf> {
+        let n = self.deref(n, "bsdf")?;
+        let kind = known_type(n, BSDF_TYPES)?;
+        let mut p = Props::new(n)?;
+        let b = match kind {
+            "diffuse" => Bsdf::Diffuse(Diffuse {
+                reflectance: self.texture(&mut p, "reflectance", Color::splat(0.5))?,
+            }),
+            "twosided" => {
+                let children = p.objects(&["bsdf"]);
+                let inner: Vec<Bsdf> = children
+                    .iter()
+                    .map(|c| self.bsdf_value(c))
+                    .collect::<SceneResult<_>>()?;
+                match inner.len() {
+                    1 => Bsdf::TwoSided(TwoSided {
+                        front: Box::new(inner[0].clone()),
+                        back: Box::new(inner[0].clone()),
+                    }),
+                    2 => Bsdf::TwoSided(TwoSided {
+                        front: Box::new(inner[0].clone()),
+                        back: Box::new(inner[1].clone()),
+                    }),
+                    k => {
+                        return Err(SceneError::at(
+                            &n.loc,
+                            format!("twosided needs 1 or 2 nested BSDFs, got {k}"),
+                        ))
+                    }
+                }
+            }
+            "conductor" => Bsdf::Conductor(Conductor {
+                ior: ior(&mut p)?,
+                specular_reflectance: self.texture(&mut p, "specular_reflectance", Color::ONE)?,
+            }),
+            "roughconductor" => {
+                let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
+                let (au, av) = if p.has("alpha_u") || p.has("alpha_v") {
+                    (p.float_required("alpha_u")?, p.float_required("alpha_v")?)
+                } else {
+                    let a = p.float("alpha", 0.1)?;
+                    (a, a)
+                };
+                if au < 0.0 || av < 0.0 {
+                    return Err(SceneError::at(&n.loc, "roughness alpha must be >= 0"));
+                }
+                let distribution = Microfacet {
+                    kind: if dist == "ggx" {
+                        Kind::Ggx
+                    } else {
+                        Kind::Beckmann
+                    },
+                    alpha_u: au.max(1e-4),
+                    alpha_v: av.max(1e-4),
+                    sample_visible: p.bool("sample_visible", true)?,
+                };
+                Bsdf::RoughConductor(RoughConductor {
+                    distribution,
+                    ior: ior(&mut p)?,
+                    specular_reflectance: self.texture(
+                        &mut p,
+                        "specular_reflectance",
+                        Color::ONE,
+                    )?,
+                })
+            }
+            _ => unreachable_type(n)?,
+        };
+        p.finish()?;
+        Ok(b)
+    }
+
+    /// A colour-valued parameter that may also be a texture (nested or by `<ref name>`).
+    fn texture(&mut self, p: &mut Props<'a>, name: &str, default: Color) -> SceneResult<Texture> {
+        let Some(n) = p.get(name) else {
+            return Ok(Texture::Constant(default));
+        };
+        match n.tag.as_str() {
+            "texture" | "ref" => {
+                let t = self.deref(n, "texture")?;
+                let kind = known_type(t, TEXTURE_TYPES)?;
+                let mut tp = Props::new(t)?;
+                let tex = match kind {
+                    "checkerboard" => Texture::Checkerboard {
+                        color0: tp.color("color0", Color::splat(0.4))?,
+                        color1: tp.color("color1", Color::splat(0.2))?,
+                        to_uv: tp.transform("to_uv")?,
+                    },
+                    _ => unreachable_type(t)?,
+                };
+                tp.finish()?;
+                Ok(tex)
+            }
+            _ => Ok(Texture::Constant(super::props::color_of(n, name)?)),
+        }
+    }
+
+    fn top_emitter(&mut self, n: &'a Node) -> SceneResult<()> {
+        let kind = known_type(n, EMITTER_TYPES)?;
+        let mut p = Props::new(n)?;
+        let e = match kind {
+            "point" => {
+                let to_world = p.transform("to_world")?;
+                let position = p
+                    .vec3_opt("position")?
+                    .unwrap_or_else(|| to_world.point(Vec3::ZERO));
+                Emitter::Point(PointLight {
+                    position,
+                    intensity: p.color("intensity", Color::ONE)?,
+                })
+            }
+            "constant" => {
+                if self.environment.is_some() {
+                    return Err(SceneError::at(&n.loc, "a second environment emitter")
+                        .hint("a scene can have one environment"));
+                }
+                self.environment = Some(self.emitters.len());
+                Emitter::Constant(ConstantLight {
+                    radiance: p.color("radiance", Color::ONE)?,
+                })
+            }
+            _ => {
+                return Err(
+                    SceneError::at(&n.loc, "an area emitter must be nested in a <shape>")
+                        .hint("move it inside the shape that emits"),
+                );
+            }
+        };
+        p.finish()?;
+        self.emitters.push(e);
+        Ok(())
+    }
+}
+
+fn unreachable_type<T>(n: &Node) -> SceneResult<T> {
+    Err(SceneError::at(
+        &n.loc,
+        format!("unsupported <{}> type", n.tag),
+    ))
+}
+
+fn static_name(names: &[&'static str], s: &str) -> &'static str {
+    names.iter().find(|n| **n == s).copied().unwrap_or("?")
+}
+
+fn ior(p: &mut Props<'_>) -> SceneResult<Ior> {
+    let material = p.string("material")?;
+    let eta = p.color_opt("eta")?;
+    let k = p.color_opt("k")?;
+    match (eta, k, material) {
+        (Some(eta), Some(k), _) => Ok(Ior::Complex { eta, k }),
+        (Some(_), None, _) | (None, Some(_), _) => Err(SceneError::at(&p.node().loc, "give both \"eta\" and \"k\" for a conductor")),
+        (None, None, None) => Ok(Ior::None),
+        (None, None, Some((m, node))) if m == "none" => {
+            let _ = node;
+            Ok(Ior::None)
+        }
+        (None, None, Some((m, node))) => Err(SceneError::at(&node.loc, format!("conductor material preset \"{m}\" is not supported yet"))
+            .hint("give the complex index of refraction as <rgb name=\"eta\" .../> and <rgb name=\"k\" .../>, or use material \"none\"")),
+    }
+}
+
+fn read_mesh(kind: &str, file: &str, fnode: &Node, flip_tex: bool) -> SceneResult<MeshData> {
+    let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
+    let path = fnode.loc.dir().join(file);
+    let bytes = std::fs::read(&path).map_err(|e| {
+        SceneError::at(loc, format!("cannot read mesh {}: {e}", path.display()))
+            .hint("mesh paths are relative to the scene file")
+    })?;
+    let shown = path.display();
+    match kind {
+        "obj" => {
+            let text = String::from_utf8_lossy(&bytes);
+            obj::parse(&text, flip_tex)
+                .map_err(|(line, m)| SceneError::at(loc, format!("{shown}:{line}: {m}")))
+        }
+        _ => ply::parse(&bytes)
+            .map(|mut d| {
+                if flip_tex {
+                    for uv in &mut d.uvs {
+                        uv[1] = 1.0 - uv[1];
+                    }
+                }
+                d
+            })
+            .map_err(|(w, m)| {
+                let at = match w {
+                    ply::PlyWhere::Line(l) => format!("{shown}:{l}"),
+                    ply::PlyWhere::Byte(b) => format!("{shown} (byte {b})"),
+                };
+                SceneError::at(loc, format!("{at}: {m}"))
+            }),
+    }
+}
+
+fn default_sensor(opts: &LoadOptions) -> (Perspective, FilmSpec, SamplerSpec) {
+    let (w, h) = (opts.width.unwrap_or(768), opts.height.unwrap_or(576));
+    (
+        Perspective::new(
+            Transform::IDENTITY,
+            39.3077,
+            FovAxis::X,
+            w,
+            h,
+            0.01,
+            10000.0,
+        ),
+        FilmSpec {
+            width: w,
+            height: h,
+            filter: Filter::Gaussian { stddev: 0.5 },
+        },
+        SamplerSpec {
+            kind: SamplerKind::Independent,
+            sample_count: opts.spp.unwrap_or(4),
+            seed: 0,
+        },
+    )
+}
+
+fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec, SamplerSpec)> {
+    let t = n.required("type")?;
+    if t.value != "perspective" {
+        return Err(
+            SceneError::at(&t.loc, format!("unknown sensor type \"{}\"", t.value))
+                .hint("supported sensor types: perspective"),
+        );
+    }
+    let mut p = Props::new(n)?;
+    let fov = p.float_required("fov")?;
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(SceneError::at(
+            &n.loc,
+            format!("fov must be in (0, 180) degrees, got {fov}"),
+        ));
+    }
+    let axis = match p.choice(
+        "fov_axis",
+        "x",
+        &["x", "y", "diagonal", "smaller", "larger"],
+    )? {
+        "y" => FovAxis::Y,
+        "diagonal" => FovAxis::Diagonal,
+        "smaller" => FovAxis::Smaller,
+        "larger" => FovAxis::Larger,
+        _ => FovAxis::X,
+    };
+    let to_world = match p.get("to_world") {
+        Some(tn) if tn.tag == "transform" => transform_of(tn)?,
+        Some(tn) => return Err(SceneError::at(&tn.loc, "to_world must be a <transform>")),
+        None => Transform::IDENTITY,
+    };
+    let near = p.float("near_clip", 0.01)?;
+    let far = p.float("far_clip", 10000.0)?;
+    if !(near > 0.0 && far > near) {
+        return Err(SceneError::at(
+            &n.loc,
+            format!("clip planes must satisfy 0 < near_clip < far_clip, got {near} and {far}"),
+        ));
+    }
+    let mut film = FilmSpec {
+        width: 768,
+        height: 576,
+        filter: Filter::Gaussian { stddev: 0.5 },
+    };
+    let mut sampler = SamplerSpec {
+        kind: SamplerKind::Independent,
+        sample_count: 4,
+        seed: 0,
+    };
+    for obj in p.objects(&["film", "sampler"]) {
+        match obj.tag.as_str() {
+            "film" => film = film_of(obj)?,
+            "sampler" => sampler = sampler_of(obj)?,
+            _ => {
+                return Err(SceneError::at(
+                    &obj.loc,
+                    format!("a sensor cannot hold <{}>", obj.tag),
+                ))
+            }
+        }
+    }
+    p.finish()?;
+    if let Some(w) = opts.width {
+        film.width = w;
+    }
+    if let Some(h) = opts.height {
+        film.height = h;
+    }
+    if let Some(s) = opts.spp {
+        sampler.sample_count = s;
+    }
+    let camera = Perspective::new(to_world, fov, axis, film.width, film.height, near, far);
+    Ok((camera, film, sampler))
+}
+
+fn film_of(n: &Node) -> SceneResult<FilmSpec> {
+    let t = n.required("type")?;
+    if t.value != "hdrfilm" {
+        return Err(
+            SceneError::at(&t.loc, format!("unknown film type \"{}\"", t.value))
+                .hint("supported film types: hdrfilm"),
+        );
+    }
+    let mut p = Props::new(n)?;
+    let width = p.int("width", 768, 1, 1 << 16)? as u32;
+    let height = p.int("height", 576, 1, 1 << 16)? as u32;
+    p.choice("file_format", "openexr", &["openexr", "exr"])?;
+    p.choice("pixel_format", "rgb", &["rgb", "rgba"])?;
+    p.choice("component_format", "float16", &["float16", "float32"])?;
+    p.bool("sample_border", false)?;
+    let mut filter = Filter::Gaussian { stddev: 0.5 };
+    for f in p.objects(&["rfilter"]) {
+        let kind = f.required("type")?;
+        let mut fp = Props::new(f)?;
+        filter = match kind.value.as_str() {
+            "box" => Filter::Box,
+            "tent" => Filter::Tent {
+                radius: fp.float("radius", 1.0)?,
+            },
+            "gaussian" => Filter::Gaussian {
+                stddev: fp.float("stddev", 0.5)?,
+            },
+            other => {
+                return Err(
+                    SceneError::at(&kind.loc, format!("unknown rfilter type \"{other}\""))
+                        .hint("supported: box, tent, gaussian"),
+                )
+            }
+        };
+        fp.finish()?;
+        if !(filter.radius() > 0.0 && filter.radius() <= 16.0) {
+            return Err(SceneError::at(
+                &f.loc,
+                "the filter radius must be in (0, 16] pixels",
+            ));
+        }
+    }
+    p.finish()?;
+    Ok(FilmSpec {
+        width,
+        height,
+        filter,
+    })
+}
+
+fn sampler_of(n: &Node) -> SceneResult<SamplerSpec> {
+    let t = n.required("type")?;
+    let kind = match t.value.as_str() {
+        "independent" => SamplerKind::Independent,
+        "stratified" => SamplerKind::Stratified,
+        other => {
+            return Err(
+                SceneError::at(&t.loc, format!("unknown sampler type \"{other}\""))
+                    .hint("supported sampler types: independent, stratified"),
+            )
+        }
+    };
+    let mut p = Props::new(n)?;
+    let sample_count = p.int("sample_count", 4, 1, 1 << 24)? as u32;
+    let seed = p.int("seed", 0, 0, i64::MAX)? as u64;
+    if kind == SamplerKind::Stratified {
+        p.bool("jitter", true)?;
+    }
+    p.finish()?;
+    Ok(SamplerSpec {
+        kind,
+        sample_count,
+        seed,
+    })
+}
+
+fn integrator_of(n: &Node) -> SceneResult<IntegratorSpec> {
+    let kind = known_type(n, INTEGRATOR_TYPES).map_err(|e| {
+        e.hint(format!(
+            "supported integrators: {}; override the scene's with --integrator TYPE",
+            INTEGRATOR_TYPES.join(", ")
+        ))
+    })?;
+    let mut p = Props::new(n)?;
+    let spec = match kind {
+        "direct" => {
+            let shading = p.int("shading_samples", 1, 0, 1 << 16)? as u32;
+            IntegratorSpec::Direct(DirectSettings {
+                emitter_samples: p.int("emitter_samples", i64::from(shading), 0, 1 << 16)? as u32,
+                bsdf_samples: p.int("bsdf_samples", i64::from(shading), 0, 1 << 16)? as u32,
+                hide_emitters: p.bool("hide_emitters", false)?,
+            })
+        }
+        _ => unreachable_type(n)?,
+    };
+    p.finish()?;
+    Ok(spec)
+}

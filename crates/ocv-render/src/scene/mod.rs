@@ -1,0 +1,125 @@
+//! Scenes: loading Mitsuba 3 XML in stages, and the loaded scene that integrators query.
+//!
+//! Stages: [`xml`] (text → located nodes), [`resolve`] (defaults, `$name`, includes, ids),
+//! [`load`] (nodes → objects, with [`props`] checking every property is known and used).
+
+pub mod load;
+pub mod props;
+pub mod resolve;
+pub mod source;
+pub mod xml;
+
+use std::path::PathBuf;
+
+use crate::accel::Intersector;
+use crate::bsdf::Bsdf;
+use crate::camera::Perspective;
+use crate::emitter::Emitter;
+use crate::film::FilmSpec;
+use crate::integrator::IntegratorSpec;
+use crate::math::{Frame, Ray, Vec3};
+use crate::sampler::SamplerSpec;
+use crate::shape::{Geometry, SurfacePoint};
+
+pub use load::{load_file, load_str, LoadOptions};
+pub use source::{SceneError, SceneResult};
+
+/// What a shape is made of and whether it emits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeInfo {
+    /// Mitsuba plugin name (`obj`, `rectangle`, ...).
+    pub kind: &'static str,
+    /// Its id, if any.
+    pub id: Option<String>,
+    /// Index into [`Scene::bsdfs`].
+    pub bsdf: usize,
+    /// Index into [`Scene::emitters`] of its area light.
+    pub emitter: Option<usize>,
+}
+
+/// A loaded scene.
+pub struct Scene {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// Geometry per shape.
+    pub geometry: Vec<Geometry>,
+    /// Material and emitter per shape.
+    pub shapes: Vec<ShapeInfo>,
+    /// BSDFs.
+    pub bsdfs: Vec<Bsdf>,
+    /// Emitters (area lights refer to their shape).
+    pub emitters: Vec<Emitter>,
+    /// Index of the environment emitter, if any.
+    pub environment: Option<usize>,
+    /// The camera.
+    pub camera: Perspective,
+    /// Film settings.
+    pub film: FilmSpec,
+    /// Sampler settings.
+    pub sampler: SamplerSpec,
+    /// The integrator to render with.
+    pub integrator: IntegratorSpec,
+    /// Ray intersection.
+    pub accel: Box<dyn Intersector>,
+}
+
+/// A ray's hit on a surface, with its shading frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interaction {
+    /// Distance along the ray.
+    pub t: f64,
+    /// The surface point.
+    pub sp: SurfacePoint,
+    /// Shape index.
+    pub shape: usize,
+    /// Shading frame (z = shading normal).
+    pub frame: Frame,
+}
+
+/// Relative offset of spawned rays from their surface.
+const RAY_EPSILON: f64 = 1e-7;
+
+impl Scene {
+    /// Nearest surface along `ray`.
+    pub fn intersect(&self, ray: &Ray) -> Option<Interaction> {
+        let hit = self.accel.intersect(&self.geometry, ray)?;
+        let shape = hit.shape as usize;
+        let sp = self.geometry[shape].surface(hit.prim as usize, ray, hit.t);
+        Some(Interaction {
+            t: hit.t,
+            sp,
+            shape,
+            frame: Frame::from_normal(sp.ns),
+        })
+    }
+
+    /// A ray leaving `p` (on a surface with geometric normal `ng`) along `d`, offset off the
+    /// surface to avoid self-intersection.
+    pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
+        let scale = RAY_EPSILON * (1.0 + p.x.abs().max(p.y.abs()).max(p.z.abs()));
+        let off = if ng.dot(d) >= 0.0 {
+            ng * scale
+        } else {
+            -ng * scale
+        };
+        Ray::new(p + off, d)
+    }
+
+    /// True when nothing blocks the segment from `p` (normal `ng`) along `d` for `dist`
+    /// (infinite: to the environment).
+    pub fn unoccluded(&self, p: Vec3, ng: Vec3, d: Vec3, dist: f64) -> bool {
+        let mut ray = Self::spawn_ray(p, ng, d);
+        if dist.is_finite() {
+            ray.t_max = dist * (1.0 - 1e-6) - RAY_EPSILON * (1.0 + dist);
+            if ray.t_max <= 0.0 {
+                return true;
+            }
+        }
+        !self.accel.occluded(&self.geometry, &ray)
+    }
+
+    /// Number of triangles over all meshes.
+    pub fn triangle_count(&self) -> usize {
+        self.geometry.iter().map(Geometry::triangle_count).sum()
+    }
+}

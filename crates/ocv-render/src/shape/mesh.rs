@@ -1,0 +1,203 @@
+//! Triangle meshes in world space, with Mitsuba's normal conventions.
+//!
+//! - Geometric normal of triangle (p0, p1, p2): `normalize((p1 − p0) × (p2 − p0))`.
+//! - Vertex normals given by the file are interpolated for shading; a mesh without them
+//!   gets smooth, angle-weighted vertex normals (as Mitsuba 3 computes them), unless
+//!   `face_normals` is set, which shades with the geometric normal.
+//! - `flip_normals` flips both.
+
+use super::SurfacePoint;
+use crate::math::{Ray, Transform, Vec3};
+use crate::sampling::{sample_discrete, square_to_triangle};
+
+/// A triangle mesh.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// Vertex positions (world space).
+    pub positions: Vec<Vec3>,
+    /// Vertex normals for shading (world space, unit), if any.
+    pub normals: Option<Vec<Vec3>>,
+    /// Texture coordinates per vertex, if any.
+    pub uvs: Option<Vec<[f64; 2]>>,
+    /// Triangles.
+    pub indices: Vec<[u32; 3]>,
+    /// Flip the normals (Mitsuba `flip_normals`).
+    pub flip: bool,
+    /// Running sum of triangle areas (for area sampling).
+    cdf: Vec<f64>,
+}
+
+/// Raw mesh data as read from a file, in object space.
+#[derive(Debug, Clone, Default)]
+pub struct MeshData {
+    /// Positions.
+    pub positions: Vec<Vec3>,
+    /// Vertex normals (may be empty).
+    pub normals: Vec<Vec3>,
+    /// Texture coordinates (may be empty).
+    pub uvs: Vec<[f64; 2]>,
+    /// Triangles.
+    pub indices: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// Builds a world-space mesh. Degenerate triangles are kept (they have zero area and
+    /// are never hit or sampled).
+    pub fn new(data: MeshData, to_world: &Transform, flip: bool, face_normals: bool) -> Self {
+        let positions: Vec<Vec3> = data.positions.iter().map(|p| to_world.point(*p)).collect();
+        let normals = if face_normals {
+            None
+        } else if !data.normals.is_empty() && data.normals.len() == positions.len() {
+            Some(
+                data.normals
+                    .iter()
+                    .map(|n| to_world.normal(*n).normalize())
+                    .collect(),
+            )
+        } else {
+            Some(smooth_normals(&positions, &data.indices))
+        };
+        let uvs = (data.uvs.len() == positions.len() && !data.uvs.is_empty()).then_some(data.uvs);
+        let mut cdf = Vec::with_capacity(data.indices.len());
+        let mut total = 0.0;
+        for tri in &data.indices {
+            let [a, b, c] = tri.map(|i| positions[i as usize]);
+            total += 0.5 * (b - a).cross(c - a).length();
+            cdf.push(total);
+        }
+        Self {
+            positions,
+            normals,
+            uvs,
+            indices: data.indices,
+            flip,
+            cdf,
+        }
+    }
+
+    /// Total area.
+    pub fn area(&self) -> f64 {
+        self.cdf.last().copied().unwrap_or(0.0)
+    }
+
+    #[inline]
+    fn vertices(&self, i: usize) -> [Vec3; 3] {
+        self.indices[i].map(|v| self.positions[v as usize])
+    }
+
+    /// Bounds of triangle `i`.
+    pub fn triangle_bounds(&self, i: usize) -> (Vec3, Vec3) {
+        let [a, b, c] = self.vertices(i);
+        (
+            a.zip(b, f64::min).zip(c, f64::min),
+            a.zip(b, f64::max).zip(c, f64::max),
+        )
+    }
+
+    /// Möller–Trumbore intersection with triangle `i`.
+    #[inline]
+    pub fn intersect_triangle(&self, i: usize, ray: &Ray, t_min: f64) -> Option<f64> {
+        let [p0, p1, p2] = self.vertices(i);
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let pv = ray.d.cross(e2);
+        let det = e1.dot(pv);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let tv = ray.o - p0;
+        let u = tv.dot(pv) * inv;
+        if !(0.0..=1.0).contains(&u) {
+            return None;
+        }
+        let qv = tv.cross(e1);
+        let v = ray.d.dot(qv) * inv;
+        if v < 0.0 || u + v > 1.0 {
+            return None;
+        }
+        let t = e2.dot(qv) * inv;
+        (t > t_min && t < ray.t_max).then_some(t)
+    }
+
+    fn barycentrics(&self, i: usize, p: Vec3) -> [f64; 3] {
+        let [a, b, c] = self.vertices(i);
+        let (v0, v1, v2) = (b - a, c - a, p - a);
+        let (d00, d01, d11) = (v0.dot(v0), v0.dot(v1), v1.dot(v1));
+        let (d20, d21) = (v2.dot(v0), v2.dot(v1));
+        let den = d00 * d11 - d01 * d01;
+        if den == 0.0 {
+            return [1.0, 0.0, 0.0];
+        }
+        let v = (d11 * d20 - d01 * d21) / den;
+        let w = (d00 * d21 - d01 * d20) / den;
+        [1.0 - v - w, v, w]
+    }
+
+    fn point_at(&self, i: usize, b: [f64; 3]) -> SurfacePoint {
+        let [a, bb, c] = self.vertices(i);
+        let p = a * b[0] + bb * b[1] + c * b[2];
+        let mut ng = (bb - a).cross(c - a).normalize();
+        let idx = self.indices[i].map(|v| v as usize);
+        let mut ns = match &self.normals {
+            Some(n) => {
+                let s = (n[idx[0]] * b[0] + n[idx[1]] * b[1] + n[idx[2]] * b[2]).normalize();
+                if s.length_squared() > 0.0 {
+                    s
+                } else {
+                    ng
+                }
+            }
+            None => ng,
+        };
+        if self.flip {
+            ng = -ng;
+            ns = -ns;
+        }
+        let uv = match &self.uvs {
+            Some(t) => {
+                let (t0, t1, t2) = (t[idx[0]], t[idx[1]], t[idx[2]]);
+                [
+                    t0[0] * b[0] + t1[0] * b[1] + t2[0] * b[2],
+                    t0[1] * b[0] + t1[1] * b[1] + t2[1] * b[2],
+                ]
+            }
+            None => [b[1], b[2]],
+        };
+        SurfacePoint { p, ng, ns, uv }
+    }
+
+    /// The surface point at distance `t` along `ray` on triangle `i`.
+    pub fn surface(&self, i: usize, ray: &Ray, t: f64) -> SurfacePoint {
+        let p = ray.at(t);
+        let b = self.barycentrics(i, p);
+        let mut sp = self.point_at(i, b);
+        sp.p = p;
+        sp
+    }
+
+    /// A point uniform by area.
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+        let (i, u0) = sample_discrete(&self.cdf, u[0]);
+        let b = square_to_triangle([u0, u[1]]);
+        self.point_at(i, [1.0 - b[0] - b[1], b[0], b[1]])
+    }
+}
+
+/// Angle-weighted smooth vertex normals.
+fn smooth_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut normals = vec![Vec3::ZERO; positions.len()];
+    for tri in indices {
+        let p = tri.map(|i| positions[i as usize]);
+        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+        if n.length_squared() == 0.0 {
+            continue;
+        }
+        for k in 0..3 {
+            let e1 = (p[(k + 1) % 3] - p[k]).normalize();
+            let e2 = (p[(k + 2) % 3] - p[k]).normalize();
+            let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
+            normals[tri[k] as usize] += n * angle;
+        }
+    }
+    normals.into_iter().map(Vec3::normalize).collect()
+}

@@ -1,0 +1,105 @@
+//! Shapes: triangle meshes (obj, ply, rectangle, cube) and analytic spheres and disks.
+//!
+//! Every shape can be intersected, sampled uniformly by area, and asked for the solid-angle
+//! density of sampling it from a reference point (for emitters on it).
+
+pub mod disk;
+pub mod mesh;
+pub mod obj;
+pub mod ply;
+pub mod primitives;
+pub mod sphere;
+
+use crate::math::{Ray, Vec3};
+
+pub use disk::Disk;
+pub use mesh::Mesh;
+pub use sphere::Sphere;
+
+/// A point on a surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// Position.
+    pub p: Vec3,
+    /// Geometric normal (unit, facing the shape's front side).
+    pub ng: Vec3,
+    /// Shading normal (unit).
+    pub ns: Vec3,
+    /// Texture coordinates.
+    pub uv: [f64; 2],
+}
+
+/// The geometry of one shape, in world space.
+#[derive(Debug, Clone)]
+pub enum Geometry {
+    /// A triangle mesh.
+    Mesh(Mesh),
+    /// An analytic sphere.
+    Sphere(Sphere),
+    /// An analytic disk.
+    Disk(Disk),
+}
+
+impl Geometry {
+    /// Number of BVH primitives.
+    pub fn primitive_count(&self) -> usize {
+        match self {
+            Self::Mesh(m) => m.indices.len(),
+            Self::Sphere(_) | Self::Disk(_) => 1,
+        }
+    }
+
+    /// World-space bounds of primitive `i`.
+    pub fn bounds(&self, i: usize) -> (Vec3, Vec3) {
+        match self {
+            Self::Mesh(m) => m.triangle_bounds(i),
+            Self::Sphere(s) => s.bounds(),
+            Self::Disk(d) => d.bounds(),
+        }
+    }
+
+    /// Distance along `ray` to primitive `i` in `(t_min, ray.t_max)`, if hit.
+    #[inline]
+    pub fn intersect(&self, i: usize, ray: &Ray, t_min: f64) -> Option<f64> {
+        match self {
+            Self::Mesh(m) => m.intersect_triangle(i, ray, t_min),
+            Self::Sphere(s) => s.intersect(ray, t_min),
+            Self::Disk(d) => d.intersect(ray, t_min),
+        }
+    }
+
+    /// The surface point at distance `t` along `ray` on primitive `i`.
+    pub fn surface(&self, i: usize, ray: &Ray, t: f64) -> SurfacePoint {
+        match self {
+            Self::Mesh(m) => m.surface(i, ray, t),
+            Self::Sphere(s) => s.surface(ray.at(t)),
+            Self::Disk(d) => d.surface(ray.at(t)),
+        }
+    }
+
+    /// Total surface area.
+    pub fn area(&self) -> f64 {
+        match self {
+            Self::Mesh(m) => m.area(),
+            Self::Sphere(s) => s.area(),
+            Self::Disk(d) => d.area(),
+        }
+    }
+
+    /// A point uniformly distributed by area (density `1/area`).
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+        match self {
+            Self::Mesh(m) => m.sample_area(u),
+            Self::Sphere(s) => s.sample_area(u),
+            Self::Disk(d) => d.sample_area(u),
+        }
+    }
+
+    /// Number of triangles (0 for analytic shapes).
+    pub fn triangle_count(&self) -> usize {
+        match self {
+            Self::Mesh(m) => m.indices.len(),
+            _ => 0,
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! Analytic sphere (Mitsuba `sphere`: `center`, `radius`, `to_world`, `flip_normals`).
+
+use std::f64::consts::PI;
+
+use super::SurfacePoint;
+use crate::math::{Ray, Vec3};
+use crate::sampling::square_to_uniform_sphere;
+
+/// A sphere in world space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: Vec3,
+    /// Radius (> 0).
+    pub radius: f64,
+    /// Normals point inwards.
+    pub flip: bool,
+}
+
+impl Sphere {
+    /// Bounds.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let r = Vec3::splat(self.radius);
+        (self.center - r, self.center + r)
+    }
+
+    /// Nearest hit in `(t_min, t_max)`.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, t_min: f64) -> Option<f64> {
+        let oc = ray.o - self.center;
+        let a = ray.d.length_squared();
+        let b = oc.dot(ray.d);
+        // c computed as |oc|² − r² loses precision far away; use the projected distance.
+        let perp = oc - ray.d * (b / a);
+        let disc = self.radius * self.radius - perp.length_squared();
+        if disc < 0.0 || a == 0.0 {
+            return None;
+        }
+        let c = oc.length_squared() - self.radius * self.radius;
+        let q = -(b + b.signum() * (a * disc).sqrt());
+        let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q / a) };
+        let (t0, t1) = (t0.min(t1), t0.max(t1));
+        [t0, t1].into_iter().find(|t| *t > t_min && *t < ray.t_max)
+    }
+
+    /// The surface point at `p` (projected onto the sphere).
+    pub fn surface(&self, p: Vec3) -> SurfacePoint {
+        let mut n = (p - self.center).normalize();
+        let p = self.center + n * self.radius;
+        let phi = n.y.atan2(n.x);
+        let uv = [
+            (phi / (2.0 * PI)).rem_euclid(1.0),
+            n.z.clamp(-1.0, 1.0).acos() / PI,
+        ];
+        if self.flip {
+            n = -n;
+        }
+        SurfacePoint {
+            p,
+            ng: n,
+            ns: n,
+            uv,
+        }
+    }
+
+    /// Area.
+    pub fn area(&self) -> f64 {
+        4.0 * PI * self.radius * self.radius
+    }
+
+    /// A point uniform by area.
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+        let d = square_to_uniform_sphere(u);
+        self.surface(self.center + d * self.radius)
+    }
+}

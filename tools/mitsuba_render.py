@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Render a Mitsuba 3 scene with Mitsuba 3 itself (the peer), for cross-checks.
+
+Like `ocv render`, the scene's integrator can be replaced (public scenes often name one
+Mitsuba lacks) and -D parameters, spp, resolution and seed overridden. Several seeds can
+be rendered in one call (--seeds 0,1,2) into OUT_<seed>.exr, so that per-pixel means and
+variances can be compared with ocv's.
+
+    tools/mitsuba_render.py SCENE.xml -o out.exr --integrator direct --param emitter_samples=1 \
+        --spp 16 --width 128 --height 128 --seeds 0,1,2,3
+"""
+import argparse
+import os
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scene")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("-D", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--integrator")
+    ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--spp", type=int)
+    ap.add_argument("--width", type=int)
+    ap.add_argument("--height", type=int)
+    ap.add_argument("--seeds", default="0")
+    ap.add_argument("--variant", default="scalar_rgb")
+    args = ap.parse_args()
+
+    import mitsuba as mi
+    mi.set_variant(args.variant)
+
+    scene_dir = os.path.dirname(os.path.abspath(args.scene))
+    tree = ET.parse(args.scene)
+    root = tree.getroot()
+    if args.integrator:
+        for old in root.findall("integrator"):
+            root.remove(old)
+        integ = ET.Element("integrator", {"type": args.integrator})
+        for p in args.param:
+            k, v = p.split("=", 1)
+            tag = "boolean" if v in ("true", "false") else ("integer" if v.lstrip("-").isdigit() else "float")
+            ET.SubElement(integ, tag, {"name": k, "value": v})
+        root.insert(0, integ)
+    sensor = root.find("sensor")
+    film = sensor.find("film") if sensor is not None else None
+    sampler = sensor.find("sampler") if sensor is not None else None
+
+    def set_prop(parent, tag, name, value):
+        for e in parent.findall(tag):
+            if e.get("name") == name:
+                e.set("value", str(value))
+                return
+        ET.SubElement(parent, tag, {"name": name, "value": str(value)})
+
+    if film is not None:
+        if args.width:
+            set_prop(film, "integer", "width", args.width)
+        if args.height:
+            set_prop(film, "integer", "height", args.height)
+    if sampler is not None and args.spp:
+        set_prop(sampler, "integer", "sample_count", args.spp)
+
+    params = dict(d.split("=", 1) for d in args.D)
+    mi.file_resolver().append(scene_dir)
+    with tempfile.NamedTemporaryFile("w", suffix=".xml", delete=False) as f:
+        tree.write(f, encoding="unicode")
+        tmp = f.name
+    try:
+        scene = mi.load_file(tmp, **params)
+    finally:
+        os.unlink(tmp)
+    seeds = [int(s) for s in args.seeds.split(",")]
+    base, ext = os.path.splitext(args.output)
+    for seed in seeds:
+        img = mi.render(scene, seed=seed)
+        out = args.output if len(seeds) == 1 else f"{base}_{seed}{ext}"
+        mi.Bitmap(img).write(out)
+        print(out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
