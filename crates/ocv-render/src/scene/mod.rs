@@ -118,6 +118,45 @@ impl Scene {
         !self.accel.occluded(&self.geometry, &ray)
     }
 
+    /// The solid-angle density with which emitter `e`'s `sample_direction` produces the
+    /// direction `d` (unit) from `p`, whatever blocks the way: occlusion does not change a
+    /// light's density, and a ray crossing a non-convex light several times sums the area
+    /// densities of every crossing (spheres seen from outside: the cone density). This is
+    /// the density every sample of a mixture needs for every light (`PAPER.md` §4).
+    pub fn emitter_pdf(&self, e: usize, p: Vec3, d: Vec3) -> f64 {
+        match &self.emitters[e] {
+            Emitter::Point(_) => 0.0,
+            Emitter::Constant(_) => crate::emitter::constant::pdf(d),
+            Emitter::Area(a) => {
+                let g = &self.geometry[a.shape];
+                if let Geometry::Sphere(s) = g {
+                    let oc = p - s.center;
+                    if oc.length_squared() > s.radius * s.radius {
+                        return if s.intersect(&Ray::new(p, d), 0.0).is_some() {
+                            let sin2 = s.radius * s.radius / oc.length_squared();
+                            crate::sampling::uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt())
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+                let area = g.area();
+                let ray = Ray::new(p, d);
+                let mut sum = 0.0;
+                self.accel
+                    .for_each_hit(&self.geometry, &ray, a.shape as u32, &mut |h| {
+                        let sp = g.surface(h.prim as usize, &ray, h.t);
+                        let cos = sp.ng.dot(d).abs();
+                        let pdf = h.t * h.t / (cos * area);
+                        if pdf.is_finite() {
+                            sum += pdf;
+                        }
+                    });
+                sum
+            }
+        }
+    }
+
     /// Number of triangles over all meshes.
     pub fn triangle_count(&self) -> usize {
         self.geometry.iter().map(Geometry::triangle_count).sum()

@@ -142,10 +142,13 @@ fn substitute(value: &str, params: &Params, loc: &super::source::Loc) -> SceneRe
         } else {
             match params.get(name) {
                 Some(v) => out.push_str(v),
-                None => return Err(SceneError::at(loc, format!("undefined parameter ${name}"))
-                    .hint(format!(
+                None => {
+                    return Err(
+                        SceneError::at(loc, format!("undefined parameter ${name}")).hint(format!(
                     "define it with -D {name}=VALUE or <default name=\"{name}\" value=\"...\"/>"
-                ))),
+                )),
+                    )
+                }
             }
         }
         rest = &after[len..];

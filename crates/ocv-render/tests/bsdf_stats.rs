@@ -1,0 +1,152 @@
+//! Statistical tests of every BSDF: chi-square of `sample` against `pdf`, the sampled pdf
+//! equals `pdf()`, the weight equals `eval/pdf`, `pdf` integrates to at most 1, and the
+//! white furnace (albedo ≤ 1; exactly 1 for a white Lambertian).
+
+mod common;
+
+use ocv_estimators::testbed::Rng;
+use ocv_render::bsdf::conductor::Ior;
+use ocv_render::bsdf::microfacet::{Kind, Microfacet};
+use ocv_render::bsdf::{Bsdf, Diffuse, RoughConductor, TwoSided};
+use ocv_render::math::{Color, Vec3};
+use ocv_render::texture::Texture;
+
+fn rough(kind: Kind, au: f64, av: f64, visible: bool) -> Bsdf {
+    Bsdf::RoughConductor(RoughConductor {
+        distribution: Microfacet {
+            kind,
+            alpha_u: au,
+            alpha_v: av,
+            sample_visible: visible,
+        },
+        ior: Ior::None,
+        specular_reflectance: Texture::Constant(Color::ONE),
+    })
+}
+
+fn cases() -> Vec<(&'static str, Bsdf)> {
+    let diffuse = Bsdf::Diffuse(Diffuse {
+        reflectance: Texture::Constant(Color::ONE),
+    });
+    vec![
+        ("diffuse", diffuse.clone()),
+        (
+            "twosided diffuse",
+            Bsdf::TwoSided(TwoSided {
+                front: Box::new(diffuse.clone()),
+                back: Box::new(diffuse),
+            }),
+        ),
+        ("beckmann 0.3", rough(Kind::Beckmann, 0.3, 0.3, true)),
+        (
+            "beckmann aniso 0.15/0.5",
+            rough(Kind::Beckmann, 0.15, 0.5, true),
+        ),
+        ("ggx 0.2 visible", rough(Kind::Ggx, 0.2, 0.2, true)),
+        ("ggx 0.5 full NDF", rough(Kind::Ggx, 0.5, 0.5, false)),
+        (
+            "ggx aniso 0.1/0.4 visible",
+            rough(Kind::Ggx, 0.1, 0.4, true),
+        ),
+    ]
+}
+
+fn wos() -> Vec<Vec3> {
+    vec![
+        Vec3::new(0.0, 0.0, 1.0),
+        common::dir(0.7, 0.3),
+        common::dir(0.25, 2.0),
+        common::dir(-0.6, 1.0), // from below: only twosided answers
+    ]
+}
+
+#[test]
+fn sampling_matches_pdf_chi_square() {
+    let mut failures = Vec::new();
+    for (name, bsdf) in cases() {
+        for (k, wo) in wos().into_iter().enumerate() {
+            let r = common::chi2_test(
+                200_000,
+                k as u64 + 1,
+                10,
+                |u, u1| bsdf.sample([0.5, 0.5], wo, u1, u).map(|s| s.wi),
+                |wi| bsdf.pdf([0.5, 0.5], wo, wi),
+            );
+            println!(
+                "{name:28} wo {k}: chi2 {:9.1} dof {:3} p {:.3e} ∫pdf {:.4} failed {}",
+                r.chi2, r.dof, r.p, r.integral, r.failed
+            );
+            if r.p < 1e-5 {
+                failures.push(format!("{name} wo {k}: p = {:.2e}", r.p));
+            }
+            if r.integral > 1.0 + 0.01 {
+                failures.push(format!("{name} wo {k}: pdf integrates to {}", r.integral));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn sampled_pdf_and_weight_agree_with_pdf_and_eval() {
+    for (name, bsdf) in cases() {
+        for wo in wos() {
+            let mut rng = Rng::new(5, 0);
+            for _ in 0..20_000 {
+                let u = [rng.uniform(), rng.uniform()];
+                let Some(s) = bsdf.sample([0.5, 0.5], wo, rng.uniform(), u) else {
+                    continue;
+                };
+                let pdf = bsdf.pdf([0.5, 0.5], wo, s.wi);
+                assert!(
+                    (s.pdf - pdf).abs() <= 1e-9 * pdf.max(1.0),
+                    "{name}: sampled pdf {} vs pdf() {pdf}",
+                    s.pdf
+                );
+                let w = bsdf.eval([0.5, 0.5], wo, s.wi) / pdf;
+                for c in 0..3 {
+                    assert!(
+                        (s.weight[c] - w[c]).abs() <= 1e-9 * w[c].abs().max(1.0),
+                        "{name}: weight {:?} vs eval/pdf {w:?}",
+                        s.weight
+                    );
+                }
+                assert!((s.wi.length() - 1.0).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn white_furnace() {
+    for (name, bsdf) in cases() {
+        for wo in wos() {
+            let mut rng = Rng::new(9, 0);
+            let n = 100_000;
+            let mut sum = 0.0;
+            let mut sum2 = 0.0;
+            for _ in 0..n {
+                let u = [rng.uniform(), rng.uniform()];
+                let w = bsdf
+                    .sample([0.5, 0.5], wo, rng.uniform(), u)
+                    .map_or(0.0, |s| s.weight.r);
+                sum += w;
+                sum2 += w * w;
+            }
+            let mean = sum / n as f64;
+            let se = ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt();
+            println!("{name:28} wo.z {:+.2}: albedo {mean:.4} ± {se:.4}", wo.z);
+            assert!(mean <= 1.0 + 4.0 * se + 1e-12, "{name}: albedo {mean} > 1");
+            let lambertian = name.contains("diffuse");
+            if lambertian && (wo.z > 0.0 || name.contains("twosided")) {
+                assert!(
+                    (mean - 1.0).abs() < 1e-12,
+                    "{name}: white Lambertian albedo {mean}"
+                );
+            }
+            if wo.z < 0.0 && !name.contains("twosided") {
+                assert_eq!(mean, 0.0, "{name}: one-sided BSDF reflects from below");
+            }
+        }
+    }
+}
