@@ -44,7 +44,7 @@ impl AreaLight {
         u: [f64; 2],
     ) -> Option<DirectionSample> {
         let q = match g {
-            Geometry::Sphere(s) if (p - s.center).length_squared() > s.radius * s.radius => {
+            Geometry::Sphere(s) if s.is_outside(p) => {
                 let to_c = s.center - p;
                 let dc = to_c.length();
                 let sin_max = s.radius / dc;
@@ -59,6 +59,8 @@ impl AreaLight {
                 return Some(DirectionSample {
                     d,
                     dist: t,
+                    p: q.p,
+                    n: q.ng,
                     pdf,
                     weight: self.eval(&q, d) / pdf,
                     delta: false,
@@ -81,6 +83,8 @@ impl AreaLight {
         Some(DirectionSample {
             d,
             dist,
+            p: q.p,
+            n: q.ng,
             pdf,
             weight: self.eval(&q, d) / pdf,
             delta: false,
@@ -91,7 +95,7 @@ impl AreaLight {
     pub fn pdf_direction(&self, g: &Geometry, p: Vec3, q: &SurfacePoint) -> f64 {
         if let Geometry::Sphere(s) = g {
             let dc2 = (p - s.center).length_squared();
-            if dc2 > s.radius * s.radius {
+            if s.is_outside(p) {
                 let sin2 = s.radius * s.radius / dc2;
                 return uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt());
             }

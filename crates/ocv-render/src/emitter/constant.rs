@@ -34,6 +34,8 @@ impl ConstantLight {
         Some(DirectionSample {
             d,
             dist: f64::INFINITY,
+            p: d * f64::INFINITY,
+            n: Vec3::ZERO,
             pdf: pdf(d),
             weight: self.radiance / pdf(d),
             delta: false,

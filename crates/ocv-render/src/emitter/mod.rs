@@ -22,6 +22,10 @@ pub struct DirectionSample {
     pub d: Vec3,
     /// Distance to the sampled point (infinite for environments).
     pub dist: f64,
+    /// The sampled point (unused for environments).
+    pub p: Vec3,
+    /// The surface normal there (zero for point lights and environments).
+    pub n: Vec3,
     /// Solid-angle density (1 for delta emitters).
     pub pdf: f64,
     /// Emitted radiance (intensity / dist² for point lights) divided by `pdf`, ignoring

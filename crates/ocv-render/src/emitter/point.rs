@@ -33,6 +33,8 @@ impl PointLight {
         Some(DirectionSample {
             d: to / dist,
             dist,
+            p: self.position,
+            n: Vec3::ZERO,
             pdf: 1.0,
             weight: self.intensity / dist2,
             delta: true,

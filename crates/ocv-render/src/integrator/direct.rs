@@ -87,7 +87,7 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
             let Some(ds) = emitter.sample_direction(&scene.geometry, si.sp.p, u) else {
                 continue;
             };
-            if ds.weight.is_black() || !scene.unoccluded(si.sp.p, si.sp.ng, ds.d, ds.dist) {
+            if ds.weight.is_black() || !scene.unoccluded(si.sp.p, si.sp.ng, &ds) {
                 continue;
             }
             let pdf = ds.pdf * select_pdf;

@@ -105,15 +105,26 @@ impl Scene {
         Ray::new(p + off, d)
     }
 
-    /// True when nothing blocks the segment from `p` (normal `ng`) along `d` for `dist`
-    /// (infinite: to the environment).
-    pub fn unoccluded(&self, p: Vec3, ng: Vec3, d: Vec3, dist: f64) -> bool {
-        let mut ray = Self::spawn_ray(p, ng, d);
-        if dist.is_finite() {
-            ray.t_max = dist * (1.0 - 1e-6) - RAY_EPSILON * (1.0 + dist);
-            if ray.t_max <= 0.0 {
+    /// True when nothing blocks the way from `p` (on a surface with geometric normal `ng`)
+    /// to the emitter point of `ds`: both ends are pushed off their surfaces, so neither
+    /// surface occludes the segment (environments: a ray to infinity).
+    pub fn unoccluded(&self, p: Vec3, ng: Vec3, ds: &crate::emitter::DirectionSample) -> bool {
+        let mut ray = Self::spawn_ray(p, ng, ds.d);
+        if ds.dist.is_finite() {
+            let q = ds.p;
+            let eps = RAY_EPSILON * (1.0 + q.x.abs().max(q.y.abs()).max(q.z.abs()));
+            let target = if ds.n.dot(ray.o - q) >= 0.0 {
+                q + ds.n * eps
+            } else {
+                q - ds.n * eps
+            };
+            let to = target - ray.o;
+            let dist = to.length();
+            if dist == 0.0 || to.dot(ds.d) <= 0.0 {
                 return true;
             }
+            ray.d = to / dist;
+            ray.t_max = dist * (1.0 - 1e-9);
         }
         !self.accel.occluded(&self.geometry, &ray)
     }
@@ -131,7 +142,7 @@ impl Scene {
                 let g = &self.geometry[a.shape];
                 if let Geometry::Sphere(s) = g {
                     let oc = p - s.center;
-                    if oc.length_squared() > s.radius * s.radius {
+                    if s.is_outside(p) {
                         return if s.intersect(&Ray::new(p, d), 0.0).is_some() {
                             let sin2 = s.radius * s.radius / oc.length_squared();
                             crate::sampling::uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt())

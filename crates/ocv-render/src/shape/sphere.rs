@@ -63,6 +63,12 @@ impl Sphere {
         }
     }
 
+    /// True when `p` is clearly outside (points on the surface count as inside, so a
+    /// light sphere's own surface points are sampled by area, never by a degenerate cone).
+    pub fn is_outside(&self, p: Vec3) -> bool {
+        (p - self.center).length_squared() > self.radius * self.radius * (1.0 + 1e-7)
+    }
+
     /// Area.
     pub fn area(&self) -> f64 {
         4.0 * PI * self.radius * self.radius
