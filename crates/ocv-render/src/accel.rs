@@ -55,6 +55,11 @@ fn to_f32(v: Vec3) -> glam::Vec3A {
     glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
+/// Rays the BVH cannot trace (non-finite origin or direction, zero direction) hit nothing.
+fn traceable(ray: &Ray) -> bool {
+    ray.o.is_finite() && ray.d.is_finite() && ray.d.length_squared() > 0.0 && !ray.t_max.is_nan()
+}
+
 fn bvh_ray(ray: &Ray) -> BvhRay {
     let t_max = if ray.t_max.is_finite() {
         (ray.t_max as f32) * (1.0 + 1e-6) + 1e-6
@@ -103,7 +108,7 @@ impl ObvhsBvh {
 
 impl Intersector for ObvhsBvh {
     fn intersect(&self, shapes: &[Geometry], ray: &Ray) -> Option<Hit> {
-        if self.prims.is_empty() {
+        if self.prims.is_empty() || !traceable(ray) {
             return None;
         }
         let mut best: Option<Hit> = None;
@@ -128,7 +133,7 @@ impl Intersector for ObvhsBvh {
     }
 
     fn occluded(&self, shapes: &[Geometry], ray: &Ray) -> bool {
-        if self.prims.is_empty() {
+        if self.prims.is_empty() || !traceable(ray) {
             return false;
         }
         !self.bvh.ray_traverse_miss(bvh_ray(ray), |_, id| {
@@ -142,7 +147,7 @@ impl Intersector for ObvhsBvh {
     }
 
     fn for_each_hit(&self, shapes: &[Geometry], ray: &Ray, shape: u32, f: &mut dyn FnMut(Hit)) {
-        if self.prims.is_empty() {
+        if self.prims.is_empty() || !traceable(ray) {
             return;
         }
         self.bvh.ray_traverse_anyhit(bvh_ray(ray), |_, id| {

@@ -1,0 +1,112 @@
+//! The BVH finds exactly the hits brute force finds (same surface, same distance), on a
+//! real scanned mesh when `../shared/data` is present and on procedural geometry always,
+//! including degenerate rays and an empty scene.
+
+mod common;
+
+use std::path::Path;
+
+use ocv_estimators::testbed::Rng;
+use ocv_render::accel::{BruteForce, Intersector, ObvhsBvh};
+use ocv_render::math::{Ray, Vec3};
+
+fn check(xml: &str, rays: usize, label: &str) {
+    let scene = common::scene(xml);
+    let bvh = ObvhsBvh::build(&scene.geometry);
+    let brute = BruteForce;
+    let mut rng = Rng::new(17, 0);
+    let (mut hits, mut same) = (0, 0);
+    for i in 0..rays {
+        let o = Vec3::new(
+            rng.uniform() * 4.0 - 2.0,
+            rng.uniform() * 4.0 - 2.0,
+            rng.uniform() * 4.0 - 2.0,
+        );
+        let target = Vec3::new(
+            rng.uniform() - 0.5,
+            rng.uniform() - 0.5,
+            rng.uniform() - 0.5,
+        ) * 0.6;
+        let mut ray = Ray::new(o, (target - o).normalize());
+        if i % 7 == 0 {
+            ray.t_max = 1.0 + rng.uniform();
+        }
+        let (a, b) = (
+            bvh.intersect(&scene.geometry, &ray),
+            brute.intersect(&scene.geometry, &ray),
+        );
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                hits += 1;
+                assert!(
+                    (a.t - b.t).abs() <= 1e-9 * b.t.max(1.0),
+                    "{label}: ray {i}: t {} vs {}",
+                    a.t,
+                    b.t
+                );
+                same += usize::from(a.shape == b.shape && a.prim == b.prim);
+            }
+            (None, None) => {}
+            (a, b) => panic!("{label}: ray {i}: BVH {a:?} vs brute force {b:?}"),
+        }
+        assert_eq!(
+            bvh.occluded(&scene.geometry, &ray),
+            b.is_some(),
+            "{label}: ray {i} occlusion"
+        );
+    }
+    println!("{label}: {hits} of {rays} rays hit; {same} on the identical primitive (others: ties at equal t)");
+    assert!(hits > rays / 10, "{label}: too few hits to test anything");
+}
+
+#[test]
+fn bvh_matches_brute_force_on_procedural_shapes() {
+    check(
+        r#"<scene version="3.0.0">
+            <shape type="cube"><transform name="to_world"><scale value="0.3"/><rotate x="1" y="2" angle="25"/></transform></shape>
+            <shape type="sphere"><point name="center" x="0.3" y="0.2" z="0"/><float name="radius" value="0.25"/></shape>
+            <shape type="disk"><transform name="to_world"><scale value="0.4"/><rotate x="1" angle="70"/><translate y="-0.2"/></transform></shape>
+            <shape type="rectangle"><transform name="to_world"><scale value="0.5"/><translate z="-0.3"/></transform></shape>
+        </scene>"#,
+        20_000,
+        "procedural",
+    );
+}
+
+#[test]
+fn bvh_matches_brute_force_on_the_bunny() {
+    let bunny = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/meshes/bunny.ply");
+    if !bunny.exists() {
+        println!("skipped: {} is absent", bunny.display());
+        return;
+    }
+    let xml = format!(
+        r#"<scene version="3.0.0"><shape type="ply"><string name="filename" value="{}"/>
+            <transform name="to_world"><translate x="0.0168" y="-0.110" z="-0.0015"/><scale value="6"/></transform></shape></scene>"#,
+        bunny.display()
+    );
+    check(&xml, 3_000, "bunny (69,451 triangles)");
+}
+
+#[test]
+fn empty_scene_and_degenerate_rays() {
+    let scene = common::scene(r#"<scene version="3.0.0"/>"#);
+    let ray = Ray::new(Vec3::ZERO, Vec3::new(0.0, 0.0, 1.0));
+    assert!(scene.intersect(&ray).is_none());
+    let scene = common::scene(r#"<scene version="3.0.0"><shape type="cube"/></scene>"#);
+    // Zero direction, NaN origin: no hit and no panic.
+    assert!(scene.intersect(&Ray::new(Vec3::ZERO, Vec3::ZERO)).is_none());
+    assert!(scene
+        .intersect(&Ray::new(Vec3::splat(f64::NAN), Vec3::new(0.0, 0.0, 1.0)))
+        .is_none());
+    assert!(scene
+        .intersect(&Ray::new(Vec3::ZERO, Vec3::new(f64::INFINITY, 0.0, 0.0)))
+        .is_none());
+    // From inside the cube every direction hits.
+    assert!(scene
+        .intersect(&Ray::new(
+            Vec3::ZERO,
+            Vec3::new(0.3, 0.4, 0.866).normalize()
+        ))
+        .is_some());
+}

@@ -1,0 +1,103 @@
+//! A table of broken scene files: each must fail with a located error (file:line:col, an
+//! excerpt with a caret) that names the problem — never a panic.
+
+use std::path::PathBuf;
+
+use ocv_render::scene::{load_file, LoadOptions};
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ocv-scene-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn wrap(body: &str) -> String {
+    format!("<scene version=\"3.0.0\">\n{body}\n</scene>\n")
+}
+
+/// (case, files to write (name, contents), expected text in the message, expected "line:col" or "")
+fn cases() -> Vec<(
+    &'static str,
+    Vec<(&'static str, String)>,
+    &'static str,
+    &'static str,
+)> {
+    vec![
+        ("malformed XML", vec![("main.xml", "<scene version=\"3.0.0\">\n  <shape type=\"cube\">\n</scene>\n".into())], "malformed XML", "3:"),
+        ("root is not scene", vec![("main.xml", "<shape type=\"cube\"/>\n".into())], "not <scene>", "1:1"),
+        ("missing version", vec![("main.xml", "<scene>\n</scene>\n".into())], "needs a \"version\"", "1:1"),
+        ("unknown shape type", vec![("main.xml", wrap("  <shape type=\"teapot\"/>"))], "unknown shape type \"teapot\"", "2:16"),
+        ("unknown property", vec![("main.xml", wrap("  <shape type=\"sphere\">\n    <float name=\"radiuss\" value=\"1\"/>\n  </shape>"))], "unused property \"radiuss\"", "3:5"),
+        ("bad number", vec![("main.xml", wrap("  <shape type=\"sphere\"><float name=\"radius\" value=\"abc\"/></shape>"))], "\"abc\" is not a number", "2:52"),
+        ("wrong property type", vec![("main.xml", wrap("  <shape type=\"sphere\"><rgb name=\"radius\" value=\"1\"/></shape>"))], "expected <float>", "2:24"),
+        ("negative radius", vec![("main.xml", wrap("  <shape type=\"sphere\"><float name=\"radius\" value=\"-1\"/></shape>"))], "radius must be > 0", "2:3"),
+        ("missing mesh", vec![("main.xml", wrap("  <shape type=\"obj\"><string name=\"filename\" value=\"nope.obj\"/></shape>"))], "cannot read mesh", "2:52"),
+        ("broken obj", vec![("main.xml", wrap("  <shape type=\"obj\"><string name=\"filename\" value=\"bad.obj\"/></shape>")), ("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n".into())], "bad.obj:4: vertex index 7 out of range", "2:52"),
+        ("truncated ply", vec![("main.xml", wrap("  <shape type=\"ply\"><string name=\"filename\" value=\"bad.ply\"/></shape>")), ("bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n".into())], "ends early", "2:52"),
+        ("broken ref", vec![("main.xml", wrap("  <bsdf type=\"diffuse\" id=\"white\"/>\n  <shape type=\"cube\"><ref id=\"whit\"/></shape>"))], "unknown id \"whit\"", "3:31"),
+        ("ref to wrong kind", vec![("main.xml", wrap("  <texture type=\"checkerboard\" id=\"tex\"/>\n  <shape type=\"cube\"><ref id=\"tex\"/></shape>"))], "a shape cannot hold a <texture>", "3:22"),
+        ("duplicate id", vec![("main.xml", wrap("  <bsdf type=\"diffuse\" id=\"a\"/>\n  <bsdf type=\"diffuse\" id=\"a\"/>"))], "duplicate id \"a\"", "3:28"),
+        ("undefined parameter", vec![("main.xml", wrap("  <shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape>"))], "undefined parameter $r", "2:52"),
+        ("include cycle", vec![("main.xml", wrap("  <include filename=\"b.xml\"/>")), ("b.xml", wrap("  <include filename=\"main.xml\"/>"))], "include cycle", "2:22"),
+        ("missing include", vec![("main.xml", wrap("  <include filename=\"gone.xml\"/>"))], "cannot include", "2:22"),
+        ("singular transform", vec![("main.xml", wrap("  <shape type=\"cube\"><transform name=\"to_world\"><scale x=\"0\"/></transform></shape>"))], "singular transform", "2:49"),
+        ("bad matrix", vec![("main.xml", wrap("  <shape type=\"cube\"><transform name=\"to_world\"><matrix value=\"1 0 0\"/></transform></shape>"))], "needs 16 (or 9) values", "2:64"),
+        ("unknown transform op", vec![("main.xml", wrap("  <shape type=\"cube\"><transform name=\"to_world\"><shear/></transform></shape>"))], "unknown transform operation <shear>", "2:49"),
+        ("unknown integrator", vec![("main.xml", wrap("  <integrator type=\"path\"/>"))], "unknown integrator type \"path\"", "2:21"),
+        ("unknown element", vec![("main.xml", wrap("  <medium type=\"homogeneous\"/>"))], "unsupported element <medium>", "2:3"),
+        ("area emitter alone", vec![("main.xml", wrap("  <emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter>"))], "must be nested in a <shape>", "2:3"),
+        ("emitter without radiance", vec![("main.xml", wrap("  <shape type=\"cube\"><emitter type=\"area\"/></shape>"))], "needs a \"radiance\"", "2:22"),
+        ("unknown rfilter", vec![("main.xml", wrap("  <sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/><film type=\"hdrfilm\"><rfilter type=\"mitchell\"/></film></sensor>"))], "unknown rfilter type \"mitchell\"", "2:96"),
+        ("bad fov", vec![("main.xml", wrap("  <sensor type=\"perspective\"><float name=\"fov\" value=\"190\"/></sensor>"))], "fov must be in (0, 180)", "2:3"),
+        ("spectrum pairs", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"400:0.1, 700:0.9\"/></bsdf></shape>"))], "wavelength:value pairs", "2:79"),
+        ("bad integer", vec![("main.xml", wrap("  <integrator type=\"direct\"><integer name=\"emitter_samples\" value=\"-3\"/></integrator>"))], "out of range", "2:68"),
+        ("unexpected attribute", vec![("main.xml", wrap("  <shape type=\"cube\" colour=\"red\"/>"))], "unexpected attribute \"colour\"", "2:30"),
+        ("stray text", vec![("main.xml", wrap("  hello"))], "unexpected text", "1:"),
+        ("preset material", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Au\"/></bsdf></shape>"))], "preset \"Au\" is not supported", "2:"),
+    ]
+}
+
+#[test]
+fn broken_scenes_give_located_errors() {
+    let base = dir();
+    let mut failures = Vec::new();
+    for (i, (case, files, needle, at)) in cases().into_iter().enumerate() {
+        let d = base.join(format!("case{i}"));
+        std::fs::create_dir_all(&d).unwrap();
+        for (name, text) in &files {
+            std::fs::write(d.join(name), text).unwrap();
+        }
+        let main = d.join("main.xml");
+        let msg = match load_file(&main, &LoadOptions::default()) {
+            Ok(_) => {
+                failures.push(format!("{case}: loaded without error"));
+                continue;
+            }
+            Err(e) => e.to_string(),
+        };
+        let first = msg.lines().next().unwrap_or("");
+        println!("--- {case}\n{msg}");
+        if !msg.contains(needle) {
+            failures.push(format!("{case}: message lacks {needle:?}:\n{msg}"));
+        }
+        if !at.is_empty() && !first.contains(&format!(".xml:{at}")) {
+            failures.push(format!("{case}: location is not {at}: {first}"));
+        }
+        if !msg.contains('^') {
+            failures.push(format!("{case}: no caret excerpt:\n{msg}"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&base);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn missing_scene_file_is_an_error() {
+    let e = load_file(
+        std::path::Path::new("/nonexistent/scene.xml"),
+        &LoadOptions::default(),
+    )
+    .err()
+    .map(|e| e.to_string());
+    assert!(e.is_some_and(|m| m.contains("cannot read scene file")));
+}
