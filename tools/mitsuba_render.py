@@ -28,6 +28,9 @@ def main():
     ap.add_argument("--height", type=int)
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--variant", default="scalar_rgb")
+    ap.add_argument("--moments", action="store_true",
+                    help="box filter, and also write OUT_variance.exr: the per-pixel variance of the "
+                         "pixel value, from Mitsuba's moment integrator")
     args = ap.parse_args()
 
     import mitsuba as mi
@@ -45,6 +48,15 @@ def main():
             tag = "boolean" if v in ("true", "false") else ("integer" if v.lstrip("-").isdigit() else "float")
             ET.SubElement(integ, tag, {"name": k, "value": v})
         root.insert(0, integ)
+    if args.moments:
+        integ = root.find("integrator")
+        if integ is None:
+            integ = ET.Element("integrator", {"type": "direct"})
+        else:
+            root.remove(integ)
+        moment = ET.Element("integrator", {"type": "moment"})
+        moment.append(integ)
+        root.insert(0, moment)
     sensor = root.find("sensor")
     film = sensor.find("film") if sensor is not None else None
     sampler = sensor.find("sampler") if sensor is not None else None
@@ -57,6 +69,10 @@ def main():
         ET.SubElement(parent, tag, {"name": name, "value": str(value)})
 
     if film is not None:
+        if args.moments:
+            for old in film.findall("rfilter"):
+                film.remove(old)
+            ET.SubElement(film, "rfilter", {"type": "box"})
         if args.width:
             set_prop(film, "integer", "width", args.width)
         if args.height:
@@ -75,10 +91,23 @@ def main():
         os.unlink(tmp)
     seeds = [int(s) for s in args.seeds.split(",")]
     base, ext = os.path.splitext(args.output)
+    spp = scene.sensors()[0].sampler().sample_count()
     for seed in seeds:
         img = mi.render(scene, seed=seed)
         out = args.output if len(seeds) == 1 else f"{base}_{seed}{ext}"
-        mi.Bitmap(img).write(out)
+        if args.moments:
+            import numpy as np
+            layers = dict(scene.sensors()[0].film().bitmap().split())
+            m2_name = next(n for n in layers if n.startswith("m2_"))
+            m1 = np.array(layers[m2_name[3:]], dtype=np.float64)
+            m2 = np.array(layers[m2_name], dtype=np.float64)
+            var = np.maximum(m2 - m1 * m1, 0.0) / max(spp - 1, 1)
+            mi.Bitmap(m1.astype(np.float32)).write(out)
+            vout = os.path.splitext(out)[0] + "_variance" + ext
+            mi.Bitmap(var.astype(np.float32)).write(vout)
+            print(vout)
+        else:
+            mi.Bitmap(img).write(out)
         print(out)
 
 

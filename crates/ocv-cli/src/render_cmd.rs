@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ocv_render::render::render;
+use ocv_render::render::render_with_variance;
 use ocv_render::scene::load_file;
 
 use crate::progress::Progress;
@@ -23,6 +23,9 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Also write the per-pixel variance of the image as OUTPUT_variance.exr.
+    #[arg(long)]
+    variance: bool,
 }
 
 /// Renders.
@@ -53,9 +56,19 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     let progress = Progress::new("rendering", !args.quiet);
     let t1 = Instant::now();
-    let (image, stats) = render(&scene, args.threads, 0, &|d, t| progress.update(d, t))?;
+    let r = render_with_variance(&scene, args.threads, 0, &|d, t| progress.update(d, t))?;
+    let (image, stats) = (&r.image, r.stats);
     let render_time = t1.elapsed().as_secs_f64();
     image.write_exr(&args.output)?;
+    if args.variance {
+        let stem = args
+            .output
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("out");
+        let var_path = args.output.with_file_name(format!("{stem}_variance.exr"));
+        r.variance.write_exr(&var_path)?;
+    }
     let png = args.output.with_extension("png");
     image.write_png(&png)?;
     if stats.invalid > 0 {

@@ -3,6 +3,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
+use ocv_render::film::Filter;
 use ocv_render::scene::LoadOptions;
 
 /// Scene file and the overrides every scene command accepts.
@@ -31,6 +32,9 @@ pub struct SceneArgs {
     /// Random seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Replace the film's reconstruction filter (box, tent or gaussian, default radii).
+    #[arg(long, value_parser = ["box", "tent", "gaussian"])]
+    pub rfilter: Option<String>,
 }
 
 fn parse_pair(s: &str) -> Result<(String, String), String> {
@@ -56,6 +60,11 @@ impl SceneArgs {
             width: self.width,
             height: self.height,
             seed: self.seed,
+            filter: self.rfilter.as_deref().map(|f| match f {
+                "box" => Filter::Box,
+                "tent" => Filter::Tent { radius: 1.0 },
+                _ => Filter::Gaussian { stddev: 0.5 },
+            }),
         }
     }
 }

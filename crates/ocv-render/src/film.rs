@@ -64,7 +64,11 @@ pub struct FilmSpec {
     pub filter: Filter,
 }
 
-/// A rectangle of accumulated, filter-weighted samples: `(Σ w L, Σ w)` per pixel.
+/// Per pixel: `Σ w L`, `Σ w`, `Σ w L²` and `Σ w²` (the last two give the variance of the
+/// pixel estimate).
+pub type Cell = [f64; 8];
+
+/// A rectangle of accumulated, filter-weighted samples.
 #[derive(Debug, Clone)]
 pub struct Block {
     /// Left edge (may be negative: the margin for the filter).
@@ -75,8 +79,8 @@ pub struct Block {
     pub w: usize,
     /// Height.
     pub h: usize,
-    /// `[r, g, b, weight]` per pixel, row-major.
-    pub data: Vec<[f64; 4]>,
+    /// `[wr, wg, wb, w, wr², wg², wb², w²]` per pixel, row-major.
+    pub data: Vec<Cell>,
 }
 
 impl Block {
@@ -87,7 +91,7 @@ impl Block {
             y0,
             w,
             h,
-            data: vec![[0.0; 4]; w * h],
+            data: vec![[0.0; 8]; w * h],
         }
     }
 
@@ -112,6 +116,10 @@ impl Block {
                 cell[1] += w * l[1];
                 cell[2] += w * l[2];
                 cell[3] += w;
+                cell[4] += w * l[0] * l[0];
+                cell[5] += w * l[1] * l[1];
+                cell[6] += w * l[2] * l[2];
+                cell[7] += w * w;
             }
         }
     }
@@ -130,7 +138,7 @@ impl Block {
                 }
                 let src = other.data[oy * other.w + ox];
                 let dst = &mut self.data[(y - self.y0) as usize * self.w + (x - self.x0) as usize];
-                for c in 0..4 {
+                for c in 0..8 {
                     dst[c] += src[c];
                 }
             }
@@ -150,6 +158,26 @@ impl Block {
             })
             .collect()
     }
+
+    /// Estimated variance of each pixel's value: the weighted sample variance of the
+    /// samples that reached it divided by their effective count `(Σw)² / Σw²` (exact for
+    /// the box filter: `s² / n`).
+    pub fn resolve_variance(&self) -> Vec<[f64; 3]> {
+        self.data
+            .iter()
+            .map(|c| {
+                let n_eff = if c[7] > 0.0 { c[3] * c[3] / c[7] } else { 0.0 };
+                if n_eff <= 1.0 {
+                    return [0.0; 3];
+                }
+                [0, 1, 2].map(|k| {
+                    let mean = c[k] / c[3];
+                    let var = (c[4 + k] / c[3] - mean * mean).max(0.0) * n_eff / (n_eff - 1.0);
+                    var / n_eff
+                })
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -160,8 +188,11 @@ mod tests {
     fn box_filter_keeps_samples_in_their_pixel() {
         let mut b = Block::new(0, 0, 3, 3);
         b.splat(&Filter::Box, 1.3, 1.7, [2.0, 0.0, 0.0]);
+        b.splat(&Filter::Box, 1.6, 1.1, [4.0, 0.0, 0.0]);
         let img = b.resolve();
-        assert_eq!(img[4], [2.0, 0.0, 0.0]);
+        assert_eq!(img[4], [3.0, 0.0, 0.0]);
+        // Sample variance 2 over 2 samples: variance of the mean 1.
+        assert!((b.resolve_variance()[4][0] - 1.0).abs() < 1e-12);
         assert_eq!(b.data.iter().filter(|c| c[3] > 0.0).count(), 1);
     }
 

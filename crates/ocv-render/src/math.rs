@@ -404,8 +404,12 @@ impl Transform {
     }
 
     /// Rotation by `degrees` about `axis` (right-handed).
+    ///
+    /// As in Mitsuba 3, the axis is used as given (Rodrigues' formula is not normalised):
+    /// an axis that is not of unit length also scales. Scenes written for Mitsuba render
+    /// the same; give unit axes for a pure rotation.
     pub fn rotate(axis: Vec3, degrees: f64) -> Option<Self> {
-        let a = axis.normalize();
+        let a = axis;
         if a.length_squared() == 0.0 {
             return None;
         }

@@ -32,6 +32,27 @@ pub fn render(
     stream: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Image, RenderStats), String> {
+    render_with_variance(scene, threads, stream, progress).map(|r| (r.image, r.stats))
+}
+
+/// A rendered image with its per-pixel variance estimate.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// The image.
+    pub image: Image,
+    /// Estimated variance of every pixel value.
+    pub variance: Image,
+    /// Counts.
+    pub stats: RenderStats,
+}
+
+/// [`render`], also returning the estimated variance of every pixel.
+pub fn render_with_variance(
+    scene: &Scene,
+    threads: usize,
+    stream: u64,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Rendered, String> {
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let tiles: Vec<(usize, usize)> = (0..h.div_ceil(TILE))
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty)))
@@ -62,14 +83,19 @@ pub fn render(
         stats.samples += s.samples;
         stats.invalid += s.invalid;
     }
-    Ok((
-        Image {
+    Ok(Rendered {
+        image: Image {
             width: w,
             height: h,
             data: film.resolve(),
         },
+        variance: Image {
+            width: w,
+            height: h,
+            data: film.resolve_variance(),
+        },
         stats,
-    ))
+    })
 }
 
 fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, RenderStats) {

@@ -40,6 +40,8 @@ pub struct LoadOptions {
     pub height: Option<u32>,
     /// `--seed`.
     pub seed: Option<u64>,
+    /// `--rfilter`: replaces the film's reconstruction filter.
+    pub filter: Option<Filter>,
 }
 
 /// Loads a scene file.
@@ -109,6 +111,10 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
     };
     if let Some(seed) = opts.seed {
         sampler.seed = seed;
+    }
+    let mut film = film;
+    if let Some(f) = opts.filter {
+        film.filter = f;
     }
     let integrator = match &opts.integrator {
         Some((kind, params)) => {
@@ -254,11 +260,19 @@ impl<'a> Loader<'a> {
                 }
                 // Mitsuba: to_world applies to the unit sphere placed by center/radius.
                 let c = to_world.point(center);
-                let r = radius * to_world.vector(Vec3::new(1.0, 0.0, 0.0)).length();
+                let scale = to_world.vector(Vec3::new(1.0, 0.0, 0.0)).length();
+                let mut m = to_world.m;
+                for row in m.iter_mut().take(3) {
+                    for v in row.iter_mut().take(3) {
+                        *v /= scale;
+                    }
+                    row[3] = 0.0;
+                }
                 Geometry::Sphere(Sphere {
                     center: c,
-                    radius: r,
+                    radius: radius * scale,
                     flip,
+                    orientation: Transform::from_matrix(m).unwrap_or(Transform::IDENTITY),
                 })
             }
             "disk" => Geometry::Disk(Disk::new(to_world, flip)),
@@ -309,11 +323,14 @@ impl<'a> Loader<'a> {
             }
         }
         p.finish()?;
+        // Mitsuba 3: a shape without a BSDF is diffuse with reflectance 0.5, unless it
+        // carries an area emitter, which then reflects nothing.
         let bsdf = match bsdf {
             Some(b) => b,
             None => {
+                let albedo = if emitter.is_some() { 0.0 } else { 0.5 };
                 self.bsdfs.push(Bsdf::Diffuse(Diffuse {
-                    reflectance: Texture::Constant(Color::splat(0.5)),
+                    reflectance: Texture::Constant(Color::splat(albedo)),
                 }));
                 self.bsdfs.len() - 1
             }

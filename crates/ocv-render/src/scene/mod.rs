@@ -89,7 +89,7 @@ impl Scene {
             t: hit.t,
             sp,
             shape,
-            frame: Frame::from_normal(sp.ns),
+            frame: Frame::from_normal_tangent(sp.ns, sp.dpdu),
         })
     }
 

@@ -70,6 +70,7 @@ impl Disk {
             ng: self.normal,
             ns: self.normal,
             uv: [r, (phi / (2.0 * PI)).rem_euclid(1.0)],
+            dpdu: self.to_world.vector(Vec3::new(phi.cos(), phi.sin(), 0.0)),
         }
     }
 

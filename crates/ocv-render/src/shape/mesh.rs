@@ -153,17 +153,33 @@ impl Mesh {
             ng = -ng;
             ns = -ns;
         }
-        let uv = match &self.uvs {
+        let (uv, dpdu) = match &self.uvs {
             Some(t) => {
                 let (t0, t1, t2) = (t[idx[0]], t[idx[1]], t[idx[2]]);
-                [
+                let uv = [
                     t0[0] * b[0] + t1[0] * b[1] + t2[0] * b[2],
                     t0[1] * b[0] + t1[1] * b[1] + t2[1] * b[2],
-                ]
+                ];
+                // dp/du from the uv parameterisation of the triangle.
+                let (du02, dv02) = (t0[0] - t2[0], t0[1] - t2[1]);
+                let (du12, dv12) = (t1[0] - t2[0], t1[1] - t2[1]);
+                let det = du02 * dv12 - dv02 * du12;
+                let dpdu = if det.abs() > 1e-12 {
+                    ((a - c) * dv12 - (bb - c) * dv02) / det
+                } else {
+                    bb - a
+                };
+                (uv, dpdu)
             }
-            None => [b[1], b[2]],
+            None => ([b[1], b[2]], bb - a),
         };
-        SurfacePoint { p, ng, ns, uv }
+        SurfacePoint {
+            p,
+            ng,
+            ns,
+            uv,
+            dpdu,
+        }
     }
 
     /// The surface point at distance `t` along `ray` on triangle `i`.

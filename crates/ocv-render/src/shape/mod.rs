@@ -27,6 +27,8 @@ pub struct SurfacePoint {
     pub ns: Vec3,
     /// Texture coordinates.
     pub uv: [f64; 2],
+    /// Position derivative along u (orients anisotropic BSDFs, as Mitsuba's shading frame).
+    pub dpdu: Vec3,
 }
 
 /// The geometry of one shape, in world space.

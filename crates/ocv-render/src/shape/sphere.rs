@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 use super::SurfacePoint;
-use crate::math::{Ray, Vec3};
+use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::square_to_uniform_sphere;
 
 /// A sphere in world space.
@@ -15,6 +15,9 @@ pub struct Sphere {
     pub radius: f64,
     /// Normals point inwards.
     pub flip: bool,
+    /// Orientation of the sphere's own frame (rotation part of `to_world`), which fixes
+    /// its (u, v) parameterisation and tangents.
+    pub orientation: Transform,
 }
 
 impl Sphere {
@@ -47,11 +50,15 @@ impl Sphere {
     pub fn surface(&self, p: Vec3) -> SurfacePoint {
         let mut n = (p - self.center).normalize();
         let p = self.center + n * self.radius;
-        let phi = n.y.atan2(n.x);
+        let local = self.orientation.inverse().vector(n);
+        let phi = local.y.atan2(local.x);
         let uv = [
             (phi / (2.0 * PI)).rem_euclid(1.0),
-            n.z.clamp(-1.0, 1.0).acos() / PI,
+            local.z.clamp(-1.0, 1.0).acos() / PI,
         ];
+        let dpdu = self
+            .orientation
+            .vector(Vec3::new(-phi.sin(), phi.cos(), 0.0));
         if self.flip {
             n = -n;
         }
@@ -60,6 +67,7 @@ impl Sphere {
             ng: n,
             ns: n,
             uv,
+            dpdu,
         }
     }
 

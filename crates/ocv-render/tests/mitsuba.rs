@@ -1,0 +1,212 @@
+//! Cross-check against Mitsuba 3 (the peer): the same XML rendered by both with `direct`
+//! must agree within noise.
+//!
+//! Each renderer makes K independent renders (different seeds / streams); per pixel and
+//! channel the means are compared with Welch's t statistic using both renderers' variances
+//! (t ≈ t-distributed with ≈ 2(K−1) degrees of freedom). Multiple comparisons: the count
+//! of |t| > 3 must stay near its expectation, and no pixel may reach |t| > 8 (with
+//! ≈ 2·10⁴ tests, a false alarm at 8 has probability ~10⁻⁴). The image means must agree
+//! within 1% (relative).
+//!
+//! Mitsuba comes from `tools/mitsuba_render.py` with the Python found in
+//! `$OCV_PEER_PYTHON` or `.venv-peer/bin/python` (see `.ci/run`). Without it the test is
+//! skipped, unless `OCV_REQUIRE_MITSUBA=1` (CI), where it fails.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use ocv_render::image::Image;
+use ocv_render::render::render;
+use ocv_render::scene::{load_file, LoadOptions};
+
+const K: usize = 12;
+const RES: u32 = 48;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn python() -> Option<PathBuf> {
+    if let Ok(p) = std::env::var("OCV_PEER_PYTHON") {
+        return Some(PathBuf::from(p));
+    }
+    let p = repo().join(".venv-peer/bin/python");
+    p.exists().then_some(p)
+}
+
+fn stats(images: &[Image]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let n = images[0].data.len();
+    let k = images.len() as f64;
+    let mut mean = vec![[0.0; 3]; n];
+    let mut var = vec![[0.0; 3]; n];
+    for i in 0..n {
+        for c in 0..3 {
+            let m = images.iter().map(|im| im.data[i][c]).sum::<f64>() / k;
+            let v = images
+                .iter()
+                .map(|im| (im.data[i][c] - m).powi(2))
+                .sum::<f64>()
+                / (k - 1.0);
+            mean[i][c] = m;
+            var[i][c] = v / k;
+        }
+    }
+    (mean, var)
+}
+
+fn compare(label: &str, scene: &Path, spp: u32, py: &Path, tmp: &Path) -> Result<(), String> {
+    let seeds: Vec<String> = (0..K).map(|k| k.to_string()).collect();
+    let out = tmp.join(format!("{label}.exr"));
+    let status = Command::new(py)
+        .arg(repo().join("tools/mitsuba_render.py"))
+        .arg(scene)
+        .args([
+            "-o",
+            out.to_str().unwrap_or("out.exr"),
+            "--integrator",
+            "direct",
+            "--spp",
+            &spp.to_string(),
+            "--width",
+            &RES.to_string(),
+            "--height",
+            &RES.to_string(),
+            "--seeds",
+            &seeds.join(","),
+        ])
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", py.display()))?;
+    if !status.status.success() {
+        return Err(format!(
+            "Mitsuba failed on {label}:\n{}",
+            String::from_utf8_lossy(&status.stderr)
+        ));
+    }
+    let theirs: Vec<Image> = (0..K)
+        .map(|k| Image::read_exr(&tmp.join(format!("{label}_{k}.exr"))))
+        .collect::<Result<_, _>>()?;
+
+    let opts = LoadOptions {
+        integrator: Some(("direct".into(), Vec::new())),
+        spp: Some(spp),
+        width: Some(RES),
+        height: Some(RES),
+        ..Default::default()
+    };
+    let s = load_file(scene, &opts).map_err(|e| e.to_string())?;
+    let ours: Vec<Image> = (0..K as u64)
+        .map(|k| render(&s, 0, k, &|_, _| {}).map(|r| r.0))
+        .collect::<Result<_, _>>()?;
+
+    let (ma, va) = stats(&theirs);
+    let (mb, vb) = stats(&ours);
+    let image_mean: Vec<f64> = (0..3)
+        .map(|c| ma.iter().map(|p| p[c].abs()).sum::<f64>() / ma.len() as f64)
+        .collect();
+    let (mut over3, mut worst, mut worst_at, mut tests) = (0usize, 0.0f64, 0usize, 0usize);
+    for i in 0..ma.len() {
+        for c in 0..3 {
+            // Mitsuba computes in f32: differences below f32 resolution (1e-6 of the
+            // pixel) or f32 geometric leaks (1e-5 of the image mean, seen where a light
+            // sits flush with a wall) are not evidence of bias.
+            let floor = 1e-6 * ma[i][c].abs().max(mb[i][c].abs()) + 1e-5 * image_mean[c];
+            let v = va[i][c] + vb[i][c] + floor * floor;
+            let d = ma[i][c] - mb[i][c];
+            let t = if v > 0.0 { d / v.sqrt() } else { 0.0 };
+            tests += 1;
+            if t.abs() > 3.0 {
+                over3 += 1;
+            }
+            if t.abs() > worst {
+                worst = t.abs();
+                worst_at = i;
+            }
+        }
+    }
+    let mean_a: Vec<f64> = (0..3)
+        .map(|c| ma.iter().map(|p| p[c]).sum::<f64>() / ma.len() as f64)
+        .collect();
+    let mean_b: Vec<f64> = (0..3)
+        .map(|c| mb.iter().map(|p| p[c]).sum::<f64>() / mb.len() as f64)
+        .collect();
+    let rel: Vec<f64> = (0..3)
+        .map(|c| (mean_a[c] - mean_b[c]).abs() / mean_a[c].abs().max(1e-12))
+        .collect();
+    // Standard error of the difference of the image means.
+    let n = ma.len() as f64;
+    let z_mean: Vec<f64> = (0..3)
+        .map(|c| {
+            let se = (va.iter().zip(&vb).map(|(a, b)| a[c] + b[c]).sum::<f64>()).sqrt() / n;
+            (mean_a[c] - mean_b[c]) / se.max(1e-300)
+        })
+        .collect();
+    // P(|t| > 3) for ≈ 2(K−1) = 22 degrees of freedom is ≈ 0.0066.
+    let expected = 0.0066 * tests as f64;
+    println!(
+        "{label:10} Mitsuba mean {mean_a:.5?}, ocv mean {mean_b:.5?}, relative difference {rel:.4?} (z {z_mean:.2?}); |t| > 3 in {over3} of {tests} (expected ≈ {expected:.0}); max |t| {worst:.2} at pixel ({}, {})",
+        worst_at % RES as usize,
+        worst_at / RES as usize
+    );
+    let mut problems = Vec::new();
+    if rel.iter().any(|r| *r > 0.01) {
+        problems.push(format!("image means differ by {rel:?}"));
+    }
+    // The 1% check must be able to fail: the noise of the difference must be well below it.
+    let se_rel: Vec<f64> = (0..3)
+        .map(|c| (rel[c] / z_mean[c].abs().max(1e-300)).min(1.0))
+        .collect();
+    if se_rel.iter().any(|s| *s > 0.003) {
+        problems.push(format!(
+            "too noisy to resolve 1%: relative standard error {se_rel:.4?}; raise the samples"
+        ));
+    }
+    if over3 as f64 > 3.0 * expected + 10.0 {
+        problems.push(format!(
+            "{over3} pixels with |t| > 3, expected ≈ {expected:.0}"
+        ));
+    }
+    if worst > 8.0 {
+        problems.push(format!("a pixel with |t| = {worst:.2}"));
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{label}: {}", problems.join("; ")))
+    }
+}
+
+#[test]
+fn agrees_with_mitsuba_direct() {
+    let Some(py) = python() else {
+        assert!(
+            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
+            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
+        );
+        println!("skipped: no Mitsuba 3 Python (.venv-peer/bin/python or $OCV_PEER_PYTHON)");
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    // Samples per pixel per render, enough to resolve 1% in the image mean.
+    let mut scenes: Vec<(&str, PathBuf, u32)> = vec![
+        (
+            "materials",
+            repo().join("scenes/crosscheck/materials.xml"),
+            64,
+        ),
+        ("meshes", repo().join("scenes/crosscheck/meshes.xml"), 32),
+        ("lights", repo().join("scenes/crosscheck/lights.xml"), 384),
+    ];
+    let cbox = repo().join("../shared/data/scenes/cornell-box/scene.xml");
+    if cbox.exists() {
+        scenes.push(("cbox", cbox, 192));
+    } else {
+        println!("note: ../shared/data is absent; the Cornell box is not compared");
+    }
+    let failures: Vec<String> = scenes
+        .iter()
+        .filter_map(|(label, path, spp)| compare(label, path, *spp, &py, &tmp).err())
+        .collect();
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
