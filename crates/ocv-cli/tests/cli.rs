@@ -95,3 +95,133 @@ fn bad_flags_fail_cleanly() {
         assert!(!stderr.contains("panicked"), "{args:?} panicked:\n{stderr}");
     }
 }
+
+fn repo() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn render_writes_exr_png_and_variance() {
+    let dir = std::env::temp_dir().join(format!("ocv-cli-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("meshes.exr");
+    let scene = repo().join("scenes/crosscheck/meshes.xml");
+    let (ok, _, stderr) = ocv(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--spp",
+        "2",
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--variance",
+        "--threads",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        out.exists() && dir.join("meshes.png").exists() && dir.join("meshes_variance.exr").exists()
+    );
+    let last = stderr.lines().last().unwrap_or("");
+    assert!(
+        last.contains("samples/s") && last.contains("render"),
+        "last line: {last}"
+    );
+    let img = ocv_render::image::Image::read_exr(&out).unwrap();
+    assert_eq!((img.width, img.height), (24, 16));
+    assert!(img.mean()[0] > 0.0);
+    // No temporary files left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_overrides_the_integrator_of_a_scene_that_names_an_unknown_one() {
+    let cbox = repo().join("../shared/data/scenes/cornell-box/scene.xml");
+    if !cbox.exists() {
+        println!("skipped: ../shared/data is absent");
+        return;
+    }
+    let (ok, _, stderr) = ocv(&["info", cbox.to_str().unwrap()]);
+    assert!(
+        !ok && stderr.contains("path_guiding_integrator") && stderr.contains("--integrator"),
+        "{stderr}"
+    );
+    let (ok, stdout, stderr) = ocv(&[
+        "info",
+        cbox.to_str().unwrap(),
+        "--integrator",
+        "direct",
+        "--param",
+        "emitter_samples=4",
+        "-D",
+        "resx=32",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("emitter_samples: 4") && stdout.contains("32×1024"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("shapes      8 (36 triangles)"), "{stdout}");
+}
+
+#[test]
+fn bad_render_flags_fail_cleanly() {
+    let scene = repo().join("scenes/crosscheck/materials.xml");
+    let s = scene.to_str().unwrap();
+    let table: &[(&[&str], &str)] = &[
+        (&["render", s, "--spp", "0"], "--spp"),
+        (&["render", s, "--width", "0"], "--width"),
+        (&["render", s, "--height", "x"], "--height"),
+        (&["render", s, "--threads", "many"], "--threads"),
+        (&["render", s, "-D", "novalue"], "NAME=VALUE"),
+        (&["render", s, "--param", "a=1"], "--integrator"),
+        (&["render", s, "-o", "out.png"], "must end in .exr"),
+        (&["render", "/nonexistent.xml"], "cannot read scene file"),
+        (&["render", s, "--rfilter", "mitchell"], "--rfilter"),
+        (
+            &["render", s, "--integrator", "path"],
+            "unknown integrator type \"path\"",
+        ),
+        (
+            &[
+                "render",
+                s,
+                "--integrator",
+                "direct",
+                "--param",
+                "emitter_samples=lots",
+            ],
+            "not an integer",
+        ),
+        (
+            &[
+                "render",
+                s,
+                "--integrator",
+                "direct",
+                "--param",
+                "max_depth=8",
+            ],
+            "unused property \"max_depth\"",
+        ),
+        (&["info"], "SCENE"),
+    ];
+    for (args, needle) in table {
+        let (ok, _, stderr) = ocv(args);
+        assert!(!ok, "{args:?} should fail");
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: stderr lacks {needle:?}:\n{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{args:?} panicked:\n{stderr}");
+    }
+}

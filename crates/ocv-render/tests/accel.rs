@@ -2,6 +2,13 @@
 //! real scanned mesh when `../shared/data` is present and on procedural geometry always,
 //! including degenerate rays and an empty scene.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
 mod common;
 
 use std::path::Path;

@@ -3,7 +3,15 @@
 //! - a camera inside a closed, uniformly emitting diffuse sphere: `L = Le (1 + ρ)`;
 //! - a diffuse plane under a rectangle light and under a disk light: `L = ρ E / π` with
 //!   the irradiance `E` in closed form;
-//! and the image is bit-identical for 1 and 2 threads.
+//!
+//! The image is also bit-identical for 1, 2 and 3 threads.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
 
 mod common;
 

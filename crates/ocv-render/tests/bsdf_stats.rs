@@ -2,6 +2,13 @@
 //! equals `pdf()`, the weight equals `eval/pdf`, `pdf` integrates to at most 1, and the
 //! white furnace (albedo ≤ 1; exactly 1 for a white Lambertian).
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
 mod common;
 
 use ocv_estimators::testbed::Rng;

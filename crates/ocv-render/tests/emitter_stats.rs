@@ -4,6 +4,13 @@
 //! twice), and the density a sample reports equals the density the scene computes for its
 //! direction (for convex lights; for the cube it is one crossing's share).
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
 mod common;
 
 use std::f64::consts::PI;

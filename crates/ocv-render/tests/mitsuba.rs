@@ -12,6 +12,13 @@
 //! `$OCV_PEER_PYTHON` or `.venv-peer/bin/python` (see `.ci/run`). Without it the test is
 //! skipped, unless `OCV_REQUIRE_MITSUBA=1` (CI), where it fails.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -1,6 +1,13 @@
 //! A table of broken scene files: each must fail with a located error (file:line:col, an
 //! excerpt with a caret) that names the problem — never a panic.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
 use std::path::PathBuf;
 
 use ocv_render::scene::{load_file, LoadOptions};
@@ -16,12 +23,15 @@ fn wrap(body: &str) -> String {
 }
 
 /// (case, files to write (name, contents), expected text in the message, expected "line:col" or "")
-fn cases() -> Vec<(
+/// (case, files to write, expected text in the message, expected "line:col" or "").
+type Case = (
     &'static str,
     Vec<(&'static str, String)>,
     &'static str,
     &'static str,
-)> {
+);
+
+fn cases() -> Vec<Case> {
     vec![
         ("malformed XML", vec![("main.xml", "<scene version=\"3.0.0\">\n  <shape type=\"cube\">\n</scene>\n".into())], "malformed XML", "3:"),
         ("root is not scene", vec![("main.xml", "<shape type=\"cube\"/>\n".into())], "not <scene>", "1:1"),

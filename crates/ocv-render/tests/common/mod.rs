@@ -1,5 +1,12 @@
 //! Helpers of the renderer's statistical tests: a chi-square test of a direction sampler
 //! against its density, and scene construction from XML text.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
 #![allow(dead_code)]
 
 use std::f64::consts::PI;
@@ -144,9 +151,10 @@ pub fn chi2_test(
         chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e.max(1e-9);
         dof += 1;
     }
-    // Failed draws form one more bin against the missing mass.
+    // Failed draws form one more bin against the missing mass (for samplers that may
+    // fail, as BSDFs do below the horizon; lights must never fail, checked by the caller).
     let missing = (1.0 - integral).max(0.0) * n as f64;
-    if missing >= 5.0 {
+    if missing >= 5.0 && failed > 0 {
         chi2 += (failed as f64 - missing).powi(2) / missing;
         dof += 1;
     }
