@@ -1,5 +1,6 @@
-<!-- Cross-check scene 1: every BSDF and the checkerboard texture, a rectangle area light
-     and a point light. Rendered by Mitsuba 3 and ocv with `direct`; see
+<!-- Cross-check scene 1: every BSDF (diffuse, roughconductor beckmann and anisotropic ggx,
+     conductor, plastic, blendbsdf with a texture weight, twosided) and the checkerboard
+     texture, a rectangle area light and a point light. Rendered by Mitsuba 3 and ocv with `direct`; see
      crates/ocv-render/tests/mitsuba.rs. -->
 <scene version="3.0.0">
     <default name="spp" value="16"/>
@@ -51,6 +52,24 @@
     <shape type="disk">
         <transform name="to_world"><scale value="0.4"/><rotate y="1" angle="30"/><translate x="0.6" y="0.6" z="-1.2"/></transform>
         <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.7, 0.3"/></bsdf></bsdf>
+    </shape>
+    <shape type="sphere">
+        <point name="center" x="-0.7" y="0.35" z="1.1"/><float name="radius" value="0.35"/>
+        <bsdf type="plastic">
+            <rgb name="diffuse_reflectance" value="0.1, 0.27, 0.36"/>
+            <string name="int_ior" value="bk7"/>
+        </bsdf>
+    </shape>
+    <shape type="sphere">
+        <point name="center" x="0.7" y="0.35" z="1.1"/><float name="radius" value="0.35"/>
+        <bsdf type="blendbsdf">
+            <texture type="checkerboard" name="weight">
+                <rgb name="color0" value="0.2"/><rgb name="color1" value="0.9"/>
+                <transform name="to_uv"><scale x="4" y="2"/></transform>
+            </texture>
+            <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.2, 0.2"/></bsdf>
+            <bsdf type="roughconductor"><string name="distribution" value="ggx"/><float name="alpha" value="0.25"/></bsdf>
+        </bsdf>
     </shape>
     <shape type="rectangle">
         <transform name="to_world"><scale x="1.2" y="0.5" z="1"/><rotate x="1" angle="110"/><translate y="3" z="0.5"/></transform>

@@ -7,8 +7,6 @@
 use crate::math::{Color, Transform, Vec3};
 
 /// A texture evaluated at surface coordinates `uv`.
-// Textures are few and read by reference; boxing the transform would only add a hop.
-#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Texture {
     /// The same value everywhere.
@@ -19,9 +17,17 @@ pub enum Texture {
         color0: Color,
         /// Second colour.
         color1: Color,
-        /// Transform applied to (u, v).
-        to_uv: Transform,
+        /// Transform applied to (u, v) (boxed: it is large and rarely not the identity).
+        to_uv: Box<Transform>,
     },
+}
+
+/// True in the cells of a checkerboard that show `color0`.
+#[inline]
+fn in_color0_cell(to_uv: &Transform, uv: [f64; 2]) -> bool {
+    let p = to_uv.point(Vec3::new(uv[0], uv[1], 0.0));
+    let (u, v) = (p.x - p.x.floor(), p.y - p.y.floor());
+    (u > 0.5) == (v > 0.5)
 }
 
 impl Texture {
@@ -35,12 +41,32 @@ impl Texture {
                 color1,
                 to_uv,
             } => {
-                let p = to_uv.point(Vec3::new(uv[0], uv[1], 0.0));
-                let (u, v) = (p.x - p.x.floor(), p.y - p.y.floor());
-                if (u > 0.5) == (v > 0.5) {
+                if in_color0_cell(to_uv, uv) {
                     *color0
                 } else {
                     *color1
+                }
+            }
+        }
+    }
+
+    /// The value at `uv` where a scalar is expected (a blend weight): the luminance. As
+    /// Mitsuba 3 does (its `checkerboard` `eval_1`), a checkerboard read as a scalar has
+    /// `color0` and `color1` swapped relative to its colour evaluation; we match it so that
+    /// the same file renders the same.
+    #[inline]
+    pub fn eval_scalar(&self, uv: [f64; 2]) -> f64 {
+        match self {
+            Self::Constant(c) => c.luminance(),
+            Self::Checkerboard {
+                color0,
+                color1,
+                to_uv,
+            } => {
+                if in_color0_cell(to_uv, uv) {
+                    color1.luminance()
+                } else {
+                    color0.luminance()
                 }
             }
         }

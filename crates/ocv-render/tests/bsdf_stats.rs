@@ -14,7 +14,7 @@ mod common;
 use ocv_estimators::testbed::Rng;
 use ocv_render::bsdf::conductor::Ior;
 use ocv_render::bsdf::microfacet::{Kind, Microfacet};
-use ocv_render::bsdf::{Bsdf, Diffuse, RoughConductor, TwoSided};
+use ocv_render::bsdf::{Blend, Bsdf, Diffuse, Plastic, RoughConductor, TwoSided};
 use ocv_render::math::{Color, Vec3};
 use ocv_render::texture::Texture;
 
@@ -55,6 +55,34 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
             "ggx aniso 0.1/0.4 visible",
             rough(Kind::Ggx, 0.1, 0.4, true),
         ),
+        (
+            "plastic",
+            Bsdf::Plastic(Plastic::new(
+                Texture::Constant(Color::new(0.8, 0.5, 0.2)),
+                Texture::Constant(Color::ONE),
+                1.49,
+                false,
+            )),
+        ),
+        (
+            "plastic nonlinear",
+            Bsdf::Plastic(Plastic::new(
+                Texture::Constant(Color::splat(0.9)),
+                Texture::Constant(Color::splat(0.5)),
+                1.9,
+                true,
+            )),
+        ),
+        (
+            "blend diffuse/ggx",
+            Bsdf::Blend(Blend {
+                weight: Texture::Constant(Color::splat(0.35)),
+                b0: Box::new(Bsdf::Diffuse(Diffuse {
+                    reflectance: Texture::Constant(Color::ONE),
+                })),
+                b1: Box::new(rough(Kind::Ggx, 0.3, 0.3, true)),
+            }),
+        ),
     ]
 }
 
@@ -76,7 +104,12 @@ fn sampling_matches_pdf_chi_square() {
                 200_000,
                 k as u64 + 1,
                 10,
-                |u, u1| bsdf.sample([0.5, 0.5], wo, u1, u).map(|s| s.wi),
+                // Dirac lobes have no density: their draws count as "failed" for the test.
+                |u, u1| {
+                    bsdf.sample([0.5, 0.5], wo, u1, u)
+                        .filter(|s| !s.delta)
+                        .map(|s| s.wi)
+                },
                 |wi| bsdf.pdf([0.5, 0.5], wo, wi),
             );
             println!(
@@ -104,6 +137,9 @@ fn sampled_pdf_and_weight_agree_with_pdf_and_eval() {
                 let Some(s) = bsdf.sample([0.5, 0.5], wo, rng.uniform(), u) else {
                     continue;
                 };
+                if s.delta {
+                    continue;
+                }
                 let pdf = bsdf.pdf([0.5, 0.5], wo, s.wi);
                 assert!(
                     (s.pdf - pdf).abs() <= 1e-9 * pdf.max(1.0),
@@ -144,7 +180,7 @@ fn white_furnace() {
             let se = ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt();
             println!("{name:28} wo.z {:+.2}: albedo {mean:.4} ± {se:.4}", wo.z);
             assert!(mean <= 1.0 + 4.0 * se + 1e-12, "{name}: albedo {mean} > 1");
-            let lambertian = name.contains("diffuse");
+            let lambertian = name == "diffuse" || name == "twosided diffuse";
             if lambertian && (wo.z > 0.0 || name.contains("twosided")) {
                 assert!(
                     (mean - 1.0).abs() < 1e-12,

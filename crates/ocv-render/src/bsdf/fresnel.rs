@@ -27,9 +27,89 @@ pub fn conductor(cos_i: f64, eta: Color, k: Color) -> Color {
     })
 }
 
+/// Unpolarised reflectance of a smooth dielectric interface with relative index `eta`
+/// (interior / exterior) for incidence cosine `cos_i` (negative: from inside).
+pub fn dielectric(cos_i: f64, eta: f64) -> f64 {
+    let (c, eta) = if cos_i >= 0.0 {
+        (cos_i.min(1.0), eta)
+    } else {
+        ((-cos_i).min(1.0), 1.0 / eta)
+    };
+    let sin2_t = (1.0 - c * c) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let rs = (c - eta * cos_t) / (c + eta * cos_t);
+    let rp = (eta * c - cos_t) / (eta * c + cos_t);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// Diffuse (hemispherically averaged) Fresnel reflectance of a dielectric with relative
+/// index `eta`, from the published fits Mitsuba 3 also uses: Egan & Hilgeman (1973) for
+/// `eta < 1`, d'Eon & Irving (2011) otherwise.
+pub fn diffuse_reflectance(eta: f64) -> f64 {
+    if eta < 1.0 {
+        -1.4399 * eta * eta + 0.7099 * eta + 0.6681 + 0.0636 / eta
+    } else {
+        let x = 1.0 / eta;
+        0.919_317
+            + x * (-3.4793 + x * (6.753_35 + x * (-7.809_89 + x * (4.985_54 + x * -1.368_81))))
+    }
+}
+
+/// Named indices of refraction accepted for `int_ior` / `ext_ior` (Mitsuba's table).
+pub const NAMED_IOR: &[(&str, f64)] = &[
+    ("vacuum", 1.0),
+    ("helium", 1.000_036),
+    ("hydrogen", 1.000_132),
+    ("air", 1.000_277),
+    ("carbon dioxide", 1.000_45),
+    ("water", 1.333),
+    ("acetone", 1.36),
+    ("ethanol", 1.361),
+    ("carbon tetrachloride", 1.461),
+    ("glycerol", 1.4729),
+    ("benzene", 1.501),
+    ("silicone oil", 1.520_45),
+    ("bromine", 1.661),
+    ("water ice", 1.31),
+    ("fused quartz", 1.458),
+    ("pyrex", 1.47),
+    ("acrylic glass", 1.49),
+    ("polypropylene", 1.49),
+    ("bk7", 1.5046),
+    ("sodium chloride", 1.544),
+    ("amber", 1.55),
+    ("pet", 1.575),
+    ("diamond", 2.419),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dielectric_limits_and_diffuse_average() {
+        // Normal incidence ((n−1)/(n+1))², grazing 1, total internal reflection from inside.
+        assert!((dielectric(1.0, 1.5) - 0.04).abs() < 1e-12);
+        assert!((dielectric(1e-9, 1.5) - 1.0).abs() < 1e-6);
+        assert_eq!(dielectric(-0.1, 1.5), 1.0);
+        // The fits agree with the numerical hemispherical average 2∫F cosθ sinθ dθ.
+        for eta in [1.0 / 1.5, 1.33, 1.5, 2.0] {
+            let n = 200_000;
+            let mut s = 0.0;
+            for i in 0..n {
+                let c = (i as f64 + 0.5) / n as f64; // cos θ uniform: ∫ 2 F c dc
+                s += 2.0 * dielectric(c, eta) * c / n as f64;
+            }
+            assert!(
+                (diffuse_reflectance(eta) - s).abs() < 0.006 * s.max(0.05),
+                "eta {eta}: fit {} vs {s}",
+                diffuse_reflectance(eta)
+            );
+        }
+    }
 
     #[test]
     fn limits() {

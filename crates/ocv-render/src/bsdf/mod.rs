@@ -4,17 +4,21 @@
 //! (the sampled direction). As in Mitsuba, `eval` **includes the cosine** `|cos θ_wi|`, and
 //! `sample` returns the weight `eval / pdf`.
 
+pub mod blend;
 pub mod conductor;
 pub mod diffuse;
 pub mod fresnel;
 pub mod microfacet;
+pub mod plastic;
 pub mod roughconductor;
 pub mod twosided;
 
 use crate::math::{Color, Vec3};
 
+pub use blend::Blend;
 pub use conductor::Conductor;
 pub use diffuse::Diffuse;
+pub use plastic::Plastic;
 pub use roughconductor::RoughConductor;
 pub use twosided::TwoSided;
 
@@ -42,6 +46,10 @@ pub enum Bsdf {
     RoughConductor(RoughConductor),
     /// Two-sided adapter.
     TwoSided(TwoSided),
+    /// Smooth plastic.
+    Plastic(Plastic),
+    /// Blend of two BSDFs.
+    Blend(Blend),
 }
 
 impl Bsdf {
@@ -52,6 +60,8 @@ impl Bsdf {
             Self::Conductor(_) => Color::ZERO,
             Self::RoughConductor(b) => b.eval(uv, wo, wi),
             Self::TwoSided(b) => b.eval(uv, wo, wi),
+            Self::Plastic(b) => b.eval(uv, wo, wi),
+            Self::Blend(b) => b.eval(uv, wo, wi),
         }
     }
 
@@ -62,6 +72,8 @@ impl Bsdf {
             Self::Conductor(_) => 0.0,
             Self::RoughConductor(b) => b.pdf(wo, wi),
             Self::TwoSided(b) => b.pdf(uv, wo, wi),
+            Self::Plastic(b) => b.pdf(wo, wi),
+            Self::Blend(b) => b.pdf(uv, wo, wi),
         }
     }
 
@@ -72,6 +84,8 @@ impl Bsdf {
             Self::Conductor(b) => b.sample(uv, wo),
             Self::RoughConductor(b) => b.sample(uv, wo, u2),
             Self::TwoSided(b) => b.sample(uv, wo, u1, u2),
+            Self::Plastic(b) => b.sample(uv, wo, u1, u2),
+            Self::Blend(b) => b.sample(uv, wo, u1, u2),
         }
     }
 
@@ -79,8 +93,9 @@ impl Bsdf {
     pub fn is_delta(&self) -> bool {
         match self {
             Self::Conductor(_) => true,
-            Self::Diffuse(_) | Self::RoughConductor(_) => false,
+            Self::Diffuse(_) | Self::RoughConductor(_) | Self::Plastic(_) => false,
             Self::TwoSided(b) => b.front.is_delta() && b.back.is_delta(),
+            Self::Blend(b) => b.b0.is_delta() && b.b1.is_delta(),
         }
     }
 
@@ -91,6 +106,8 @@ impl Bsdf {
             Self::Conductor(_) => "conductor",
             Self::RoughConductor(_) => "roughconductor",
             Self::TwoSided(_) => "twosided",
+            Self::Plastic(_) => "plastic",
+            Self::Blend(_) => "blendbsdf",
         }
     }
 }

@@ -14,7 +14,7 @@ use super::{Scene, ShapeInfo};
 use crate::accel::ObvhsBvh;
 use crate::bsdf::conductor::Ior;
 use crate::bsdf::microfacet::{Kind, Microfacet};
-use crate::bsdf::{Bsdf, Conductor, Diffuse, RoughConductor, TwoSided};
+use crate::bsdf::{Blend, Bsdf, Conductor, Diffuse, Plastic, RoughConductor, TwoSided};
 use crate::camera::{FovAxis, Perspective};
 use crate::emitter::{AreaLight, ConstantLight, Emitter, PointLight};
 use crate::film::{FilmSpec, Filter};
@@ -178,7 +178,14 @@ fn collect_ids<'a>(n: &'a Node, ids: &mut HashMap<String, &'a Node>) {
 }
 
 const SHAPE_TYPES: &[&str] = &["obj", "ply", "rectangle", "cube", "sphere", "disk"];
-const BSDF_TYPES: &[&str] = &["diffuse", "twosided", "conductor", "roughconductor"];
+const BSDF_TYPES: &[&str] = &[
+    "diffuse",
+    "twosided",
+    "conductor",
+    "roughconductor",
+    "plastic",
+    "blendbsdf",
+];
 const TEXTURE_TYPES: &[&str] = &["checkerboard"];
 const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
 const INTEGRATOR_TYPES: &[&str] = &["direct"];
@@ -449,6 +456,44 @@ impl<'a> Loader<'a> {
                     )?,
                 })
             }
+            "plastic" => {
+                let int_ior = ior_value(&mut p, "int_ior", 1.49)?;
+                let ext_ior = ior_value(&mut p, "ext_ior", 1.000_277)?;
+                let diffuse = self.texture(&mut p, "diffuse_reflectance", Color::splat(0.5))?;
+                let specular = self.texture(&mut p, "specular_reflectance", Color::ONE)?;
+                Bsdf::Plastic(Plastic::new(
+                    diffuse,
+                    specular,
+                    int_ior / ext_ior,
+                    p.bool("nonlinear", false)?,
+                ))
+            }
+            "blendbsdf" => {
+                if !p.has("weight") {
+                    return Err(SceneError::at(
+                        &n.loc,
+                        "blendbsdf needs a \"weight\" (float or texture)",
+                    ));
+                }
+                let weight = self.texture(&mut p, "weight", Color::ZERO)?;
+                let children = p.objects(&["bsdf"]);
+                if children.len() != 2 {
+                    return Err(SceneError::at(
+                        &n.loc,
+                        format!(
+                            "blendbsdf needs exactly 2 nested BSDFs, got {}",
+                            children.len()
+                        ),
+                    ));
+                }
+                let b0 = self.bsdf_value(children[0])?;
+                let b1 = self.bsdf_value(children[1])?;
+                Bsdf::Blend(Blend {
+                    weight,
+                    b0: Box::new(b0),
+                    b1: Box::new(b1),
+                })
+            }
             _ => unreachable_type(n)?,
         };
         p.finish()?;
@@ -469,7 +514,7 @@ impl<'a> Loader<'a> {
                     "checkerboard" => Texture::Checkerboard {
                         color0: tp.color("color0", Color::splat(0.4))?,
                         color1: tp.color("color1", Color::splat(0.2))?,
-                        to_uv: tp.transform("to_uv")?,
+                        to_uv: Box::new(tp.transform("to_uv")?),
                     },
                     _ => unreachable_type(t)?,
                 };
@@ -526,6 +571,47 @@ fn unreachable_type<T>(n: &Node) -> SceneResult<T> {
 
 fn static_name(names: &[&'static str], s: &str) -> &'static str {
     names.iter().find(|n| **n == s).copied().unwrap_or("?")
+}
+
+/// An index of refraction given as a number or as one of Mitsuba's material names.
+fn ior_value(p: &mut Props<'_>, name: &str, default: f64) -> SceneResult<f64> {
+    let Some(n) = p.get(name) else {
+        return Ok(default);
+    };
+    let v = n.required("value")?;
+    let value = match n.tag.as_str() {
+        "string" => crate::bsdf::fresnel::NAMED_IOR
+            .iter()
+            .find(|(k, _)| *k == v.value)
+            .map(|(_, x)| *x)
+            .ok_or_else(|| {
+                let names: Vec<&str> = crate::bsdf::fresnel::NAMED_IOR
+                    .iter()
+                    .map(|(k, _)| *k)
+                    .collect();
+                SceneError::at(
+                    &v.loc,
+                    format!("unknown index of refraction \"{}\"", v.value),
+                )
+                .hint(format!("give a number or one of: {}", names.join(", ")))
+            })?,
+        "float" | "integer" | "cli" => v.value.trim().parse::<f64>().map_err(|_| {
+            SceneError::at(&v.loc, format!("\"{}\" is not a number ({name})", v.value))
+        })?,
+        other => {
+            return Err(SceneError::at(
+                &n.loc,
+                format!("{name} is <{other}>, expected <float> or <string>"),
+            ))
+        }
+    };
+    if !(value > 0.0 && value.is_finite()) {
+        return Err(SceneError::at(
+            &v.loc,
+            format!("{name} must be a positive number, got {value}"),
+        ));
+    }
+    Ok(value)
 }
 
 fn ior(p: &mut Props<'_>) -> SceneResult<Ior> {

@@ -1,0 +1,133 @@
+//! `plastic`: a diffuse base under a smooth dielectric coating (Mitsuba 3 semantics).
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `diffuse_reflectance` | rgb, float or texture | 0.5 |
+//! | `specular_reflectance` | rgb, float or texture | 1 |
+//! | `int_ior`, `ext_ior` | float or name (`polypropylene`, `air`, ...) | 1.49, 1.000277 |
+//! | `nonlinear` | boolean | false |
+//!
+//! Specular lobe: Dirac reflection weighted by the Fresnel reflectance `F(cos θ_o)`.
+//! Diffuse lobe: `R / (1 − F_dr) · (1/η²) (1 − F_i)(1 − F_o) cos θ_i / π` (with
+//! `nonlinear`: `R / (1 − R F_dr)`), `F_dr` the diffuse internal Fresnel reflectance.
+//! The specular lobe is chosen with probability `F_o s / (F_o s + (1 − F_o)(1 − s))`,
+//! `s = mean(specular) / (mean(diffuse) + mean(specular))`.
+//!
+//! ```xml
+//! <bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.1, 0.27, 0.36"/></bsdf>
+//! ```
+
+use std::f64::consts::FRAC_1_PI;
+
+use super::fresnel;
+use super::BsdfSample;
+use crate::math::{Color, Vec3};
+use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
+use crate::texture::Texture;
+
+/// Smooth plastic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plastic {
+    /// Base colour.
+    pub diffuse_reflectance: Texture,
+    /// Coating tint.
+    pub specular_reflectance: Texture,
+    /// Relative index of refraction (interior / exterior).
+    pub eta: f64,
+    /// Nonlinear colour shift of the base.
+    pub nonlinear: bool,
+    fdr_int: f64,
+    specular_weight: f64,
+}
+
+impl Plastic {
+    /// A plastic BSDF.
+    pub fn new(
+        diffuse_reflectance: Texture,
+        specular_reflectance: Texture,
+        eta: f64,
+        nonlinear: bool,
+    ) -> Self {
+        let mean = |t: &Texture| {
+            let c = t.max_value();
+            (c.r + c.g + c.b) / 3.0
+        };
+        let (d, s) = (mean(&diffuse_reflectance), mean(&specular_reflectance));
+        Self {
+            fdr_int: fresnel::diffuse_reflectance(1.0 / eta),
+            specular_weight: if d + s > 0.0 { s / (d + s) } else { 0.5 },
+            diffuse_reflectance,
+            specular_reflectance,
+            eta,
+            nonlinear,
+        }
+    }
+
+    fn prob_specular(&self, f_o: f64) -> f64 {
+        let ps = f_o * self.specular_weight;
+        let pd = (1.0 - f_o) * (1.0 - self.specular_weight);
+        if ps + pd > 0.0 {
+            ps / (ps + pd)
+        } else {
+            0.0
+        }
+    }
+
+    fn diffuse(&self, uv: [f64; 2], f_o: f64, cos_i: f64) -> Color {
+        let r = self.diffuse_reflectance.eval(uv);
+        let r = if self.nonlinear {
+            r.map(|v| v / (1.0 - v * self.fdr_int))
+        } else {
+            r / (1.0 - self.fdr_int)
+        };
+        let f_i = fresnel::dielectric(cos_i, self.eta);
+        r * (FRAC_1_PI * cos_i * (1.0 - f_o) * (1.0 - f_i) / (self.eta * self.eta))
+    }
+
+    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return Color::ZERO;
+        }
+        self.diffuse(uv, fresnel::dielectric(wo.z, self.eta), wi.z)
+    }
+
+    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return 0.0;
+        }
+        (1.0 - self.prob_specular(fresnel::dielectric(wo.z, self.eta))) * cosine_hemisphere_pdf(wi)
+    }
+
+    pub(crate) fn sample(
+        &self,
+        uv: [f64; 2],
+        wo: Vec3,
+        u1: f64,
+        u2: [f64; 2],
+    ) -> Option<BsdfSample> {
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let f_o = fresnel::dielectric(wo.z, self.eta);
+        let ps = self.prob_specular(f_o);
+        if u1 < ps {
+            return Some(BsdfSample {
+                wi: Vec3::new(-wo.x, -wo.y, wo.z),
+                weight: self.specular_reflectance.eval(uv) * (f_o / ps),
+                pdf: ps,
+                delta: true,
+            });
+        }
+        let wi = square_to_cosine_hemisphere(u2);
+        let pdf = (1.0 - ps) * cosine_hemisphere_pdf(wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            weight: self.diffuse(uv, f_o, wi.z) / pdf,
+            pdf,
+            delta: false,
+        })
+    }
+}
