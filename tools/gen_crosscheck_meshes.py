@@ -63,3 +63,27 @@ with open(os.path.join(out, "torus.ply"), "wb") as o:
         o.write(struct.pack("<6f", *p, *n))
     for q in faces:
         o.write(struct.pack("<B3i", 3, *q))
+
+# A small sRGB PNG texture (32×32, colourful, not symmetric) for the bitmap texture.
+import zlib
+
+W = H = 32
+rows = b""
+for y in range(H):
+    row = b"\x00"
+    for x in range(W):
+        r = int(255 * (x / (W - 1)))
+        g = int(255 * (y / (H - 1)))
+        b = 255 if (x // 8 + y // 8) % 2 == 0 else 40
+        row += bytes((r, g, b))
+    rows += row
+
+
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", W, H, 8, 2, 0, 0, 0))
+png += chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+with open(os.path.join(out, "grid.png"), "wb") as o:
+    o.write(png)

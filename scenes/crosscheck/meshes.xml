@@ -1,6 +1,6 @@
 <!-- Cross-check scene 2: OBJ and binary PLY meshes (smooth normals computed, normals from
-     the file, face_normals), a spherical area light seen from outside, a constant
-     environment. -->
+     the file, face_normals), a bitmap (PNG) texture, a spherical area light seen from
+     outside, a constant environment. -->
 <scene version="3.0.0">
     <default name="spp" value="16"/>
     <default name="res" value="64"/>
@@ -14,7 +14,12 @@
     </sensor>
     <shape type="rectangle">
         <transform name="to_world"><scale value="5"/><rotate x="1" angle="-90"/></transform>
-        <bsdf type="diffuse"><rgb name="reflectance" value="0.5, 0.5, 0.5"/></bsdf>
+        <bsdf type="diffuse">
+            <texture type="bitmap" name="reflectance">
+                <string name="filename" value="grid.png"/>
+                <transform name="to_uv"><scale x="3" y="2"/></transform>
+            </texture>
+        </bsdf>
     </shape>
     <shape type="obj">
         <string name="filename" value="icosphere.obj"/>

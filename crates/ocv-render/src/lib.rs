@@ -4,6 +4,7 @@
 //! come from `ocv-estimators`. See the repository's `ARCHITECTURE.md` for the data flow.
 
 pub mod accel;
+pub mod bitmap;
 pub mod bsdf;
 pub mod camera;
 pub mod emitter;

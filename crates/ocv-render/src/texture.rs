@@ -4,6 +4,7 @@
 //! `color0` where `frac(u) > ½` equals `frac(v) > ½`, `color1` elsewhere (defaults 0.4 and
 //! 0.2). `to_uv` transforms (u, v) first.
 
+use crate::bitmap::Bitmap;
 use crate::math::{Color, Transform, Vec3};
 
 /// A texture evaluated at surface coordinates `uv`.
@@ -20,6 +21,8 @@ pub enum Texture {
         /// Transform applied to (u, v) (boxed: it is large and rarely not the identity).
         to_uv: Box<Transform>,
     },
+    /// An image ([`crate::bitmap`]).
+    Bitmap(Box<Bitmap>),
 }
 
 /// True in the cells of a checkerboard that show `color0`.
@@ -47,6 +50,7 @@ impl Texture {
                     *color1
                 }
             }
+            Self::Bitmap(b) => b.eval(uv),
         }
     }
 
@@ -69,6 +73,7 @@ impl Texture {
                     color0.luminance()
                 }
             }
+            Self::Bitmap(b) => b.eval(uv).luminance(),
         }
     }
 
@@ -77,6 +82,16 @@ impl Texture {
         match self {
             Self::Constant(c) => *c,
             Self::Checkerboard { color0, color1, .. } => color0.zip(*color1, f64::max),
+            Self::Bitmap(b) => b.max(),
+        }
+    }
+
+    /// Mean value over the texture's domain (Mitsuba's `mean()`: plastic's lobe weights).
+    pub fn mean_value(&self) -> Color {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Checkerboard { color0, color1, .. } => (*color0 + *color1) * 0.5,
+            Self::Bitmap(b) => b.mean(),
         }
     }
 }

@@ -49,7 +49,7 @@ impl Plastic {
         nonlinear: bool,
     ) -> Self {
         let mean = |t: &Texture| {
-            let c = t.max_value();
+            let c = t.mean_value();
             (c.r + c.g + c.b) / 3.0
         };
         let (d, s) = (mean(&diffuse_reflectance), mean(&specular_reflectance));

@@ -12,6 +12,7 @@ use super::source::{SceneError, SceneResult};
 use super::xml::{parse_file, parse_str, Attr, Node};
 use super::{Scene, ShapeInfo};
 use crate::accel::ObvhsBvh;
+use crate::bitmap::{Bitmap, FilterType, WrapMode};
 use crate::bsdf::conductor::Ior;
 use crate::bsdf::microfacet::{Kind, Microfacet};
 use crate::bsdf::{Blend, Bsdf, Conductor, Diffuse, Plastic, RoughConductor, TwoSided};
@@ -186,7 +187,7 @@ const BSDF_TYPES: &[&str] = &[
     "plastic",
     "blendbsdf",
 ];
-const TEXTURE_TYPES: &[&str] = &["checkerboard"];
+const TEXTURE_TYPES: &[&str] = &["checkerboard", "bitmap"];
 const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
 const INTEGRATOR_TYPES: &[&str] = &["direct"];
 
@@ -516,6 +517,37 @@ impl<'a> Loader<'a> {
                         color1: tp.color("color1", Color::splat(0.2))?,
                         to_uv: Box::new(tp.transform("to_uv")?),
                     },
+                    "bitmap" => {
+                        let (file, fnode) = tp.string("filename")?.ok_or_else(|| {
+                            SceneError::at(&t.loc, "a bitmap texture needs a \"filename\" string")
+                        })?;
+                        let filter =
+                            match tp.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
+                                "nearest" => FilterType::Nearest,
+                                _ => FilterType::Bilinear,
+                            };
+                        let wrap = match tp.choice(
+                            "wrap_mode",
+                            "repeat",
+                            &["repeat", "mirror", "clamp"],
+                        )? {
+                            "mirror" => WrapMode::Mirror,
+                            "clamp" => WrapMode::Clamp,
+                            _ => WrapMode::Repeat,
+                        };
+                        let raw = tp.bool("raw", false)?;
+                        let to_uv = tp.transform("to_uv")?;
+                        let path = fnode.loc.dir().join(&file);
+                        let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
+                        let (w, h, data) = Bitmap::read(&path, raw).map_err(|e| SceneError::at(loc, e).hint("image paths are relative to the scene file; PNG and EXR are supported"))?;
+                        if w == 0 || h == 0 {
+                            return Err(SceneError::at(
+                                loc,
+                                format!("{} is empty", path.display()),
+                            ));
+                        }
+                        Texture::Bitmap(Box::new(Bitmap::new(w, h, data, filter, wrap, to_uv)))
+                    }
                     _ => unreachable_type(t)?,
                 };
                 tp.finish()?;
