@@ -45,8 +45,7 @@
     <shape type="sphere">
         <point name="center" x="1.3" y="0.5" z="0"/><float name="radius" value="0.5"/>
         <bsdf type="conductor">
-            <rgb name="eta" value="1.6, 0.9, 0.6"/>
-            <rgb name="k" value="8.0, 6.5, 5.3"/>
+            <string name="material" value="Cu"/>
         </bsdf>
     </shape>
     <shape type="disk">

@@ -63,7 +63,7 @@ fn cases() -> Vec<Case> {
         ("bad integer", vec![("main.xml", wrap("  <integrator type=\"direct\"><integer name=\"emitter_samples\" value=\"-3\"/></integrator>"))], "out of range", "2:68"),
         ("unexpected attribute", vec![("main.xml", wrap("  <shape type=\"cube\" colour=\"red\"/>"))], "unexpected attribute \"colour\"", "2:30"),
         ("stray text", vec![("main.xml", wrap("  hello"))], "unexpected text", "1:"),
-        ("preset material", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Au\"/></bsdf></shape>"))], "preset \"Au\" is not supported", "2:"),
+        ("preset material", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Unobtainium\"/></bsdf></shape>"))], "unknown conductor material \"Unobtainium\"", "2:"),
     ]
 }
 

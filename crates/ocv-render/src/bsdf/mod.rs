@@ -10,6 +10,7 @@ pub mod diffuse;
 pub mod fresnel;
 pub mod microfacet;
 pub mod plastic;
+pub mod presets;
 pub mod roughconductor;
 pub mod twosided;
 

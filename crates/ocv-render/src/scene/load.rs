@@ -652,14 +652,29 @@ fn ior(p: &mut Props<'_>) -> SceneResult<Ior> {
     let k = p.color_opt("k")?;
     match (eta, k, material) {
         (Some(eta), Some(k), _) => Ok(Ior::Complex { eta, k }),
-        (Some(_), None, _) | (None, Some(_), _) => Err(SceneError::at(&p.node().loc, "give both \"eta\" and \"k\" for a conductor")),
+        (Some(_), None, _) | (None, Some(_), _) => Err(SceneError::at(
+            &p.node().loc,
+            "give both \"eta\" and \"k\" for a conductor",
+        )),
         (None, None, None) => Ok(Ior::None),
-        (None, None, Some((m, node))) if m == "none" => {
-            let _ = node;
-            Ok(Ior::None)
-        }
-        (None, None, Some((m, node))) => Err(SceneError::at(&node.loc, format!("conductor material preset \"{m}\" is not supported yet"))
-            .hint("give the complex index of refraction as <rgb name=\"eta\" .../> and <rgb name=\"k\" .../>, or use material \"none\"")),
+        (None, None, Some((m, _))) if m == "none" => Ok(Ior::None),
+        (None, None, Some((m, node))) => match crate::bsdf::presets::conductor(&m) {
+            Some((eta, k)) => Ok(Ior::Complex {
+                eta: Color::from_array(eta),
+                k: Color::from_array(k),
+            }),
+            None => {
+                let names: Vec<&str> = crate::bsdf::presets::CONDUCTORS
+                    .iter()
+                    .map(|(n, _, _)| *n)
+                    .collect();
+                Err(SceneError::at(
+                    node.attr("value").map_or(&node.loc, |a| &a.loc),
+                    format!("unknown conductor material \"{m}\""),
+                )
+                .hint(format!("use \"none\" or one of: {}", names.join(", "))))
+            }
+        },
     }
 }
 
