@@ -3,7 +3,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ocv_render::render::render_with_variance;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use ocv_render::render::render_cancellable;
 use ocv_render::scene::load_file;
 
 use crate::progress::Progress;
@@ -56,7 +59,22 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     let progress = Progress::new("rendering", !args.quiet);
     let t1 = Instant::now();
-    let r = render_with_variance(&scene, args.threads, 0, &|d, t| progress.update(d, t))?;
+    // Ctrl-C stops starting new tiles; what is finished is written as usual.
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: finishing the tiles in flight and writing what is done (Ctrl-C again to quit now)");
+    });
+    let r = render_cancellable(
+        &scene,
+        args.threads,
+        0,
+        &|d, t| progress.update(d, t),
+        &cancel,
+    )?;
     let (image, stats) = (&r.image, r.stats);
     let render_time = t1.elapsed().as_secs_f64();
     image.write_exr(&args.output)?;
@@ -71,6 +89,12 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     let png = args.output.with_extension("png");
     image.write_png(&png)?;
+    if stats.tiles_done < stats.tiles_total {
+        eprintln!(
+            "warning: interrupted after {} of {} tiles; the unrendered tiles are black in the output",
+            stats.tiles_done, stats.tiles_total
+        );
+    }
     if stats.invalid > 0 {
         eprintln!(
             "warning: {} of {} samples were NaN or infinite and were dropped",
@@ -89,5 +113,8 @@ pub fn run(args: &Args) -> Result<(), String> {
             args.threads
         }
     );
+    if stats.tiles_done < stats.tiles_total {
+        return Err("the render was interrupted; the files hold the finished tiles".into());
+    }
     Ok(())
 }

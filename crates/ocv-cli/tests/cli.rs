@@ -225,3 +225,42 @@ fn bad_render_flags_fail_cleanly() {
         assert!(!stderr.contains("panicked"), "{args:?} panicked:\n{stderr}");
     }
 }
+
+#[test]
+fn an_interrupted_render_keeps_what_it_has() {
+    let dir = std::env::temp_dir().join(format!("ocv-cli-interrupt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("long.exr");
+    let scene = repo().join("scenes/crosscheck/materials.xml");
+    let child = Command::new(env!("CARGO_BIN_EXE_ocv"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--spp",
+            "100000",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let result = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        !result.status.success(),
+        "an interrupted render must not report success"
+    );
+    assert!(stderr.contains("interrupted after"), "{stderr}");
+    assert!(out.exists() && dir.join("long.png").exists(), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

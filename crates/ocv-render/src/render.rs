@@ -2,7 +2,7 @@
 //! pure function of (seed, pixel, sample, dimension), tiles merged in a fixed order — so
 //! the image is bit-identical for any thread count.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -21,6 +21,10 @@ pub struct RenderStats {
     pub samples: u64,
     /// Samples whose radiance was NaN or infinite (dropped).
     pub invalid: u64,
+    /// Tiles rendered (less than `tiles_total` when the render was cancelled).
+    pub tiles_done: usize,
+    /// Tiles of the image.
+    pub tiles_total: usize,
 }
 
 /// Renders `scene` with `threads` worker threads (0: all cores), reporting progress as
@@ -53,6 +57,19 @@ pub fn render_with_variance(
     stream: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
+    render_cancellable(scene, threads, stream, progress, &AtomicBool::new(false))
+}
+
+/// [`render_with_variance`] that stops starting new tiles once `cancel` is set: the
+/// result holds every tile finished so far (the others stay black), so an interrupted
+/// long render keeps what it has.
+pub fn render_cancellable(
+    scene: &Scene,
+    threads: usize,
+    stream: u64,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+) -> Result<Rendered, String> {
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let tiles: Vec<(usize, usize)> = (0..h.div_ceil(TILE))
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty)))
@@ -63,13 +80,16 @@ pub fn render_with_variance(
         .num_threads(threads)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
-    let blocks: Vec<(Block, RenderStats)> = pool.install(|| {
+    let blocks: Vec<Option<(Block, RenderStats)>> = pool.install(|| {
         tiles
             .par_iter()
             .map(|&(tx, ty)| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
                 let r = render_tile(scene, tx, ty, stream);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                r
+                Some(r)
             })
             .collect()
     });
@@ -77,11 +97,14 @@ pub fn render_with_variance(
     let mut stats = RenderStats {
         samples: 0,
         invalid: 0,
+        tiles_done: 0,
+        tiles_total: total,
     };
-    for (b, s) in &blocks {
+    for (b, s) in blocks.iter().flatten() {
         film.add(b);
         stats.samples += s.samples;
         stats.invalid += s.invalid;
+        stats.tiles_done += 1;
     }
     Ok(Rendered {
         image: Image {
@@ -114,6 +137,8 @@ fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, Rend
     let mut stats = RenderStats {
         samples: 0,
         invalid: 0,
+        tiles_done: 1,
+        tiles_total: 1,
     };
     let (fw, fh) = (w as f64, h as f64);
     for y in y0..y1 {
