@@ -20,6 +20,13 @@ pub struct SceneArgs {
     /// A property `name=value` of the integrator given by --integrator (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_pair, requires = "integrator")]
     pub params: Vec<(String, String)>,
+    /// Estimator of the `dms` integrator (bsdf, light, mis, power, ocv, ocv-unbiased,
+    /// omis); implies --integrator dms.
+    #[arg(long)]
+    pub estimator: Option<String>,
+    /// Samples per estimate of the `dms` integrator; implies --integrator dms.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65_536))]
+    pub spe: Option<u32>,
     /// Samples per pixel (overrides the scene's sampler).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16_777_216))]
     pub spp: Option<u32>,
@@ -51,11 +58,28 @@ fn parse_pair(s: &str) -> Result<(String, String), String> {
 }
 
 impl SceneArgs {
+    /// `--integrator` with its `--param`s, where `--estimator` and `--spe` add to them
+    /// (and select `dms` when no integrator is named).
+    fn integrator_override(&self) -> Option<(String, Vec<(String, String)>)> {
+        let mut params = self.params.clone();
+        if let Some(e) = &self.estimator {
+            params.push(("estimator".into(), e.clone()));
+        }
+        if let Some(n) = self.spe {
+            params.push(("spe".into(), n.to_string()));
+        }
+        match &self.integrator {
+            Some(t) => Some((t.clone(), params)),
+            None if self.estimator.is_some() || self.spe.is_some() => Some(("dms".into(), params)),
+            None => None,
+        }
+    }
+
     /// The loader options these flags describe.
     pub fn load_options(&self) -> LoadOptions {
         LoadOptions {
             params: self.define.iter().cloned().collect::<HashMap<_, _>>(),
-            integrator: self.integrator.clone().map(|t| (t, self.params.clone())),
+            integrator: self.integrator_override(),
             spp: self.spp,
             width: self.width,
             height: self.height,

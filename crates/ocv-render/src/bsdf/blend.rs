@@ -25,6 +25,11 @@ pub struct Blend {
 }
 
 impl Blend {
+    /// The blend weight at `uv`.
+    pub fn weight_at(&self, uv: [f64; 2]) -> f64 {
+        self.w(uv)
+    }
+
     fn w(&self, uv: [f64; 2]) -> f64 {
         self.weight.eval_scalar(uv).clamp(0.0, 1.0)
     }

@@ -90,6 +90,37 @@ impl Bsdf {
         }
     }
 
+    /// Calls `f(wi, weight)` for every Dirac lobe at `wo`, with the lobe's full weight
+    /// (`∫` of the lobe, e.g. Fresnel × tint for a mirror) — the part of the BSDF that a
+    /// mixture of densities cannot represent and an integrator handles by tracing `wi`.
+    pub fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+        let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
+        match self {
+            Self::Conductor(b) if wo.z > 0.0 => f(
+                mirror,
+                b.ior.fresnel(wo.z) * b.specular_reflectance.eval(uv),
+            ),
+            Self::Plastic(b) if wo.z > 0.0 => {
+                f(mirror, b.specular_reflectance.eval(uv) * b.fresnel_o(wo.z))
+            }
+            Self::TwoSided(b) => {
+                if wo.z >= 0.0 {
+                    b.front.delta_lobes(uv, wo, f)
+                } else {
+                    let flip = |v: Vec3| Vec3::new(v.x, v.y, -v.z);
+                    b.back
+                        .delta_lobes(uv, flip(wo), &mut |wi, w| f(flip(wi), w))
+                }
+            }
+            Self::Blend(b) => {
+                let w = b.weight_at(uv);
+                b.b0.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * (1.0 - w)));
+                b.b1.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * w));
+            }
+            _ => {}
+        }
+    }
+
     /// True when every lobe is a Dirac delta (no density to combine in a mixture).
     pub fn is_delta(&self) -> bool {
         match self {

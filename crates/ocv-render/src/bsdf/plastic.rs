@@ -63,6 +63,11 @@ impl Plastic {
         }
     }
 
+    /// Fresnel reflectance of the coating at `cos θ_o`.
+    pub fn fresnel_o(&self, cos_o: f64) -> f64 {
+        fresnel::dielectric(cos_o, self.eta)
+    }
+
     fn prob_specular(&self, f_o: f64) -> f64 {
         let ps = f_o * self.specular_weight;
         let pd = (1.0 - f_o) * (1.0 - self.specular_weight);

@@ -4,18 +4,22 @@
 //! [`crate::scene::load`]'s integrator registry.
 
 pub mod direct;
+pub mod dms;
 
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
 use crate::scene::Scene;
 
 pub use direct::DirectSettings;
+pub use dms::{DmsEstimator, DmsSettings};
 
 /// A configured integrator.
 #[derive(Debug, Clone, PartialEq)]
 pub enum IntegratorSpec {
     /// Mitsuba's `direct`.
     Direct(DirectSettings),
+    /// The paper's deterministic-mixture integrator with any estimator.
+    Dms(DmsSettings),
 }
 
 impl IntegratorSpec {
@@ -24,6 +28,7 @@ impl IntegratorSpec {
     pub fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
         match self {
             Self::Direct(s) => direct::li(s, scene, ray, sampler),
+            Self::Dms(s) => dms::li(s, scene, ray, sampler),
         }
     }
 
@@ -31,6 +36,19 @@ impl IntegratorSpec {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Direct(_) => "direct",
+            Self::Dms(_) => "dms",
+        }
+    }
+
+    /// Derives what the integrator needs from the loaded scene.
+    pub fn prepare(
+        &mut self,
+        geometry: &[crate::shape::Geometry],
+        emitters: &[crate::emitter::Emitter],
+    ) -> Result<(), String> {
+        match self {
+            Self::Direct(_) => Ok(()),
+            Self::Dms(s) => s.prepare(geometry, emitters),
         }
     }
 }

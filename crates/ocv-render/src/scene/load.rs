@@ -19,12 +19,13 @@ use crate::bsdf::{Blend, Bsdf, Conductor, Diffuse, Plastic, RoughConductor, TwoS
 use crate::camera::{FovAxis, Perspective};
 use crate::emitter::{AreaLight, ConstantLight, Emitter, PointLight};
 use crate::film::{FilmSpec, Filter};
-use crate::integrator::{DirectSettings, IntegratorSpec};
+use crate::integrator::{DirectSettings, DmsEstimator, DmsSettings, IntegratorSpec};
 use crate::math::{Color, Transform, Vec3};
 use crate::sampler::{SamplerKind, SamplerSpec};
 use crate::shape::mesh::{Mesh, MeshData};
 use crate::shape::{obj, ply, primitives, Disk, Geometry, Sphere};
 use crate::texture::Texture;
+use ocv_estimators::OcvOptions;
 
 /// What the command line adds to or overrides in a scene.
 #[derive(Debug, Clone, Default)]
@@ -117,16 +118,23 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
     if let Some(f) = opts.filter {
         film.filter = f;
     }
-    let integrator = match &opts.integrator {
+    let mut integrator_loc = root.loc.clone();
+    let mut integrator = match &opts.integrator {
         Some((kind, params)) => {
             let synthetic = cli_node(&root, kind, params);
             integrator_of(&synthetic)?
         }
         None => match integrator {
-            Some(n) => integrator_of(n)?,
+            Some(n) => {
+                integrator_loc = n.loc.clone();
+                integrator_of(n)?
+            }
             None => IntegratorSpec::Direct(DirectSettings::default()),
         },
     };
+    integrator
+        .prepare(&l.geometry, &l.emitters)
+        .map_err(|e| SceneError::at(&integrator_loc, e))?;
     let accel = Box::new(ObvhsBvh::build(&l.geometry));
     Ok(Scene {
         path: path.to_path_buf(),
@@ -189,7 +197,7 @@ const BSDF_TYPES: &[&str] = &[
 ];
 const TEXTURE_TYPES: &[&str] = &["checkerboard", "bitmap"];
 const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
-const INTEGRATOR_TYPES: &[&str] = &["direct"];
+const INTEGRATOR_TYPES: &[&str] = &["direct", "dms"];
 
 fn known_type<'a>(n: &'a Node, types: &[&str]) -> SceneResult<&'a str> {
     let t = n.required("type")?;
@@ -903,6 +911,50 @@ fn integrator_of(n: &Node) -> SceneResult<IntegratorSpec> {
                 emitter_samples: p.int("emitter_samples", i64::from(shading), 0, 1 << 16)? as u32,
                 bsdf_samples: p.int("bsdf_samples", i64::from(shading), 0, 1 << 16)? as u32,
                 hide_emitters: p.bool("hide_emitters", false)?,
+            })
+        }
+        "dms" => {
+            let names: Vec<&str> = DmsEstimator::ALL.iter().map(|(n, _)| *n).collect();
+            let estimator = match p.string("estimator")? {
+                None => DmsEstimator::Ocv,
+                Some((name, node)) => DmsEstimator::parse(&name).ok_or_else(|| {
+                    SceneError::at(
+                        node.attr("value").map_or(&node.loc, |a| &a.loc),
+                        format!("unknown estimator \"{name}\""),
+                    )
+                    .hint(format!("choose one of: {}", names.join(", ")))
+                })?,
+            };
+            let bsdf_weight = p.float("bsdf_weight", 0.5)?;
+            if !(0.0..=1.0).contains(&bsdf_weight) {
+                return Err(SceneError::at(
+                    &n.loc,
+                    format!("bsdf_weight must be in [0, 1], got {bsdf_weight}"),
+                ));
+            }
+            let lambda = p.float("lambda", 1.0)?;
+            if lambda < 0.0 {
+                return Err(SceneError::at(
+                    &n.loc,
+                    format!("lambda must be >= 0, got {lambda}"),
+                ));
+            }
+            IntegratorSpec::Dms(DmsSettings {
+                estimator,
+                spe: p.int("spe", 64, 1, 1 << 16)? as u32,
+                bsdf_weight,
+                ocv: OcvOptions {
+                    lambda,
+                    penalise_intercept: p.bool("penalise_intercept", false)?,
+                },
+                max_components: p.int(
+                    "max_components",
+                    8,
+                    2,
+                    crate::integrator::dms::MAX_COMPONENTS as i64,
+                )? as usize,
+                hide_emitters: p.bool("hide_emitters", false)?,
+                plan: None,
             })
         }
         _ => unreachable_type(n)?,

@@ -153,16 +153,37 @@ impl Scene {
                 }
                 let area = g.area();
                 let ray = Ray::new(p, d);
+                // The reference point may lie on the light itself (a sphere seen from
+                // inside): crossings at the point are not crossings.
+                let t_min = RAY_EPSILON * (1.0 + p.x.abs().max(p.y.abs()).max(p.z.abs()));
                 let mut sum = 0.0;
-                self.accel
-                    .for_each_hit(&self.geometry, &ray, a.shape as u32, &mut |h| {
-                        let sp = g.surface(h.prim as usize, &ray, h.t);
-                        let cos = sp.ng.dot(d).abs();
-                        let pdf = h.t * h.t / (cos * area);
-                        if pdf.is_finite() {
-                            sum += pdf;
+                let mut add = |h: crate::accel::Hit| {
+                    if h.t <= t_min {
+                        return;
+                    }
+                    let sp = g.surface(h.prim as usize, &ray, h.t);
+                    let cos = sp.ng.dot(d).abs();
+                    let pdf = h.t * h.t / (cos * area);
+                    if pdf.is_finite() {
+                        sum += pdf;
+                    }
+                };
+                // Small lights (rectangles, disks, boxes): test their primitives directly;
+                // large meshes: the BVH, keeping only this shape's hits.
+                if g.primitive_count() <= 32 {
+                    for prim in 0..g.primitive_count() {
+                        if let Some(t) = g.intersect(prim, &ray, t_min) {
+                            add(crate::accel::Hit {
+                                t,
+                                shape: a.shape as u32,
+                                prim: prim as u32,
+                            });
                         }
-                    });
+                    }
+                } else {
+                    self.accel
+                        .for_each_hit(&self.geometry, &ray, a.shape as u32, &mut add);
+                }
                 sum
             }
         }

@@ -1,0 +1,406 @@
+//! `dms`: the paper's direct-lighting integrator (Fan et al. 2006, `PAPER.md` §2–5).
+//!
+//! At every camera-ray hit, one estimate of direct lighting from `spe` samples drawn
+//! *deterministically* from a mixture of one BSDF component and one component per light
+//! (or group of lights), combined by the chosen estimator of `ocv-estimators`.
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `estimator` | `bsdf`, `light`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis` | `ocv` |
+//! | `spe` | integer: samples per estimate | 64 |
+//! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
+//! | `lambda` | float: OCV ridge penalty | 1 |
+//! | `penalise_intercept` | boolean: the paper's literal λI over all coefficients | false |
+//! | `max_components` | integer: BSDF + light components at most | 8 |
+//! | `hide_emitters` | boolean | false |
+//!
+//! - The integrand is one function of direction whichever component drew it: the radiance
+//!   of the *first* surface hit along `w` if it is an emitter seen from its front (another
+//!   light in front counts, an occluder gives 0), times the BSDF value (cosine included).
+//! - Every sample carries the exact density of every component: the BSDF's `pdf`, and for
+//!   each light component [`Scene::emitter_pdf`] — occlusion-independent, summing every
+//!   crossing of the light's shape.
+//! - `bsdf` puts every sample on the BSDF component (single-technique IS); `light` every
+//!   sample on the lights (balance heuristic among them).
+//! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
+//!   followed once with their full weight; point lights are added by one shadow ray each;
+//!   a BSDF's draw of a Dirac lobe counts as a null sample of the BSDF component.
+//! - Many lights: when there are more lights than `max_components − 1` (or than `spe − 1`,
+//!   so that every component gets a sample), lights are grouped by recursive median splits
+//!   of their positions along the widest axis; a group samples one of its lights with
+//!   probability proportional to power (radiance × area), and its density is the same
+//!   mixture of its lights' densities.
+//!
+//! ```xml
+//! <integrator type="dms"><string name="estimator" value="ocv"/><integer name="spe" value="64"/></integrator>
+//! ```
+
+use std::cell::RefCell;
+
+use ocv_estimators::{Estimator, EstimatorKind, MixtureLayout, OcvOptions, Sample};
+
+use crate::emitter::Emitter;
+use crate::math::{Color, Ray, Vec3};
+use crate::sampler::PixelSampler;
+use crate::sampling::sample_discrete;
+use crate::scene::{Interaction, Scene};
+
+/// Estimators of `dms`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DmsEstimator {
+    /// BSDF sampling only.
+    Bsdf,
+    /// Light sampling only.
+    Light,
+    /// Balance-heuristic MIS (the DMS estimator).
+    Mis,
+    /// Power-heuristic MIS.
+    Power,
+    /// Optimizing control variates.
+    Ocv,
+    /// Cross-fitted (unbiased) OCV.
+    OcvUnbiased,
+    /// Optimal MIS (Kondapaneni et al. 2019).
+    Omis,
+}
+
+impl DmsEstimator {
+    /// Every estimator with its name.
+    pub const ALL: [(&'static str, Self); 7] = [
+        ("bsdf", Self::Bsdf),
+        ("light", Self::Light),
+        ("mis", Self::Mis),
+        ("power", Self::Power),
+        ("ocv", Self::Ocv),
+        ("ocv-unbiased", Self::OcvUnbiased),
+        ("omis", Self::Omis),
+    ];
+
+    /// The estimator called `name`.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, e)| *e)
+    }
+
+    /// Its name.
+    pub fn name(&self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(_, e)| e == self)
+            .map_or("?", |(n, _)| n)
+    }
+}
+
+/// Settings of `dms`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DmsSettings {
+    /// The estimator.
+    pub estimator: DmsEstimator,
+    /// Samples per estimate.
+    pub spe: u32,
+    /// Mixture weight of the BSDF component.
+    pub bsdf_weight: f64,
+    /// OCV options.
+    pub ocv: OcvOptions,
+    /// Most components (BSDF + light groups).
+    pub max_components: usize,
+    /// Hide directly seen emitters.
+    pub hide_emitters: bool,
+    /// What `prepare` derived from the scene.
+    pub plan: Option<Plan>,
+}
+
+/// Light components of one scene and the mixture layout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Light groups (each a component after the BSDF's).
+    pub groups: Vec<Group>,
+    /// Point lights, handled outside the mixture.
+    pub point_lights: Vec<usize>,
+    /// Sample counts per component.
+    pub layout: MixtureLayout,
+    /// Estimator of `ocv-estimators`.
+    pub kind: EstimatorKind,
+}
+
+/// Lights sampled as one component.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Emitter indices.
+    pub lights: Vec<usize>,
+    /// Selection probabilities.
+    pub probs: Vec<f64>,
+    cdf: Vec<f64>,
+}
+
+fn power(scene_geometry: &[crate::shape::Geometry], e: &Emitter) -> f64 {
+    match e {
+        Emitter::Area(a) => a.radiance.luminance().max(0.0) * scene_geometry[a.shape].area(),
+        _ => 1.0,
+    }
+}
+
+fn center(g: &crate::shape::Geometry) -> Vec3 {
+    let mut lo = Vec3::splat(f64::INFINITY);
+    let mut hi = Vec3::splat(f64::NEG_INFINITY);
+    for i in 0..g.primitive_count() {
+        let (a, b) = g.bounds(i);
+        lo = lo.zip(a, f64::min);
+        hi = hi.zip(b, f64::max);
+    }
+    (lo + hi) * 0.5
+}
+
+/// Splits `lights` into `k` groups by recursive median splits of their positions.
+fn group_lights(mut lights: Vec<(usize, Vec3)>, k: usize, out: &mut Vec<Vec<usize>>) {
+    if k <= 1 || lights.len() <= 1 {
+        out.push(lights.into_iter().map(|(i, _)| i).collect());
+        return;
+    }
+    let lo = lights
+        .iter()
+        .fold(Vec3::splat(f64::INFINITY), |a, (_, c)| a.zip(*c, f64::min));
+    let hi = lights
+        .iter()
+        .fold(Vec3::splat(f64::NEG_INFINITY), |a, (_, c)| {
+            a.zip(*c, f64::max)
+        });
+    let ext = hi - lo;
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    lights.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
+    let k_left = k / 2;
+    let split = (lights.len() * k_left / k).clamp(1, lights.len() - 1);
+    let right = lights.split_off(split);
+    group_lights(lights, k_left, out);
+    group_lights(right, k - k_left, out);
+}
+
+impl DmsSettings {
+    /// Derives the light components and the layout from the scene's emitters.
+    pub fn prepare(
+        &mut self,
+        geometry: &[crate::shape::Geometry],
+        emitters: &[Emitter],
+    ) -> Result<(), String> {
+        let point_lights: Vec<usize> = (0..emitters.len())
+            .filter(|&i| emitters[i].is_delta())
+            .collect();
+        let others: Vec<(usize, Vec3)> = (0..emitters.len())
+            .filter(|&i| !emitters[i].is_delta())
+            .map(|i| {
+                let c = match &emitters[i] {
+                    Emitter::Area(a) => center(&geometry[a.shape]),
+                    _ => Vec3::ZERO,
+                };
+                (i, c)
+            })
+            .collect();
+        // Environments form their own group; area lights are grouped when there are many.
+        let (envs, areas): (Vec<_>, Vec<_>) = others
+            .into_iter()
+            .partition(|(i, _)| matches!(emitters[*i], Emitter::Constant(_)));
+        let max_light_components = self
+            .max_components
+            .saturating_sub(1)
+            .min(self.spe.saturating_sub(1) as usize)
+            .max(1);
+        let mut group_ids: Vec<Vec<usize>> = envs.into_iter().map(|(i, _)| vec![i]).collect();
+        let room = max_light_components.saturating_sub(group_ids.len()).max(1);
+        if !areas.is_empty() {
+            if areas.len() <= room {
+                group_ids.extend(areas.into_iter().map(|(i, _)| vec![i]));
+            } else {
+                group_lights(areas, room, &mut group_ids);
+            }
+        }
+        let groups: Vec<Group> = group_ids
+            .into_iter()
+            .map(|lights| {
+                let w: Vec<f64> = lights
+                    .iter()
+                    .map(|&l| power(geometry, &emitters[l]))
+                    .collect();
+                let total: f64 = w.iter().sum();
+                let probs: Vec<f64> = if total > 0.0 {
+                    w.iter().map(|x| x / total).collect()
+                } else {
+                    vec![1.0 / lights.len() as f64; lights.len()]
+                };
+                let mut acc = 0.0;
+                let cdf = probs
+                    .iter()
+                    .map(|p| {
+                        acc += p;
+                        acc
+                    })
+                    .collect();
+                Group { lights, probs, cdf }
+            })
+            .collect();
+        let m = 1 + groups.len();
+        let mut weights = vec![0.0; m];
+        let light_share = if groups.is_empty() {
+            0.0
+        } else {
+            1.0 - self.bsdf_weight
+        };
+        weights[0] = if groups.is_empty() {
+            1.0
+        } else {
+            self.bsdf_weight
+        };
+        for w in weights.iter_mut().skip(1) {
+            *w = light_share / groups.len() as f64;
+        }
+        match self.estimator {
+            DmsEstimator::Bsdf => {
+                weights.iter_mut().for_each(|w| *w = 0.0);
+                weights[0] = 1.0;
+            }
+            DmsEstimator::Light if !groups.is_empty() => {
+                weights[0] = 0.0;
+                for w in weights.iter_mut().skip(1) {
+                    *w = 1.0 / groups.len() as f64;
+                }
+            }
+            _ => {}
+        }
+        let layout =
+            MixtureLayout::new(&weights, self.spe as usize).map_err(|e| format!("dms: {e}"))?;
+        let kind = match self.estimator {
+            DmsEstimator::Bsdf => EstimatorKind::Single { technique: 0 },
+            DmsEstimator::Light | DmsEstimator::Mis => EstimatorKind::Balance,
+            DmsEstimator::Power => EstimatorKind::Power,
+            DmsEstimator::Ocv => EstimatorKind::Ocv(self.ocv),
+            DmsEstimator::OcvUnbiased => EstimatorKind::OcvCrossFit(self.ocv),
+            DmsEstimator::Omis => EstimatorKind::OptimalMis,
+        };
+        Estimator::new(kind, &layout)
+            .map_err(|e| format!("dms with estimator {}: {e}", self.estimator.name()))?;
+        self.plan = Some(Plan {
+            groups,
+            point_lights,
+            layout,
+            kind,
+        });
+        Ok(())
+    }
+}
+
+/// Most components a plan can have (the densities of one sample live on the stack).
+pub const MAX_COMPONENTS: usize = 64;
+
+thread_local! {
+    static ESTIMATOR: RefCell<Option<(usize, Estimator)>> = const { RefCell::new(None) };
+}
+
+/// Radiance arriving at `p` along the direction `d` (first hit: an emitter seen from its
+/// front, or the environment), zero if something else is hit first.
+fn incident(scene: &Scene, si: &Interaction, d: Vec3) -> Color {
+    let ray = Scene::spawn_ray(si.sp.p, si.sp.ng, d);
+    match scene.intersect(&ray) {
+        Some(h) => match scene.shapes[h.shape].emitter {
+            Some(e) => scene.emitters[e].eval(Some(&h.sp), d),
+            None => Color::ZERO,
+        },
+        None => scene
+            .environment
+            .map_or(Color::ZERO, |e| scene.emitters[e].eval(None, d)),
+    }
+}
+
+/// Radiance along `ray`.
+pub fn li(s: &DmsSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
+    let Some(plan) = &s.plan else {
+        return Color::ZERO;
+    };
+    let Some(si) = scene.intersect(ray) else {
+        return match (scene.environment, s.hide_emitters) {
+            (Some(e), false) => scene.emitters[e].eval(None, ray.d),
+            _ => Color::ZERO,
+        };
+    };
+    let info = &scene.shapes[si.shape];
+    let mut result = Color::ZERO;
+    if let (Some(e), false) = (info.emitter, s.hide_emitters) {
+        result += scene.emitters[e].eval(Some(&si.sp), ray.d);
+    }
+    let bsdf = &scene.bsdfs[info.bsdf];
+    let uv = si.sp.uv;
+    let wo = si.frame.to_local(-ray.d);
+
+    // Dirac lobes: followed once with their full weight.
+    bsdf.delta_lobes(uv, wo, &mut |wi, w| {
+        result += w * incident(scene, &si, si.frame.to_world(wi));
+    });
+    if bsdf.is_delta() {
+        return result;
+    }
+    // Point lights: one shadow ray each.
+    for &l in &plan.point_lights {
+        if let Some(ds) = scene.emitters[l].sample_direction(&scene.geometry, si.sp.p, [0.5, 0.5]) {
+            if scene.unoccluded(si.sp.p, si.sp.ng, &ds) {
+                result += bsdf.eval(uv, wo, si.frame.to_local(ds.d)) * ds.weight;
+            }
+        }
+    }
+
+    let m = plan.layout.components();
+    let key = plan as *const Plan as usize;
+    let estimate = ESTIMATOR.with(|cell| {
+        let mut cell = cell.borrow_mut();
+        if cell.as_ref().is_none_or(|(k, _)| *k != key) {
+            *cell = Estimator::new(plan.kind, &plan.layout)
+                .ok()
+                .map(|e| (key, e));
+        }
+        let (_, est) = cell.as_mut()?;
+        let mut pdfs = [0.0; MAX_COMPONENTS];
+        for (t, _) in plan.layout.slots() {
+            // Always three numbers per sample: common random numbers across estimators.
+            let u1 = sampler.next_1d();
+            let u2 = sampler.next_2d();
+            let dir = if t == 0 {
+                bsdf.sample(uv, wo, u1, u2)
+                    .filter(|b| !b.delta)
+                    .map(|b| si.frame.to_world(b.wi))
+            } else {
+                let g = &plan.groups[t - 1];
+                let (k, _) = sample_discrete(&g.cdf, u1);
+                scene.emitters[g.lights[k]]
+                    .sample_direction(&scene.geometry, si.sp.p, u2)
+                    .map(|ds| ds.d)
+            };
+            let Some(d) = dir else {
+                // A failed draw: a null sample of its technique.
+                pdfs[..m].fill(0.0);
+                est.add(&Sample::new([0.0; 3], t, &pdfs[..m]));
+                continue;
+            };
+            let wi = si.frame.to_local(d);
+            let fb = bsdf.eval(uv, wo, wi);
+            let f = if fb.is_black() {
+                Color::ZERO
+            } else {
+                fb * incident(scene, &si, d)
+            };
+            pdfs[0] = bsdf.pdf(uv, wo, wi);
+            for (c, g) in plan.groups.iter().enumerate() {
+                pdfs[1 + c] = g
+                    .lights
+                    .iter()
+                    .zip(&g.probs)
+                    .map(|(&l, q)| q * scene.emitter_pdf(l, si.sp.p, d))
+                    .sum();
+            }
+            est.add(&Sample::new(f.to_array(), t, &pdfs[..m]));
+        }
+        est.finish().ok().map(|e| Color::from_array(e.value))
+    });
+    result + estimate.unwrap_or(Color::ZERO)
+}
