@@ -61,12 +61,33 @@ fn stats(images: &[Image]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     (mean, var)
 }
 
-fn compare(label: &str, scene: &Path, spp: u32, py: &Path, tmp: &Path) -> Result<(), String> {
+/// Our integrator for a comparison: Mitsuba's `direct`, or `dms` with an estimator.
+#[derive(Clone, Copy)]
+enum Ours {
+    Direct,
+    Dms(&'static str, u32),
+}
+
+fn compare(
+    label: &str,
+    scene: &Path,
+    spp: u32,
+    ours_as: Ours,
+    py: &Path,
+    tmp: &Path,
+) -> Result<(), String> {
     let seeds: Vec<String> = (0..K).map(|k| k.to_string()).collect();
     let out = tmp.join(format!("{label}.exr"));
     let status = Command::new(py)
         .arg(repo().join("tools/mitsuba_render.py"))
         .arg(scene)
+        // Comparisons of `dms` hide directly seen emitters on both sides: their pixel
+        // coverage noise would drown the lighting estimates being compared.
+        .args(if matches!(ours_as, Ours::Dms(..)) {
+            &["--param", "hide_emitters=true"][..]
+        } else {
+            &[][..]
+        })
         .args([
             "-o",
             out.to_str().unwrap_or("out.exr"),
@@ -93,9 +114,24 @@ fn compare(label: &str, scene: &Path, spp: u32, py: &Path, tmp: &Path) -> Result
         .map(|k| Image::read_exr(&tmp.join(format!("{label}_{k}.exr"))))
         .collect::<Result<_, _>>()?;
 
+    let (ours_spp, integrator) = match ours_as {
+        Ours::Direct => (spp, ("direct".to_string(), Vec::new())),
+        // Similar work per pixel: one estimate of SPE samples per camera sample.
+        Ours::Dms(estimator, spe) => (
+            (2 * spp / spe).max(4),
+            (
+                "dms".to_string(),
+                vec![
+                    ("estimator".into(), estimator.to_string()),
+                    ("spe".into(), spe.to_string()),
+                    ("hide_emitters".into(), "true".into()),
+                ],
+            ),
+        ),
+    };
     let opts = LoadOptions {
-        integrator: Some(("direct".into(), Vec::new())),
-        spp: Some(spp),
+        integrator: Some(integrator),
+        spp: Some(ours_spp),
         width: Some(RES),
         height: Some(RES),
         ..Default::default()
@@ -212,7 +248,44 @@ fn agrees_with_mitsuba_direct() {
     }
     let failures: Vec<String> = scenes
         .iter()
-        .filter_map(|(label, path, spp)| compare(label, path, *spp, &py, &tmp).err())
+        .filter_map(|(label, path, spp)| compare(label, path, *spp, Ours::Direct, &py, &tmp).err())
+        .collect();
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn dms_estimators_converge_to_mitsuba_direct() {
+    let Some(py) = python() else {
+        assert!(
+            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
+            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
+        );
+        println!("skipped: no Mitsuba 3 Python");
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-dms-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut cases: Vec<(String, PathBuf, u32, Ours)> = Vec::new();
+    let lights = repo().join("scenes/crosscheck/lights.xml");
+    let materials = repo().join("scenes/crosscheck/materials.xml");
+    for (e, spe) in [("mis", 16), ("ocv-unbiased", 24), ("ocv", 16)] {
+        cases.push((
+            format!("lights-{e}"),
+            lights.clone(),
+            192,
+            Ours::Dms(e, spe),
+        ));
+    }
+    cases.push(("materials-ocv".into(), materials, 64, Ours::Dms("ocv", 16)));
+    let cbox = repo().join("../shared/data/scenes/cornell-box/scene.xml");
+    if cbox.exists() {
+        cases.push(("cbox-ocv".into(), cbox.clone(), 192, Ours::Dms("ocv", 16)));
+        cases.push(("cbox-mis".into(), cbox, 192, Ours::Dms("mis", 16)));
+    }
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
         .collect();
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
