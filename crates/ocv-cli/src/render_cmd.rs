@@ -29,6 +29,10 @@ pub struct Args {
     /// Also write the per-pixel variance of the image as OUTPUT_variance.exr.
     #[arg(long)]
     variance: bool,
+    /// Also write the integrator's auxiliary outputs (dms with ocv, ocv-unbiased, omis:
+    /// the mean fitted coefficients per pixel) as OUTPUT_<name>.exr (0 where none).
+    #[arg(long)]
+    aov: bool,
 }
 
 /// Renders.
@@ -78,14 +82,33 @@ pub fn run(args: &Args) -> Result<(), String> {
     let (image, stats) = (&r.image, r.stats);
     let render_time = t1.elapsed().as_secs_f64();
     image.write_exr(&args.output)?;
+    let stem = args
+        .output
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("out");
     if args.variance {
-        let stem = args
-            .output
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("out");
         let var_path = args.output.with_file_name(format!("{stem}_variance.exr"));
         r.variance.write_exr(&var_path)?;
+    }
+    if args.aov {
+        if r.aovs.is_empty() {
+            eprintln!(
+                "note: integrator {} has no auxiliary outputs",
+                scene.integrator.name()
+            );
+        }
+        for (name, values) in &r.aovs {
+            let img = ocv_render::image::Image {
+                width: r.image.width,
+                height: r.image.height,
+                data: values
+                    .iter()
+                    .map(|v| [if v.is_finite() { *v } else { 0.0 }; 3])
+                    .collect(),
+            };
+            img.write_exr(&args.output.with_file_name(format!("{stem}_{name}.exr")))?;
+        }
     }
     let png = args.output.with_extension("png");
     image.write_png(&png)?;

@@ -264,3 +264,43 @@ fn an_interrupted_render_keeps_what_it_has() {
     assert!(out.exists() && dir.join("long.png").exists(), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn dms_writes_coefficient_aovs() {
+    let dir = std::env::temp_dir().join(format!("ocv-cli-aov-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("ocv.exr");
+    let scene = repo().join("scenes/crosscheck/lights.xml");
+    let (ok, _, stderr) = ocv(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--estimator",
+        "ocv",
+        "--spe",
+        "16",
+        "--spp",
+        "1",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--aov",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    // lights.xml: BSDF + 5 lights → b0 and β of every component but the last.
+    for name in [
+        "ocv_b0",
+        "ocv_beta_bsdf",
+        "ocv_beta_light0",
+        "ocv_beta_light3",
+    ] {
+        let p = dir.join(format!("ocv_{name}.exr"));
+        assert!(p.exists(), "{name} missing");
+        let img = ocv_render::image::Image::read_exr(&p).unwrap();
+        assert!(img.data.iter().all(|v| v[0].is_finite()));
+    }
+    assert!(!dir.join("ocv_ocv_beta_light4.exr").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

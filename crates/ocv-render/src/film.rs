@@ -81,9 +81,26 @@ pub struct Block {
     pub h: usize,
     /// `[wr, wg, wb, w, wr², wg², wb², w²]` per pixel, row-major.
     pub data: Vec<Cell>,
+    /// Number of auxiliary channels (AOVs).
+    pub aov_channels: usize,
+    /// Per pixel `aov_channels + 1` numbers: `Σ w a_j` and `Σ w` over the samples that had
+    /// AOV values.
+    pub aov: Vec<f64>,
 }
 
 impl Block {
+    /// An empty block with `k` auxiliary channels.
+    pub fn with_aov(x0: i64, y0: i64, w: usize, h: usize, k: usize) -> Self {
+        let mut b = Self::new(x0, y0, w, h);
+        b.aov_channels = k;
+        b.aov = if k > 0 {
+            vec![0.0; w * h * (k + 1)]
+        } else {
+            Vec::new()
+        };
+        b
+    }
+
     /// An empty block covering pixels `[x0, x0+w) × [y0, y0+h)`.
     pub fn new(x0: i64, y0: i64, w: usize, h: usize) -> Self {
         Self {
@@ -92,12 +109,15 @@ impl Block {
             w,
             h,
             data: vec![[0.0; 8]; w * h],
+            aov_channels: 0,
+            aov: Vec::new(),
         }
     }
 
-    /// Splats radiance `l` at continuous film position `(px, py)` (pixels).
+    /// Calls `f(index, weight)` for every pixel of this block within the filter's reach
+    /// of the film position `(px, py)`.
     #[inline]
-    pub fn splat(&mut self, filter: &Filter, px: f64, py: f64, l: [f64; 3]) {
+    fn footprint(&self, filter: &Filter, px: f64, py: f64, mut f: impl FnMut(usize, f64)) {
         let r = filter.radius();
         let (xa, xb) = ((px - 0.5 - r).ceil() as i64, (px - 0.5 + r).floor() as i64);
         let (ya, yb) = ((py - 0.5 - r).ceil() as i64, (py - 0.5 + r).floor() as i64);
@@ -108,20 +128,57 @@ impl Block {
             }
             for x in xa.max(self.x0)..=xb.min(self.x0 + self.w as i64 - 1) {
                 let w = wy * filter.eval(x as f64 + 0.5 - px);
-                if w == 0.0 {
-                    continue;
+                if w != 0.0 {
+                    f((y - self.y0) as usize * self.w + (x - self.x0) as usize, w);
                 }
-                let cell = &mut self.data[(y - self.y0) as usize * self.w + (x - self.x0) as usize];
-                cell[0] += w * l[0];
-                cell[1] += w * l[1];
-                cell[2] += w * l[2];
-                cell[3] += w;
-                cell[4] += w * l[0] * l[0];
-                cell[5] += w * l[1] * l[1];
-                cell[6] += w * l[2] * l[2];
-                cell[7] += w * w;
             }
         }
+    }
+
+    /// Splats radiance `l` at continuous film position `(px, py)` (pixels).
+    #[inline]
+    pub fn splat(&mut self, filter: &Filter, px: f64, py: f64, l: [f64; 3]) {
+        let mut data = std::mem::take(&mut self.data);
+        self.footprint(filter, px, py, |i, w| {
+            let cell = &mut data[i];
+            cell[0] += w * l[0];
+            cell[1] += w * l[1];
+            cell[2] += w * l[2];
+            cell[3] += w;
+            cell[4] += w * l[0] * l[0];
+            cell[5] += w * l[1] * l[1];
+            cell[6] += w * l[2] * l[2];
+            cell[7] += w * w;
+        });
+        self.data = data;
+    }
+
+    /// Splats the auxiliary values `aov` (`aov.len() == aov_channels`).
+    #[inline]
+    pub fn splat_aov(&mut self, filter: &Filter, px: f64, py: f64, aov: &[f64]) {
+        let k = self.aov_channels;
+        let mut out = std::mem::take(&mut self.aov);
+        self.footprint(filter, px, py, |i, w| {
+            let cell = &mut out[i * (k + 1)..(i + 1) * (k + 1)];
+            for (c, a) in cell.iter_mut().zip(aov) {
+                *c += w * a;
+            }
+            cell[k] += w;
+        });
+        self.aov = out;
+    }
+
+    /// Per AOV channel, the filter-weighted mean per pixel (NaN where no sample had one).
+    pub fn resolve_aov(&self) -> Vec<Vec<f64>> {
+        let k = self.aov_channels;
+        (0..k)
+            .map(|j| {
+                self.aov
+                    .chunks(k + 1)
+                    .map(|c| if c[k] > 0.0 { c[j] / c[k] } else { f64::NAN })
+                    .collect()
+            })
+            .collect()
     }
 
     /// Adds `other` (which must lie within this block's rows/columns where they overlap).
@@ -136,10 +193,20 @@ impl Block {
                 if x < self.x0 || x >= self.x0 + self.w as i64 {
                     continue;
                 }
-                let src = other.data[oy * other.w + ox];
-                let dst = &mut self.data[(y - self.y0) as usize * self.w + (x - self.x0) as usize];
+                let (si, di) = (
+                    oy * other.w + ox,
+                    (y - self.y0) as usize * self.w + (x - self.x0) as usize,
+                );
+                let src = other.data[si];
+                let dst = &mut self.data[di];
                 for c in 0..8 {
                     dst[c] += src[c];
+                }
+                let k = self.aov_channels;
+                if k > 0 && other.aov_channels == k {
+                    for c in 0..=k {
+                        self.aov[di * (k + 1) + c] += other.aov[si * (k + 1) + c];
+                    }
                 }
             }
         }

@@ -46,6 +46,8 @@ pub struct Rendered {
     pub image: Image,
     /// Estimated variance of every pixel value.
     pub variance: Image,
+    /// The integrator's auxiliary outputs, by name (one value per pixel, NaN where none).
+    pub aovs: Vec<(String, Vec<f64>)>,
     /// Counts.
     pub stats: RenderStats,
 }
@@ -93,7 +95,8 @@ pub fn render_cancellable(
             })
             .collect()
     });
-    let mut film = Block::new(0, 0, w, h);
+    let aov_names = scene.integrator.aov_names();
+    let mut film = Block::with_aov(0, 0, w, h, aov_names.len());
     let mut stats = RenderStats {
         samples: 0,
         invalid: 0,
@@ -112,6 +115,7 @@ pub fn render_cancellable(
             height: h,
             data: film.resolve(),
         },
+        aovs: aov_names.into_iter().zip(film.resolve_aov()).collect(),
         variance: Image {
             width: w,
             height: h,
@@ -127,11 +131,14 @@ fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, Rend
     let margin = filter.radius().ceil() as usize + 1;
     let (x0, y0) = (tx * TILE, ty * TILE);
     let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-    let mut block = Block::new(
+    let k = scene.integrator.aov_names().len();
+    let mut aov = vec![f64::NAN; k];
+    let mut block = Block::with_aov(
         x0 as i64 - margin as i64,
         y0 as i64 - margin as i64,
         x1 - x0 + 2 * margin,
         y1 - y0 + 2 * margin,
+        k,
     );
     let spp = scene.sampler.sample_count;
     let mut stats = RenderStats {
@@ -149,13 +156,17 @@ fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, Rend
                 let u = sampler.next_2d();
                 let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
                 let ray = scene.camera.ray(px / fw, py / fh);
-                let l = scene.integrator.li(scene, &ray, &mut sampler);
+                aov.fill(f64::NAN);
+                let l = scene.integrator.li_aov(scene, &ray, &mut sampler, &mut aov);
                 stats.samples += 1;
                 if !l.is_finite() {
                     stats.invalid += 1;
                     continue;
                 }
                 block.splat(&filter, px, py, l.to_array());
+                if k > 0 && aov.iter().all(|a| a.is_finite()) {
+                    block.splat_aov(&filter, px, py, &aov);
+                }
             }
         }
     }

@@ -314,8 +314,52 @@ fn incident(scene: &Scene, si: &Interaction, d: Vec3) -> Color {
     }
 }
 
-/// Radiance along `ray`.
-pub fn li(s: &DmsSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
+impl DmsSettings {
+    /// The AOVs of `dms`: the mean fitted coefficients of the estimators that fit (OCV:
+    /// intercept `b0` and β of every component but the last; cross-fitted OCV: β; optimal
+    /// MIS: α of every component), as luminance. Components are `bsdf`, `light0`, ...
+    pub fn aov_names(&self) -> Vec<String> {
+        let Some(plan) = &self.plan else {
+            return Vec::new();
+        };
+        let name = |j: usize| {
+            if j == 0 {
+                "bsdf".to_string()
+            } else {
+                format!("light{}", j - 1)
+            }
+        };
+        let active: Vec<usize> = plan.layout.active().collect();
+        match plan.kind {
+            EstimatorKind::Ocv(_) => std::iter::once("ocv_b0".to_string())
+                .chain(
+                    active[..active.len().saturating_sub(1)]
+                        .iter()
+                        .map(|&j| format!("ocv_beta_{}", name(j))),
+                )
+                .collect(),
+            EstimatorKind::OcvCrossFit(_) => active[..active.len().saturating_sub(1)]
+                .iter()
+                .map(|&j| format!("ocv_beta_{}", name(j)))
+                .collect(),
+            EstimatorKind::OptimalMis => active
+                .iter()
+                .map(|&j| format!("omis_alpha_{}", name(j)))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// Radiance along `ray`; the fitted coefficients go to `aov` (see
+/// [`DmsSettings::aov_names`]) when it is not empty.
+pub fn li(
+    s: &DmsSettings,
+    scene: &Scene,
+    ray: &Ray,
+    sampler: &mut PixelSampler,
+    aov: &mut [f64],
+) -> Color {
     let Some(plan) = &s.plan else {
         return Color::ZERO;
     };
@@ -400,7 +444,22 @@ pub fn li(s: &DmsSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler)
             }
             est.add(&Sample::new(f.to_array(), t, &pdfs[..m]));
         }
-        est.finish().ok().map(|e| Color::from_array(e.value))
+        let value = est.finish().ok().map(|e| Color::from_array(e.value));
+        if !aov.is_empty() {
+            if let Some(fit) = est.fit() {
+                let lum = |c: &[f64; 3]| Color::from_array(*c).luminance();
+                let mut out = aov.iter_mut();
+                if let Some(b0) = fit.intercept {
+                    if let Some(o) = out.next() {
+                        *o = lum(&b0);
+                    }
+                }
+                for (o, c) in out.zip(fit.coefficients) {
+                    *o = lum(c);
+                }
+            }
+        }
+        value
     });
     result + estimate.unwrap_or(Color::ZERO)
 }

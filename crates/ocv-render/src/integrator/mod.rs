@@ -28,7 +28,31 @@ impl IntegratorSpec {
     pub fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
         match self {
             Self::Direct(s) => direct::li(s, scene, ray, sampler),
-            Self::Dms(s) => dms::li(s, scene, ray, sampler),
+            Self::Dms(s) => dms::li(s, scene, ray, sampler, &mut []),
+        }
+    }
+
+    /// Names of the auxiliary per-pixel outputs (AOVs) of [`li_aov`](Self::li_aov).
+    pub fn aov_names(&self) -> Vec<String> {
+        match self {
+            Self::Direct(_) => Vec::new(),
+            Self::Dms(s) => s.aov_names(),
+        }
+    }
+
+    /// Radiance along `ray`, also writing one value per AOV into `aov` (entries stay NaN
+    /// for samples without one, e.g. a camera ray that leaves the scene).
+    #[inline]
+    pub fn li_aov(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut PixelSampler,
+        aov: &mut [f64],
+    ) -> Color {
+        match self {
+            Self::Direct(s) => direct::li(s, scene, ray, sampler),
+            Self::Dms(s) => dms::li(s, scene, ray, sampler, aov),
         }
     }
 
