@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use ocv_render::film::Filter;
-use ocv_render::scene::LoadOptions;
+use ocv_render::scene::{AccelKind, LoadOptions};
 
 /// Scene file and the overrides every scene command accepts.
 #[derive(Debug, clap::Args)]
@@ -39,6 +39,10 @@ pub struct SceneArgs {
     /// Random seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Ray-intersection backend: obvhs (pure Rust, default) or embree (needs a build with
+    /// `--features embree`).
+    #[arg(long, value_parser = ["obvhs", "embree"], default_value = "obvhs")]
+    pub accel: String,
     /// Replace the film's reconstruction filter (box, tent or gaussian, default radii).
     #[arg(long, value_parser = ["box", "tent", "gaussian"])]
     pub rfilter: Option<String>,
@@ -84,6 +88,11 @@ impl SceneArgs {
             width: self.width,
             height: self.height,
             seed: self.seed,
+            accel: if self.accel == "embree" {
+                AccelKind::Embree
+            } else {
+                AccelKind::Obvhs
+            },
             filter: self.rfilter.as_deref().map(|f| match f {
                 "box" => Filter::Box,
                 "tent" => Filter::Tent { radius: 1.0 },

@@ -4,6 +4,8 @@
 //! come from `ocv-estimators`. See the repository's `ARCHITECTURE.md` for the data flow.
 
 pub mod accel;
+#[cfg(feature = "embree")]
+pub mod accel_embree;
 pub mod bitmap;
 pub mod bsdf;
 pub mod camera;

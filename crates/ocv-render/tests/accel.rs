@@ -19,7 +19,22 @@ use ocv_render::math::{Ray, Vec3};
 
 fn check(xml: &str, rays: usize, label: &str) {
     let scene = common::scene(xml);
-    let bvh = ObvhsBvh::build(&scene.geometry);
+    check_backend(&scene, &ObvhsBvh::build(&scene.geometry), rays, label);
+    #[cfg(feature = "embree")]
+    check_backend(
+        &scene,
+        &ocv_render::accel_embree::EmbreeBvh::build(&scene.geometry),
+        rays,
+        &format!("{label}, embree"),
+    );
+}
+
+fn check_backend(
+    scene: &ocv_render::scene::Scene,
+    bvh: &dyn Intersector,
+    rays: usize,
+    label: &str,
+) {
     let brute = BruteForce;
     let mut rng = Rng::new(17, 0);
     let (mut hits, mut same) = (0, 0);
@@ -116,4 +131,31 @@ fn empty_scene_and_degenerate_rays() {
             Vec3::new(0.3, 0.4, 0.866).normalize()
         ))
         .is_some());
+}
+
+#[cfg(feature = "embree")]
+#[test]
+fn embree_and_obvhs_render_the_same_bits() {
+    use ocv_render::render::render;
+    use ocv_render::scene::{load_file, AccelKind, LoadOptions};
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/crosscheck/meshes.xml");
+    let img = |accel| {
+        let opts = LoadOptions {
+            accel,
+            spp: Some(4),
+            width: Some(48),
+            height: Some(32),
+            ..Default::default()
+        };
+        render(&load_file(&scene, &opts).unwrap(), 2, 0, &|_, _| {})
+            .unwrap()
+            .0
+    };
+    let (a, b) = (img(AccelKind::Obvhs), img(AccelKind::Embree));
+    let differing = a.data.iter().zip(&b.data).filter(|(x, y)| x != y).count();
+    println!(
+        "embree vs obvhs: {differing} of {} pixels differ",
+        a.data.len()
+    );
+    assert_eq!(differing, 0);
 }

@@ -44,6 +44,18 @@ pub struct LoadOptions {
     pub seed: Option<u64>,
     /// `--rfilter`: replaces the film's reconstruction filter.
     pub filter: Option<Filter>,
+    /// `--accel`: the ray-intersection backend.
+    pub accel: AccelKind,
+}
+
+/// Ray-intersection backends.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum AccelKind {
+    /// The pure-Rust obvhs CWBVH (default).
+    #[default]
+    Obvhs,
+    /// Intel Embree 3 (cargo feature `embree`).
+    Embree,
 }
 
 /// Loads a scene file.
@@ -135,7 +147,17 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
     integrator
         .prepare(&l.geometry, &l.emitters)
         .map_err(|e| SceneError::at(&integrator_loc, e))?;
-    let accel = Box::new(ObvhsBvh::build(&l.geometry));
+    let accel: Box<dyn crate::accel::Intersector> = match opts.accel {
+        AccelKind::Obvhs => Box::new(ObvhsBvh::build(&l.geometry)),
+        #[cfg(feature = "embree")]
+        AccelKind::Embree => Box::new(crate::accel_embree::EmbreeBvh::build(&l.geometry)),
+        #[cfg(not(feature = "embree"))]
+        AccelKind::Embree => {
+            return Err(SceneError::new("this ocv was built without Embree").hint(
+                "install libembree-dev and rebuild with `cargo build --release --features embree`",
+            ))
+        }
+    };
     Ok(Scene {
         path: path.to_path_buf(),
         geometry: l.geometry,

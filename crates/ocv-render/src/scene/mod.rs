@@ -21,7 +21,7 @@ use crate::math::{Frame, Ray, Vec3};
 use crate::sampler::SamplerSpec;
 use crate::shape::{Geometry, SurfacePoint};
 
-pub use load::{load_file, load_str, LoadOptions};
+pub use load::{load_file, load_str, AccelKind, LoadOptions};
 pub use source::{SceneError, SceneResult};
 
 /// What a shape is made of and whether it emits.
