@@ -49,6 +49,7 @@ fn render_scene(
         width: size.map(|s| s.0),
         height: size.map(|s| s.1),
         filter: size.map(|_| ocv_render::film::Filter::Box),
+        ..Default::default()
     };
     let scene = load_file(path, &opts).unwrap();
     render_with_variance(&scene, 0, 0, &|_, _| {}).unwrap()
