@@ -1,5 +1,5 @@
 <!-- Cross-check scene 1: every BSDF (diffuse, roughconductor beckmann and anisotropic ggx,
-     conductor, plastic, blendbsdf with a texture weight, twosided) and the checkerboard
+     conductor, plastic, roughplastic, blendbsdf with a texture weight, twosided) and the checkerboard
      texture, a rectangle area light and a point light. Rendered by Mitsuba 3 and ocv with `direct`; see
      crates/ocv-render/tests/mitsuba.rs. -->
 <scene version="3.0.0">
@@ -50,7 +50,12 @@
     </shape>
     <shape type="disk">
         <transform name="to_world"><scale value="0.4"/><rotate y="1" angle="30"/><translate x="0.6" y="0.6" z="-1.2"/></transform>
-        <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.7, 0.3"/></bsdf></bsdf>
+        <bsdf type="twosided">
+            <bsdf type="roughplastic">
+                <string name="distribution" value="ggx"/><float name="alpha" value="0.15"/>
+                <rgb name="diffuse_reflectance" value="0.2, 0.7, 0.3"/>
+            </bsdf>
+        </bsdf>
     </shape>
     <shape type="sphere">
         <point name="center" x="-0.7" y="0.35" z="1.1"/><float name="radius" value="0.35"/>

@@ -14,7 +14,7 @@ mod common;
 use ocv_estimators::testbed::Rng;
 use ocv_render::bsdf::conductor::Ior;
 use ocv_render::bsdf::microfacet::{Kind, Microfacet};
-use ocv_render::bsdf::{Blend, Bsdf, Diffuse, Plastic, RoughConductor, TwoSided};
+use ocv_render::bsdf::{Blend, Bsdf, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided};
 use ocv_render::math::{Color, Vec3};
 use ocv_render::texture::Texture;
 
@@ -70,6 +70,36 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
                 Texture::Constant(Color::splat(0.9)),
                 Texture::Constant(Color::splat(0.5)),
                 1.9,
+                true,
+            )),
+        ),
+        (
+            "roughplastic beckmann 0.2",
+            Bsdf::RoughPlastic(RoughPlastic::new(
+                Microfacet {
+                    kind: Kind::Beckmann,
+                    alpha_u: 0.2,
+                    alpha_v: 0.2,
+                    sample_visible: true,
+                },
+                Texture::Constant(Color::new(0.8, 0.5, 0.2)),
+                Texture::Constant(Color::ONE),
+                1.49,
+                false,
+            )),
+        ),
+        (
+            "roughplastic ggx 0.1 nonlinear",
+            Bsdf::RoughPlastic(RoughPlastic::new(
+                Microfacet {
+                    kind: Kind::Ggx,
+                    alpha_u: 0.1,
+                    alpha_v: 0.1,
+                    sample_visible: true,
+                },
+                Texture::Constant(Color::splat(0.9)),
+                Texture::Constant(Color::splat(0.6)),
+                1.7,
                 true,
             )),
         ),

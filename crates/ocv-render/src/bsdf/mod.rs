@@ -12,6 +12,7 @@ pub mod microfacet;
 pub mod plastic;
 pub mod presets;
 pub mod roughconductor;
+pub mod roughplastic;
 pub mod twosided;
 
 use crate::math::{Color, Vec3};
@@ -21,6 +22,7 @@ pub use conductor::Conductor;
 pub use diffuse::Diffuse;
 pub use plastic::Plastic;
 pub use roughconductor::RoughConductor;
+pub use roughplastic::RoughPlastic;
 pub use twosided::TwoSided;
 
 /// A sampled direction.
@@ -51,6 +53,8 @@ pub enum Bsdf {
     Plastic(Plastic),
     /// Blend of two BSDFs.
     Blend(Blend),
+    /// Rough plastic.
+    RoughPlastic(RoughPlastic),
 }
 
 impl Bsdf {
@@ -63,6 +67,7 @@ impl Bsdf {
             Self::TwoSided(b) => b.eval(uv, wo, wi),
             Self::Plastic(b) => b.eval(uv, wo, wi),
             Self::Blend(b) => b.eval(uv, wo, wi),
+            Self::RoughPlastic(b) => b.eval(uv, wo, wi),
         }
     }
 
@@ -75,6 +80,7 @@ impl Bsdf {
             Self::TwoSided(b) => b.pdf(uv, wo, wi),
             Self::Plastic(b) => b.pdf(wo, wi),
             Self::Blend(b) => b.pdf(uv, wo, wi),
+            Self::RoughPlastic(b) => b.pdf(wo, wi),
         }
     }
 
@@ -87,6 +93,7 @@ impl Bsdf {
             Self::TwoSided(b) => b.sample(uv, wo, u1, u2),
             Self::Plastic(b) => b.sample(uv, wo, u1, u2),
             Self::Blend(b) => b.sample(uv, wo, u1, u2),
+            Self::RoughPlastic(b) => b.sample(uv, wo, u1, u2),
         }
     }
 
@@ -125,7 +132,10 @@ impl Bsdf {
     pub fn is_delta(&self) -> bool {
         match self {
             Self::Conductor(_) => true,
-            Self::Diffuse(_) | Self::RoughConductor(_) | Self::Plastic(_) => false,
+            Self::Diffuse(_)
+            | Self::RoughConductor(_)
+            | Self::Plastic(_)
+            | Self::RoughPlastic(_) => false,
             Self::TwoSided(b) => b.front.is_delta() && b.back.is_delta(),
             Self::Blend(b) => b.b0.is_delta() && b.b1.is_delta(),
         }
@@ -140,6 +150,7 @@ impl Bsdf {
             Self::TwoSided(_) => "twosided",
             Self::Plastic(_) => "plastic",
             Self::Blend(_) => "blendbsdf",
+            Self::RoughPlastic(_) => "roughplastic",
         }
     }
 }

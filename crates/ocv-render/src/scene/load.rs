@@ -15,7 +15,9 @@ use crate::accel::ObvhsBvh;
 use crate::bitmap::{Bitmap, FilterType, WrapMode};
 use crate::bsdf::conductor::Ior;
 use crate::bsdf::microfacet::{Kind, Microfacet};
-use crate::bsdf::{Blend, Bsdf, Conductor, Diffuse, Plastic, RoughConductor, TwoSided};
+use crate::bsdf::{
+    Blend, Bsdf, Conductor, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided,
+};
 use crate::camera::{FovAxis, Perspective};
 use crate::emitter::{AreaLight, ConstantLight, Emitter, PointLight};
 use crate::film::{FilmSpec, Filter};
@@ -216,6 +218,7 @@ const BSDF_TYPES: &[&str] = &[
     "roughconductor",
     "plastic",
     "blendbsdf",
+    "roughplastic",
 ];
 const TEXTURE_TYPES: &[&str] = &["checkerboard", "bitmap"];
 const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
@@ -493,6 +496,34 @@ impl<'a> Loader<'a> {
                 let diffuse = self.texture(&mut p, "diffuse_reflectance", Color::splat(0.5))?;
                 let specular = self.texture(&mut p, "specular_reflectance", Color::ONE)?;
                 Bsdf::Plastic(Plastic::new(
+                    diffuse,
+                    specular,
+                    int_ior / ext_ior,
+                    p.bool("nonlinear", false)?,
+                ))
+            }
+            "roughplastic" => {
+                let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
+                let alpha = p.float("alpha", 0.1)?;
+                if alpha < 0.0 {
+                    return Err(SceneError::at(&n.loc, "roughness alpha must be >= 0"));
+                }
+                let distribution = Microfacet {
+                    kind: if dist == "ggx" {
+                        Kind::Ggx
+                    } else {
+                        Kind::Beckmann
+                    },
+                    alpha_u: alpha.max(1e-4),
+                    alpha_v: alpha.max(1e-4),
+                    sample_visible: p.bool("sample_visible", true)?,
+                };
+                let int_ior = ior_value(&mut p, "int_ior", 1.49)?;
+                let ext_ior = ior_value(&mut p, "ext_ior", 1.000_277)?;
+                let diffuse = self.texture(&mut p, "diffuse_reflectance", Color::splat(0.5))?;
+                let specular = self.texture(&mut p, "specular_reflectance", Color::ONE)?;
+                Bsdf::RoughPlastic(RoughPlastic::new(
+                    distribution,
                     diffuse,
                     specular,
                     int_ior / ext_ior,

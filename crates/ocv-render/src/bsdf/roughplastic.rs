@@ -1,0 +1,228 @@
+//! `roughplastic`: a diffuse base under a rough dielectric coating (Mitsuba 3 semantics).
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `distribution` | `beckmann` / `ggx` | `beckmann` |
+//! | `alpha` | float | 0.1 |
+//! | `diffuse_reflectance` | rgb, float or texture | 0.5 |
+//! | `specular_reflectance` | rgb, float or texture | 1 |
+//! | `int_ior`, `ext_ior` | float or name | 1.49, 1.000277 |
+//! | `nonlinear` | boolean | false |
+//! | `sample_visible` | boolean | true |
+//!
+//! Specular lobe: `F(wo·m) D(m) G(wo, wi) / (4 cos θ_o)` with the dielectric Fresnel term.
+//! Diffuse lobe: `R / (1 − F_int) · (1/η²) T(cos θ_o) T(cos θ_i) cos θ_i / π`, where `T` is
+//! the rough interface's directional transmittance (tabulated at 64 cosines and
+//! interpolated linearly, as Mitsuba does) and `F_int` its internal diffuse reflectance.
+//! Both integrals are computed here by a 128 × 128 quadrature over microfacet normals.
+//! The specular lobe is chosen with probability `(1 − T(cos θ_o)) s` normalised against
+//! `T(cos θ_o)(1 − s)`, `s = mean(specular) / (mean(diffuse) + mean(specular))`.
+//!
+//! ```xml
+//! <bsdf type="roughplastic"><string name="distribution" value="ggx"/><float name="alpha" value="0.2"/></bsdf>
+//! ```
+
+use std::f64::consts::FRAC_1_PI;
+
+use super::fresnel;
+use super::microfacet::Microfacet;
+use super::BsdfSample;
+use crate::math::{Color, Vec3};
+use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
+use crate::texture::Texture;
+
+/// Resolution of the transmittance table (Mitsuba's `MI_ROUGH_TRANSMITTANCE_RES`).
+const TABLE: usize = 64;
+/// Quadrature points per dimension over microfacet normals.
+const QUAD: usize = 128;
+
+/// Rough plastic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughPlastic {
+    /// Coating microfacet distribution.
+    pub distribution: Microfacet,
+    /// Base colour.
+    pub diffuse_reflectance: Texture,
+    /// Coating tint.
+    pub specular_reflectance: Texture,
+    /// Relative index of refraction.
+    pub eta: f64,
+    /// Nonlinear colour shift of the base.
+    pub nonlinear: bool,
+    transmittance: Vec<f64>,
+    internal_reflectance: f64,
+    specular_weight: f64,
+}
+
+/// Directional albedo of the rough dielectric interface seen from `wi` (z up, relative
+/// index `eta` across it): `(reflectance, transmittance)`, by quadrature over microfacet
+/// normals drawn from `D(m) cos θ_m`.
+fn albedo(d: &Microfacet, wi: Vec3, eta: f64) -> (f64, f64) {
+    let full = Microfacet {
+        sample_visible: false,
+        ..*d
+    };
+    let (mut r, mut t) = (0.0, 0.0);
+    for a in 0..QUAD {
+        for b in 0..QUAD {
+            let u = [
+                (a as f64 + 0.5) / QUAD as f64,
+                (b as f64 + 0.5) / QUAD as f64,
+            ];
+            let m = full.sample_normal(wi, u);
+            let c = wi.dot(m);
+            if c <= 0.0 || m.z <= 0.0 {
+                continue;
+            }
+            // ∫ F D G |wi·m| / cos θ_i dω_m with dω_m-density D cos θ_m of the draws.
+            let w = c / (wi.z * m.z);
+            let f = fresnel::dielectric(c, eta);
+            let wr = m * (2.0 * c) - wi;
+            if wr.z > 0.0 {
+                r += f * full.g(wi, wr, m) * w;
+            }
+            // Refraction through m.
+            let sin2_t = (1.0 - c * c) / (eta * eta);
+            if sin2_t < 1.0 {
+                let cos_t = (1.0 - sin2_t).sqrt();
+                let wt = m * (c / eta - cos_t) - wi / eta;
+                if wt.z < 0.0 {
+                    let g = full.g1(wi, m) * full.g1(wt, m);
+                    t += (1.0 - f) * g * w;
+                }
+            }
+        }
+    }
+    let n = (QUAD * QUAD) as f64;
+    (r / n, t / n)
+}
+
+impl RoughPlastic {
+    /// A rough plastic BSDF (computes its transmittance table).
+    pub fn new(
+        distribution: Microfacet,
+        diffuse_reflectance: Texture,
+        specular_reflectance: Texture,
+        eta: f64,
+        nonlinear: bool,
+    ) -> Self {
+        let at = |i: usize| {
+            let mu = (i as f64 / (TABLE - 1) as f64).max(1e-6);
+            Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu)
+        };
+        let transmittance: Vec<f64> = (0..TABLE)
+            .map(|i| albedo(&distribution, at(i), eta).1)
+            .collect();
+        let internal_reflectance = 2.0
+            * (0..TABLE)
+                .map(|i| albedo(&distribution, at(i), 1.0 / eta).0 * at(i).z)
+                .sum::<f64>()
+            / TABLE as f64;
+        let mean = |t: &Texture| {
+            let c = t.mean_value();
+            (c.r + c.g + c.b) / 3.0
+        };
+        let (d, s) = (mean(&diffuse_reflectance), mean(&specular_reflectance));
+        Self {
+            distribution,
+            diffuse_reflectance,
+            specular_reflectance,
+            eta,
+            nonlinear,
+            transmittance,
+            internal_reflectance,
+            specular_weight: if d + s > 0.0 { s / (d + s) } else { 0.5 },
+        }
+    }
+
+    fn t(&self, cos: f64) -> f64 {
+        let x = cos.clamp(0.0, 1.0) * (TABLE - 1) as f64;
+        let i = (x as usize).min(TABLE - 2);
+        let f = x - i as f64;
+        self.transmittance[i] * (1.0 - f) + self.transmittance[i + 1] * f
+    }
+
+    fn prob_specular(&self, cos_o: f64) -> f64 {
+        let t = self.t(cos_o);
+        let ps = (1.0 - t) * self.specular_weight;
+        let pd = t * (1.0 - self.specular_weight);
+        if ps + pd > 0.0 {
+            ps / (ps + pd)
+        } else {
+            0.0
+        }
+    }
+
+    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return Color::ZERO;
+        }
+        let m = (wo + wi).normalize();
+        let dist = Microfacet {
+            sample_visible: false,
+            ..self.distribution
+        };
+        let d = dist.d(m);
+        let spec = if d > 0.0 {
+            self.specular_reflectance.eval(uv)
+                * (fresnel::dielectric(wo.dot(m), self.eta) * d * dist.g(wo, wi, m) / (4.0 * wo.z))
+        } else {
+            Color::ZERO
+        };
+        let r = self.diffuse_reflectance.eval(uv);
+        let r = if self.nonlinear {
+            r.map(|v| v / (1.0 - v * self.internal_reflectance))
+        } else {
+            r / (1.0 - self.internal_reflectance)
+        };
+        spec + r * (FRAC_1_PI * wi.z * self.t(wo.z) * self.t(wi.z) / (self.eta * self.eta))
+    }
+
+    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return 0.0;
+        }
+        let ps = self.prob_specular(wo.z);
+        let m = (wo + wi).normalize();
+        let spec = self.distribution.normal_pdf(wo, m) / (4.0 * wo.dot(m).abs());
+        let p =
+            ps * if spec.is_finite() { spec } else { 0.0 } + (1.0 - ps) * cosine_hemisphere_pdf(wi);
+        if p.is_finite() {
+            p
+        } else {
+            0.0
+        }
+    }
+
+    pub(crate) fn sample(
+        &self,
+        uv: [f64; 2],
+        wo: Vec3,
+        u1: f64,
+        u2: [f64; 2],
+    ) -> Option<BsdfSample> {
+        if wo.z <= 0.0 {
+            return None;
+        }
+        let wi = if u1 < self.prob_specular(wo.z) {
+            let m = self.distribution.sample_normal(wo, u2);
+            m * (2.0 * wo.dot(m)) - wo
+        } else {
+            square_to_cosine_hemisphere(u2)
+        };
+        if wi.z <= 0.0 {
+            return None;
+        }
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let weight = self.eval(uv, wo, wi) / pdf;
+        weight.is_finite().then_some(BsdfSample {
+            wi,
+            weight,
+            pdf,
+            delta: false,
+        })
+    }
+}
