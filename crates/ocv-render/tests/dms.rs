@@ -217,3 +217,55 @@ fn degenerate_light_setups() {
         "{err:?}"
     );
 }
+
+#[test]
+fn light_weights_change_the_mixture_not_the_answer() {
+    let lights = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+           <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
+        <shape type="sphere"><point name="center" x="30" y="0" z="1"/><float name="radius" value="0.01"/>
+           <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>"#;
+    // The far sphere adds ≈ 0.5·1·(0.01/30)²·cos — below the noise; the rectangle dominates.
+    let want = 0.5 * rectangle_irradiance(0.6, 0.4, 1.0, 3.0) / PI;
+    for e in ["mis", "ocv-unbiased"] {
+        let integrator = format!(
+            r#"<integrator type="dms"><string name="estimator" value="{e}"/><integer name="spe" value="16"/>
+               <string name="light_weights" value="3, 1"/></integrator>"#
+        );
+        let scene = common::scene(&plane_scene(lights, &integrator, 16));
+        if let ocv_render::integrator::IntegratorSpec::Dms(s) = &scene.integrator {
+            let counts = s.plan.as_ref().unwrap().layout.counts().to_vec();
+            assert_eq!(counts, vec![8, 6, 2], "{e}: α_BSDF 0.5, lights 3:1");
+        }
+        check(
+            &format!("light_weights 3:1, {e}"),
+            &plane_scene(lights, &integrator, 16),
+            [want; 3],
+        );
+    }
+    let bad = plane_scene(
+        lights,
+        r#"<integrator type="dms"><string name="light_weights" value="1, 2, 3"/></integrator>"#,
+        4,
+    );
+    let err = ocv_render::scene::load_str(std::path::Path::new("t.xml"), &bad, &Default::default())
+        .err()
+        .map(|e| e.to_string());
+    assert!(
+        err.as_deref()
+            .is_some_and(|m| m.contains("light_weights has 3 entries")),
+        "{err:?}"
+    );
+    let bad = plane_scene(
+        lights,
+        r#"<integrator type="dms"><string name="light_weights" value="1, x"/></integrator>"#,
+        4,
+    );
+    let err = ocv_render::scene::load_str(std::path::Path::new("t.xml"), &bad, &Default::default())
+        .err()
+        .map(|e| e.to_string());
+    assert!(
+        err.as_deref()
+            .is_some_and(|m| m.contains("must be numbers")),
+        "{err:?}"
+    );
+}

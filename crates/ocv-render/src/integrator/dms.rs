@@ -9,6 +9,7 @@
 //! | `estimator` | `bsdf`, `light`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis` | `ocv` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
+//! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
 //! | `lambda` | float: OCV ridge penalty | 1 |
 //! | `penalise_intercept` | boolean: the paper's literal λI over all coefficients | false |
 //! | `max_components` | integer: BSDF + light components at most | 8 |
@@ -99,6 +100,8 @@ pub struct DmsSettings {
     pub spe: u32,
     /// Mixture weight of the BSDF component.
     pub bsdf_weight: f64,
+    /// Relative shares of the light components (equal when `None`).
+    pub light_weights: Option<Vec<f64>>,
     /// OCV options.
     pub ocv: OcvOptions,
     /// Most components (BSDF + light groups).
@@ -254,8 +257,28 @@ impl DmsSettings {
         } else {
             self.bsdf_weight
         };
-        for w in weights.iter_mut().skip(1) {
-            *w = light_share / groups.len() as f64;
+        match &self.light_weights {
+            Some(lw) if lw.len() != groups.len() => {
+                return Err(format!(
+                    "dms: light_weights has {} entries, the scene has {} light components (after grouping)",
+                    lw.len(),
+                    groups.len()
+                ))
+            }
+            Some(lw) => {
+                let total: f64 = lw.iter().sum();
+                if !(total > 0.0) {
+                    return Err("dms: light_weights must have a positive sum".into());
+                }
+                for (w, l) in weights.iter_mut().skip(1).zip(lw) {
+                    *w = light_share * l / total;
+                }
+            }
+            None => {
+                for w in weights.iter_mut().skip(1) {
+                    *w = light_share / groups.len() as f64;
+                }
+            }
         }
         match self.estimator {
             DmsEstimator::Bsdf => {

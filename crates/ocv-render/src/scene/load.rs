@@ -992,10 +992,24 @@ fn integrator_of(n: &Node) -> SceneResult<IntegratorSpec> {
                     format!("lambda must be >= 0, got {lambda}"),
                 ));
             }
+            let light_weights = match p.string("light_weights")? {
+                None => None,
+                Some((text, node)) => {
+                    let loc = node.attr("value").map_or(&node.loc, |a| &a.loc);
+                    let ws = text
+                        .split(|c: char| c == ',' || c.is_whitespace())
+                        .filter(|t| !t.is_empty())
+                        .map(|t| t.parse::<f64>().ok().filter(|w| w.is_finite() && *w >= 0.0))
+                        .collect::<Option<Vec<f64>>>()
+                        .ok_or_else(|| SceneError::at(loc, format!("light_weights \"{text}\" must be numbers >= 0, e.g. \"1, 2, 1\"")))?;
+                    Some(ws)
+                }
+            };
             IntegratorSpec::Dms(DmsSettings {
                 estimator,
                 spe: p.int("spe", 64, 1, 1 << 16)? as u32,
                 bsdf_weight,
+                light_weights,
                 ocv: OcvOptions {
                     lambda,
                     penalise_intercept: p.bool("penalise_intercept", false)?,
