@@ -27,6 +27,10 @@ pub(crate) struct Correlated {
 }
 
 impl Correlated {
+    pub(crate) fn set_integral(&mut self, integral: Rgb) {
+        self.integral = integral;
+    }
+
     pub(crate) fn new(technique: usize, integral: Rgb) -> Self {
         Self {
             technique,

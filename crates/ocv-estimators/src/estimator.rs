@@ -353,6 +353,15 @@ impl Estimator {
         Ok(estimate)
     }
 
+    /// Sets the known integral `G` of the correlated function for the next estimate
+    /// (correlated sampling only; `g` may change from one estimate to the next, e.g. with
+    /// the shading point). Ignored by the other estimators.
+    pub fn set_control_integral(&mut self, integral: Rgb) {
+        if let State::Correlated(c) = &mut self.state {
+            c.set_integral(integral);
+        }
+    }
+
     /// The fitted coefficients of the last estimate (OCV, cross-fitted OCV, optimal MIS,
     /// correlated sampling); `None` for the estimators that fit nothing.
     pub fn fit(&self) -> Option<Fit<'_>> {

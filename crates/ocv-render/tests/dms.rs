@@ -20,8 +20,10 @@ use ocv_render::render::render;
 
 /// Unbiased estimators: their images must match the closed forms within noise.
 const UNBIASED: [&str; 5] = ["bsdf", "light", "mis", "power", "ocv-unbiased"];
+/// Correlated sampling with an exact control integral: consistent (its weight is fitted).
+const CS: &str = "cs";
 /// Consistent estimators (bias O(1/SPE)): their bias must fall with SPE.
-const CONSISTENT: [&str; 2] = ["ocv", "omis"];
+const CONSISTENT: [&str; 3] = ["ocv", "omis", CS];
 
 fn stats(img: &Image) -> ([f64; 3], [f64; 3]) {
     let n = img.data.len() as f64;
@@ -190,13 +192,29 @@ fn degenerate_light_setups() {
             [want; 3],
         );
     }
-    for e in CONSISTENT {
+    for e in ["ocv", "omis"] {
         check_consistent(
             &format!("4 lights (3 contribute nothing), {e}"),
             |spe| plane_scene(&lights(extra), &dms(e, spe), 16),
             want,
         );
     }
+    // Correlated sampling's correlated function ignores occlusion: with a light boxed in by
+    // an occluder, BSDF samples rarely see it and the fitted weight is biased at small N.
+    // It must still converge: the excess bias falls with SPE.
+    let mut rel = Vec::new();
+    for spe in [8, 64, 256] {
+        let (m, se) = measure(&plane_scene(&lights(extra), &dms(CS, spe), 16));
+        println!(
+            "4 lights with a boxed-in light, cs SPE {spe:3}: {:.6} ± {:.6} (expected {want:.6})",
+            m[0], se[0]
+        );
+        rel.push(((m[0] - want).abs() - 4.0 * se[0]).max(0.0) / want);
+    }
+    assert!(
+        rel[2] < rel[1] && rel[1] < rel[0],
+        "cs bias does not fall with SPE: {rel:?}"
+    );
     // SPE smaller than the number of components: lights are grouped, still unbiased
     // (OCV needs several samples per component; the paper: SPE < ~10 is unusable).
     for e in ["bsdf", "light", "mis", "power"] {

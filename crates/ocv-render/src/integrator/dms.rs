@@ -6,7 +6,7 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `estimator` | `bsdf`, `light`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis` | `ocv` |
+//! | `estimator` | `bsdf`, `light`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis`, `cs` | `ocv` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
 //! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
@@ -22,7 +22,8 @@
 //!   each light component [`Scene::emitter_pdf`] — occlusion-independent, summing every
 //!   crossing of the light's shape.
 //! - `bsdf` puts every sample on the BSDF component (single-technique IS); `light` every
-//!   sample on the lights (balance heuristic among them).
+//!   sample on the lights (balance heuristic among them); `cs` samples the BSDF only, with
+//!   the correlated function of [`super::control`] (exact integral per shading point).
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
 //!   followed once with their full weight; point lights are added by one shadow ray each;
 //!   a BSDF's draw of a Dirac lobe counts as a null sample of the BSDF component.
@@ -63,11 +64,14 @@ pub enum DmsEstimator {
     OcvUnbiased,
     /// Optimal MIS (Kondapaneni et al. 2019).
     Omis,
+    /// Correlated sampling (Szécsi et al. 2004): BSDF sampling with the unoccluded lights
+    /// through the diffuse part of the BSDF as correlated function ([`super::control`]).
+    Cs,
 }
 
 impl DmsEstimator {
     /// Every estimator with its name.
-    pub const ALL: [(&'static str, Self); 7] = [
+    pub const ALL: [(&'static str, Self); 8] = [
         ("bsdf", Self::Bsdf),
         ("light", Self::Light),
         ("mis", Self::Mis),
@@ -75,6 +79,7 @@ impl DmsEstimator {
         ("ocv", Self::Ocv),
         ("ocv-unbiased", Self::OcvUnbiased),
         ("omis", Self::Omis),
+        ("cs", Self::Cs),
     ];
 
     /// The estimator called `name`.
@@ -281,7 +286,7 @@ impl DmsSettings {
             }
         }
         match self.estimator {
-            DmsEstimator::Bsdf => {
+            DmsEstimator::Bsdf | DmsEstimator::Cs => {
                 weights.iter_mut().for_each(|w| *w = 0.0);
                 weights[0] = 1.0;
             }
@@ -302,6 +307,10 @@ impl DmsSettings {
             DmsEstimator::Ocv => EstimatorKind::Ocv(self.ocv),
             DmsEstimator::OcvUnbiased => EstimatorKind::OcvCrossFit(self.ocv),
             DmsEstimator::Omis => EstimatorKind::OptimalMis,
+            DmsEstimator::Cs => EstimatorKind::Correlated {
+                technique: 0,
+                integral: [0.0; 3],
+            },
         };
         Estimator::new(kind, &layout)
             .map_err(|e| format!("dms with estimator {}: {e}", self.estimator.name()))?;
@@ -427,6 +436,18 @@ pub fn li(
                 .map(|e| (key, e));
         }
         let (_, est) = cell.as_mut()?;
+        // Correlated sampling: the correlated function's integral at this shading point.
+        let control = matches!(plan.kind, EstimatorKind::Correlated { .. });
+        let rho = if control {
+            super::control::diffuse_albedo(bsdf, uv, wo) * std::f64::consts::FRAC_1_PI
+        } else {
+            Color::ZERO
+        };
+        if control {
+            est.set_control_integral(
+                (rho * super::control::light_integral(scene, si.sp.p, si.frame.n)).to_array(),
+            );
+        }
         let mut pdfs = [0.0; MAX_COMPONENTS];
         for (t, _) in plan.layout.slots() {
             // Always three numbers per sample: common random numbers across estimators.
@@ -465,7 +486,12 @@ pub fn li(
                     .map(|(&l, q)| q * scene.emitter_pdf(l, si.sp.p, d))
                     .sum();
             }
-            est.add(&Sample::new(f.to_array(), t, &pdfs[..m]));
+            let g = if control && !rho.is_black() {
+                rho * super::control::light_value(scene, si.sp.p, si.frame.n, d)
+            } else {
+                Color::ZERO
+            };
+            est.add(&Sample::new(f.to_array(), t, &pdfs[..m]).with_control(g.to_array()));
         }
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
         if !aov.is_empty() {

@@ -3,6 +3,7 @@
 //! One integrator = one file plus one variant of [`IntegratorSpec`] and one line in
 //! [`crate::scene::load`]'s integrator registry.
 
+pub mod control;
 pub mod direct;
 pub mod dms;
 
