@@ -5,7 +5,9 @@
 //! from the same samples, `Î_IS = mean(f/p_t)` and `Î_corr = G + mean((f − g)/p_t)`, are
 //! combined as `(1 − c) Î_IS + c Î_corr = mean(y) + c (G − mean(h))` with `y = f/p_t`,
 //! `h = g/p_t`, and the variance-minimising weight `c = Cov(y, h) / Var(h)`, estimated per
-//! colour channel from the same samples (`c = 0` when `h` does not vary). Only the samples
+//! colour channel from the same samples. When `h` does not vary over the samples (e.g. no
+//! sample reached the support of `g`) the data cannot estimate `c`, and the pure correlated
+//! estimate `c = 1` is used — it trusts `g ≈ f`, the premise of the method. Only the samples
 //! of technique `t` are used. Consistent (c is fitted on the samples, bias O(1/N)); with a
 //! fixed c it would be unbiased. Each sample must carry `g(x)` (see
 //! [`Sample::with_control`](crate::Sample::with_control)).
@@ -79,9 +81,9 @@ impl Accumulator for Correlated {
             let w = if var > CONSTANT_TOLERANCE * (self.shh[c] / n) && var.is_finite() {
                 cov / var
             } else {
-                0.0
+                1.0
             };
-            let w = if w.is_finite() { w } else { 0.0 };
+            let w = if w.is_finite() { w } else { 1.0 };
             self.weight[0][c] = w;
             v[c] = my + w * (self.integral[c] - mh);
         }

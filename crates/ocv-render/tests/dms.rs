@@ -287,3 +287,72 @@ fn light_weights_change_the_mixture_not_the_answer() {
         "{err:?}"
     );
 }
+
+#[test]
+fn every_estimator_renders_every_scene() {
+    use ocv_render::scene::{load_file, LoadOptions};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut scenes = vec![
+        root.join("scenes/builtin/veach-plates.xml"),
+        root.join("scenes/crosscheck/materials.xml"),
+        root.join("scenes/crosscheck/meshes.xml"),
+        root.join("scenes/crosscheck/lights.xml"),
+    ];
+    let cbox = root.join("../shared/data/scenes/cornell-box/scene.xml");
+    if cbox.exists() {
+        scenes.push(cbox);
+    }
+    let all = [
+        "bsdf",
+        "light",
+        "mis",
+        "power",
+        "ocv",
+        "ocv-unbiased",
+        "omis",
+        "cs",
+    ];
+    for path in &scenes {
+        let mut means = Vec::new();
+        for e in all {
+            let opts = LoadOptions {
+                integrator: Some((
+                    "dms".into(),
+                    vec![("estimator".into(), e.into()), ("spe".into(), "32".into())],
+                )),
+                spp: Some(2),
+                width: Some(24),
+                height: Some(16),
+                ..Default::default()
+            };
+            let scene = load_file(path, &opts)
+                .unwrap_or_else(|err| panic!("{}: {e}: {err}", path.display()));
+            let (img, st) = render(&scene, 2, 0, &|_, _| {}).unwrap();
+            assert_eq!(st.invalid, 0, "{} {e}", path.display());
+            let m = img.mean();
+            assert!(
+                m.iter().all(|v| v.is_finite() && *v >= 0.0),
+                "{} {e}: {m:?}",
+                path.display()
+            );
+            means.push(m[1]);
+        }
+        let name = path.file_name().unwrap().to_string_lossy();
+        println!(
+            "{name:18} green means: {}",
+            all.iter()
+                .zip(&means)
+                .map(|(e, m)| format!("{e} {m:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        // Tiny renders: every estimator lands within a factor of 2 of balance MIS.
+        let mis = means[2];
+        for (e, m) in all.iter().zip(&means) {
+            assert!(
+                *m > 0.5 * mis && *m < 2.0 * mis,
+                "{name} {e}: {m} vs mis {mis}"
+            );
+        }
+    }
+}
