@@ -2,9 +2,10 @@
 //! `alpha` is used as given, Smith shadowing is separable `G = G1(wo) G1(wi)`, and Beckmann's
 //! G1 uses the rational approximation of Walter et al. 2007.
 //!
-//! Sampling: GGX draws visible normals (Heitz 2018) when `sample_visible`; Beckmann always
-//! draws normals from `D(m) cos θ_m` (its visible-normal sampler is not implemented), which
-//! changes the noise but not the converged image.
+//! Sampling with `sample_visible`: GGX draws visible normals by Heitz's (2018) projected-
+//! hemisphere method; Beckmann by the slope-space method of Heitz & d'Eon (2014): stretch,
+//! draw the visible slope's x by Newton–bisection on its CDF in the erf domain and y from
+//! its normal marginal, rotate, unstretch. Without it, normals come from `D(m) cos θ_m`.
 
 use std::f64::consts::PI;
 
@@ -82,6 +83,20 @@ impl Microfacet {
         }
     }
 
+    /// Beckmann's exact Smith masking `2 / (1 + erf(a) + e^(−a²) / (a √π))`,
+    /// `a = 1 / (α tan θ)`.
+    fn g1_beckmann_exact(&self, v: Vec3, m: Vec3) -> f64 {
+        if v.dot(m) * v.z <= 0.0 {
+            return 0.0;
+        }
+        let a2tan2 = ((v.x * self.alpha_u).powi(2) + (v.y * self.alpha_v).powi(2)) / (v.z * v.z);
+        if a2tan2 == 0.0 {
+            return 1.0;
+        }
+        let a = 1.0 / a2tan2.sqrt();
+        2.0 / (1.0 + erf(a) + (-a * a).exp() / (a * std::f64::consts::PI.sqrt()))
+    }
+
     /// `G(wo, wi, m) = G1(wo) G1(wi)`.
     pub fn g(&self, wo: Vec3, wi: Vec3, m: Vec3) -> f64 {
         self.g1(wo, m) * self.g1(wi, m)
@@ -93,19 +108,40 @@ impl Microfacet {
             if wo.z <= 0.0 {
                 return 0.0;
             }
-            self.g1(wo, m) * wo.dot(m).abs() * self.d(m) / wo.z
+            // The sampler draws the exact visible distribution, so its density needs the
+            // exact Smith G1 (Beckmann's rational G1 of `g1` is the BSDF's, as in Mitsuba).
+            let g1 = match self.kind {
+                Kind::Beckmann => self.g1_beckmann_exact(wo, m),
+                Kind::Ggx => self.g1(wo, m),
+            };
+            g1 * wo.dot(m).abs() * self.d(m) / wo.z
         } else {
             self.d(m) * m.z
         }
     }
 
     fn visible(&self) -> bool {
-        self.sample_visible && self.kind == Kind::Ggx
+        self.sample_visible
     }
 
     /// Draws a microfacet normal.
     pub fn sample_normal(&self, wo: Vec3, u: [f64; 2]) -> Vec3 {
         let (au, av) = (self.alpha_u, self.alpha_v);
+        if self.visible() && self.kind == Kind::Beckmann {
+            // Stretch to the unit-roughness configuration.
+            let w = Vec3::new(au * wo.x, av * wo.y, wo.z).normalize();
+            let cos_t = w.z.clamp(-1.0, 1.0);
+            let xy = (w.x * w.x + w.y * w.y).sqrt();
+            let (cos_p, sin_p) = if xy > 0.0 {
+                (w.x / xy, w.y / xy)
+            } else {
+                (1.0, 0.0)
+            };
+            let (sx, sy) = beckmann_visible_slopes(cos_t, u);
+            // Rotate and unstretch.
+            let (rx, ry) = (cos_p * sx - sin_p * sy, sin_p * sx + cos_p * sy);
+            return Vec3::new(-rx * au, -ry * av, 1.0).normalize();
+        }
         if self.visible() {
             // Heitz 2018: stretch, sample the projected hemisphere, unstretch.
             let vh = Vec3::new(au * wo.x, av * wo.y, wo.z).normalize();
@@ -145,4 +181,108 @@ impl Microfacet {
         let sin = (1.0 - cos * cos).max(0.0).sqrt();
         Vec3::new(sin * cp, sin * sp, cos)
     }
+}
+
+/// Inverse error function (Giles 2010, single-precision-grade rational approximations,
+/// refined by two Newton steps to double precision).
+fn erfinv(x: f64) -> f64 {
+    let x = x.clamp(-1.0 + 1e-15, 1.0 - 1e-15);
+    let w = -((1.0 - x) * (1.0 + x)).ln();
+    let mut p;
+    if w < 5.0 {
+        let w = w - 2.5;
+        p = 2.810_226_36e-08;
+        p = 3.432_739_39e-07 + p * w;
+        p = -3.523_387_7e-06 + p * w;
+        p = -4.391_506_54e-06 + p * w;
+        p = 0.000_218_580_87 + p * w;
+        p = -0.001_253_725_03 + p * w;
+        p = -0.004_177_681_64 + p * w;
+        p = 0.246_640_727 + p * w;
+        p = 1.501_409_41 + p * w;
+    } else {
+        let w = w.sqrt() - 3.0;
+        p = -0.000_200_214_257;
+        p = 0.000_100_950_558 + p * w;
+        p = 0.001_349_343_22 + p * w;
+        p = -0.003_673_428_44 + p * w;
+        p = 0.005_739_507_73 + p * w;
+        p = -0.007_622_461_3 + p * w;
+        p = 0.009_438_870_47 + p * w;
+        p = 1.001_674_06 + p * w;
+        p = 2.832_976_82 + p * w;
+    }
+    let mut y = p * x;
+    for _ in 0..2 {
+        let err = erf(y) - x;
+        y -= err / (2.0 / std::f64::consts::PI.sqrt() * (-y * y).exp());
+    }
+    y
+}
+
+/// The error function (Abramowitz & Stegun 7.1.26 refined: W. J. Cody's rational form is
+/// overkill here; this uses the complementary-error series with |error| < 1.2e-7, then the
+/// caller's Newton steps tolerate it).
+fn erf(x: f64) -> f64 {
+    // Numerical Recipes erfc with Chebyshev fit, relative error < 1.2e-7.
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 {
+        1.0 - r
+    } else {
+        r - 1.0
+    }
+}
+
+/// Slopes of a visible normal of the unit-roughness Beckmann distribution for an incident
+/// direction with cosine `cos_t` (Heitz & d'Eon 2014): x by inverting its CDF
+/// `C(x) ∝ 1 + erf(x) + tan θ / √π · e^(−x²)` (x ≤ cot θ), y from its normal marginal.
+fn beckmann_visible_slopes(cos_t: f64, u: [f64; 2]) -> (f64, f64) {
+    let u1 = u[0].clamp(1e-9, 1.0 - 1e-9);
+    let sy = erfinv(2.0 * u[1].clamp(1e-9, 1.0 - 1e-9) - 1.0);
+    if cos_t > 0.999_999 {
+        // Normal incidence: the slope density itself.
+        let r = (-(1.0 - u1).ln()).sqrt();
+        let phi = 2.0 * std::f64::consts::PI * u[1];
+        return (r * phi.cos(), r * phi.sin());
+    }
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let tan_t = sin_t / cos_t;
+    let cot_t = cos_t / sin_t;
+    let inv_sqrt_pi = 1.0 / std::f64::consts::PI.sqrt();
+    let cdf = |b: f64| 1.0 + b + inv_sqrt_pi * tan_t * (-erfinv(b).powi(2)).exp();
+    let (mut lo, mut hi) = (-1.0, erf(cot_t));
+    let total = cdf(hi);
+    let target = u1 * total;
+    let mut b = 0.5 * (lo + hi);
+    for _ in 0..60 {
+        let v = cdf(b) - target;
+        if v.abs() < 1e-12 * total {
+            break;
+        }
+        if v > 0.0 {
+            hi = b;
+        } else {
+            lo = b;
+        }
+        let deriv = 1.0 - erfinv(b) * tan_t;
+        let next = b - v / deriv;
+        b = if next > lo && next < hi && deriv > 0.0 {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    (erfinv(b), sy)
 }
