@@ -9,7 +9,7 @@
 
 use std::f64::consts::PI;
 
-use crate::math::Vec3;
+use crate::math::{erf, Vec3};
 
 /// Distribution family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -218,31 +218,6 @@ fn erfinv(x: f64) -> f64 {
         y -= err / (2.0 / std::f64::consts::PI.sqrt() * (-y * y).exp());
     }
     y
-}
-
-/// The error function (Abramowitz & Stegun 7.1.26 refined: W. J. Cody's rational form is
-/// overkill here; this uses the complementary-error series with |error| < 1.2e-7, then the
-/// caller's Newton steps tolerate it).
-fn erf(x: f64) -> f64 {
-    // Numerical Recipes erfc with Chebyshev fit, relative error < 1.2e-7.
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        1.0 - r
-    } else {
-        r - 1.0
-    }
 }
 
 /// Slopes of a visible normal of the unit-roughness Beckmann distribution for an incident

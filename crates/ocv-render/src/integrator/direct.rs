@@ -52,17 +52,11 @@ fn power_heuristic(a: f64, b: f64) -> f64 {
 
 /// Radiance along `ray`.
 pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
-    let Some(si) = scene.intersect(ray) else {
-        return match (scene.environment, s.hide_emitters) {
-            (Some(e), false) => scene.emitters[e].eval(None, ray.d),
-            _ => Color::ZERO,
-        };
+    let (si, mut result) = match super::camera_hit(scene, ray, s.hide_emitters) {
+        Ok(hit) => hit,
+        Err(background) => return background,
     };
     let info = &scene.shapes[si.shape];
-    let mut result = Color::ZERO;
-    if let (Some(e), false) = (info.emitter, s.hide_emitters) {
-        result += scene.emitters[e].eval(Some(&si.sp), ray.d);
-    }
     let total = f64::from(s.emitter_samples + s.bsdf_samples);
     if total == 0.0 {
         return result;

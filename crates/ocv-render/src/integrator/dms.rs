@@ -395,17 +395,11 @@ pub fn li(
     let Some(plan) = &s.plan else {
         return Color::ZERO;
     };
-    let Some(si) = scene.intersect(ray) else {
-        return match (scene.environment, s.hide_emitters) {
-            (Some(e), false) => scene.emitters[e].eval(None, ray.d),
-            _ => Color::ZERO,
-        };
+    let (si, mut result) = match super::camera_hit(scene, ray, s.hide_emitters) {
+        Ok(hit) => hit,
+        Err(background) => return background,
     };
     let info = &scene.shapes[si.shape];
-    let mut result = Color::ZERO;
-    if let (Some(e), false) = (info.emitter, s.hide_emitters) {
-        result += scene.emitters[e].eval(Some(&si.sp), ray.d);
-    }
     let bsdf = &scene.bsdfs[info.bsdf];
     let uv = si.sp.uv;
     let wo = si.frame.to_local(-ray.d);

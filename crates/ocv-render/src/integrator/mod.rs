@@ -9,10 +9,31 @@ pub mod dms;
 
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
+use crate::scene::Interaction;
 use crate::scene::Scene;
 
 pub use direct::DirectSettings;
 pub use dms::{DmsEstimator, DmsSettings};
+
+/// The first hit of a camera ray and the emitted radiance seen there (unless emitters are
+/// hidden); `Err` with the environment's radiance (or black) when the ray leaves the scene.
+pub fn camera_hit(
+    scene: &Scene,
+    ray: &Ray,
+    hide_emitters: bool,
+) -> Result<(Interaction, Color), Color> {
+    let Some(si) = scene.intersect(ray) else {
+        return Err(match (scene.environment, hide_emitters) {
+            (Some(e), false) => scene.emitters[e].eval(None, ray.d),
+            _ => Color::ZERO,
+        });
+    };
+    let emitted = match (scene.shapes[si.shape].emitter, hide_emitters) {
+        (Some(e), false) => scene.emitters[e].eval(Some(&si.sp), ray.d),
+        _ => Color::ZERO,
+    };
+    Ok((si, emitted))
+}
 
 /// A configured integrator.
 #[derive(Debug, Clone, PartialEq)]

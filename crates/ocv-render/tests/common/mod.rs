@@ -45,25 +45,7 @@ pub fn chi2_p_value(chi2: f64, dof: f64) -> f64 {
 }
 
 fn erfc(x: f64) -> f64 {
-    // Numerical Recipes' erfc (Chebyshev), relative error < 1.2e-7.
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
+    1.0 - ocv_render::math::erf(x)
 }
 
 /// Result of a chi-square test.
