@@ -70,14 +70,6 @@ impl Blend {
                 ..s
             });
         }
-        let pdf = self.pdf(uv, wo, s.wi);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        Some(BsdfSample {
-            weight: self.eval(uv, wo, s.wi) / pdf,
-            pdf,
-            ..s
-        })
+        super::smooth_sample(s.wi, self.pdf(uv, wo, s.wi), self.eval(uv, wo, s.wi))
     }
 }

@@ -38,6 +38,21 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+/// A non-Dirac sample of direction `wi` drawn with density `pdf`, weighted `value / pdf`;
+/// `None` (a failed draw) when the density vanishes or the weight is not finite.
+pub(crate) fn smooth_sample(wi: Vec3, pdf: f64, value: Color) -> Option<BsdfSample> {
+    if !(pdf > 0.0) {
+        return None;
+    }
+    let weight = value / pdf;
+    weight.is_finite().then_some(BsdfSample {
+        wi,
+        weight,
+        pdf,
+        delta: false,
+    })
+}
+
 /// Every BSDF (enum dispatch).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Bsdf {

@@ -124,15 +124,10 @@ impl Plastic {
             });
         }
         let wi = square_to_cosine_hemisphere(u2);
-        let pdf = (1.0 - ps) * cosine_hemisphere_pdf(wi);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        Some(BsdfSample {
+        super::smooth_sample(
             wi,
-            weight: self.diffuse(uv, f_o, wi.z) / pdf,
-            pdf,
-            delta: false,
-        })
+            (1.0 - ps) * cosine_hemisphere_pdf(wi),
+            self.diffuse(uv, f_o, wi.z),
+        )
     }
 }

@@ -213,16 +213,6 @@ impl RoughPlastic {
         if wi.z <= 0.0 {
             return None;
         }
-        let pdf = self.pdf(wo, wi);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        let weight = self.eval(uv, wo, wi) / pdf;
-        weight.is_finite().then_some(BsdfSample {
-            wi,
-            weight,
-            pdf,
-            delta: false,
-        })
+        super::smooth_sample(wi, self.pdf(wo, wi), self.eval(uv, wo, wi))
     }
 }

@@ -460,26 +460,7 @@ impl<'a> Loader<'a> {
                 specular_reflectance: self.texture(&mut p, "specular_reflectance", Color::ONE)?,
             }),
             "roughconductor" => {
-                let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
-                let (au, av) = if p.has("alpha_u") || p.has("alpha_v") {
-                    (p.float_required("alpha_u")?, p.float_required("alpha_v")?)
-                } else {
-                    let a = p.float("alpha", 0.1)?;
-                    (a, a)
-                };
-                if au < 0.0 || av < 0.0 {
-                    return Err(SceneError::at(&n.loc, "roughness alpha must be >= 0"));
-                }
-                let distribution = Microfacet {
-                    kind: if dist == "ggx" {
-                        Kind::Ggx
-                    } else {
-                        Kind::Beckmann
-                    },
-                    alpha_u: au.max(1e-4),
-                    alpha_v: av.max(1e-4),
-                    sample_visible: p.bool("sample_visible", true)?,
-                };
+                let distribution = microfacet_of(&mut p, true)?;
                 Bsdf::RoughConductor(RoughConductor {
                     distribution,
                     ior: ior(&mut p)?,
@@ -491,43 +472,18 @@ impl<'a> Loader<'a> {
                 })
             }
             "plastic" => {
-                let int_ior = ior_value(&mut p, "int_ior", 1.49)?;
-                let ext_ior = ior_value(&mut p, "ext_ior", 1.000_277)?;
-                let diffuse = self.texture(&mut p, "diffuse_reflectance", Color::splat(0.5))?;
-                let specular = self.texture(&mut p, "specular_reflectance", Color::ONE)?;
-                Bsdf::Plastic(Plastic::new(
-                    diffuse,
-                    specular,
-                    int_ior / ext_ior,
-                    p.bool("nonlinear", false)?,
-                ))
+                let c = self.coating(&mut p)?;
+                Bsdf::Plastic(Plastic::new(c.diffuse, c.specular, c.eta, c.nonlinear))
             }
             "roughplastic" => {
-                let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
-                let alpha = p.float("alpha", 0.1)?;
-                if alpha < 0.0 {
-                    return Err(SceneError::at(&n.loc, "roughness alpha must be >= 0"));
-                }
-                let distribution = Microfacet {
-                    kind: if dist == "ggx" {
-                        Kind::Ggx
-                    } else {
-                        Kind::Beckmann
-                    },
-                    alpha_u: alpha.max(1e-4),
-                    alpha_v: alpha.max(1e-4),
-                    sample_visible: p.bool("sample_visible", true)?,
-                };
-                let int_ior = ior_value(&mut p, "int_ior", 1.49)?;
-                let ext_ior = ior_value(&mut p, "ext_ior", 1.000_277)?;
-                let diffuse = self.texture(&mut p, "diffuse_reflectance", Color::splat(0.5))?;
-                let specular = self.texture(&mut p, "specular_reflectance", Color::ONE)?;
+                let distribution = microfacet_of(&mut p, false)?;
+                let c = self.coating(&mut p)?;
                 Bsdf::RoughPlastic(RoughPlastic::new(
                     distribution,
-                    diffuse,
-                    specular,
-                    int_ior / ext_ior,
-                    p.bool("nonlinear", false)?,
+                    c.diffuse,
+                    c.specular,
+                    c.eta,
+                    c.nonlinear,
                 ))
             }
             "blendbsdf" => {
@@ -560,6 +516,18 @@ impl<'a> Loader<'a> {
         };
         p.finish()?;
         Ok(b)
+    }
+
+    /// The parameters of a dielectric coating over a diffuse base (`plastic`, `roughplastic`).
+    fn coating(&mut self, p: &mut Props<'a>) -> SceneResult<Coating> {
+        let int_ior = ior_value(p, "int_ior", 1.49)?;
+        let ext_ior = ior_value(p, "ext_ior", 1.000_277)?;
+        Ok(Coating {
+            eta: int_ior / ext_ior,
+            diffuse: self.texture(p, "diffuse_reflectance", Color::splat(0.5))?,
+            specular: self.texture(p, "specular_reflectance", Color::ONE)?,
+            nonlinear: p.bool("nonlinear", false)?,
+        })
     }
 
     /// A colour-valued parameter that may also be a texture (nested or by `<ref name>`).
@@ -664,6 +632,42 @@ fn unreachable_type<T>(n: &Node) -> SceneResult<T> {
 
 fn static_name(names: &[&'static str], s: &str) -> &'static str {
     names.iter().find(|n| **n == s).copied().unwrap_or("?")
+}
+
+/// Parameters shared by the plastic BSDFs.
+struct Coating {
+    eta: f64,
+    diffuse: Texture,
+    specular: Texture,
+    nonlinear: bool,
+}
+
+/// A microfacet distribution: `distribution`, `alpha` (or, when `anisotropic`, `alpha_u`
+/// and `alpha_v`), `sample_visible`; alpha clamped to ≥ 1e-4 as in Mitsuba.
+fn microfacet_of(p: &mut Props<'_>, anisotropic: bool) -> SceneResult<Microfacet> {
+    let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
+    let (au, av) = if anisotropic && (p.has("alpha_u") || p.has("alpha_v")) {
+        (p.float_required("alpha_u")?, p.float_required("alpha_v")?)
+    } else {
+        let a = p.float("alpha", 0.1)?;
+        (a, a)
+    };
+    if au < 0.0 || av < 0.0 {
+        return Err(SceneError::at(
+            &p.node().loc,
+            "roughness alpha must be >= 0",
+        ));
+    }
+    Ok(Microfacet {
+        kind: if dist == "ggx" {
+            Kind::Ggx
+        } else {
+            Kind::Beckmann
+        },
+        alpha_u: au.max(1e-4),
+        alpha_v: av.max(1e-4),
+        sample_visible: p.bool("sample_visible", true)?,
+    })
 }
 
 /// An index of refraction given as a number or as one of Mitsuba's material names.
