@@ -50,6 +50,9 @@ pub struct Rendered {
     pub aovs: Vec<(String, Vec<f64>)>,
     /// Counts.
     pub stats: RenderStats,
+    /// The raw accumulated film (filter-weighted sums): renders of one scene with
+    /// different streams add up with [`Block::add`] into one render of all their samples.
+    pub film: Block,
 }
 
 /// [`render`], also returning the estimated variance of every pixel.
@@ -72,6 +75,59 @@ pub fn render_cancellable(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
 ) -> Result<Rendered, String> {
+    let spp = scene.sampler.sample_count;
+    let pass = Pass {
+        first: 0,
+        spp,
+        count: spp,
+        stream,
+        aov: true,
+    };
+    render_pass(scene, &pass, threads, progress, cancel)
+}
+
+/// Which samples one pass of a progressive render takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pass {
+    /// Index of the first sample of the pass within its set of `count`.
+    pub first: u32,
+    /// Samples per pixel of this pass.
+    pub spp: u32,
+    /// Samples per pixel of the whole set (the stratified sampler stratifies over these):
+    /// passes `first = 0, 1, …, count−1` of one stream together are exactly one render
+    /// of `count` samples per pixel.
+    pub count: u32,
+    /// Random stream: passes with different streams are independent.
+    pub stream: u64,
+    /// Compute the integrator's auxiliary outputs (off: timings measure the radiance
+    /// estimate alone).
+    pub aov: bool,
+}
+
+/// [`render_cancellable`] for one pass of a progressive render: the samples
+/// `pass.first .. pass.first + pass.spp` of a `pass.count`-sample set. The
+/// [`Rendered::film`]s of passes add up.
+pub fn render_pass(
+    scene: &Scene,
+    pass: &Pass,
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+) -> Result<Rendered, String> {
+    if pass.spp == 0
+        || pass
+            .first
+            .checked_add(pass.spp)
+            .is_none_or(|e| e > pass.count)
+    {
+        return Err(format!(
+            "a pass of samples {}..{} does not fit a set of {}",
+            pass.first,
+            u64::from(pass.first) + u64::from(pass.spp),
+            pass.count
+        ));
+    }
+    let aov = pass.aov;
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let tiles: Vec<(usize, usize)> = (0..h.div_ceil(TILE))
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty)))
@@ -89,13 +145,17 @@ pub fn render_cancellable(
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let r = render_tile(scene, tx, ty, stream);
+                let r = render_tile(scene, tx, ty, pass);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 Some(r)
             })
             .collect()
     });
-    let aov_names = scene.integrator.aov_names();
+    let aov_names = if aov {
+        scene.integrator.aov_names()
+    } else {
+        Vec::new()
+    };
     let mut film = Block::with_aov(0, 0, w, h, aov_names.len());
     let mut stats = RenderStats {
         samples: 0,
@@ -122,16 +182,21 @@ pub fn render_cancellable(
             data: film.resolve_variance(),
         },
         stats,
+        film,
     })
 }
 
-fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, RenderStats) {
+fn render_tile(scene: &Scene, tx: usize, ty: usize, pass: &Pass) -> (Block, RenderStats) {
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let filter = scene.film.filter;
     let margin = filter.radius().ceil() as usize + 1;
     let (x0, y0) = (tx * TILE, ty * TILE);
     let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-    let k = scene.integrator.aov_names().len();
+    let k = if pass.aov {
+        scene.integrator.aov_names().len()
+    } else {
+        0
+    };
     let mut aov = vec![f64::NAN; k];
     let mut block = Block::with_aov(
         x0 as i64 - margin as i64,
@@ -140,7 +205,6 @@ fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, Rend
         y1 - y0 + 2 * margin,
         k,
     );
-    let spp = scene.sampler.sample_count;
     let mut stats = RenderStats {
         samples: 0,
         invalid: 0,
@@ -148,11 +212,15 @@ fn render_tile(scene: &Scene, tx: usize, ty: usize, stream: u64) -> (Block, Rend
         tiles_total: 1,
     };
     let (fw, fh) = (w as f64, h as f64);
+    let spec = crate::sampler::SamplerSpec {
+        sample_count: pass.count,
+        ..scene.sampler
+    };
     for y in y0..y1 {
         for x in x0..x1 {
             let pixel = (y * w + x) as u64;
-            for s in 0..spp {
-                let mut sampler = PixelSampler::new(&scene.sampler, pixel, s, stream);
+            for s in pass.first..pass.first + pass.spp {
+                let mut sampler = PixelSampler::new(&spec, pixel, s, pass.stream);
                 let u = sampler.next_2d();
                 let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
                 let ray = scene.camera.ray(px / fw, py / fh);

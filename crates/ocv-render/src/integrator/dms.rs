@@ -128,7 +128,13 @@ pub struct Plan {
     pub layout: MixtureLayout,
     /// Estimator of `ocv-estimators`.
     pub kind: EstimatorKind,
+    /// Unique per prepared plan: the per-thread estimator is rebuilt when it changes (a
+    /// plan re-prepared in place, e.g. with another estimator, may keep its address).
+    pub id: u64,
 }
+
+/// Source of [`Plan::id`]s.
+static PLAN_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 /// Lights sampled as one component.
 #[derive(Debug, Clone, PartialEq)]
@@ -319,6 +325,7 @@ impl DmsSettings {
             point_lights,
             layout,
             kind,
+            id: PLAN_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         });
         Ok(())
     }
@@ -328,7 +335,7 @@ impl DmsSettings {
 pub const MAX_COMPONENTS: usize = 64;
 
 thread_local! {
-    static ESTIMATOR: RefCell<Option<(usize, Estimator)>> = const { RefCell::new(None) };
+    static ESTIMATOR: RefCell<Option<(u64, Estimator)>> = const { RefCell::new(None) };
 }
 
 /// Radiance arriving at `p` along the direction `d` (first hit: an emitter seen from its
@@ -421,7 +428,7 @@ pub fn li(
     }
 
     let m = plan.layout.components();
-    let key = plan as *const Plan as usize;
+    let key = plan.id;
     let estimate = ESTIMATOR.with(|cell| {
         let mut cell = cell.borrow_mut();
         if cell.as_ref().is_none_or(|(k, _)| *k != key) {

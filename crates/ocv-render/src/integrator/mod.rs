@@ -37,6 +37,10 @@ pub fn camera_hit(
 
 /// A configured integrator.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one per scene, matched once per camera sample: boxing would add a pointer chase"
+)]
 pub enum IntegratorSpec {
     /// Mitsuba's `direct`.
     Direct(DirectSettings),

@@ -74,6 +74,7 @@ pub fn load_str(path: &Path, text: &str, opts: &LoadOptions) -> SceneResult<Scen
 
 fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
     let root = resolve(root, &opts.params)?;
+    let content_hash = super::content::hash_tree(&root);
     let mut ids = HashMap::new();
     collect_ids(&root, &mut ids);
     let mut l = Loader {
@@ -172,6 +173,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         sampler,
         integrator,
         accel,
+        content_hash,
     })
 }
 

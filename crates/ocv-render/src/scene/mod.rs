@@ -3,6 +3,7 @@
 //! Stages: [`xml`] (text → located nodes), [`resolve`] (defaults, `$name`, includes, ids),
 //! [`load`] (nodes → objects, with [`props`] checking every property is known and used).
 
+pub mod content;
 pub mod load;
 pub mod props;
 pub mod resolve;
@@ -61,6 +62,10 @@ pub struct Scene {
     pub integrator: IntegratorSpec,
     /// Ray intersection.
     pub accel: Box<dyn Intersector>,
+    /// A hash of what the scene was loaded from: the resolved element tree (defaults,
+    /// parameters and includes applied) and the bytes of every file it names. Two loads
+    /// with equal hashes read the same description (caches key on it).
+    pub content_hash: u64,
 }
 
 /// A ray's hit on a surface, with its shading frame.
