@@ -4,14 +4,22 @@
 //! - `ocv render`: render a Mitsuba 3 scene to EXR + PNG.
 //! - `ocv info`: what a scene file loads to.
 //! - `ocv integrals`: every estimator on the built-in known-answer integrals, side by side.
+//! - `ocv reference`: a scene's cached high-sample MIS reference.
+//! - `ocv compare`: estimators side by side on a scene, written as a report.
+//! - `ocv paper`: the paper's Table 1 on the built-in scenes.
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cancel;
+mod compare_cmd;
+mod eval_args;
 mod info;
 mod integrals;
+mod paper_cmd;
 mod progress;
+mod reference_cmd;
 mod render_cmd;
 mod scene_args;
 
@@ -31,6 +39,12 @@ enum Command {
     Info(info::Args),
     /// Compare every estimator on the built-in integrals with known answers.
     Integrals(integrals::Args),
+    /// Render (or resume, or find in the cache) a scene's high-sample MIS reference.
+    Reference(reference_cmd::Args),
+    /// Compare estimators on a scene at equal samples and equal time; write a report.
+    Compare(compare_cmd::Args),
+    /// Reproduce the paper's Table 1 on the built-in scenes and write the report.
+    Paper(paper_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +53,9 @@ fn main() -> ExitCode {
         Command::Render(args) => render_cmd::run(&args),
         Command::Info(args) => info::run(&args),
         Command::Integrals(args) => integrals::run(&args),
+        Command::Reference(args) => reference_cmd::run(&args),
+        Command::Compare(args) => compare_cmd::run(&args),
+        Command::Paper(args) => paper_cmd::run_cmd(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -71,4 +71,42 @@ impl Progress {
         }
         let _ = err.flush();
     }
+
+    /// A one-line status `message` with the fraction done and the ETA of the whole job.
+    pub fn status(&self, message: &str, frac: f64) {
+        if !self.enabled {
+            return;
+        }
+        let now = Instant::now();
+        let Ok(mut last) = self.last.lock() else {
+            return;
+        };
+        if last.is_some_and(|t| now - t < Duration::from_millis(100)) {
+            return;
+        }
+        *last = Some(now);
+        let elapsed = now - self.start;
+        let eta = if frac > 0.0 {
+            fmt_duration(elapsed.mul_f64((1.0 - frac).max(0.0) / frac))
+        } else {
+            "?".into()
+        };
+        let mut err = std::io::stderr().lock();
+        let _ = write!(
+            err,
+            "\r\x1b[2K{} {:5.1}% elapsed {} ETA {}: {message}",
+            self.label,
+            100.0 * frac.clamp(0.0, 1.0),
+            fmt_duration(elapsed),
+            eta
+        );
+        let _ = err.flush();
+    }
+
+    /// Ends a status line.
+    pub fn finish(&self) {
+        if self.enabled {
+            eprintln!();
+        }
+    }
 }

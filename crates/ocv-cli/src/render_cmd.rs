@@ -3,9 +3,6 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
-
 use ocv_render::render::render_cancellable;
 use ocv_render::scene::load_file;
 
@@ -64,14 +61,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let progress = Progress::new("rendering", !args.quiet);
     let t1 = Instant::now();
     // Ctrl-C stops starting new tiles; what is finished is written as usual.
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: finishing the tiles in flight and writing what is done (Ctrl-C again to quit now)");
-    });
+    let cancel = crate::cancel::on_ctrl_c("finishing the tiles in flight and writing what is done");
     let r = render_cancellable(
         &scene,
         args.threads,

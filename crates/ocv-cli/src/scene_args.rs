@@ -81,9 +81,21 @@ impl SceneArgs {
 
     /// The loader options these flags describe.
     pub fn load_options(&self) -> LoadOptions {
+        self.options_with(self.integrator_override())
+    }
+
+    /// The loader options, keeping the scene's own integrator unless --integrator names
+    /// one (--spe and --estimator are then applied to the loaded `dms` integrator, so the
+    /// scene's other dms settings survive).
+    pub fn load_options_keep_integrator(&self) -> LoadOptions {
+        let over = self.integrator.clone().map(|t| (t, self.params.clone()));
+        self.options_with(over)
+    }
+
+    fn options_with(&self, integrator: Option<(String, Vec<(String, String)>)>) -> LoadOptions {
         LoadOptions {
             params: self.define.iter().cloned().collect::<HashMap<_, _>>(),
-            integrator: self.integrator_override(),
+            integrator,
             spp: self.spp,
             width: self.width,
             height: self.height,

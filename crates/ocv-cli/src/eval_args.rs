@@ -1,0 +1,57 @@
+//! Flags and setup shared by `ocv reference`, `ocv compare` and `ocv paper`.
+
+use std::path::PathBuf;
+
+use ocv_eval::reference::{default_cache, ReferenceSpec};
+use ocv_render::integrator::IntegratorSpec;
+use ocv_render::scene::{load_file, LoadOptions, Scene};
+
+/// Reference settings.
+#[derive(Debug, clap::Args)]
+pub struct RefArgs {
+    /// Samples per pixel of the reference (balance MIS).
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(2..=16_777_216))]
+    pub ref_spp: u32,
+    /// Passes the reference is rendered in (checkpointed after each; its luminance
+    /// variance is estimated between them).
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(2..=65_536))]
+    pub ref_passes: u32,
+    /// Cache folder for references [default: $OCV_CACHE, $XDG_CACHE_HOME/ocv or ~/.cache/ocv].
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+}
+
+impl RefArgs {
+    /// The cache folder.
+    pub fn cache(&self) -> PathBuf {
+        self.cache.clone().unwrap_or_else(default_cache)
+    }
+
+    /// The reference spec for a scene whose estimates take `spe` samples.
+    pub fn spec(&self, spe: u32) -> ReferenceSpec {
+        ReferenceSpec {
+            spp: self.ref_spp,
+            passes: self.ref_passes.min(self.ref_spp),
+            spe,
+        }
+    }
+}
+
+/// Loads `path` for comparing estimators: its integrator must be (or becomes) `dms`.
+pub fn load_dms(path: &std::path::Path, opts: &LoadOptions) -> Result<Scene, String> {
+    let scene = load_file(path, opts).map_err(|e| e.to_string())?;
+    if matches!(scene.integrator, IntegratorSpec::Dms(_)) {
+        return Ok(scene);
+    }
+    let mut o = opts.clone();
+    o.integrator = Some(("dms".into(), Vec::new()));
+    load_file(path, &o).map_err(|e| e.to_string())
+}
+
+/// The samples per estimate of a loaded dms scene (64 otherwise).
+pub fn scene_spe(scene: &Scene) -> u32 {
+    match &scene.integrator {
+        IntegratorSpec::Dms(s) => s.spe,
+        IntegratorSpec::Direct(_) => 64,
+    }
+}

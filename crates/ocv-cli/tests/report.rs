@@ -1,0 +1,253 @@
+//! `ocv reference`, `ocv compare` and `ocv paper` end to end, and the report opened in
+//! headless Chromium (Debian's `chromium`): every image must load and the tables must be
+//! there. Without Chromium the browser check is skipped with a message, unless
+//! `OCV_REQUIRE_CHROMIUM=1` (CI sets it) makes that a failure.
+
+#![allow(
+    clippy::expect_used,
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn ocv(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_ocv"))
+        .args(args)
+        .output()
+        .expect("the ocv binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ocv-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn scene(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes/builtin")
+        .join(format!("{name}.xml"))
+        .display()
+        .to_string()
+}
+
+fn chromium() -> Option<String> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .map(str::to_string)
+}
+
+/// The DOM of `page` after it loaded, from headless Chromium.
+fn dump_dom(browser: &str, page: &Path) -> String {
+    let profile = temp("chromium-profile");
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-dev-shm-usage",
+            "--allow-file-access-from-files",
+            "--virtual-time-budget=10000",
+            &format!("--user-data-dir={}", profile.display()),
+            "--dump-dom",
+        ])
+        .arg(format!("file://{}", page.canonicalize().unwrap().display()))
+        .output()
+        .expect("chromium runs");
+    let _ = std::fs::remove_dir_all(&profile);
+    let dom = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success() && !dom.is_empty(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dom
+}
+
+fn attr(dom: &str, name: &str) -> Option<usize> {
+    let i = dom.find(&format!("{name}=\""))? + name.len() + 2;
+    dom[i..].split('"').next()?.parse().ok()
+}
+
+fn check_in_browser(index: &Path) {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var("OCV_REQUIRE_CHROMIUM").as_deref() != Ok("1"),
+            "OCV_REQUIRE_CHROMIUM=1 but no chromium is installed (apt-get install chromium)"
+        );
+        println!("skipped the browser check: no chromium (apt-get install chromium)");
+        return;
+    };
+    let html = std::fs::read_to_string(index).unwrap();
+    let images = html.matches("<img ").count();
+    let dom = dump_dom(&browser, index);
+    let total = attr(&dom, "data-images-total").expect("the page's load script ran");
+    let loaded = attr(&dom, "data-images-loaded").unwrap();
+    let failed = attr(&dom, "data-images-failed").unwrap();
+    assert_eq!(total, images, "the browser saw {total} of {images} images");
+    assert_eq!(failed, 0, "{failed} images failed to load in the browser");
+    assert_eq!(loaded, images);
+    assert!(dom.contains("<table>") && dom.contains("Perceptual error"));
+    assert!(dom.contains(&format!("{images} of {images} images loaded")));
+}
+
+#[test]
+fn compare_writes_a_report_that_opens_in_a_browser() {
+    let dir = temp("compare");
+    let cache = dir.join("cache");
+    let out = dir.join("report");
+    let (ok, stdout, stderr) = ocv(&[
+        "compare",
+        &scene("checkers"),
+        "-D",
+        "width=48",
+        "-D",
+        "height=40",
+        "--spp",
+        "2",
+        "--spe",
+        "16",
+        "--estimators",
+        "mis,ocv,power",
+        "--ref-spp",
+        "8",
+        "--ref-passes",
+        "4",
+        "--cache",
+        cache.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(ok, "{stderr}");
+    for m in ["mis", "ocv", "power"] {
+        assert!(
+            stdout.contains(&format!("| checkers | {m} | equal samples | 16 | 2 |")),
+            "{stdout}"
+        );
+        assert!(
+            stdout.contains(&format!("| checkers | {m} | equal time |")),
+            "{stdout}"
+        );
+    }
+    for f in [
+        "index.html",
+        "results.md",
+        "results.csv",
+        "results.json",
+        "checkers/ocv.exr",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    check_in_browser(&out.join("index.html"));
+    // The reference is cached now: `ocv reference` with the same settings renders nothing.
+    let (ok, _, stderr) = ocv(&[
+        "reference",
+        &scene("checkers"),
+        "-D",
+        "width=48",
+        "-D",
+        "height=40",
+        "--spe",
+        "16",
+        "--ref-spp",
+        "8",
+        "--ref-passes",
+        "4",
+        "--cache",
+        cache.to_str().unwrap(),
+        "-o",
+        dir.join("ref.exr").to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("(4 passes from the cache, 0 rendered now)"),
+        "{stderr}"
+    );
+    assert!(dir.join("ref.exr").is_file() && dir.join("ref_variance.exr").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
+    let dir = temp("paper");
+    let out = dir.join("report");
+    let (ok, stdout, stderr) = ocv(&[
+        "paper",
+        "--quick",
+        "--only",
+        "room",
+        "--cache",
+        dir.join("cache").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("| Room (room) | 18 | 5 | 37.4 / 43.2 | 0.75 / 0.68 | 0.907 |"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("Box (irradiance cache)"), "{stdout}");
+    let md = std::fs::read_to_string(out.join("results.md")).unwrap();
+    assert!(md.contains("Paper OCV/MIS error"));
+    check_in_browser(&out.join("index.html"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_evaluation_flags_fail_with_a_message() {
+    let s = scene("checkers");
+    for (args, want) in [
+        (
+            vec!["compare", s.as_str(), "--estimators", "mis,nope"],
+            "unknown estimator \"nope\"",
+        ),
+        (
+            vec!["compare", s.as_str(), "--estimators", "mis,mis"],
+            "listed twice",
+        ),
+        (
+            vec!["compare", s.as_str(), "--budget-factor=-1"],
+            "--budget-factor",
+        ),
+        (vec!["compare", s.as_str(), "--scale", "0"], "--scale"),
+        (vec!["compare", s.as_str(), "--ref-spp", "1"], "ref-spp"),
+        (vec!["compare", "/nonexistent.xml"], "nonexistent.xml"),
+        (
+            vec!["paper", "--scenes", "/nonexistent"],
+            "no built-in scenes",
+        ),
+        (vec!["paper", "--only", "nope"], "unknown scene \"nope\""),
+        (
+            vec!["paper", "--statue", "/nonexistent.ply"],
+            "does not exist",
+        ),
+        (vec!["paper", "--scale=-3"], "--scale"),
+        (
+            vec!["reference", s.as_str(), "-o", "x.png"],
+            "must end in .exr",
+        ),
+    ] {
+        let (ok, _, stderr) = ocv(&args);
+        assert!(!ok, "{args:?} succeeded");
+        assert!(stderr.contains(want), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}

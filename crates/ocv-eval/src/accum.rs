@@ -1,0 +1,279 @@
+//! Progressive rendering: independent passes (one random stream each) added into one
+//! film, with the per-pass pixel luminances kept for an unbiased between-pass variance,
+//! the render time, and a checkpoint file so an interrupted run resumes where it stopped.
+
+use std::io::{Read, Write};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use ocv_render::film::Block;
+use ocv_render::image::Image;
+use ocv_render::render::{render_pass, Pass};
+use ocv_render::scene::Scene;
+
+use crate::metrics::{luminance, Reference};
+
+const MAGIC: &[u8; 8] = b"OCVACC01";
+
+/// The sum of a number of render passes of one scene.
+#[derive(Debug, Clone)]
+pub struct Accum {
+    /// Width.
+    pub width: usize,
+    /// Height.
+    pub height: usize,
+    /// Filter-weighted sums of every sample of every pass.
+    pub film: Block,
+    /// Passes added.
+    pub passes: u32,
+    /// Samples per pixel, all passes together.
+    pub spp: u64,
+    /// Render seconds, all passes together (loading excluded).
+    pub seconds: f64,
+    /// Per pixel, the sum over passes of the pass image's luminance.
+    lum_sum: Vec<f64>,
+    /// Per pixel, the sum over passes of its square.
+    lum_sq: Vec<f64>,
+}
+
+impl Accum {
+    /// Nothing rendered yet.
+    pub fn new(width: usize, height: usize) -> Self {
+        Self {
+            width,
+            height,
+            film: Block::new(0, 0, width, height),
+            passes: 0,
+            spp: 0,
+            seconds: 0.0,
+            lum_sum: vec![0.0; width * height],
+            lum_sq: vec![0.0; width * height],
+        }
+    }
+
+    /// Renders one pass and adds it. Returns false (adding nothing) when `cancel` stopped
+    /// it before it finished.
+    pub fn render_pass(
+        &mut self,
+        scene: &Scene,
+        pass: &Pass,
+        threads: usize,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<bool, String> {
+        let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+        if (w, h) != (self.width, self.height) {
+            return Err(format!(
+                "a {w}×{h} pass cannot be added to a {}×{} image",
+                self.width, self.height
+            ));
+        }
+        let t = Instant::now();
+        let r = render_pass(scene, pass, threads, progress, cancel)?;
+        let secs = t.elapsed().as_secs_f64();
+        if r.stats.tiles_done < r.stats.tiles_total {
+            return Ok(false);
+        }
+        self.film.add(&r.film);
+        for ((s, q), p) in self
+            .lum_sum
+            .iter_mut()
+            .zip(&mut self.lum_sq)
+            .zip(&r.image.data)
+        {
+            let y = luminance(*p);
+            *s += y;
+            *q += y * y;
+        }
+        self.passes += 1;
+        self.spp += u64::from(pass.spp);
+        self.seconds += secs;
+        Ok(true)
+    }
+
+    /// The image so far.
+    pub fn image(&self) -> Image {
+        Image {
+            width: self.width,
+            height: self.height,
+            data: self.film.resolve(),
+        }
+    }
+
+    /// Estimated variance of every pixel value (from all samples).
+    pub fn variance(&self) -> Image {
+        Image {
+            width: self.width,
+            height: self.height,
+            data: self.film.resolve_variance(),
+        }
+    }
+
+    /// Variance of every pixel's luminance: between passes (unbiased for any sampler and
+    /// filter) when there are at least 2, else from the RGB variances assuming fully
+    /// correlated channels (an upper bound).
+    pub fn lum_variance(&self) -> Vec<f64> {
+        let p = f64::from(self.passes);
+        if self.passes >= 2 {
+            self.lum_sum
+                .iter()
+                .zip(&self.lum_sq)
+                .map(|(s, q)| {
+                    let m = s / p;
+                    ((q / p - m * m).max(0.0) * p / (p - 1.0)) / p
+                })
+                .collect()
+        } else {
+            self.film
+                .resolve_variance()
+                .iter()
+                .map(|v| {
+                    let sd = 0.2126 * v[0].sqrt() + 0.7152 * v[1].sqrt() + 0.0722 * v[2].sqrt();
+                    sd * sd
+                })
+                .collect()
+        }
+    }
+
+    /// This accumulation as a reference.
+    pub fn reference(&self) -> Reference {
+        Reference {
+            image: self.image(),
+            variance: self.variance(),
+            lum_variance: self.lum_variance(),
+        }
+    }
+
+    /// Writes a checkpoint (atomically: a temporary file, then a rename), tagged with `key`.
+    pub fn save(&self, path: &Path, key: u64) -> Result<(), String> {
+        let mut buf = Vec::with_capacity(16 + self.film.data.len() * 80);
+        buf.extend_from_slice(MAGIC);
+        for v in [
+            key,
+            self.width as u64,
+            self.height as u64,
+            u64::from(self.passes),
+            self.spp,
+        ] {
+            buf.extend_from_slice(&v.to_le_bytes());
+        }
+        buf.extend_from_slice(&self.seconds.to_le_bytes());
+        for c in &self.film.data {
+            for v in c {
+                buf.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        for v in self.lum_sum.iter().chain(&self.lum_sq) {
+            buf.extend_from_slice(&v.to_le_bytes());
+        }
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(format!(".tmp{}", std::process::id()));
+        let tmp = std::path::PathBuf::from(tmp);
+        let write = || -> std::io::Result<()> {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(&buf)?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, path)
+        };
+        write().map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("cannot write {}: {e}", path.display())
+        })
+    }
+
+    /// Reads a checkpoint written by [`Accum::save`] with the same `key`; `Ok(None)` when
+    /// the file is absent, and an error when it is damaged or belongs to other settings.
+    pub fn load(path: &Path, key: u64) -> Result<Option<Self>, String> {
+        let mut bytes = Vec::new();
+        match std::fs::File::open(path) {
+            Ok(mut f) => f
+                .read_to_end(&mut bytes)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))?,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+        };
+        let bad = |what: &str| {
+            format!(
+                "{}: {what}; delete it to start the reference again",
+                path.display()
+            )
+        };
+        if bytes.len() < 56 || &bytes[..8] != MAGIC {
+            return Err(bad("not an ocv checkpoint"));
+        }
+        let word = |i: usize| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(&bytes[8 + 8 * i..16 + 8 * i]);
+            u64::from_le_bytes(b)
+        };
+        if word(0) != key {
+            return Err(bad("it was made for another scene or other settings"));
+        }
+        let (w, h) = (word(1) as usize, word(2) as usize);
+        let n = w.checked_mul(h).ok_or_else(|| bad("bad size"))?;
+        if bytes.len() != 56 + n * 8 * 10 {
+            return Err(bad("it is truncated or damaged"));
+        }
+        let mut vals = bytes[56..].chunks_exact(8).map(|c| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(c);
+            f64::from_le_bytes(b)
+        });
+        let mut a = Self::new(w, h);
+        a.passes = u32::try_from(word(3)).map_err(|_| bad("bad pass count"))?;
+        a.spp = word(4);
+        a.seconds = f64::from_bits(word(5));
+        for c in &mut a.film.data {
+            for v in c.iter_mut() {
+                *v = vals.next().unwrap_or(f64::NAN);
+            }
+        }
+        for v in a.lum_sum.iter_mut().chain(a.lum_sq.iter_mut()) {
+            *v = vals.next().unwrap_or(f64::NAN);
+        }
+        Ok(Some(a))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkpoints_round_trip_and_reject_other_keys() {
+        let mut a = Accum::new(3, 2);
+        a.film
+            .splat(&ocv_render::film::Filter::Box, 1.5, 0.5, [1.0, 2.0, 3.0]);
+        a.passes = 2;
+        a.spp = 8;
+        a.seconds = 1.25;
+        a.lum_sum[1] = 4.0;
+        a.lum_sq[1] = 9.0;
+        let dir = std::env::temp_dir().join(format!("ocv-accum-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("c.bin");
+        a.save(&p, 42).unwrap();
+        let b = Accum::load(&p, 42).unwrap().unwrap();
+        assert_eq!(b.image(), a.image());
+        assert_eq!((b.passes, b.spp, b.seconds), (2, 8, 1.25));
+        assert_eq!(b.lum_variance(), a.lum_variance());
+        assert!(Accum::load(&p, 43).unwrap_err().contains("other settings"));
+        assert!(Accum::load(&dir.join("absent"), 42).unwrap().is_none());
+        std::fs::write(&p, b"OCVACC01 short").unwrap();
+        assert!(Accum::load(&p, 42).unwrap_err().contains("delete it"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn between_pass_variance_of_luminance() {
+        let mut a = Accum::new(1, 1);
+        // Pass luminances 1, 2, 3: sample variance 1, variance of the mean 1/3.
+        for y in [1.0, 2.0, 3.0] {
+            a.lum_sum[0] += y;
+            a.lum_sq[0] += y * y;
+            a.passes += 1;
+        }
+        assert!((a.lum_variance()[0] - 1.0 / 3.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,17 @@
+//! # ocv-eval
+//!
+//! Measuring which estimator wins: the perceptual error of Fan et al. 2006 and other
+//! metrics ([`metrics`]), progressive renders ([`accum`]), cached references
+//! ([`reference`]), equal-sample and equal-time comparisons ([`compare`]), plots and
+//! false-colour maps ([`plot`], [`canvas`]), the report folder ([`report`]) and the
+//! paper's Table 1 on the built-in scenes ([`paper`]).
+
+pub mod accum;
+pub mod canvas;
+pub mod compare;
+pub mod metrics;
+pub mod paper;
+pub mod plot;
+pub mod reference;
+pub mod report;
+pub mod variant;

@@ -1,0 +1,279 @@
+//! The paper's Table 1 (Fan et al. 2006, direct-lighting rows) on the built-in scenes:
+//! presets, the published numbers, the driver that renders references and comparisons
+//! for every scene, and the side-by-side summary.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use ocv_render::integrator::DmsEstimator;
+use ocv_render::scene::{load_file, LoadOptions};
+
+use crate::compare::{compare, CompareSpec, SceneComparison};
+use crate::reference::{ensure, ReferenceSpec};
+
+/// One direct-lighting row pair of Table 1 and our scene for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperScene {
+    /// Our scene name (file `<name>.xml` in the built-in scene folder).
+    pub name: &'static str,
+    /// The paper's name for it.
+    pub paper_name: &'static str,
+    /// Samples per estimate.
+    pub spe: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// The paper's resolution (ours for Room, which the paper does not give).
+    pub size: (u32, u32),
+    /// The paper's MIS time (s) and error.
+    pub mis: (f64, f64),
+    /// The paper's OCV time (s) and error.
+    pub ocv: (f64, f64),
+    /// Our target for the OCV/MIS error ratio at equal samples (the paper's ratio).
+    pub target: f64,
+}
+
+/// Table 1's direct-lighting scenes.
+pub const TABLE1: [PaperScene; 3] = [
+    PaperScene {
+        name: "checkers",
+        paper_name: "Checks",
+        spe: 64,
+        spp: 4,
+        size: (500, 500),
+        mis: (172.8, 0.60),
+        ocv: (180.8, 0.48),
+        target: 0.80,
+    },
+    PaperScene {
+        name: "buddha",
+        paper_name: "Buddha",
+        spe: 64,
+        spp: 4,
+        size: (256, 512),
+        mis: (98.3, 0.72),
+        ocv: (105.6, 0.46),
+        target: 0.64,
+    },
+    PaperScene {
+        name: "room",
+        paper_name: "Room",
+        spe: 18,
+        spp: 5,
+        size: (448, 336),
+        mis: (37.4, 0.75),
+        ocv: (43.2, 0.68),
+        target: 0.91,
+    },
+];
+
+/// Table 1's irradiance-caching row, which needs an integrator ocv does not have yet.
+pub const BOX_ROW: &str = "| Box (irradiance cache) | 18 | 9 | 196.5 / 207 | 4.9 / 4.0 | 0.82 | 1.053 | not reproduced: needs irradiance caching (a later issue) | | | |";
+
+/// The paper's time overhead target of ours: OCV at most 3% slower than MIS.
+pub const TIME_TARGET: f64 = 1.03;
+
+/// How much work a run does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Preset {
+    /// Name.
+    pub name: &'static str,
+    /// Image size per scene, in [`TABLE1`] order.
+    pub sizes: [(u32, u32); 3],
+    /// Reference samples per pixel per scene.
+    pub ref_spp: [u32; 3],
+    /// Reference passes.
+    pub ref_passes: u32,
+    /// Equal-time budget as a multiple of MIS's equal-samples time.
+    pub budget_factor: f64,
+}
+
+/// A few minutes on two cores: reduced resolutions, references at 32× the samples of
+/// the measured images.
+pub const QUICK: Preset = Preset {
+    name: "quick",
+    sizes: [(200, 200), (128, 256), (224, 168)],
+    ref_spp: [128, 128, 160],
+    ref_passes: 16,
+    budget_factor: 2.0,
+};
+
+/// The paper's resolutions, references at 128× the samples of the measured images.
+pub const FULL: Preset = Preset {
+    name: "full",
+    sizes: [(500, 500), (256, 512), (448, 336)],
+    ref_spp: [512, 512, 640],
+    ref_passes: 32,
+    budget_factor: 2.0,
+};
+
+/// What [`run`] needs.
+#[derive(Debug, Clone)]
+pub struct PaperOptions {
+    /// Folder with `checkers.xml`, `buddha.xml`, `room.xml`.
+    pub scenes: PathBuf,
+    /// A mesh for the buddha scene's statue (`None`: its procedural statue).
+    pub statue: Option<PathBuf>,
+    /// The preset.
+    pub preset: Preset,
+    /// Which scenes (names from [`TABLE1`]); empty: all.
+    pub only: Vec<String>,
+    /// Reference cache.
+    pub cache: PathBuf,
+    /// Luminance scale, cd/m² per unit.
+    pub scale: f64,
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+}
+
+/// Progress: a message and the fraction of the current step done.
+pub type PaperProgress<'a> = &'a (dyn Fn(&str, f64) + Sync);
+
+/// Renders references (cached) and compares MIS with OCV at equal samples and equal time
+/// on every selected scene.
+pub fn run(
+    o: &PaperOptions,
+    progress: PaperProgress<'_>,
+    cancel: &AtomicBool,
+) -> Result<Vec<(PaperScene, SceneComparison)>, String> {
+    for name in &o.only {
+        if !TABLE1.iter().any(|p| p.name == name) {
+            return Err(format!(
+                "unknown scene {name:?}; Table 1's scenes here are checkers, buddha, room"
+            ));
+        }
+    }
+    let mut out = Vec::new();
+    for (i, p) in TABLE1.iter().enumerate() {
+        if !o.only.is_empty() && !o.only.iter().any(|n| n == p.name) {
+            continue;
+        }
+        let path = o.scenes.join(format!("{}.xml", p.name));
+        let (w, h) = o.preset.sizes[i];
+        let mut params: HashMap<String, String> = HashMap::new();
+        params.insert("width".into(), w.to_string());
+        params.insert("height".into(), h.to_string());
+        params.insert("spp".into(), p.spp.to_string());
+        params.insert("spe".into(), p.spe.to_string());
+        if p.name == "buddha" {
+            if let Some(s) = &o.statue {
+                params.insert("statue".into(), s.display().to_string());
+            }
+        }
+        let opts = LoadOptions {
+            params,
+            ..LoadOptions::default()
+        };
+        let mut scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
+        let spec = ReferenceSpec {
+            spp: o.preset.ref_spp[i],
+            passes: o.preset.ref_passes,
+            spe: p.spe,
+        };
+        let (reference, info) = ensure(
+            &mut scene,
+            &o.cache,
+            &spec,
+            o.threads,
+            &|k, n, d, t| {
+                let f = (f64::from(k) + d as f64 / t.max(1) as f64) / f64::from(n.max(1));
+                progress(
+                    &format!("{}: reference pass {}/{n}", p.name, (k + 1).min(n)),
+                    f,
+                );
+            },
+            cancel,
+        )?;
+        let cspec = CompareSpec {
+            estimators: vec![DmsEstimator::Mis, DmsEstimator::Ocv],
+            spe: Some(p.spe),
+            spp: p.spp,
+            equal_time: true,
+            budget_factor: o.preset.budget_factor,
+            scale: o.scale,
+            threads: o.threads,
+        };
+        let c = compare(
+            &mut scene, p.name, reference, info.spp, &cspec, progress, cancel,
+        )?;
+        out.push((*p, c));
+    }
+    Ok(out)
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok {
+        "hit"
+    } else {
+        "miss"
+    }
+}
+
+/// The side-by-side table: the paper's ratios next to ours, with the targets.
+pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Preset) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time |",
+        preset.name
+    );
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (p, c) in results {
+        let (Some(m), Some(o)) = (c.method(DmsEstimator::Mis), c.method(DmsEstimator::Ocv)) else {
+            continue;
+        };
+        let err = o.samples_errors.perceptual / m.samples_errors.perceptual;
+        let time = o.samples.seconds / m.samples.seconds;
+        let eq_time = match (&o.time, &m.time) {
+            (Some((_, eo)), Some((_, em))) => {
+                let r = eo.perceptual / em.perceptual;
+                format!(
+                    "{r:.3} ({})",
+                    if r < 1.0 { "OCV ahead" } else { "MIS ahead" }
+                )
+            }
+            _ => "—".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} ({}) | {} | {} | {} / {} | {:.2} / {:.2} | {:.3} | {:.3} | {:.3} ({}) | {:.2} | {:.3} ({}) | {} |",
+            p.paper_name,
+            p.name,
+            p.spe,
+            p.spp,
+            p.mis.0,
+            p.ocv.0,
+            p.mis.1,
+            p.ocv.1,
+            p.ocv.1 / p.mis.1,
+            p.ocv.0 / p.mis.0,
+            err,
+            verdict(err <= p.target),
+            p.target,
+            time,
+            verdict(time <= TIME_TARGET),
+            eq_time
+        );
+    }
+    s.push_str(BOX_ROW);
+    s.push('\n');
+    s
+}
+
+/// Where the built-in scenes are: `scenes/builtin` of the source tree this binary was
+/// built from, else `./scenes/builtin`.
+pub fn default_scenes() -> PathBuf {
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/builtin");
+    if built.join("checkers.xml").exists() {
+        return built;
+    }
+    PathBuf::from("scenes/builtin")
+}
+
+/// The Stanford bunny of `../shared/data/meshes` beside the repository holding `scenes`,
+/// when it is there.
+pub fn default_statue(scenes: &Path) -> Option<PathBuf> {
+    let p = scenes.join("../../../shared/data/meshes/bunny.ply");
+    p.exists().then(|| p.canonicalize().unwrap_or(p))
+}

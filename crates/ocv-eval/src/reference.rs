@@ -1,0 +1,194 @@
+//! Cached references: a high-sample balance-MIS render of a scene with its per-pixel
+//! variance, rendered in independent passes, checkpointed after every pass (an interrupted
+//! run resumes), and kept under a key of the scene's content and every setting that
+//! changes the image.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use ocv_render::integrator::{DmsEstimator, IntegratorSpec};
+use ocv_render::render::Pass;
+use ocv_render::scene::content::{fnv1a, FNV_START};
+use ocv_render::scene::Scene;
+
+use crate::accum::Accum;
+use crate::metrics::Reference;
+use crate::variant::set_estimator;
+
+/// Reference passes use random streams from here on, so they never share numbers with the
+/// test renders (streams 0, 1, 2, …).
+pub const REFERENCE_STREAM_BASE: u64 = 1 << 40;
+
+/// Bumped whenever the renderer changes what a reference holds.
+const FORMAT: &str = "ocv-reference-1";
+
+/// How a reference is rendered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReferenceSpec {
+    /// Samples per pixel in all.
+    pub spp: u32,
+    /// Passes (at least 2, for the between-pass luminance variance).
+    pub passes: u32,
+    /// Samples per estimate of the reference's MIS.
+    pub spe: u32,
+}
+
+impl ReferenceSpec {
+    /// Samples per pixel of each pass (the total is rounded up to a whole number of them).
+    pub fn pass_spp(&self) -> u32 {
+        self.spp.div_ceil(self.passes.max(1)).max(1)
+    }
+}
+
+/// What [`ensure`] did.
+#[derive(Debug, Clone)]
+pub struct ReferenceInfo {
+    /// The checkpoint file.
+    pub path: PathBuf,
+    /// Passes found in the cache when it started.
+    pub cached_passes: u32,
+    /// Passes rendered now.
+    pub rendered_passes: u32,
+    /// Samples per pixel of the finished reference.
+    pub spp: u64,
+    /// Render seconds of the whole reference (all sessions).
+    pub seconds: f64,
+}
+
+/// The cache key of a reference of `scene` (whose integrator is replaced by MIS).
+pub fn key(scene: &Scene, spec: &ReferenceSpec) -> u64 {
+    let mut h = fnv1a(FNV_START, FORMAT.as_bytes());
+    h = fnv1a(h, &scene.content_hash.to_le_bytes());
+    let settings = format!(
+        "{:?}|{:?}|{}|{:?}|{}|{}|{}",
+        scene.film,
+        scene.sampler.kind,
+        scene.sampler.seed,
+        scene.camera,
+        spec.spe,
+        spec.pass_spp(),
+        spec.passes
+    );
+    h = fnv1a(h, settings.as_bytes());
+    if let IntegratorSpec::Dms(s) = &scene.integrator {
+        let d = format!(
+            "{}|{:?}|{}|{}",
+            s.bsdf_weight, s.light_weights, s.max_components, s.hide_emitters
+        );
+        h = fnv1a(h, d.as_bytes());
+    }
+    h
+}
+
+/// The checkpoint path of a reference of `scene` in `cache`.
+pub fn path(cache: &Path, scene: &Scene, spec: &ReferenceSpec) -> PathBuf {
+    let stem = scene
+        .path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    cache.join(format!("{stem}-{:016x}.ocvref", key(scene, spec)))
+}
+
+/// The default cache folder: `$OCV_CACHE`, else `$XDG_CACHE_HOME/ocv`, else
+/// `~/.cache/ocv`, else `.ocv-cache`.
+pub fn default_cache() -> PathBuf {
+    if let Some(p) = std::env::var_os("OCV_CACHE") {
+        return PathBuf::from(p);
+    }
+    if let Some(p) = std::env::var_os("XDG_CACHE_HOME") {
+        return PathBuf::from(p).join("ocv");
+    }
+    if let Some(p) = std::env::var_os("HOME") {
+        return PathBuf::from(p).join(".cache").join("ocv");
+    }
+    PathBuf::from(".ocv-cache")
+}
+
+/// Progress of a reference: `(passes done, passes total, tiles done, tiles total)`.
+pub type ReferenceProgress<'a> = &'a (dyn Fn(u32, u32, usize, usize) + Sync);
+
+/// Loads the reference of `scene` from `cache`, rendering the passes it lacks (and
+/// checkpointing after each). `scene`'s integrator is switched to balance MIS for it and
+/// restored afterwards. When `cancel` is set it stops after the pass in flight, keeps the
+/// checkpoint and returns an error saying how to resume.
+pub fn ensure(
+    scene: &mut Scene,
+    cache: &Path,
+    spec: &ReferenceSpec,
+    threads: usize,
+    progress: ReferenceProgress<'_>,
+    cancel: &AtomicBool,
+) -> Result<(Reference, ReferenceInfo), String> {
+    if spec.passes < 2 {
+        return Err("a reference needs at least 2 passes (for its variance)".into());
+    }
+    let saved = scene.integrator.clone();
+    set_estimator(scene, DmsEstimator::Mis, Some(spec.spe))?;
+    let result = ensure_mis(scene, cache, spec, threads, progress, cancel);
+    scene.integrator = saved;
+    result
+}
+
+fn ensure_mis(
+    scene: &Scene,
+    cache: &Path,
+    spec: &ReferenceSpec,
+    threads: usize,
+    progress: ReferenceProgress<'_>,
+    cancel: &AtomicBool,
+) -> Result<(Reference, ReferenceInfo), String> {
+    std::fs::create_dir_all(cache)
+        .map_err(|e| format!("cannot create the cache folder {}: {e}", cache.display()))?;
+    let k = key(scene, spec);
+    let file = path(cache, scene, spec);
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let mut acc = match Accum::load(&file, k) {
+        Ok(Some(a)) if (a.width, a.height) == (w, h) => a,
+        Ok(_) => Accum::new(w, h),
+        Err(e) => {
+            eprintln!("warning: {e}; starting the reference again");
+            Accum::new(w, h)
+        }
+    };
+    let cached = acc.passes;
+    let pass_spp = spec.pass_spp();
+    while acc.passes < spec.passes {
+        let p = acc.passes;
+        progress(p, spec.passes, 0, 1);
+        // Every pass is a complete, independent set (so passes give an unbiased
+        // between-pass variance even with a stratified sampler).
+        let pass = Pass {
+            first: 0,
+            spp: pass_spp,
+            count: pass_spp,
+            stream: REFERENCE_STREAM_BASE + u64::from(p),
+            aov: false,
+        };
+        let done = acc.render_pass(
+            scene,
+            &pass,
+            threads,
+            &|d, t| progress(p, spec.passes, d, t),
+            cancel,
+        )?;
+        if !done {
+            return Err(format!(
+                "interrupted: the reference keeps {} of {} passes in {}; run the same command again to resume",
+                acc.passes,
+                spec.passes,
+                file.display()
+            ));
+        }
+        acc.save(&file, k)?;
+    }
+    progress(spec.passes, spec.passes, 1, 1);
+    let info = ReferenceInfo {
+        path: file,
+        cached_passes: cached,
+        rendered_passes: acc.passes - cached,
+        spp: acc.spp,
+        seconds: acc.seconds,
+    };
+    Ok((acc.reference(), info))
+}

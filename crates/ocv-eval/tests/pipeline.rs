@@ -1,0 +1,315 @@
+//! References, comparisons and reports on real (small) scenes: the cache and its
+//! checkpoints, common random numbers, the equal-time budget, the error against a known
+//! answer, and the report's files.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use ocv_eval::compare::{compare, CompareSpec};
+use ocv_eval::metrics::{errors, Reference};
+use ocv_eval::reference::{ensure, ReferenceSpec};
+use ocv_render::integrator::DmsEstimator;
+use ocv_render::scene::{load_file, load_str, LoadOptions, Scene};
+
+fn builtin(name: &str, w: u32, h: u32) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes/builtin")
+        .join(format!("{name}.xml"));
+    let mut params = HashMap::new();
+    params.insert("width".to_string(), w.to_string());
+    params.insert("height".to_string(), h.to_string());
+    load_file(
+        &path,
+        &LoadOptions {
+            params,
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ocv-eval-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SPEC: ReferenceSpec = ReferenceSpec {
+    spp: 8,
+    passes: 4,
+    spe: 16,
+};
+
+#[test]
+fn an_interrupted_reference_resumes_to_the_same_image_and_is_cached() {
+    let cache = temp("resume");
+    let mut scene = builtin("checkers", 40, 40);
+    // Stop during the second pass: the first is kept.
+    let cancel = AtomicBool::new(false);
+    let err = ensure(
+        &mut scene,
+        &cache,
+        &SPEC,
+        0,
+        &|p, _, _, _| {
+            if p == 1 {
+                cancel.store(true, Ordering::SeqCst);
+            }
+        },
+        &cancel,
+    )
+    .unwrap_err();
+    assert!(err.contains("run the same command again"), "{err}");
+    let never = AtomicBool::new(false);
+    let (resumed, info) = ensure(&mut scene, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
+    assert_eq!((info.cached_passes, info.rendered_passes), (1, 3));
+    assert_eq!(info.spp, 8);
+    // The same passes rendered in one go (another cache) give the same bits.
+    let other = temp("resume-fresh");
+    let (fresh, _) = ensure(&mut scene, &other, &SPEC, 1, &|_, _, _, _| {}, &never).unwrap();
+    assert_eq!(resumed.image, fresh.image);
+    assert_eq!(resumed.lum_variance, fresh.lum_variance);
+    // Now cached: nothing to render.
+    let (again, info) = ensure(&mut scene, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
+    assert_eq!((info.cached_passes, info.rendered_passes), (4, 0));
+    assert_eq!(again.image, fresh.image);
+    // The scene's integrator is restored after the MIS reference.
+    match &scene.integrator {
+        ocv_render::integrator::IntegratorSpec::Dms(s) => {
+            assert_eq!(s.estimator, DmsEstimator::Ocv);
+        }
+        other => panic!("{other:?}"),
+    }
+    let _ = std::fs::remove_dir_all(&cache);
+    let _ = std::fs::remove_dir_all(&other);
+}
+
+#[test]
+fn the_cache_key_follows_content_and_settings() {
+    let a = builtin("checkers", 40, 40);
+    let b = builtin("checkers", 40, 40);
+    let c = builtin("checkers", 41, 40);
+    let k = |s: &Scene, spec: &ReferenceSpec| ocv_eval::reference::key(s, spec);
+    assert_eq!(k(&a, &SPEC), k(&b, &SPEC));
+    assert_ne!(k(&a, &SPEC), k(&c, &SPEC));
+    assert_ne!(k(&a, &SPEC), k(&a, &ReferenceSpec { spp: 16, ..SPEC }));
+    // The estimator the scene names does not change its MIS reference.
+    let mut p = HashMap::new();
+    p.insert("width".to_string(), "40".to_string());
+    p.insert("height".to_string(), "40".to_string());
+    p.insert("estimator".to_string(), "mis".to_string());
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/builtin/checkers.xml");
+    let d = load_file(
+        &path,
+        &LoadOptions {
+            params: p,
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
+    // (It is part of the hashed description, so it does change the key: conservative.)
+    assert_ne!(k(&a, &SPEC), k(&d, &SPEC));
+    // A different mesh file under the same name changes the key.
+    let dir = temp("key-mesh");
+    let xml = |dir: &Path| {
+        format!(
+            r#"<scene version="3.0.0"><integrator type="dms"/><shape type="obj"><string name="filename" value="{}/m.obj"/></shape>
+            <emitter type="point"><point name="position" x="0" y="0" z="3"/></emitter></scene>"#,
+            dir.display()
+        )
+    };
+    std::fs::write(dir.join("m.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let m1 = load_str(&dir.join("s.xml"), &xml(&dir), &LoadOptions::default()).unwrap();
+    std::fs::write(dir.join("m.obj"), "v 0 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let m2 = load_str(&dir.join("s.xml"), &xml(&dir), &LoadOptions::default()).unwrap();
+    assert_ne!(m1.content_hash, m2.content_hash);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A diffuse plane under a constant environment: every pixel is exactly `ρ · L`.
+fn furnace(spp: u32) -> Scene {
+    let xml = format!(
+        r#"<scene version="3.0.0">
+        <integrator type="dms"><string name="estimator" value="ocv"/><integer name="spe" value="64"/></integrator>
+        <sensor type="perspective"><float name="fov" value="30"/>
+            <transform name="to_world"><lookat origin="0, 0, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+            <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler>
+            <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+        </sensor>
+        <shape type="rectangle"><transform name="to_world"><scale value="10"/></transform>
+            <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+        <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+        </scene>"#
+    );
+    load_str(Path::new("furnace.xml"), &xml, &LoadOptions::default()).unwrap()
+}
+
+#[test]
+fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
+    let mut scene = furnace(4);
+    let truth = Reference::exact(ocv_render::image::Image {
+        width: 16,
+        height: 16,
+        data: vec![[0.5; 3]; 256],
+    });
+    let spec = CompareSpec {
+        estimators: vec![DmsEstimator::Mis, DmsEstimator::Ocv, DmsEstimator::Bsdf],
+        spe: Some(64),
+        spp: 4,
+        equal_time: true,
+        budget_factor: 3.0,
+        scale: 80.0,
+        threads: 0,
+    };
+    let never = AtomicBool::new(false);
+    let c = compare(
+        &mut scene,
+        "furnace",
+        truth.clone(),
+        0,
+        &spec,
+        &|_, _| {},
+        &never,
+    )
+    .unwrap();
+    // Cosine-sampled diffuse under a constant environment is exact for BSDF sampling
+    // (f ∝ p): the bsdf estimator has zero error, OCV (which can fit f = β p, up to its
+    // ridge λ = 1) far less than balance MIS.
+    let bsdf = c.method(DmsEstimator::Bsdf).unwrap();
+    assert!(
+        bsdf.samples_errors.perceptual < 1e-9,
+        "{:?}",
+        bsdf.samples_errors
+    );
+    let ocv = c.method(DmsEstimator::Ocv).unwrap();
+    let mis = c.method(DmsEstimator::Mis).unwrap();
+    println!(
+        "furnace: mis {:.4}, ocv {:.4}",
+        mis.samples_errors.perceptual, ocv.samples_errors.perceptual
+    );
+    assert!(mis.samples_errors.perceptual > 0.01);
+    assert!(ocv.samples_errors.perceptual < 0.2 * mis.samples_errors.perceptual);
+    // The stored errors are those of the stored image.
+    let again = errors(&mis.samples.image(), &truth, 80.0).unwrap();
+    assert_eq!(again, mis.samples_errors);
+    // A curve point per pass; equal samples then more passes for equal time.
+    for m in &c.methods {
+        assert_eq!(m.samples.spp, 4);
+        let (t, _) = m.time.as_ref().unwrap();
+        assert!(t.spp >= 4);
+        assert_eq!(m.curve.len() as u64, t.spp);
+        assert!(m.curve.windows(2).all(|w| w[1].seconds >= w[0].seconds));
+    }
+    let rows = c.rows();
+    assert_eq!(rows.len(), 6);
+    assert!(rows[3..].iter().all(|r| r.mode == "equal time"));
+    // The integrator is restored.
+    match &scene.integrator {
+        ocv_render::integrator::IntegratorSpec::Dms(s) => {
+            assert_eq!(s.estimator, DmsEstimator::Ocv);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn equal_samples_passes_are_one_render_of_all_samples() {
+    // The first SPP one-sample passes are exactly one SPP-sample render (stratified
+    // sampler): what Table 1's equal-samples rows mean.
+    let mut scene = builtin("room", 24, 18);
+    let spp = scene.sampler.sample_count;
+    let never = AtomicBool::new(false);
+    let whole = ocv_render::render::render_with_variance(&scene, 0, 0, &|_, _| {}).unwrap();
+    let spec = CompareSpec {
+        estimators: vec![DmsEstimator::Ocv],
+        spe: None,
+        spp,
+        equal_time: false,
+        budget_factor: 1.0,
+        scale: 80.0,
+        threads: 1,
+    };
+    let reference = Reference::exact(whole.image.clone());
+    let c = compare(&mut scene, "room", reference, 0, &spec, &|_, _| {}, &never).unwrap();
+    let img = c.methods[0].samples.image();
+    let max_diff = img
+        .data
+        .iter()
+        .zip(&whole.image.data)
+        .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[k]).abs() / b[k].abs().max(1e-3)))
+        .fold(0.0, f64::max);
+    assert!(
+        max_diff < 1e-9,
+        "passes differ from one render by {max_diff}"
+    );
+}
+
+#[test]
+fn a_report_folder_has_every_file_it_links() {
+    let dir = temp("report");
+    let mut scene = builtin("checkers", 32, 32);
+    let never = AtomicBool::new(false);
+    let (reference, info) = ensure(
+        &mut scene,
+        &dir.join("cache"),
+        &SPEC,
+        0,
+        &|_, _, _, _| {},
+        &never,
+    )
+    .unwrap();
+    let spec = CompareSpec {
+        estimators: vec![DmsEstimator::Mis, DmsEstimator::Ocv],
+        spe: Some(16),
+        spp: 2,
+        equal_time: true,
+        budget_factor: 2.0,
+        scale: 80.0,
+        threads: 0,
+    };
+    let c = compare(
+        &mut scene,
+        "checkers",
+        reference,
+        info.spp,
+        &spec,
+        &|_, _| {},
+        &never,
+    )
+    .unwrap();
+    let out = dir.join("report");
+    ocv_eval::report::write(
+        &out,
+        "test",
+        "intro\n\n| a | b |\n|---|---|\n| 1 | 2 |",
+        &[c],
+    )
+    .unwrap();
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    let mut n = 0;
+    for part in html.split("src=\"").skip(1) {
+        let src = &part[..part.find('"').unwrap()];
+        assert!(out.join(src).is_file(), "{src} is missing");
+        n += 1;
+    }
+    // Reference + 2 renders, 2 error and 2 std-dev maps, crops (reference + 2 × 2 per
+    // crop, at least one crop), 2 plots.
+    assert!(n >= 1 + 2 + 2 + 2 + 5 + 2, "{n} images");
+    assert!(html.contains("<table>"));
+    for f in ["results.md", "results.csv", "results.json"] {
+        let t = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(t.contains("ocv") && t.contains("checkers"), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4);
+    let _ = std::fs::remove_dir_all(&dir);
+}
