@@ -1,6 +1,6 @@
 <!-- "Buddha" of Fan et al. 2006, Table 1: a detailed, self-occluding statue with tight
-     glossy highlights, deep occlusion and soft shadows, lit by a key light and a small
-     rim light. The statue is `statue.ply` (procedural, tools/gen_statue.py) unless
+     glossy highlights, deep occlusion and soft shadows, lit by a large key light and a
+     smaller fill light. The statue is `statue.ply` (procedural, tools/gen_statue.py) unless
      `statue` names another mesh in the same bounding box: `ocv paper` uses the Stanford
      bunny from ../shared/data/meshes when it is there. -->
 <scene version="3.0.0">
@@ -13,6 +13,9 @@
     <default name="alpha" value="0.15"/>
     <default name="key_radius" value="1"/>
     <default name="key" value="3.7, 3.5, 3.1"/>
+    <default name="fill_x" value="2.2"/>
+    <default name="fill_radius" value="0.3"/>
+    <default name="fill" value="4, 4.4, 5.5"/>
     <integrator type="dms">
         <string name="estimator" value="$estimator"/>
         <integer name="spe" value="$spe"/>
@@ -47,9 +50,9 @@
         <point name="center" x="-2" y="3" z="2"/><float name="radius" value="$key_radius"/>
         <emitter type="area"><rgb name="radiance" value="$key"/></emitter>
     </shape>
-    <!-- Rim light: small, right and behind. -->
+    <!-- Fill light: right, lower and dimmer. -->
     <shape type="sphere">
-        <point name="center" x="1.5" y="2.6" z="-0.5"/><float name="radius" value="0.08"/>
-        <emitter type="area"><rgb name="radiance" value="300, 320, 380"/></emitter>
+        <point name="center" x="$fill_x" y="1.4" z="2.4"/><float name="radius" value="$fill_radius"/>
+        <emitter type="area"><rgb name="radiance" value="$fill"/></emitter>
     </shape>
 </scene>

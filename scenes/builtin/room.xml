@@ -14,7 +14,7 @@
     </integrator>
     <sensor type="perspective">
         <float name="fov" value="62"/>
-        <transform name="to_world"><lookat origin="2.4, 1.6, 2.6" target="-0.6, 0.7, -1" up="0, 1, 0"/></transform>
+        <transform name="to_world"><lookat origin="2.4, 1.5, 2.6" target="-0.6, 0.35, -1" up="0, 1, 0"/></transform>
         <sampler type="stratified"><integer name="sample_count" value="$spp"/></sampler>
         <film type="hdrfilm"><integer name="width" value="$width"/><integer name="height" value="$height"/><rfilter type="box"/></film>
     </sensor>
@@ -67,11 +67,11 @@
         <bsdf type="roughplastic"><string name="distribution" value="ggx"/><float name="alpha" value="0.15"/><rgb name="diffuse_reflectance" value="0.1, 0.35, 0.15"/></bsdf>
     </shape>
     <!-- Five small lamps. -->
-    <shape type="sphere"><point name="center" x="-1.8" y="2.6" z="-1.8"/><float name="radius" value="0.07"/>
+    <shape type="sphere"><point name="center" x="-1.2" y="2.8" z="0.9"/><float name="radius" value="0.07"/>
         <emitter type="area"><rgb name="radiance" value="400, 340, 260"/></emitter></shape>
     <shape type="sphere"><point name="center" x="1.5" y="2.6" z="-2"/><float name="radius" value="0.07"/>
         <emitter type="area"><rgb name="radiance" value="260, 320, 400"/></emitter></shape>
-    <shape type="sphere"><point name="center" x="0" y="2.7" z="0.5"/><float name="radius" value="0.07"/>
+    <shape type="sphere"><point name="center" x="0.6" y="2.75" z="1.8"/><float name="radius" value="0.07"/>
         <emitter type="area"><rgb name="radiance" value="380, 360, 330"/></emitter></shape>
     <shape type="sphere"><point name="center" x="-2.2" y="2.4" z="1.5"/><float name="radius" value="0.06"/>
         <emitter type="area"><rgb name="radiance" value="420, 300, 220"/></emitter></shape>

@@ -141,6 +141,18 @@ pub fn run(args: &Args) -> Result<(), String> {
         std::slice::from_ref(&c),
     )?;
     println!("{}", ocv_eval::report::markdown(&rows));
+    if let Some((base, rest)) = c.methods.split_first() {
+        for m in rest {
+            if let Some(r) = ocv_eval::compare::paired_time_ratio(m, base) {
+                println!(
+                    "{}: time per pass {r:.3}× {}'s (median over {} paired passes)",
+                    m.estimator.name(),
+                    base.estimator.name(),
+                    m.curve.len().min(base.curve.len())
+                );
+            }
+        }
+    }
     for w in &c.warnings {
         eprintln!("warning: {w}");
     }

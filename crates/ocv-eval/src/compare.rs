@@ -194,6 +194,49 @@ fn pass(
     Ok(())
 }
 
+/// The order of the methods in round `r`: forwards in even rounds, backwards in odd ones.
+fn round_order(n: usize, r: u32) -> Vec<usize> {
+    if r % 2 == 0 {
+        (0..n).collect()
+    } else {
+        (0..n).rev().collect()
+    }
+}
+
+/// The median over rounds of `a`'s pass time over `b`'s, pairing the passes both
+/// rendered (same samples, adjacent in time): the per-sample cost ratio, robust to the
+/// load spikes of a shared machine.
+pub fn paired_time_ratio(a: &MethodResult, b: &MethodResult) -> Option<f64> {
+    let times = |m: &MethodResult| -> Vec<f64> {
+        let mut prev = 0.0;
+        m.curve
+            .iter()
+            .map(|c| {
+                let d = c.seconds - prev;
+                prev = c.seconds;
+                d
+            })
+            .collect()
+    };
+    let (ta, tb) = (times(a), times(b));
+    let mut r: Vec<f64> = ta
+        .iter()
+        .zip(&tb)
+        .filter(|(x, y)| **x > 0.0 && **y > 0.0)
+        .map(|(x, y)| x / y)
+        .collect();
+    if r.is_empty() {
+        return None;
+    }
+    r.sort_by(f64::total_cmp);
+    let k = r.len();
+    Some(if k % 2 == 1 {
+        r[k / 2]
+    } else {
+        0.5 * (r[k / 2 - 1] + r[k / 2])
+    })
+}
+
 /// Compares `spec.estimators` on `scene` (a `dms` scene) against `reference`.
 pub fn compare(
     scene: &mut Scene,
@@ -236,9 +279,11 @@ pub fn compare(
     let n = runs.len();
     let total = f64::from(spec.spp) * n as f64;
     let result = (|| -> Result<SceneComparison, String> {
-        // Equal samples, methods interleaved pass by pass.
+        // Equal samples, methods interleaved pass by pass, in alternating order (so no
+        // method always runs first in a round).
         for p in 0..spec.spp {
-            for (i, run) in runs.iter_mut().enumerate() {
+            for i in round_order(n, p) {
+                let run = &mut runs[i];
                 progress(
                     &format!(
                         "{name}: {} pass {}/{} (equal samples)",
@@ -274,7 +319,8 @@ pub fn compare(
             // Each method takes passes while that brings its time closer to the budget.
             for round in 0..100_000u32 {
                 let mut any = false;
-                for run in runs.iter_mut() {
+                for i in round_order(n, spec.spp + round) {
+                    let run = &mut runs[i];
                     let t = run.acc.seconds;
                     if t + 0.5 * run.last_pass < b {
                         progress(

@@ -99,12 +99,13 @@ pub const QUICK: Preset = Preset {
     budget_factor: 2.0,
 };
 
-/// The paper's resolutions, references at 128× the samples of the measured images.
+/// The paper's resolutions, references at 64× the samples of the measured images (about
+/// an hour on two cores the first time; the references are cached).
 pub const FULL: Preset = Preset {
     name: "full",
     sizes: [(500, 500), (256, 512), (448, 336)],
-    ref_spp: [512, 512, 640],
-    ref_passes: 32,
+    ref_spp: [256, 256, 320],
+    ref_passes: 16,
     budget_factor: 2.0,
 };
 
@@ -215,7 +216,7 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time |",
+        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time per pass, median of pairs (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time |",
         preset.name
     );
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
@@ -224,7 +225,9 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
             continue;
         };
         let err = o.samples_errors.perceptual / m.samples_errors.perceptual;
-        let time = o.samples.seconds / m.samples.seconds;
+        // Median of the paired per-pass time ratios over every pass both rendered (equal
+        // samples and equal time): robust to the load spikes of a shared machine.
+        let time = crate::compare::paired_time_ratio(o, m).unwrap_or(f64::NAN);
         let eq_time = match (&o.time, &m.time) {
             (Some((_, eo)), Some((_, em))) => {
                 let r = eo.perceptual / em.perceptual;

@@ -322,6 +322,19 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
             .unwrap_or_default()
     );
     html.push_str(&markdown_table_html(&markdown(&c.rows())));
+    if let Some((base, rest)) = c.methods.split_first() {
+        for m in rest {
+            if let Some(r) = crate::compare::paired_time_ratio(m, base) {
+                let _ = writeln!(
+                    html,
+                    "<p class=\"note\">{}: time per pass {r:.3}× {}'s (median over {} paired passes).</p>",
+                    esc(m.estimator.name()),
+                    esc(base.estimator.name()),
+                    m.curve.len().min(base.curve.len())
+                );
+            }
+        }
+    }
     for warn in &c.warnings {
         let _ = writeln!(html, "<p class=\"warn\">warning: {}</p>", esc(warn));
     }
