@@ -196,7 +196,7 @@ fn pass(
 
 /// The order of the methods in round `r`: forwards in even rounds, backwards in odd ones.
 fn round_order(n: usize, r: u32) -> Vec<usize> {
-    if r % 2 == 0 {
+    if r.is_multiple_of(2) {
         (0..n).collect()
     } else {
         (0..n).rev().collect()
