@@ -7,7 +7,7 @@ use ocv_eval::compare::{compare, CompareSpec};
 use ocv_eval::metrics::DEFAULT_SCALE;
 use ocv_eval::variant::parse_estimators;
 
-use crate::eval_args::{load_dms, scene_spe, RefArgs};
+use crate::eval_args::{load_dms, scene_spe, show_reference, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -96,10 +96,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         &args.reference.cache(),
         &args.reference.spec(spe),
         args.compare.threads,
-        &|p, n, d, t| {
-            let frac = (f64::from(p) + d as f64 / t.max(1) as f64) / f64::from(n.max(1));
-            progress.status(&format!("reference pass {}/{n}", (p + 1).min(n)), frac);
-        },
+        &|p, n, d, t| show_reference(&progress, "reference ", p, n, d, t),
         &cancel,
     );
     progress.finish();

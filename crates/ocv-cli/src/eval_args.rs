@@ -6,6 +6,8 @@ use ocv_eval::reference::{default_cache, ReferenceSpec};
 use ocv_render::integrator::IntegratorSpec;
 use ocv_render::scene::{load_file, LoadOptions, Scene};
 
+use crate::progress::Progress;
+
 /// Reference settings.
 #[derive(Debug, clap::Args)]
 pub struct RefArgs {
@@ -54,4 +56,10 @@ pub fn scene_spe(scene: &Scene) -> u32 {
         IntegratorSpec::Dms(s) => s.spe,
         IntegratorSpec::Direct(_) => 64,
     }
+}
+
+/// Shows a reference's progress `(pass, passes, tiles done, tiles)` on `progress`.
+pub fn show_reference(progress: &Progress, label: &str, p: u32, n: u32, d: usize, t: usize) {
+    let frac = (f64::from(p) + d as f64 / t.max(1) as f64) / f64::from(n.max(1));
+    progress.status(&format!("{label}pass {}/{n}", (p + 1).min(n)), frac);
 }

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::eval_args::{load_dms, scene_spe, RefArgs};
+use crate::eval_args::{load_dms, scene_spe, show_reference, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -48,10 +48,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         &cache,
         &spec,
         args.threads,
-        &|p, n, d, t| {
-            let frac = (f64::from(p) + d as f64 / t.max(1) as f64) / f64::from(n.max(1));
-            progress.status(&format!("pass {}/{n}", (p + 1).min(n)), frac);
-        },
+        &|p, n, d, t| show_reference(&progress, "", p, n, d, t),
         &cancel,
     );
     progress.finish();

@@ -2,7 +2,7 @@
 //! film, with the per-pass pixel luminances kept for an unbiased between-pass variance,
 //! the render time, and a checkpoint file so an interrupted run resumes where it stopped.
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -167,19 +167,7 @@ impl Accum {
         for v in self.lum_sum.iter().chain(&self.lum_sq) {
             buf.extend_from_slice(&v.to_le_bytes());
         }
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(format!(".tmp{}", std::process::id()));
-        let tmp = std::path::PathBuf::from(tmp);
-        let write = || -> std::io::Result<()> {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(&buf)?;
-            f.sync_all()?;
-            std::fs::rename(&tmp, path)
-        };
-        write().map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("cannot write {}: {e}", path.display())
-        })
+        ocv_render::image::write_atomic(path, &buf)
     }
 
     /// Reads a checkpoint written by [`Accum::save`] with the same `key`; `Ok(None)` when

@@ -2,7 +2,6 @@
 //! `font8x8` glyphs), written as PNG atomically. Plots, false-colour maps and crops are
 //! drawn on it.
 
-use std::io::BufWriter;
 use std::path::Path;
 
 use font8x8::UnicodeFonts;
@@ -117,25 +116,8 @@ impl Canvas {
 
     /// Writes a PNG (to a temporary file beside `path`, then renamed).
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(format!(".tmp{}", std::process::id()));
-        let tmp = std::path::PathBuf::from(tmp);
-        let result = (|| -> Result<(), String> {
-            let file = std::fs::File::create(&tmp).map_err(|e| e.to_string())?;
-            let mut enc =
-                png::Encoder::new(BufWriter::new(file), self.width as u32, self.height as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut w = enc.write_header().map_err(|e| e.to_string())?;
-            let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
-            w.write_image_data(&bytes).map_err(|e| e.to_string())?;
-            w.finish().map_err(|e| e.to_string())?;
-            std::fs::rename(&tmp, path).map_err(|e| e.to_string())
-        })();
-        result.map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("cannot write {}: {e}", path.display())
-        })
+        let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
+        ocv_render::image::write_png_rgb8(path, self.width, self.height, &bytes)
     }
 }
 

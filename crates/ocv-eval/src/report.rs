@@ -12,15 +12,7 @@ use crate::plot::{Plot, Series, PALETTE};
 
 /// Writes `text` to `path` atomically.
 pub fn write_text(path: &Path, text: &str) -> Result<(), String> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            format!("cannot write {}: {e}", path.display())
-        })
+    ocv_render::image::write_atomic(path, text.as_bytes())
 }
 
 fn fmt_sig(v: f64) -> String {
@@ -457,20 +449,25 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
             })
             .collect()
     };
-    Plot {
-        title: format!("{}: perceptual error vs samples per pixel", c.name),
-        x_label: "samples per pixel".into(),
-        y_label: "error".into(),
-        series: series(|p| p.spp as f64),
+    for (file, what, x_label, x) in [
+        (
+            "convergence_spp.png",
+            "samples per pixel",
+            "samples per pixel",
+            (|p| p.spp as f64) as fn(&crate::compare::CurvePoint) -> f64,
+        ),
+        ("convergence_time.png", "render time", "seconds", |p| {
+            p.seconds
+        }),
+    ] {
+        Plot {
+            title: format!("{}: perceptual error vs {what}", c.name),
+            x_label: x_label.into(),
+            y_label: "error".into(),
+            series: series(x),
+        }
+        .write_png(&sub.join(file), 640, 400)?;
     }
-    .write_png(&sub.join("convergence_spp.png"), 640, 400)?;
-    Plot {
-        title: format!("{}: perceptual error vs render time", c.name),
-        x_label: "seconds".into(),
-        y_label: "error".into(),
-        series: series(|p| p.seconds),
-    }
-    .write_png(&sub.join("convergence_time.png"), 640, 400)?;
     html.push_str("<h3>Convergence</h3>\n<div class=\"row\">\n");
     html.push_str(&figure(
         &format!("{}/convergence_spp.png", c.name),

@@ -1,7 +1,6 @@
 //! Images and their files: linear EXR (float32 RGB) and an sRGB PNG preview, both written
 //! atomically (to a temporary file beside the target, then renamed).
 
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 /// A linear RGB image.
@@ -31,6 +30,37 @@ fn commit(tmp: &Path, path: &Path) -> Result<(), String> {
     })
 }
 
+/// Writes `bytes` to `path` atomically: to a temporary file beside it, then renamed (an
+/// interrupted write never leaves a truncated file under the real name).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = temp_path(path);
+    if let Err(e) = std::fs::write(&tmp, bytes) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(format!("cannot write {}: {e}", path.display()));
+    }
+    commit(&tmp, path)
+}
+
+/// Writes 8-bit RGB pixels (`3 · width · height` bytes, row-major) as a PNG, atomically.
+pub fn write_png_rgb8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+) -> Result<(), String> {
+    let mut buf = Vec::new();
+    let encoded = (|| -> Result<(), String> {
+        let mut enc = png::Encoder::new(&mut buf, width as u32, height as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(bytes).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())
+    })();
+    encoded.map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    write_atomic(path, &buf)
+}
+
 impl Image {
     /// Writes a float32 RGB OpenEXR file.
     pub fn write_exr(&self, path: &Path) -> Result<(), String> {
@@ -49,27 +79,12 @@ impl Image {
 
     /// Writes an 8-bit sRGB PNG (values clamped to [0, 1]).
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let tmp = temp_path(path);
-        let result = (|| -> Result<(), String> {
-            let file = std::fs::File::create(&tmp).map_err(|e| e.to_string())?;
-            let mut enc =
-                png::Encoder::new(BufWriter::new(file), self.width as u32, self.height as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut writer = enc.write_header().map_err(|e| e.to_string())?;
-            let bytes: Vec<u8> = self
-                .data
-                .iter()
-                .flat_map(|p| p.map(|v| (srgb(v) * 255.0 + 0.5) as u8))
-                .collect();
-            writer.write_image_data(&bytes).map_err(|e| e.to_string())?;
-            writer.finish().map_err(|e| e.to_string())
-        })();
-        if let Err(e) = result {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(format!("cannot write {}: {e}", path.display()));
-        }
-        commit(&tmp, path)
+        let bytes: Vec<u8> = self
+            .data
+            .iter()
+            .flat_map(|p| p.map(|v| (srgb(v) * 255.0 + 0.5) as u8))
+            .collect();
+        write_png_rgb8(path, self.width, self.height, &bytes)
     }
 
     /// Reads the first RGB(A) layer of an EXR file.
