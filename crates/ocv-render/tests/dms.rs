@@ -294,6 +294,11 @@ fn every_estimator_renders_every_scene() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut scenes = vec![
         root.join("scenes/builtin/veach-plates.xml"),
+        root.join("scenes/builtin/checkers.xml"),
+        // With its default, procedural statue.
+        root.join("scenes/builtin/buddha.xml"),
+        root.join("scenes/builtin/room.xml"),
+        root.join("scenes/builtin/cbox.xml"),
         root.join("scenes/crosscheck/materials.xml"),
         root.join("scenes/crosscheck/meshes.xml"),
         root.join("scenes/crosscheck/lights.xml"),
