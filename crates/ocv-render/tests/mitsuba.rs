@@ -149,6 +149,9 @@ fn compare(
     let (mut over3, mut over8, mut worst, mut worst_at, mut tests) =
         (0usize, 0usize, 0.0f64, 0usize, 0usize);
     for i in 0..ma.len() {
+        // The three channels of a pixel see the same paths: one heavy pixel is one pixel
+        // over the |t| > 8 bound, not three.
+        let mut pixel_over8 = false;
         for c in 0..3 {
             // Mitsuba computes in f32: differences below f32 resolution (1e-6 of the
             // pixel) or f32 geometric leaks (1e-5 of the image mean, seen where a light
@@ -162,13 +165,14 @@ fn compare(
                 over3 += 1;
             }
             if t.abs() > 8.0 {
-                over8 += 1;
+                pixel_over8 = true;
             }
             if t.abs() > worst {
                 worst = t.abs();
                 worst_at = i;
             }
         }
+        over8 += usize::from(pixel_over8);
     }
     let mean_a: Vec<f64> = (0..3)
         .map(|c| ma.iter().map(|p| p[c]).sum::<f64>() / ma.len() as f64)
