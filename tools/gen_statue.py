@@ -79,7 +79,7 @@ for (cy, R, r, tilt) in [(0.62, 0.52, 0.09, 0.35), (0.46, 0.55, 0.08, -0.3)]:
             b = base + ((i + 1) % RU) * RV + k
             c = base + i * RV + (k + 1) % RV
             d = base + ((i + 1) % RU) * RV + (k + 1) % RV
-            faces += [(a, b, c), (c, b, d)]
+            faces += [(a, c, b), (c, d, b)]
 
 # Fit into the bunny's bounding box.
 ys = [v[1] for v in verts]
