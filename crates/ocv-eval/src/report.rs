@@ -369,36 +369,40 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
         ));
     }
     html.push_str("</div>\n");
-    let _ = writeln!(
-        html,
-        "<h3>Per-pixel error |L − L<sub>ref</sub>| / TVI (0 … {} JND)</h3>\n<div class=\"row\">",
-        fmt_sig(emax)
-    );
-    for (m, map) in c.methods.iter().zip(&err_maps) {
-        let name = m.estimator.name();
-        false_colour(w, h, map, emax).write_png(&sub.join(format!("{name}_error.png")))?;
-        html.push_str(&figure(
-            &format!("{}/{name}_error.png", c.name),
-            &format!("{name} error"),
-            "img",
-        ));
+    for (title, max, maps, suffix, caption) in [
+        (
+            "Per-pixel error |L − L<sub>ref</sub>| / TVI",
+            emax,
+            &err_maps,
+            "error",
+            "error",
+        ),
+        (
+            "Per-pixel standard deviation / TVI",
+            sdmax,
+            &sd_maps,
+            "stddev",
+            "std. dev.",
+        ),
+    ] {
+        let _ = writeln!(
+            html,
+            "<h3>{title} (0 … {} JND)</h3>\n<div class=\"row\">",
+            fmt_sig(max)
+        );
+        for (m, map) in c.methods.iter().zip(maps) {
+            let name = m.estimator.name();
+            let file = format!("{name}_{suffix}.png");
+            false_colour(w, h, map, max).write_png(&sub.join(&file))?;
+            html.push_str(&figure(
+                &format!("{}/{file}", c.name),
+                &format!("{name} {caption}"),
+                "img",
+            ));
+        }
+        html.push_str("</div>\n");
     }
-    html.push_str("</div>\n");
-    let _ = writeln!(
-        html,
-        "<h3>Per-pixel standard deviation / TVI (0 … {} JND)</h3>\n<div class=\"row\">",
-        fmt_sig(sdmax)
-    );
-    for (m, map) in c.methods.iter().zip(&sd_maps) {
-        let name = m.estimator.name();
-        false_colour(w, h, map, sdmax).write_png(&sub.join(format!("{name}_stddev.png")))?;
-        html.push_str(&figure(
-            &format!("{}/{name}_stddev.png", c.name),
-            &format!("{name} std. dev."),
-            "img",
-        ));
-    }
-    html.push_str("</div>\n<h3>Zoomed crops</h3>\n");
+    html.push_str("<h3>Zoomed crops</h3>\n");
     for (k, &(x, y, s)) in windows.iter().enumerate() {
         let mag = (192 / s).max(2);
         let _ = writeln!(
