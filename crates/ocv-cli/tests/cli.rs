@@ -5,19 +5,9 @@
     clippy::expect_used,
     reason = "a test helper: failing to start the binary fails the test"
 )]
+mod common;
+use common::ocv;
 use std::process::Command;
-
-fn ocv(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_ocv"))
-        .args(args)
-        .output()
-        .expect("the ocv binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 #[test]
 fn integrals_prints_a_table_for_every_estimator() {

@@ -10,20 +10,10 @@
     reason = "test code: a failure is a test failure"
 )]
 
+mod common;
+use common::ocv;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn ocv(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_ocv"))
-        .args(args)
-        .output()
-        .expect("the ocv binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ocv-cli-{name}-{}", std::process::id()));
