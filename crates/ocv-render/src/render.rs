@@ -127,7 +127,13 @@ pub fn render_pass(
             pass.count
         ));
     }
-    let aov = pass.aov;
+    // The AOV names once per pass (they allocate); tiles only need their count.
+    let aov_names = if pass.aov {
+        scene.integrator.aov_names()
+    } else {
+        Vec::new()
+    };
+    let k = aov_names.len();
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let tiles: Vec<(usize, usize)> = (0..h.div_ceil(TILE))
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx, ty)))
@@ -145,17 +151,12 @@ pub fn render_pass(
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let r = render_tile(scene, tx, ty, pass);
+                let r = render_tile(scene, tx, ty, pass, k);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 Some(r)
             })
             .collect()
     });
-    let aov_names = if aov {
-        scene.integrator.aov_names()
-    } else {
-        Vec::new()
-    };
     let mut film = Block::with_aov(0, 0, w, h, aov_names.len());
     let mut stats = RenderStats {
         samples: 0,
@@ -186,17 +187,12 @@ pub fn render_pass(
     })
 }
 
-fn render_tile(scene: &Scene, tx: usize, ty: usize, pass: &Pass) -> (Block, RenderStats) {
+fn render_tile(scene: &Scene, tx: usize, ty: usize, pass: &Pass, k: usize) -> (Block, RenderStats) {
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let filter = scene.film.filter;
     let margin = filter.radius().ceil() as usize + 1;
     let (x0, y0) = (tx * TILE, ty * TILE);
     let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
-    let k = if pass.aov {
-        scene.integrator.aov_names().len()
-    } else {
-        0
-    };
     let mut aov = vec![f64::NAN; k];
     let mut block = Block::with_aov(
         x0 as i64 - margin as i64,
