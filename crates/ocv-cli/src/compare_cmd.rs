@@ -7,7 +7,7 @@ use ocv_eval::compare::{compare, CompareSpec};
 use ocv_eval::metrics::DEFAULT_SCALE;
 use ocv_eval::variant::parse_estimators;
 
-use crate::eval_args::{load_dms, scene_spe, show_reference, RefArgs};
+use crate::eval_args::{load_dms, show_reference, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -86,13 +86,14 @@ pub fn run(args: &Args) -> Result<(), String> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scene".into());
-    let mut scene = load_dms(path, &args.scene.load_options_keep_integrator())?;
-    let spe = args.scene.spe.unwrap_or_else(|| scene_spe(&scene));
+    let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
+    let spe = args.scene.spe.unwrap_or(base.spe);
     let spp = args.scene.spp.unwrap_or(scene.sampler.sample_count);
     let cancel = crate::cancel::on_ctrl_c("stopping after the pass in flight");
     let progress = Progress::new(&name, !args.compare.quiet);
     let reference = ocv_eval::reference::ensure(
-        &mut scene,
+        &scene,
+        &base,
         &args.reference.cache(),
         &args.reference.spec(spe),
         args.compare.threads,
@@ -102,6 +103,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     progress.finish();
     let (reference, info) = reference?;
     let spec = CompareSpec {
+        base: base.clone(),
         estimators,
         spe: Some(spe),
         spp,
@@ -112,7 +114,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     };
     let progress = Progress::new(&name, !args.compare.quiet);
     let c = compare(
-        &mut scene,
+        &scene,
         &name,
         reference,
         info.spp,
@@ -143,8 +145,8 @@ pub fn run(args: &Args) -> Result<(), String> {
             if let Some(r) = ocv_eval::compare::paired_time_ratio(m, base) {
                 println!(
                     "{}: time per pass {r:.3}× {}'s (median over {} paired passes)",
-                    m.estimator.name(),
-                    base.estimator.name(),
+                    m.estimator.name,
+                    base.estimator.name,
                     m.curve.len().min(base.curve.len())
                 );
             }

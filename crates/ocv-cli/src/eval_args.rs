@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use ocv_eval::reference::{default_cache, ReferenceSpec};
-use ocv_render::integrator::IntegratorSpec;
+use ocv_render::integrator::DmsSettings;
 use ocv_render::scene::{load_file, LoadOptions, Scene};
 
 use crate::progress::Progress;
@@ -39,23 +39,15 @@ impl RefArgs {
     }
 }
 
-/// Loads `path` for comparing estimators: its integrator must be (or becomes) `dms`.
-pub fn load_dms(path: &std::path::Path, opts: &LoadOptions) -> Result<Scene, String> {
+/// Loads `path` for comparing estimators (once), with the `dms` settings they share: the
+/// scene's own when its integrator is `dms`, else dms's defaults.
+pub fn load_dms(
+    path: &std::path::Path,
+    opts: &LoadOptions,
+) -> Result<(Scene, DmsSettings), String> {
     let scene = load_file(path, opts).map_err(|e| e.to_string())?;
-    if matches!(scene.integrator, IntegratorSpec::Dms(_)) {
-        return Ok(scene);
-    }
-    let mut o = opts.clone();
-    o.integrator = Some(("dms".into(), Vec::new()));
-    load_file(path, &o).map_err(|e| e.to_string())
-}
-
-/// The samples per estimate of a loaded dms scene (64 otherwise).
-pub fn scene_spe(scene: &Scene) -> u32 {
-    match &scene.integrator {
-        IntegratorSpec::Dms(s) => s.spe,
-        IntegratorSpec::Direct(_) => 64,
-    }
+    let base = ocv_eval::variant::base_dms(&scene)?;
+    Ok((scene, base))
 }
 
 /// Shows a reference's progress `(pass, passes, tiles done, tiles)` on `progress`.

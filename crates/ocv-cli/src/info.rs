@@ -56,7 +56,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         "sampler     {:?}, {} spp, seed {}",
         s.sampler.kind, s.sampler.sample_count, s.sampler.seed
     );
-    println!("integrator  {:?}", s.integrator);
+    let integrator =
+        ocv_render::integrator::Integrator::from_scene(&s).map_err(|e| e.to_string())?;
+    println!("integrator  {integrator:?}");
     println!("accel       {}", s.accel.name());
     Ok(())
 }

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 
 use clap::ValueEnum;
 use ocv_estimators::testbed::{problems, Problem, Rng, Stats};
-use ocv_estimators::{Estimator, EstimatorKind, OcvOptions};
+use ocv_estimators::{Estimator, EstimatorKind, EstimatorOptions, OcvOptions, ESTIMATORS};
 
 /// Arguments of `ocv integrals`.
 #[derive(Debug, clap::Args)]
@@ -63,25 +63,32 @@ struct Row {
     vs_mis: f64,
 }
 
-fn kinds(problem: &Problem, lambda: f64) -> Vec<EstimatorKind> {
-    let ocv = OcvOptions {
-        lambda,
-        penalise_intercept: false,
+/// Every registered estimator, balance MIS first (the variance reference). The
+/// one-technique estimators (`single`, `cs`) use only their technique's samples of the
+/// problem's layout (the correlated problem's technique for `cs`, component 0 for `single`),
+/// so their variance is not at equal samples. Estimators that need a correlated function run
+/// only on problems that have one.
+fn kinds(problem: &Problem, lambda: f64) -> Vec<(EstimatorKind, Option<[f64; 3]>)> {
+    let mut options = EstimatorOptions {
+        ocv: OcvOptions {
+            lambda,
+            penalise_intercept: false,
+        },
+        technique: 0,
     };
-    let mut k = vec![
-        EstimatorKind::Balance,
-        EstimatorKind::Power,
-        EstimatorKind::Ocv(ocv),
-        EstimatorKind::OcvCrossFit(ocv),
-        EstimatorKind::OptimalMis,
-    ];
-    if let Some(c) = problem.control {
-        k.push(EstimatorKind::Correlated {
-            technique: c.technique,
-            integral: c.integral,
-        });
-    }
-    k
+    let mis = ESTIMATORS.iter().filter(|e| e.name == "mis");
+    let others = ESTIMATORS.iter().filter(|e| e.name != "mis");
+    mis.chain(others)
+        .filter_map(|info| {
+            if !info.needs_control {
+                options.technique = 0;
+                return Some((info.make(&options), None));
+            }
+            let c = problem.control?;
+            options.technique = c.technique;
+            Some((info.make(&options), Some(c.integral)))
+        })
+        .collect()
 }
 
 /// Runs the comparison and prints the table.
@@ -108,8 +115,11 @@ pub fn run(args: &Args) -> Result<(), String> {
         let mut kinds = kinds(problem, args.lambda);
         let mut estimators = Vec::new();
         let mut skipped = Vec::new();
-        kinds.retain(|k| match Estimator::new(*k, &layout) {
-            Ok(e) => {
+        kinds.retain(|(k, integral)| match Estimator::new(*k, &layout) {
+            Ok(mut e) => {
+                if let Some(i) = integral {
+                    e.set_control_integral(*i);
+                }
                 estimators.push(e);
                 true
             }
@@ -141,7 +151,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             }
         }
         let mis_variance = stats[0].total_variance();
-        for (k, s) in kinds.iter().zip(&stats) {
+        for ((k, _), s) in kinds.iter().zip(&stats) {
             let (m, se) = (s.mean(), s.std_error());
             let truth = problem.truth;
             let rel_error = (0..3)

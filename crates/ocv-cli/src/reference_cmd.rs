@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::eval_args::{load_dms, scene_spe, show_reference, RefArgs};
+use crate::eval_args::{load_dms, show_reference, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -32,11 +32,11 @@ pub fn run(args: &Args) -> Result<(), String> {
             return Err(format!("the output {} must end in .exr", o.display()));
         }
     }
-    let mut scene = load_dms(
+    let (scene, base) = load_dms(
         &args.scene.scene,
         &args.scene.load_options_keep_integrator(),
     )?;
-    let spe = args.scene.spe.unwrap_or_else(|| scene_spe(&scene));
+    let spe = args.scene.spe.unwrap_or(base.spe);
     let spec = args.reference.spec(spe);
     let cache = args.reference.cache();
     let progress = Progress::new("reference", !args.quiet);
@@ -44,7 +44,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         "stopping after the pass in flight; the checkpoint keeps every finished pass",
     );
     let result = ocv_eval::reference::ensure(
-        &mut scene,
+        &scene,
+        &base,
         &cache,
         &spec,
         args.threads,

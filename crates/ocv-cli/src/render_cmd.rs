@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use ocv_render::integrator::Integrator;
 use ocv_render::render::render_cancellable;
 use ocv_render::scene::load_file;
 
@@ -43,6 +44,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let t0 = Instant::now();
     let scene =
         load_file(&args.scene.scene, &args.scene.load_options()).map_err(|e| e.to_string())?;
+    let integrator = Integrator::from_scene(&scene).map_err(|e| e.to_string())?;
     let load_time = t0.elapsed();
     if !args.quiet {
         eprintln!(
@@ -55,7 +57,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             scene.film.width,
             scene.film.height,
             scene.sampler.sample_count,
-            scene.integrator.name()
+            integrator.name()
         );
     }
     let progress = Progress::new("rendering", !args.quiet);
@@ -64,6 +66,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let cancel = crate::cancel::on_ctrl_c("finishing the tiles in flight and writing what is done");
     let r = render_cancellable(
         &scene,
+        &integrator,
         args.threads,
         0,
         &|d, t| progress.update(d, t),
@@ -85,7 +88,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         if r.aovs.is_empty() {
             eprintln!(
                 "note: integrator {} has no auxiliary outputs",
-                scene.integrator.name()
+                integrator.name()
             );
         }
         for (name, values) in &r.aovs {

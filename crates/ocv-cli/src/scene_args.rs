@@ -20,9 +20,9 @@ pub struct SceneArgs {
     /// A property `name=value` of the integrator given by --integrator (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_pair, requires = "integrator")]
     pub params: Vec<(String, String)>,
-    /// Estimator of the `dms` integrator (bsdf, light, mis, power, ocv, ocv-unbiased,
-    /// omis); implies --integrator dms.
-    #[arg(long)]
+    /// Estimator of the `dms` integrator (any of the estimator registry; light sampling
+    /// alone: mis with --param bsdf_weight=0); implies --integrator dms.
+    #[arg(long, value_parser = estimator_names())]
     pub estimator: Option<String>,
     /// Samples per estimate of the `dms` integrator; implies --integrator dms.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65_536))]
@@ -59,6 +59,15 @@ fn parse_pair(s: &str) -> Result<(String, String), String> {
             "expected NAME=VALUE (NAME of letters, digits and _), got {s:?}"
         )),
     }
+}
+
+/// The estimator registry's names, as the values `--estimator` accepts.
+pub fn estimator_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(
+        ocv_estimators::ESTIMATORS
+            .iter()
+            .map(|e| clap::builder::PossibleValue::new(e.name).help(e.summary)),
+    )
 }
 
 impl SceneArgs {

@@ -46,8 +46,21 @@ fn integrals_csv_and_one_problem() {
         lines[0],
         "problem,estimator,rel_error_of_mean,max_abs_z,variance,variance_vs_mis"
     );
-    assert_eq!(lines.len(), 1 + 6, "{stdout}");
+    // One row per registered estimator (the problem has a correlated function, so `cs` runs).
+    assert_eq!(
+        lines.len(),
+        1 + ocv_estimators::ESTIMATORS.len(),
+        "{stdout}"
+    );
     assert!(lines[1..].iter().all(|l| l.starts_with("square-triangle,")));
+    for e in ocv_estimators::ESTIMATORS {
+        let row = format!("square-triangle,{},", e.name);
+        assert!(
+            lines.iter().any(|l| l.starts_with(&row)),
+            "{} missing",
+            e.name
+        );
+    }
 }
 
 #[test]

@@ -8,7 +8,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use ocv_estimators::testbed::Rng;
-use ocv_estimators::{Estimator, EstimatorKind, MixtureLayout, Sample};
+use ocv_estimators::{
+    Estimator, EstimatorKind, EstimatorOptions, MixtureLayout, Sample, ESTIMATORS,
+};
 
 struct Batch {
     layout: MixtureLayout,
@@ -76,18 +78,12 @@ fn time(b: &Batch, e: &mut Estimator) -> Result<f64, Box<dyn std::error::Error>>
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let quick = std::env::args().any(|a| a == "--quick");
     let rounds = if quick { 3 } else { 9 };
-    let kinds = [
-        EstimatorKind::Balance,
-        EstimatorKind::Single { technique: 0 },
-        EstimatorKind::Power,
-        EstimatorKind::OCV,
-        EstimatorKind::OCV_UNBIASED,
-        EstimatorKind::OptimalMis,
-        EstimatorKind::Correlated {
-            technique: 0,
-            integral: [1.0; 3],
-        },
-    ];
+    // Every registered estimator, balance MIS first (the time reference).
+    let mis = ESTIMATORS.iter().filter(|e| e.name == "mis");
+    let kinds: Vec<EstimatorKind> = mis
+        .chain(ESTIMATORS.iter().filter(|e| e.name != "mis"))
+        .map(|e| e.make(&EstimatorOptions::default()))
+        .collect();
     println!(
         "| N | m | {} |",
         kinds

@@ -3,9 +3,9 @@
 //! `Î_MIS = (1/N) Σ_i f(X_i) / p_α(X_i)`, with `p_α = Σ_j α_j p_j` and `α_j = n_j/N`: the
 //! paper's eq. 6, and Veach's multi-sample balance heuristic. Unbiased.
 
-use crate::estimator::Accumulator;
+use crate::core::{Accumulator, Draws, EstimatorInfo, EstimatorKind};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, Rgb};
+use crate::{EstimatorError, MixtureLayout, Rgb};
 
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Balance {
@@ -13,6 +13,21 @@ pub(crate) struct Balance {
 }
 
 impl Accumulator for Balance {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "mis",
+        summary: "balance-heuristic multiple importance sampling (the DMS estimator)",
+        unbiased: true,
+        min_per_component: 1,
+        draws: Draws::Mixture,
+        needs_control: false,
+        fit: None,
+        kind: |_| EstimatorKind::Balance,
+    };
+
+    fn build(_kind: &EstimatorKind, _layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        Ok(Self::default())
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         for c in 0..3 {

@@ -12,9 +12,11 @@
 //! fixed c it would be unbiased. Each sample must carry `g(x)` (see
 //! [`Sample::with_control`](crate::Sample::with_control)).
 
-use crate::estimator::{Accumulator, Fit};
+use crate::core::{
+    check_technique, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit,
+};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, Rgb};
+use crate::{EstimatorError, MixtureLayout, Rgb};
 
 #[derive(Debug, Clone)]
 pub(crate) struct Correlated {
@@ -51,6 +53,43 @@ impl Correlated {
 const CONSTANT_TOLERANCE: f64 = 1e-12;
 
 impl Accumulator for Correlated {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "cs",
+        summary: "correlated sampling with one technique and a correlated function of known integral (Szecsi et al. 2004)",
+        unbiased: false,
+        min_per_component: 1,
+        draws: Draws::One,
+        needs_control: true,
+        fit: None,
+        kind: |o| EstimatorKind::Correlated {
+            technique: o.technique,
+            integral: [0.0; 3],
+        },
+    };
+
+    fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        let EstimatorKind::Correlated {
+            technique,
+            integral,
+        } = *kind
+        else {
+            return Err(wrong_kind(kind));
+        };
+        check_technique(technique, layout)?;
+        if let Some(&value) = integral.iter().find(|v| !v.is_finite()) {
+            return Err(EstimatorError::InvalidParameter {
+                name: "integral",
+                value,
+                hint: "the correlated function's integral must be finite",
+            });
+        }
+        Ok(Self::new(technique, integral))
+    }
+
+    fn set_control_integral(&mut self, integral: Rgb) {
+        self.set_integral(integral);
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         if s.technique != self.technique {

@@ -14,11 +14,13 @@
 //! unbiased. Needs at least two samples of every component. The price is a noisier β (each
 //! fit sees half the samples).
 
-use crate::estimator::{Accumulator, Fit};
+use crate::core::{
+    check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,
+};
 use crate::linalg::{Intercept, NormalEquations, Solution};
 use crate::ocv::{intercept_mode, ocv_columns};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, OcvOptions, Rgb};
+use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 
 #[derive(Debug, Clone)]
 struct Half {
@@ -107,6 +109,36 @@ impl CrossFit {
 }
 
 impl Accumulator for CrossFit {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "ocv-unbiased",
+        summary: "OCV made unbiased by two-fold cross-fitting",
+        unbiased: true,
+        min_per_component: 2,
+        draws: Draws::Mixture,
+        needs_control: false,
+        fit: Some(FitNames {
+            prefix: "ocv",
+            intercept: false,
+            symbol: "beta",
+            last: false,
+        }),
+        kind: |o| EstimatorKind::OcvCrossFit(o.ocv),
+    };
+
+    fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        let EstimatorKind::OcvCrossFit(o) = kind else {
+            return Err(wrong_kind(kind));
+        };
+        check_ocv(o)?;
+        if let Some(component) = layout.active().find(|j| layout.count(*j) < 2) {
+            return Err(EstimatorError::CrossFitNeedsTwo {
+                component,
+                count: layout.count(component),
+            });
+        }
+        Ok(Self::new(layout, o))
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         let half = &mut self.halves[s.index & 1];

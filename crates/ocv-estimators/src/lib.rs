@@ -62,6 +62,7 @@
 //! ```
 
 pub mod balance;
+mod core;
 pub mod correlated;
 pub mod crossfit;
 mod error;
@@ -71,13 +72,18 @@ mod linalg;
 pub mod ocv;
 pub mod omis;
 pub mod power;
+pub mod registry;
 pub mod sample;
 pub mod single;
 pub mod testbed;
 
+pub use crate::core::{
+    Draws, Estimate, EstimatorInfo, EstimatorKind, EstimatorOptions, Fit, FitNames, OcvOptions,
+};
 pub use error::{EstimatorError, LayoutError};
-pub use estimator::{Estimate, Estimator, EstimatorKind, Fit, OcvOptions};
+pub use estimator::Estimator;
 pub use layout::MixtureLayout;
+pub use registry::ESTIMATORS;
 pub use sample::Sample;
 
 /// A value per colour channel (linear RGB), in `f64`.

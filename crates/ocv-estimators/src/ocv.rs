@@ -24,10 +24,12 @@
 //! the sums (as in the paper): it matters relative to `Σ w²` ≈ N, and relative to the scale
 //! of `y` — for integrands far below one it pulls OCV towards balance MIS.
 
-use crate::estimator::{Accumulator, Fit};
+use crate::core::{
+    check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,
+};
 use crate::linalg::{Intercept, NormalEquations, Solution};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, OcvOptions, Rgb};
+use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 
 #[derive(Debug, Clone)]
 pub(crate) struct Ocv {
@@ -78,6 +80,31 @@ impl Ocv {
 }
 
 impl Accumulator for Ocv {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "ocv",
+        summary:
+            "optimizing control variates, fitted per estimate (Fan et al. 2006; biased, O(1/N))",
+        unbiased: false,
+        min_per_component: 1,
+        draws: Draws::Mixture,
+        needs_control: false,
+        fit: Some(FitNames {
+            prefix: "ocv",
+            intercept: true,
+            symbol: "beta",
+            last: false,
+        }),
+        kind: |o| EstimatorKind::Ocv(o.ocv),
+    };
+
+    fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        let EstimatorKind::Ocv(o) = kind else {
+            return Err(wrong_kind(kind));
+        };
+        check_ocv(o)?;
+        Ok(Self::new(layout, o))
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         self.eq

@@ -12,10 +12,10 @@
 //! solved from its own system here, so the two implementations check each other. Dependent
 //! columns are left out (coefficient 0). Consistent, bias O(1/N).
 
-use crate::estimator::{Accumulator, Fit};
+use crate::core::{Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames};
 use crate::linalg::{Intercept, NormalEquations, Solution};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, Rgb};
+use crate::{EstimatorError, MixtureLayout, Rgb};
 
 #[derive(Debug, Clone)]
 pub(crate) struct OptimalMis {
@@ -45,6 +45,26 @@ impl OptimalMis {
 }
 
 impl Accumulator for OptimalMis {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "omis",
+        summary: "optimal MIS weights, fitted per estimate (Kondapaneni et al. 2019)",
+        unbiased: false,
+        min_per_component: 1,
+        draws: Draws::Mixture,
+        needs_control: false,
+        fit: Some(FitNames {
+            prefix: "omis",
+            intercept: false,
+            symbol: "alpha",
+            last: true,
+        }),
+        kind: |_| EstimatorKind::OptimalMis,
+    };
+
+    fn build(_kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        Ok(Self::new(layout))
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         self.eq

@@ -6,9 +6,9 @@
 //! Mitsuba 3's `direct` integrator (there with one sample per technique and pdfs scaled by
 //! the sample fractions). Unbiased.
 
-use crate::estimator::Accumulator;
+use crate::core::{Accumulator, Draws, EstimatorInfo, EstimatorKind};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, Rgb};
+use crate::{EstimatorError, MixtureLayout, Rgb};
 
 #[derive(Debug, Clone)]
 pub(crate) struct Power {
@@ -26,6 +26,21 @@ impl Power {
 }
 
 impl Accumulator for Power {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "power",
+        summary: "power-heuristic (beta = 2) multi-sample MIS",
+        unbiased: true,
+        min_per_component: 1,
+        draws: Draws::Mixture,
+        needs_control: false,
+        fit: None,
+        kind: |_| EstimatorKind::Power,
+    };
+
+    fn build(_kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        Ok(Self::new(layout))
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         if s.null {

@@ -4,9 +4,9 @@
 //! the samples of technique `t` (samples of other techniques are ignored; give `t` all the
 //! samples in the layout to use it alone). Unbiased wherever `p_t > 0` on the support of `f`.
 
-use crate::estimator::Accumulator;
+use crate::core::{check_technique, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind};
 use crate::sample::Prepared;
-use crate::{MixtureLayout, Rgb};
+use crate::{EstimatorError, MixtureLayout, Rgb};
 
 #[derive(Debug, Clone)]
 pub(crate) struct SingleTechnique {
@@ -24,6 +24,27 @@ impl SingleTechnique {
 }
 
 impl Accumulator for SingleTechnique {
+    const INFO: EstimatorInfo = EstimatorInfo {
+        name: "single",
+        summary: "importance sampling with one technique (in dms: the BSDF)",
+        unbiased: true,
+        min_per_component: 1,
+        draws: Draws::One,
+        needs_control: false,
+        fit: None,
+        kind: |o| EstimatorKind::Single {
+            technique: o.technique,
+        },
+    };
+
+    fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
+        let EstimatorKind::Single { technique } = *kind else {
+            return Err(wrong_kind(kind));
+        };
+        check_technique(technique, layout)?;
+        Ok(Self::new(technique))
+    }
+
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         if s.technique == self.technique && !s.null {

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use ocv_render::film::Block;
 use ocv_render::image::Image;
+use ocv_render::integrator::Integrator;
 use ocv_render::render::{render_pass, Pass};
 use ocv_render::scene::Scene;
 
@@ -57,6 +58,7 @@ impl Accum {
     pub fn render_pass(
         &mut self,
         scene: &Scene,
+        integrator: &Integrator,
         pass: &Pass,
         threads: usize,
         progress: &(dyn Fn(usize, usize) + Sync),
@@ -70,7 +72,7 @@ impl Accum {
             ));
         }
         let t = Instant::now();
-        let r = render_pass(scene, pass, threads, progress, cancel)?;
+        let r = render_pass(scene, integrator, pass, threads, progress, cancel)?;
         let secs = t.elapsed().as_secs_f64();
         if r.stats.tiles_done < r.stats.tiles_total {
             return Ok(false);

@@ -9,20 +9,24 @@
 
 use std::sync::atomic::AtomicBool;
 
-use ocv_render::integrator::DmsEstimator;
+use ocv_estimators::EstimatorInfo;
+use ocv_render::integrator::{DmsSettings, Integrator};
 use ocv_render::render::Pass;
 use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
 use crate::metrics::{errors, Errors, Reference};
-use crate::variant::set_estimator;
+use crate::variant::dms_with;
 
 /// What to compare.
 #[derive(Debug, Clone)]
 pub struct CompareSpec {
+    /// The `dms` settings every method shares (see [`crate::variant::base_dms`]); each
+    /// method replaces the estimator and the samples per estimate.
+    pub base: DmsSettings,
     /// Estimators, the first being the baseline (its time sets the equal-time budget).
-    pub estimators: Vec<DmsEstimator>,
-    /// Samples per estimate (`None`: the scene's).
+    pub estimators: Vec<&'static EstimatorInfo>,
+    /// Samples per estimate (`None`: the base settings').
     pub spe: Option<u32>,
     /// Samples per pixel at equal samples.
     pub spp: u32,
@@ -51,7 +55,7 @@ pub struct CurvePoint {
 #[derive(Debug, Clone)]
 pub struct MethodResult {
     /// The estimator.
-    pub estimator: DmsEstimator,
+    pub estimator: &'static EstimatorInfo,
     /// Its render at equal samples.
     pub samples: Accum,
     /// Its errors at equal samples.
@@ -120,7 +124,7 @@ impl SceneComparison {
     pub fn rows(&self) -> Vec<Row> {
         let row = |m: &MethodResult, mode, a: &Accum, e: &Errors| Row {
             scene: self.name.clone(),
-            method: m.estimator.name().to_string(),
+            method: m.estimator.name.to_string(),
             mode,
             spe: self.spe,
             spp: a.spp,
@@ -141,9 +145,9 @@ impl SceneComparison {
         rows
     }
 
-    /// The result of estimator `e`.
-    pub fn method(&self, e: DmsEstimator) -> Option<&MethodResult> {
-        self.methods.iter().find(|m| m.estimator == e)
+    /// The result of the estimator called `name`.
+    pub fn method(&self, name: &str) -> Option<&MethodResult> {
+        self.methods.iter().find(|m| m.estimator.name == name)
     }
 }
 
@@ -151,21 +155,20 @@ impl SceneComparison {
 pub type CompareProgress<'a> = &'a (dyn Fn(&str, f64) + Sync);
 
 struct Run {
-    estimator: DmsEstimator,
+    estimator: &'static EstimatorInfo,
+    integrator: Integrator,
     acc: Accum,
     curve: Vec<CurvePoint>,
     last_pass: f64,
 }
 
 fn pass(
-    scene: &mut Scene,
+    scene: &Scene,
     run: &mut Run,
-    spe: u32,
     reference: &Reference,
     spec: &CompareSpec,
     cancel: &AtomicBool,
 ) -> Result<(), String> {
-    set_estimator(scene, run.estimator, Some(spe))?;
     let before = run.acc.seconds;
     // Pass k takes sample k mod SPP of the SPP-sample set of stream k / SPP: the first
     // SPP passes are exactly one SPP render (stratified when the scene's sampler is), later
@@ -178,10 +181,14 @@ fn pass(
         stream: u64::from(k / spec.spp),
         aov: false,
     };
-    if !run
-        .acc
-        .render_pass(scene, &pass, spec.threads, &|_, _| {}, cancel)?
-    {
+    if !run.acc.render_pass(
+        scene,
+        &run.integrator,
+        &pass,
+        spec.threads,
+        &|_, _| {},
+        cancel,
+    )? {
         return Err("interrupted".into());
     }
     run.last_pass = run.acc.seconds - before;
@@ -237,9 +244,10 @@ pub fn paired_time_ratio(a: &MethodResult, b: &MethodResult) -> Option<f64> {
     })
 }
 
-/// Compares `spec.estimators` on `scene` (a `dms` scene) against `reference`.
+/// Compares `spec.estimators` on `scene` against `reference`, each with the `dms`
+/// integrator of `spec.base` and its own estimator.
 pub fn compare(
-    scene: &mut Scene,
+    scene: &Scene,
     name: &str,
     reference: Reference,
     reference_spp: u64,
@@ -260,25 +268,23 @@ pub fn compare(
             reference.image.width, reference.image.height
         ));
     }
-    let spe = match (spec.spe, &scene.integrator) {
-        (Some(n), _) => n,
-        (None, ocv_render::integrator::IntegratorSpec::Dms(s)) => s.spe,
-        (None, _) => 64,
-    };
-    let saved = scene.integrator.clone();
+    let spe = spec.spe.unwrap_or(spec.base.spe);
     let mut runs: Vec<Run> = spec
         .estimators
         .iter()
-        .map(|&e| Run {
-            estimator: e,
-            acc: Accum::new(w, h),
-            curve: Vec::new(),
-            last_pass: 0.0,
+        .map(|&e| {
+            Ok(Run {
+                estimator: e,
+                integrator: dms_with(scene, &spec.base, e, Some(spe))?,
+                acc: Accum::new(w, h),
+                curve: Vec::new(),
+                last_pass: 0.0,
+            })
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     let n = runs.len();
     let total = f64::from(spec.spp) * n as f64;
-    let result = (|| -> Result<SceneComparison, String> {
+    {
         // Equal samples, methods interleaved pass by pass, in alternating order (so no
         // method always runs first in a round).
         for p in 0..spec.spp {
@@ -287,13 +293,13 @@ pub fn compare(
                 progress(
                     &format!(
                         "{name}: {} pass {}/{} (equal samples)",
-                        run.estimator.name(),
+                        run.estimator.name,
                         p + 1,
                         spec.spp
                     ),
                     (f64::from(p) * n as f64 + i as f64) / total,
                 );
-                pass(scene, run, spe, &reference, spec, cancel)?;
+                pass(scene, run, &reference, spec, cancel)?;
             }
         }
         let mut methods: Vec<MethodResult> = runs
@@ -326,14 +332,14 @@ pub fn compare(
                         progress(
                             &format!(
                                 "{name}: {} pass {} (equal time, {:.1}s of {:.1}s)",
-                                run.estimator.name(),
+                                run.estimator.name,
                                 run.acc.passes + 1,
                                 t,
                                 b
                             ),
                             (t / b).min(1.0),
                         );
-                        pass(scene, run, spe, &reference, spec, cancel)?;
+                        pass(scene, run, &reference, spec, cancel)?;
                         any = true;
                     }
                 }
@@ -382,7 +388,5 @@ pub fn compare(
             ));
         }
         Ok(c)
-    })();
-    scene.integrator = saved;
-    result
+    }
 }

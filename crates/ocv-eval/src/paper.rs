@@ -7,7 +7,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use ocv_render::integrator::DmsEstimator;
 use ocv_render::scene::{load_file, LoadOptions};
 
 use crate::compare::{compare, CompareSpec, SceneComparison};
@@ -166,14 +165,16 @@ pub fn run(
             params,
             ..LoadOptions::default()
         };
-        let mut scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
+        let scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
+        let base = crate::variant::base_dms(&scene)?;
         let spec = ReferenceSpec {
             spp: o.preset.ref_spp[i],
             passes: o.preset.ref_passes,
             spe: p.spe,
         };
         let (reference, info) = ensure(
-            &mut scene,
+            &scene,
+            &base,
             &o.cache,
             &spec,
             o.threads,
@@ -187,7 +188,8 @@ pub fn run(
             cancel,
         )?;
         let cspec = CompareSpec {
-            estimators: vec![DmsEstimator::Mis, DmsEstimator::Ocv],
+            base: base.clone(),
+            estimators: crate::variant::parse_estimators("mis,ocv")?,
             spe: Some(p.spe),
             spp: p.spp,
             equal_time: true,
@@ -196,7 +198,7 @@ pub fn run(
             threads: o.threads,
         };
         let c = compare(
-            &mut scene, p.name, reference, info.spp, &cspec, progress, cancel,
+            &scene, p.name, reference, info.spp, &cspec, progress, cancel,
         )?;
         out.push((*p, c));
     }
@@ -221,7 +223,7 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
     );
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (p, c) in results {
-        let (Some(m), Some(o)) = (c.method(DmsEstimator::Mis), c.method(DmsEstimator::Ocv)) else {
+        let (Some(m), Some(o)) = (c.method("mis"), c.method("ocv")) else {
             continue;
         };
         let err = o.samples_errors.perceptual / m.samples_errors.perceptual;

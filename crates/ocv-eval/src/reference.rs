@@ -6,14 +6,14 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use ocv_render::integrator::{DmsEstimator, IntegratorSpec};
+use ocv_render::integrator::DmsSettings;
 use ocv_render::render::Pass;
 use ocv_render::scene::content::{fnv1a, FNV_START};
 use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
 use crate::metrics::Reference;
-use crate::variant::set_estimator;
+use crate::variant::dms_with;
 
 /// Reference passes use random streams from here on, so they never share numbers with the
 /// test renders (streams 0, 1, 2, …).
@@ -55,8 +55,9 @@ pub struct ReferenceInfo {
     pub seconds: f64,
 }
 
-/// The cache key of a reference of `scene` (whose integrator is replaced by MIS).
-pub fn key(scene: &Scene, spec: &ReferenceSpec) -> u64 {
+/// The cache key of a reference of `scene` rendered with balance MIS and the mixture
+/// settings of `base`.
+pub fn key(scene: &Scene, base: &DmsSettings, spec: &ReferenceSpec) -> u64 {
     let mut h = fnv1a(FNV_START, FORMAT.as_bytes());
     h = fnv1a(h, &scene.content_hash.to_le_bytes());
     let settings = format!(
@@ -70,24 +71,21 @@ pub fn key(scene: &Scene, spec: &ReferenceSpec) -> u64 {
         spec.passes
     );
     h = fnv1a(h, settings.as_bytes());
-    if let IntegratorSpec::Dms(s) = &scene.integrator {
-        let d = format!(
-            "{}|{:?}|{}|{}",
-            s.bsdf_weight, s.light_weights, s.max_components, s.hide_emitters
-        );
-        h = fnv1a(h, d.as_bytes());
-    }
-    h
+    let d = format!(
+        "{}|{:?}|{}|{}",
+        base.bsdf_weight, base.light_weights, base.max_components, base.hide_emitters
+    );
+    fnv1a(h, d.as_bytes())
 }
 
 /// The checkpoint path of a reference of `scene` in `cache`.
-pub fn path(cache: &Path, scene: &Scene, spec: &ReferenceSpec) -> PathBuf {
+pub fn path(cache: &Path, scene: &Scene, base: &DmsSettings, spec: &ReferenceSpec) -> PathBuf {
     let stem = scene
         .path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scene".into());
-    cache.join(format!("{stem}-{:016x}.ocvref", key(scene, spec)))
+    cache.join(format!("{stem}-{:016x}.ocvref", key(scene, base, spec)))
 }
 
 /// The default cache folder: `$OCV_CACHE`, else `$XDG_CACHE_HOME/ocv`, else
@@ -109,11 +107,11 @@ pub fn default_cache() -> PathBuf {
 pub type ReferenceProgress<'a> = &'a (dyn Fn(u32, u32, usize, usize) + Sync);
 
 /// Loads the reference of `scene` from `cache`, rendering the passes it lacks (and
-/// checkpointing after each). `scene`'s integrator is switched to balance MIS for it and
-/// restored afterwards. When `cancel` is set it stops after the pass in flight, keeps the
+/// checkpointing after each), with the `dms` integrator of `base` and balance MIS. When `cancel` is set it stops after the pass in flight, keeps the
 /// checkpoint and returns an error saying how to resume.
 pub fn ensure(
-    scene: &mut Scene,
+    scene: &Scene,
+    base: &DmsSettings,
     cache: &Path,
     spec: &ReferenceSpec,
     threads: usize,
@@ -123,25 +121,12 @@ pub fn ensure(
     if spec.passes < 2 {
         return Err("a reference needs at least 2 passes (for its variance)".into());
     }
-    let saved = scene.integrator.clone();
-    set_estimator(scene, DmsEstimator::Mis, Some(spec.spe))?;
-    let result = ensure_mis(scene, cache, spec, threads, progress, cancel);
-    scene.integrator = saved;
-    result
-}
-
-fn ensure_mis(
-    scene: &Scene,
-    cache: &Path,
-    spec: &ReferenceSpec,
-    threads: usize,
-    progress: ReferenceProgress<'_>,
-    cancel: &AtomicBool,
-) -> Result<(Reference, ReferenceInfo), String> {
+    let mis = ocv_estimators::registry::lookup("mis")?;
+    let integrator = dms_with(scene, base, mis, Some(spec.spe))?;
     std::fs::create_dir_all(cache)
         .map_err(|e| format!("cannot create the cache folder {}: {e}", cache.display()))?;
-    let k = key(scene, spec);
-    let file = path(cache, scene, spec);
+    let k = key(scene, base, spec);
+    let file = path(cache, scene, base, spec);
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let mut acc = match Accum::load(&file, k) {
         Ok(Some(a)) if (a.width, a.height) == (w, h) => a,
@@ -167,6 +152,7 @@ fn ensure_mis(
         };
         let done = acc.render_pass(
             scene,
+            &integrator,
             &pass,
             threads,
             &|d, t| progress(p, spec.passes, d, t),

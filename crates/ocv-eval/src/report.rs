@@ -159,7 +159,7 @@ pub fn json(cs: &[SceneComparison]) -> String {
                 s,
                 "{}{}: [{}]",
                 if j > 0 { ", " } else { "" },
-                json_str(m.estimator.name()),
+                json_str(m.estimator.name),
                 pts.join(", ")
             );
         }
@@ -320,8 +320,8 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
                 let _ = writeln!(
                     html,
                     "<p class=\"note\">{}: time per pass {r:.3}× {}'s (median over {} paired passes).</p>",
-                    esc(m.estimator.name()),
-                    esc(base.estimator.name()),
+                    esc(m.estimator.name),
+                    esc(base.estimator.name),
                     m.curve.len().min(base.curve.len())
                 );
             }
@@ -358,7 +358,7 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
         "img",
     ));
     for m in &c.methods {
-        let name = m.estimator.name();
+        let name = m.estimator.name;
         let img = m.samples.image();
         img.write_exr(&sub.join(format!("{name}.exr")))?;
         tonemap(&img).write_png(&sub.join(format!("{name}.png")))?;
@@ -391,7 +391,7 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
             fmt_sig(max)
         );
         for (m, map) in c.methods.iter().zip(maps) {
-            let name = m.estimator.name();
+            let name = m.estimator.name;
             let file = format!("{name}_{suffix}.png");
             false_colour(w, h, map, max).write_png(&sub.join(&file))?;
             html.push_str(&figure(
@@ -417,7 +417,7 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
             .write_png(&sub.join(&file))?;
         html.push_str(&figure(&format!("{}/{file}", c.name), "reference", "crop"));
         for (m, map) in c.methods.iter().zip(&err_maps) {
-            let name = m.estimator.name();
+            let name = m.estimator.name;
             let file = format!("crop{}_{name}.png", k + 1);
             tonemap(&m.samples.image())
                 .crop(x, y, s, s)
@@ -443,7 +443,7 @@ fn scene_section(dir: &Path, c: &SceneComparison) -> Result<String, String> {
             .iter()
             .enumerate()
             .map(|(i, m)| Series {
-                label: m.estimator.name().to_string(),
+                label: m.estimator.name.to_string(),
                 colour: PALETTE[i % PALETTE.len()],
                 points: m
                     .curve

@@ -1,46 +1,51 @@
-//! One scene, several estimators: switching the `dms` integrator's estimator (and samples
-//! per estimate) of a loaded scene, so every method renders the same geometry.
+//! One scene, several estimators: the `dms` integrator of every method, built from the
+//! scene's own `dms` settings (or dms's defaults) with another estimator and samples per
+//! estimate. The scene is loaded once and never changed; each method gets its own
+//! integrator (`ocv_render::render::render(&scene, &integrator, …)`).
 
-use ocv_render::integrator::{DmsEstimator, IntegratorSpec};
+use ocv_estimators::registry::lookup;
+use ocv_estimators::EstimatorInfo;
+use ocv_render::integrator::{DmsSettings, Integrator, IntegratorPlugin};
 use ocv_render::scene::Scene;
 
-/// Sets the estimator (and, when given, the samples per estimate) of `scene`'s `dms`
-/// integrator and re-derives its plan. Errors when the scene's integrator is not `dms`.
-pub fn set_estimator(
-    scene: &mut Scene,
-    estimator: DmsEstimator,
+/// The scene's `dms` settings: its file's (or `--integrator`'s) when that is `dms`, else
+/// dms's defaults. Estimators are compared with these settings (mixture weights, light
+/// grouping, hidden emitters), each with its own estimator and SPE.
+pub fn base_dms(scene: &Scene) -> Result<DmsSettings, String> {
+    let fail = |e: ocv_render::scene::SceneError| e.to_string();
+    match Integrator::from_scene(scene).map_err(fail)? {
+        Integrator::Dms(s) => Ok(s),
+        _ => match Integrator::build(scene, DmsSettings::NAME, &[]).map_err(fail)? {
+            Integrator::Dms(s) => Ok(s),
+            other => Err(format!("dms built a {} integrator", other.name())),
+        },
+    }
+}
+
+/// `base` with `estimator` (and, when given, `spe` samples per estimate), prepared for
+/// `scene`.
+pub fn dms_with(
+    scene: &Scene,
+    base: &DmsSettings,
+    estimator: &'static EstimatorInfo,
     spe: Option<u32>,
-) -> Result<(), String> {
-    let IntegratorSpec::Dms(s) = &mut scene.integrator else {
-        return Err(format!(
-            "{} renders with the {} integrator; estimators are compared with dms \
-             (add --integrator dms)",
-            scene.path.display(),
-            scene.integrator.name()
-        ));
-    };
+) -> Result<Integrator, String> {
+    let mut s = base.clone();
     s.estimator = estimator;
     if let Some(n) = spe {
         s.spe = n;
     }
     s.plan = None;
-    scene
-        .integrator
-        .prepare(&scene.geometry, &scene.emitters)
-        .map_err(|e| format!("{}: {e}", scene.path.display()))
+    s.prepare(scene)
+        .map_err(|e| format!("{}: {e}", scene.path.display()))?;
+    Ok(Integrator::Dms(s))
 }
 
-/// Parses a comma-separated list of estimator names.
-pub fn parse_estimators(list: &str) -> Result<Vec<DmsEstimator>, String> {
-    let names: Vec<&str> = DmsEstimator::ALL.iter().map(|(n, _)| *n).collect();
-    let mut out = Vec::new();
+/// Parses a comma-separated list of estimator names (the estimator registry's).
+pub fn parse_estimators(list: &str) -> Result<Vec<&'static EstimatorInfo>, String> {
+    let mut out: Vec<&'static EstimatorInfo> = Vec::new();
     for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let e = DmsEstimator::parse(name).ok_or_else(|| {
-            format!(
-                "unknown estimator {name:?}; choose from {}",
-                names.join(", ")
-            )
-        })?;
+        let e = lookup(name)?;
         if out.contains(&e) {
             return Err(format!("estimator {name:?} is listed twice"));
         }

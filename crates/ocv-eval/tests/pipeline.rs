@@ -16,7 +16,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use ocv_eval::compare::{compare, CompareSpec};
 use ocv_eval::metrics::{errors, Reference};
 use ocv_eval::reference::{ensure, ReferenceSpec};
-use ocv_render::integrator::DmsEstimator;
+use ocv_eval::variant::{base_dms, parse_estimators};
+use ocv_render::integrator::Integrator;
 use ocv_render::scene::{load_file, load_str, LoadOptions, Scene};
 
 fn builtin(name: &str, w: u32, h: u32) -> Scene {
@@ -52,11 +53,13 @@ const SPEC: ReferenceSpec = ReferenceSpec {
 #[test]
 fn an_interrupted_reference_resumes_to_the_same_image_and_is_cached() {
     let cache = temp("resume");
-    let mut scene = builtin("checkers", 40, 40);
+    let scene = builtin("checkers", 40, 40);
+    let base = base_dms(&scene).unwrap();
     // Stop during the second pass: the first is kept.
     let cancel = AtomicBool::new(false);
     let err = ensure(
-        &mut scene,
+        &scene,
+        &base,
         &cache,
         &SPEC,
         0,
@@ -70,25 +73,19 @@ fn an_interrupted_reference_resumes_to_the_same_image_and_is_cached() {
     .unwrap_err();
     assert!(err.contains("run the same command again"), "{err}");
     let never = AtomicBool::new(false);
-    let (resumed, info) = ensure(&mut scene, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
+    let (resumed, info) =
+        ensure(&scene, &base, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
     assert_eq!((info.cached_passes, info.rendered_passes), (1, 3));
     assert_eq!(info.spp, 8);
     // The same passes rendered in one go (another cache) give the same bits.
     let other = temp("resume-fresh");
-    let (fresh, _) = ensure(&mut scene, &other, &SPEC, 1, &|_, _, _, _| {}, &never).unwrap();
+    let (fresh, _) = ensure(&scene, &base, &other, &SPEC, 1, &|_, _, _, _| {}, &never).unwrap();
     assert_eq!(resumed.image, fresh.image);
     assert_eq!(resumed.lum_variance, fresh.lum_variance);
     // Now cached: nothing to render.
-    let (again, info) = ensure(&mut scene, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
+    let (again, info) = ensure(&scene, &base, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
     assert_eq!((info.cached_passes, info.rendered_passes), (4, 0));
     assert_eq!(again.image, fresh.image);
-    // The scene's integrator is restored after the MIS reference.
-    match &scene.integrator {
-        ocv_render::integrator::IntegratorSpec::Dms(s) => {
-            assert_eq!(s.estimator, DmsEstimator::Ocv);
-        }
-        other => panic!("{other:?}"),
-    }
     let _ = std::fs::remove_dir_all(&cache);
     let _ = std::fs::remove_dir_all(&other);
 }
@@ -98,10 +95,18 @@ fn the_cache_key_follows_content_and_settings() {
     let a = builtin("checkers", 40, 40);
     let b = builtin("checkers", 40, 40);
     let c = builtin("checkers", 41, 40);
-    let k = |s: &Scene, spec: &ReferenceSpec| ocv_eval::reference::key(s, spec);
+    let k =
+        |s: &Scene, spec: &ReferenceSpec| ocv_eval::reference::key(s, &base_dms(s).unwrap(), spec);
     assert_eq!(k(&a, &SPEC), k(&b, &SPEC));
     assert_ne!(k(&a, &SPEC), k(&c, &SPEC));
     assert_ne!(k(&a, &SPEC), k(&a, &ReferenceSpec { spp: 16, ..SPEC }));
+    // The mixture settings the reference's MIS uses change it.
+    let mut hidden = base_dms(&a).unwrap();
+    hidden.hide_emitters = !hidden.hide_emitters;
+    assert_ne!(
+        ocv_eval::reference::key(&a, &hidden, &SPEC),
+        ocv_eval::reference::key(&a, &base_dms(&a).unwrap(), &SPEC)
+    );
     // The estimator the scene names does not change its MIS reference.
     let mut p = HashMap::new();
     p.insert("width".to_string(), "40".to_string());
@@ -155,14 +160,16 @@ fn furnace(spp: u32) -> Scene {
 
 #[test]
 fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
-    let mut scene = furnace(4);
+    let scene = furnace(4);
+    let base = base_dms(&scene).unwrap();
     let truth = Reference::exact(ocv_render::image::Image {
         width: 16,
         height: 16,
         data: vec![[0.5; 3]; 256],
     });
     let spec = CompareSpec {
-        estimators: vec![DmsEstimator::Mis, DmsEstimator::Ocv, DmsEstimator::Bsdf],
+        base: base.clone(),
+        estimators: parse_estimators("mis,ocv,single").unwrap(),
         spe: Some(64),
         spp: 4,
         equal_time: true,
@@ -172,7 +179,7 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     };
     let never = AtomicBool::new(false);
     let c = compare(
-        &mut scene,
+        &scene,
         "furnace",
         truth.clone(),
         0,
@@ -184,14 +191,14 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     // Cosine-sampled diffuse under a constant environment is exact for BSDF sampling
     // (f ∝ p): the bsdf estimator has zero error, OCV (which can fit f = β p, up to its
     // ridge λ = 1) far less than balance MIS.
-    let bsdf = c.method(DmsEstimator::Bsdf).unwrap();
+    let bsdf = c.method("single").unwrap();
     assert!(
         bsdf.samples_errors.perceptual < 1e-9,
         "{:?}",
         bsdf.samples_errors
     );
-    let ocv = c.method(DmsEstimator::Ocv).unwrap();
-    let mis = c.method(DmsEstimator::Mis).unwrap();
+    let ocv = c.method("ocv").unwrap();
+    let mis = c.method("mis").unwrap();
     println!(
         "furnace: mis {:.4}, ocv {:.4}",
         mis.samples_errors.perceptual, ocv.samples_errors.perceptual
@@ -212,25 +219,27 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     let rows = c.rows();
     assert_eq!(rows.len(), 6);
     assert!(rows[3..].iter().all(|r| r.mode == "equal time"));
-    // The integrator is restored.
-    match &scene.integrator {
-        ocv_render::integrator::IntegratorSpec::Dms(s) => {
-            assert_eq!(s.estimator, DmsEstimator::Ocv);
-        }
-        other => panic!("{other:?}"),
-    }
 }
 
 #[test]
 fn equal_samples_passes_are_one_render_of_all_samples() {
     // The first SPP one-sample passes are exactly one SPP-sample render (stratified
     // sampler): what Table 1's equal-samples rows mean.
-    let mut scene = builtin("room", 24, 18);
+    let scene = builtin("room", 24, 18);
+    let base = base_dms(&scene).unwrap();
     let spp = scene.sampler.sample_count;
     let never = AtomicBool::new(false);
-    let whole = ocv_render::render::render_with_variance(&scene, 0, 0, &|_, _| {}).unwrap();
+    let whole = ocv_render::render::render_with_variance(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        0,
+        0,
+        &|_, _| {},
+    )
+    .unwrap();
     let spec = CompareSpec {
-        estimators: vec![DmsEstimator::Ocv],
+        base: base.clone(),
+        estimators: parse_estimators("ocv").unwrap(),
         spe: None,
         spp,
         equal_time: false,
@@ -239,7 +248,7 @@ fn equal_samples_passes_are_one_render_of_all_samples() {
         threads: 1,
     };
     let reference = Reference::exact(whole.image.clone());
-    let c = compare(&mut scene, "room", reference, 0, &spec, &|_, _| {}, &never).unwrap();
+    let c = compare(&scene, "room", reference, 0, &spec, &|_, _| {}, &never).unwrap();
     let img = c.methods[0].samples.image();
     let max_diff = img
         .data
@@ -256,10 +265,12 @@ fn equal_samples_passes_are_one_render_of_all_samples() {
 #[test]
 fn a_report_folder_has_every_file_it_links() {
     let dir = temp("report");
-    let mut scene = builtin("checkers", 32, 32);
+    let scene = builtin("checkers", 32, 32);
+    let base = base_dms(&scene).unwrap();
     let never = AtomicBool::new(false);
     let (reference, info) = ensure(
-        &mut scene,
+        &scene,
+        &base,
         &dir.join("cache"),
         &SPEC,
         0,
@@ -268,7 +279,8 @@ fn a_report_folder_has_every_file_it_links() {
     )
     .unwrap();
     let spec = CompareSpec {
-        estimators: vec![DmsEstimator::Mis, DmsEstimator::Ocv],
+        base: base.clone(),
+        estimators: parse_estimators("mis,ocv").unwrap(),
         spe: Some(16),
         spp: 2,
         equal_time: true,
@@ -277,7 +289,7 @@ fn a_report_folder_has_every_file_it_links() {
         threads: 0,
     };
     let c = compare(
-        &mut scene,
+        &scene,
         "checkers",
         reference,
         info.spp,

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use crate::film::Block;
 use crate::image::Image;
+use crate::integrator::Integrator;
 use crate::sampler::PixelSampler;
 use crate::scene::Scene;
 
@@ -27,16 +28,18 @@ pub struct RenderStats {
     pub tiles_total: usize,
 }
 
-/// Renders `scene` with `threads` worker threads (0: all cores), reporting progress as
+/// Renders `scene` with `integrator` (prepared for it: [`Integrator::from_scene`] or
+/// [`Integrator::build`]) and `threads` worker threads (0: all cores), reporting progress as
 /// `(tiles done, tiles total)`. `stream` separates independent renders of one scene
 /// (different random numbers with the same seed).
 pub fn render(
     scene: &Scene,
+    integrator: &Integrator,
     threads: usize,
     stream: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Image, RenderStats), String> {
-    render_with_variance(scene, threads, stream, progress).map(|r| (r.image, r.stats))
+    render_with_variance(scene, integrator, threads, stream, progress).map(|r| (r.image, r.stats))
 }
 
 /// A rendered image with its per-pixel variance estimate.
@@ -58,11 +61,19 @@ pub struct Rendered {
 /// [`render`], also returning the estimated variance of every pixel.
 pub fn render_with_variance(
     scene: &Scene,
+    integrator: &Integrator,
     threads: usize,
     stream: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Rendered, String> {
-    render_cancellable(scene, threads, stream, progress, &AtomicBool::new(false))
+    render_cancellable(
+        scene,
+        integrator,
+        threads,
+        stream,
+        progress,
+        &AtomicBool::new(false),
+    )
 }
 
 /// [`render_with_variance`] that stops starting new tiles once `cancel` is set: the
@@ -70,6 +81,7 @@ pub fn render_with_variance(
 /// long render keeps what it has.
 pub fn render_cancellable(
     scene: &Scene,
+    integrator: &Integrator,
     threads: usize,
     stream: u64,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -83,7 +95,7 @@ pub fn render_cancellable(
         stream,
         aov: true,
     };
-    render_pass(scene, &pass, threads, progress, cancel)
+    render_pass(scene, integrator, &pass, threads, progress, cancel)
 }
 
 /// Which samples one pass of a progressive render takes.
@@ -109,6 +121,7 @@ pub struct Pass {
 /// [`Rendered::film`]s of passes add up.
 pub fn render_pass(
     scene: &Scene,
+    integrator: &Integrator,
     pass: &Pass,
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -129,7 +142,7 @@ pub fn render_pass(
     }
     // The AOV names once per pass (they allocate); tiles only need their count.
     let aov_names = if pass.aov {
-        scene.integrator.aov_names()
+        integrator.aov_names()
     } else {
         Vec::new()
     };
@@ -151,7 +164,7 @@ pub fn render_pass(
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let r = render_tile(scene, tx, ty, pass, k);
+                let r = render_tile(scene, integrator, tx, ty, pass, k);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 Some(r)
             })
@@ -187,7 +200,14 @@ pub fn render_pass(
     })
 }
 
-fn render_tile(scene: &Scene, tx: usize, ty: usize, pass: &Pass, k: usize) -> (Block, RenderStats) {
+fn render_tile(
+    scene: &Scene,
+    integrator: &Integrator,
+    tx: usize,
+    ty: usize,
+    pass: &Pass,
+    k: usize,
+) -> (Block, RenderStats) {
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let filter = scene.film.filter;
     let margin = filter.radius().ceil() as usize + 1;
@@ -221,7 +241,7 @@ fn render_tile(scene: &Scene, tx: usize, ty: usize, pass: &Pass, k: usize) -> (B
                 let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
                 let ray = scene.camera.ray(px / fw, py / fh);
                 aov.fill(f64::NAN);
-                let l = scene.integrator.li_aov(scene, &ray, &mut sampler, &mut aov);
+                let l = integrator.li_aov(scene, &ray, &mut sampler, &mut aov);
                 stats.samples += 1;
                 if !l.is_finite() {
                     stats.invalid += 1;

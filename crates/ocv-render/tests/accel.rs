@@ -137,7 +137,16 @@ fn empty_scene_and_degenerate_rays() {
 #[test]
 fn embree_and_obvhs_render_the_same_bits() {
     use ocv_render::render::render;
-    use ocv_render::scene::{load_file, AccelKind, LoadOptions};
+    use ocv_render::scene::{load_file, AccelKind, LoadOptions, Scene};
+    let render_scene = |s: &Scene, threads, stream, progress: &(dyn Fn(usize, usize) + Sync)| {
+        render(
+            s,
+            &Integrator::from_scene(s).unwrap(),
+            threads,
+            stream,
+            progress,
+        )
+    };
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/crosscheck/meshes.xml");
     let img = |accel| {
         let opts = LoadOptions {
@@ -147,7 +156,7 @@ fn embree_and_obvhs_render_the_same_bits() {
             height: Some(32),
             ..Default::default()
         };
-        render(&load_file(&scene, &opts).unwrap(), 2, 0, &|_, _| {})
+        render_scene(&load_file(&scene, &opts).unwrap(), 2, 0, &|_, _| {})
             .unwrap()
             .0
     };

@@ -18,6 +18,7 @@ mod common;
 use std::f64::consts::PI;
 
 use ocv_render::image::Image;
+use ocv_render::integrator::Integrator;
 use ocv_render::render::render;
 
 fn stats(img: &Image, pixels: impl Iterator<Item = usize>) -> ([f64; 3], [f64; 3]) {
@@ -74,7 +75,14 @@ fn inside_an_emitting_sphere() {
             le[2]
         );
         let scene = common::scene(&xml);
-        let (img, st) = render(&scene, 2, 0, &|_, _| {}).unwrap();
+        let (img, st) = render(
+            &scene,
+            &Integrator::from_scene(&scene).unwrap(),
+            2,
+            0,
+            &|_, _| {},
+        )
+        .unwrap();
         assert_eq!(st.invalid, 0);
         let (mean, se) = stats(&img, 0..img.data.len());
         let want = le.map(|l| l * (1.0 + rho));
@@ -119,7 +127,14 @@ fn plane_under_a_rectangle_light() {
     let want = 0.5 * rectangle_irradiance(a, b, h, l) / PI;
     for (e, bs) in [(1, 1), (1, 0), (0, 1)] {
         let scene = common::scene(&plane_scene(&light, e, bs));
-        let (img, _) = render(&scene, 2, 0, &|_, _| {}).unwrap();
+        let (img, _) = render(
+            &scene,
+            &Integrator::from_scene(&scene).unwrap(),
+            2,
+            0,
+            &|_, _| {},
+        )
+        .unwrap();
         let (mean, se) = stats(&img, 0..img.data.len());
         println!(
             "rectangle e={e} b={bs}: {:.6} ± {:.6}, expected {want:.6}",
@@ -140,7 +155,14 @@ fn plane_under_a_disk_light() {
     let want = 0.5 * e_disk / PI;
     for (e, bs) in [(1, 1), (2, 0), (0, 2)] {
         let scene = common::scene(&plane_scene(&light, e, bs));
-        let (img, _) = render(&scene, 2, 0, &|_, _| {}).unwrap();
+        let (img, _) = render(
+            &scene,
+            &Integrator::from_scene(&scene).unwrap(),
+            2,
+            0,
+            &|_, _| {},
+        )
+        .unwrap();
         let (mean, se) = stats(&img, 0..img.data.len());
         println!(
             "disk e={e} b={bs}: {:.6} ± {:.6}, expected {want:.6}",
@@ -157,9 +179,30 @@ fn same_bits_for_any_thread_count() {
         .replace(r#"value="0.2""#, r#"value="40""#)
         .replace(r#"<rfilter type="box"/>"#, r#"<rfilter type="gaussian"/>"#);
     let scene = common::scene(&xml);
-    let (a, _) = render(&scene, 1, 0, &|_, _| {}).unwrap();
-    let (b, _) = render(&scene, 2, 0, &|_, _| {}).unwrap();
-    let (c, _) = render(&scene, 3, 0, &|_, _| {}).unwrap();
+    let (a, _) = render(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        1,
+        0,
+        &|_, _| {},
+    )
+    .unwrap();
+    let (b, _) = render(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        2,
+        0,
+        &|_, _| {},
+    )
+    .unwrap();
+    let (c, _) = render(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        3,
+        0,
+        &|_, _| {},
+    )
+    .unwrap();
     assert!(a
         .data
         .iter()
@@ -172,6 +215,13 @@ fn same_bits_for_any_thread_count() {
         .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits)));
     assert!(a.mean()[0] > 0.0);
     // A different stream gives different numbers.
-    let (d, _) = render(&scene, 2, 1, &|_, _| {}).unwrap();
+    let (d, _) = render(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        2,
+        1,
+        &|_, _| {},
+    )
+    .unwrap();
     assert!(a.data != d.data);
 }

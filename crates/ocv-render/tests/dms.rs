@@ -16,10 +16,12 @@ mod common;
 use std::f64::consts::PI;
 
 use ocv_render::image::Image;
+use ocv_render::integrator::Integrator;
 use ocv_render::render::render;
 
 /// Unbiased estimators: their images must match the closed forms within noise.
-const UNBIASED: [&str; 5] = ["bsdf", "light", "mis", "power", "ocv-unbiased"];
+/// (`light` here: light sampling alone, `mis` with `bsdf_weight` 0.)
+const UNBIASED: [&str; 5] = ["single", "light", "mis", "power", "ocv-unbiased"];
 /// Correlated sampling with an exact control integral: consistent (its weight is fitted).
 const CS: &str = "cs";
 /// Consistent estimators (bias O(1/SPE)): their bias must fall with SPE.
@@ -39,15 +41,27 @@ fn stats(img: &Image) -> ([f64; 3], [f64; 3]) {
     (m, se)
 }
 
+/// A `dms` element; `light` is light sampling alone (`mis` with `bsdf_weight` 0).
 fn dms(estimator: &str, spe: u32) -> String {
+    let (estimator, extra) = match estimator {
+        "light" => ("mis", r#"<float name="bsdf_weight" value="0"/>"#),
+        e => (e, ""),
+    };
     format!(
-        r#"<integrator type="dms"><string name="estimator" value="{estimator}"/><integer name="spe" value="{spe}"/></integrator>"#
+        r#"<integrator type="dms"><string name="estimator" value="{estimator}"/><integer name="spe" value="{spe}"/>{extra}</integrator>"#
     )
 }
 
 fn measure(xml: &str) -> ([f64; 3], [f64; 3]) {
     let scene = common::scene(xml);
-    let (img, st) = render(&scene, 2, 0, &|_, _| {}).unwrap();
+    let (img, st) = render(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        2,
+        0,
+        &|_, _| {},
+    )
+    .unwrap();
     assert_eq!(st.invalid, 0);
     stats(&img)
 }
@@ -217,7 +231,7 @@ fn degenerate_light_setups() {
     );
     // SPE smaller than the number of components: lights are grouped, still unbiased
     // (OCV needs several samples per component; the paper: SPE < ~10 is unusable).
-    for e in ["bsdf", "light", "mis", "power"] {
+    for e in ["single", "light", "mis", "power"] {
         check(
             &format!("SPE 3 < 5 components, {e}"),
             &plane_scene(&lights(extra), &dms(e, 3), 64),
@@ -250,10 +264,11 @@ fn light_weights_change_the_mixture_not_the_answer() {
                <string name="light_weights" value="3, 1"/></integrator>"#
         );
         let scene = common::scene(&plane_scene(lights, &integrator, 16));
-        if let ocv_render::integrator::IntegratorSpec::Dms(s) = &scene.integrator {
-            let counts = s.plan.as_ref().unwrap().layout.counts().to_vec();
-            assert_eq!(counts, vec![8, 6, 2], "{e}: α_BSDF 0.5, lights 3:1");
-        }
+        let Ok(Integrator::Dms(s)) = Integrator::from_scene(&scene) else {
+            panic!("{e}: not a dms integrator");
+        };
+        let counts = s.plan.as_ref().unwrap().layout.counts().to_vec();
+        assert_eq!(counts, vec![8, 6, 2], "{e}: α_BSDF 0.5, lights 3:1");
         check(
             &format!("light_weights 3:1, {e}"),
             &plane_scene(lights, &integrator, 16),
@@ -307,23 +322,23 @@ fn every_estimator_renders_every_scene() {
     if cbox.exists() {
         scenes.push(cbox);
     }
-    let all = [
-        "bsdf",
-        "light",
-        "mis",
-        "power",
-        "ocv",
-        "ocv-unbiased",
-        "omis",
-        "cs",
-    ];
+    // Every registered estimator, and light sampling alone.
+    let all: Vec<(&str, &str)> = ocv_estimators::ESTIMATORS
+        .iter()
+        .map(|e| (e.name, "0.5"))
+        .chain([("mis", "0")])
+        .collect();
     for path in &scenes {
         let mut means = Vec::new();
-        for e in all {
+        for (e, bsdf_weight) in all.iter().copied() {
             let opts = LoadOptions {
                 integrator: Some((
                     "dms".into(),
-                    vec![("estimator".into(), e.into()), ("spe".into(), "32".into())],
+                    vec![
+                        ("estimator".into(), e.into()),
+                        ("spe".into(), "32".into()),
+                        ("bsdf_weight".into(), bsdf_weight.into()),
+                    ],
                 )),
                 spp: Some(2),
                 width: Some(24),
@@ -332,7 +347,14 @@ fn every_estimator_renders_every_scene() {
             };
             let scene = load_file(path, &opts)
                 .unwrap_or_else(|err| panic!("{}: {e}: {err}", path.display()));
-            let (img, st) = render(&scene, 2, 0, &|_, _| {}).unwrap();
+            let (img, st) = render(
+                &scene,
+                &Integrator::from_scene(&scene).unwrap(),
+                2,
+                0,
+                &|_, _| {},
+            )
+            .unwrap();
             assert_eq!(st.invalid, 0, "{} {e}", path.display());
             let m = img.mean();
             assert!(
@@ -347,13 +369,14 @@ fn every_estimator_renders_every_scene() {
             "{name:18} green means: {}",
             all.iter()
                 .zip(&means)
-                .map(|(e, m)| format!("{e} {m:.4}"))
+                .map(|((e, w), m)| format!("{e}@bsdf_weight={w} {m:.4}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
         // Tiny renders: every estimator lands within a factor of 2 of balance MIS.
-        let mis = means[2];
-        for (e, m) in all.iter().zip(&means) {
+        let mis = means[1];
+        assert_eq!(all[1], ("mis", "0.5"));
+        for ((e, _), m) in all.iter().zip(&means) {
             assert!(
                 *m > 0.5 * mis && *m < 2.0 * mis,
                 "{name} {e}: {m} vs mis {mis}"

@@ -14,11 +14,21 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use ocv_render::integrator::Integrator;
 use ocv_render::render::{render_pass, Pass};
 use ocv_render::scene::{load_file, LoadOptions};
 
 /// (scene, integrator, params, width, height, spp).
-const CASES: &[(&str, &str, &[(&str, &str)], u32, u32, u32)] = &[
+type Case = (
+    &'static str,
+    &'static str,
+    &'static [(&'static str, &'static str)],
+    u32,
+    u32,
+    u32,
+);
+
+const CASES: &[Case] = &[
     ("veach-plates", "direct", &[], 48, 32, 4),
     (
         "veach-plates",
@@ -63,7 +73,7 @@ const CASES: &[(&str, &str, &[(&str, &str)], u32, u32, u32)] = &[
     (
         "veach-plates",
         "dms",
-        &[("estimator", "bsdf"), ("spe", "16")],
+        &[("estimator", "single"), ("spe", "16")],
         48,
         32,
         2,
@@ -71,7 +81,7 @@ const CASES: &[(&str, &str, &[(&str, &str)], u32, u32, u32)] = &[
     (
         "veach-plates",
         "dms",
-        &[("estimator", "light"), ("spe", "16")],
+        &[("estimator", "mis"), ("spe", "16"), ("bsdf_weight", "0")],
         48,
         32,
         2,
@@ -142,7 +152,7 @@ fn fnv(acc: &mut u64, v: f64) {
     }
 }
 
-fn case_line(case: &(&str, &str, &[(&str, &str)], u32, u32, u32)) -> String {
+fn case_line(case: &Case) -> String {
     let (scene, integrator, params, w, h, spp) = *case;
     let opts = LoadOptions {
         integrator: Some((
@@ -165,7 +175,15 @@ fn case_line(case: &(&str, &str, &[(&str, &str)], u32, u32, u32)) -> String {
         stream: 0,
         aov: true,
     };
-    let r = render_pass(&s, &pass, 2, &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let r = render_pass(
+        &s,
+        &Integrator::from_scene(&s).unwrap(),
+        &pass,
+        2,
+        &|_, _| {},
+        &AtomicBool::new(false),
+    )
+    .unwrap();
     let mut hash = 0xcbf2_9ce4_8422_2325u64;
     for v in r.image.data.iter().chain(&r.variance.data) {
         for c in v {

@@ -23,6 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use ocv_render::image::Image;
+use ocv_render::integrator::Integrator;
 use ocv_render::render::render;
 use ocv_render::scene::{load_file, LoadOptions};
 
@@ -137,8 +138,9 @@ fn compare(
         ..Default::default()
     };
     let s = load_file(scene, &opts).map_err(|e| e.to_string())?;
+    let integrator = Integrator::from_scene(&s).map_err(|e| e.to_string())?;
     let ours: Vec<Image> = (0..K as u64)
-        .map(|k| render(&s, 0, k, &|_, _| {}).map(|r| r.0))
+        .map(|k| render(&s, &integrator, 0, k, &|_, _| {}).map(|r| r.0))
         .collect::<Result<_, _>>()?;
 
     let (ma, va) = stats(&theirs);

@@ -14,6 +14,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use ocv_render::integrator::Integrator;
 use ocv_render::render::render_with_variance;
 use ocv_render::scene::{load_file, LoadOptions};
 
@@ -24,6 +25,11 @@ fn render_scene(
     seed: u64,
     size: Option<(u32, u32)>,
 ) -> ocv_render::render::Rendered {
+    // `light`: light sampling alone (`mis` with `bsdf_weight` 0).
+    let (estimator, bsdf_weight) = match estimator {
+        "light" => ("mis", "0"),
+        e => (e, "0.5"),
+    };
     let params: HashMap<String, String> =
         [("estimator", estimator), ("width", "144"), ("height", "96")]
             .into_iter()
@@ -38,8 +44,25 @@ fn render_scene(
                 ("estimator".to_string(), estimator.to_string()),
                 ("spe".to_string(), "64".to_string()),
                 ("hide_emitters".to_string(), "true".to_string()),
+                ("bsdf_weight".to_string(), bsdf_weight.to_string()),
             ],
         )
+    });
+    // The file's own dms element, but light sampling alone.
+    let integrator = integrator.or_else(|| {
+        (bsdf_weight != "0.5").then(|| {
+            let p = [
+                ("estimator", estimator),
+                ("spe", "64"),
+                ("bsdf_weight", bsdf_weight),
+            ];
+            (
+                "dms".to_string(),
+                p.iter()
+                    .map(|(k, v)| (k.to_string(), v.to_string()))
+                    .collect(),
+            )
+        })
     });
     let opts = LoadOptions {
         params,
@@ -52,7 +75,14 @@ fn render_scene(
         ..Default::default()
     };
     let scene = load_file(path, &opts).unwrap();
-    render_with_variance(&scene, 0, 0, &|_, _| {}).unwrap()
+    render_with_variance(
+        &scene,
+        &Integrator::from_scene(&scene).unwrap(),
+        0,
+        0,
+        &|_, _| {},
+    )
+    .unwrap()
 }
 
 fn render(estimator: &str, spp: u32, seed: u64) -> ocv_render::render::Rendered {
@@ -109,7 +139,7 @@ fn ocv_beats_mis_on_veach_plates() {
     let m = render("mis", 4, 7);
     let mis = relmse(&m, &reference);
     let mut out = Vec::new();
-    for e in ["ocv", "ocv-unbiased", "power", "omis", "bsdf", "light"] {
+    for e in ["ocv", "ocv-unbiased", "power", "omis", "single", "light"] {
         let r = render(e, 4, 7);
         let err = relmse(&r, &reference);
         println!(

@@ -12,6 +12,10 @@
 use super::{Bsdf, BsdfSample};
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
 
 /// Blend of two BSDFs.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,18 +37,50 @@ impl Blend {
     fn w(&self, uv: [f64; 2]) -> f64 {
         self.weight.eval_scalar(uv).clamp(0.0, 1.0)
     }
+}
 
-    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+impl BsdfPlugin for Blend {
+    const NAME: &'static str = "blendbsdf";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let n = p.node();
+        if !p.has("weight") {
+            return Err(SceneError::at(
+                &n.loc,
+                "blendbsdf needs a \"weight\" (float or texture)",
+            ));
+        }
+        let weight = l.texture(p, "weight", Color::ZERO)?;
+        let children = p.objects(&["bsdf"]);
+        if children.len() != 2 {
+            return Err(SceneError::at(
+                &n.loc,
+                format!(
+                    "blendbsdf needs exactly 2 nested BSDFs, got {}",
+                    children.len()
+                ),
+            ));
+        }
+        let b0 = l.nested_bsdf(children[0])?;
+        let b1 = l.nested_bsdf(children[1])?;
+        Ok(Self {
+            weight,
+            b0: Box::new(b0),
+            b1: Box::new(b1),
+        })
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
         let w = self.w(uv);
         self.b0.eval(uv, wo, wi) * (1.0 - w) + self.b1.eval(uv, wo, wi) * w
     }
 
-    pub(crate) fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
         let w = self.w(uv);
         self.b0.pdf(uv, wo, wi) * (1.0 - w) + self.b1.pdf(uv, wo, wi) * w
     }
 
-    pub(crate) fn sample(
+    fn sample(
         &self,
         uv: [f64; 2],
         wo: Vec3,
@@ -71,5 +107,20 @@ impl Blend {
             });
         }
         super::smooth_sample(s.wi, self.pdf(uv, wo, s.wi), self.eval(uv, wo, s.wi))
+    }
+
+    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+        let w = self.weight_at(uv);
+        self.b0.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * (1.0 - w)));
+        self.b1.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * w));
+    }
+
+    fn is_delta(&self) -> bool {
+        self.b0.is_delta() && self.b1.is_delta()
+    }
+
+    fn diffuse_reflectance(&self, uv: [f64; 2], wo: Vec3) -> Color {
+        let w = self.weight_at(uv);
+        self.b0.diffuse_reflectance(uv, wo) * (1.0 - w) + self.b1.diffuse_reflectance(uv, wo) * w
     }
 }

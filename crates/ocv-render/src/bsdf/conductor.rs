@@ -14,6 +14,10 @@ use super::fresnel;
 use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
 
 /// Complex index of refraction, or none (Fresnel factor 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,6 +34,39 @@ pub enum Ior {
 }
 
 impl Ior {
+    /// `eta` and `k`, or a `material` preset name (`none`: a perfect mirror).
+    pub fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
+        let material = p.string("material")?;
+        let eta = p.color_opt("eta")?;
+        let k = p.color_opt("k")?;
+        match (eta, k, material) {
+            (Some(eta), Some(k), _) => Ok(Ior::Complex { eta, k }),
+            (Some(_), None, _) | (None, Some(_), _) => Err(SceneError::at(
+                &p.node().loc,
+                "give both \"eta\" and \"k\" for a conductor",
+            )),
+            (None, None, None) => Ok(Ior::None),
+            (None, None, Some((m, _))) if m == "none" => Ok(Ior::None),
+            (None, None, Some((m, node))) => match crate::bsdf::presets::conductor(&m) {
+                Some((eta, k)) => Ok(Ior::Complex {
+                    eta: Color::from_array(eta),
+                    k: Color::from_array(k),
+                }),
+                None => {
+                    let names: Vec<&str> = crate::bsdf::presets::CONDUCTORS
+                        .iter()
+                        .map(|(n, _, _)| *n)
+                        .collect();
+                    Err(SceneError::at(
+                        node.attr("value").map_or(&node.loc, |a| &a.loc),
+                        format!("unknown conductor material \"{m}\""),
+                    )
+                    .hint(format!("use \"none\" or one of: {}", names.join(", "))))
+                }
+            },
+        }
+    }
+
     /// Fresnel reflectance at incidence cosine `cos_i`.
     pub fn fresnel(&self, cos_i: f64) -> Color {
         match self {
@@ -48,8 +85,25 @@ pub struct Conductor {
     pub specular_reflectance: Texture,
 }
 
-impl Conductor {
-    pub(crate) fn sample(&self, uv: [f64; 2], wo: Vec3) -> Option<BsdfSample> {
+impl BsdfPlugin for Conductor {
+    const NAME: &'static str = "conductor";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        Ok(Self {
+            ior: Ior::from_props(p)?,
+            specular_reflectance: l.texture(p, "specular_reflectance", Color::ONE)?,
+        })
+    }
+
+    fn eval(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> Color {
+        Color::ZERO
+    }
+
+    fn pdf(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> f64 {
+        0.0
+    }
+
+    fn sample(&self, uv: [f64; 2], wo: Vec3, _u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
@@ -59,5 +113,16 @@ impl Conductor {
             pdf: 1.0,
             delta: true,
         })
+    }
+
+    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+        if wo.z > 0.0 {
+            let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
+            f(mirror, self.ior.fresnel(wo.z) * self.specular_reflectance.eval(uv));
+        }
+    }
+
+    fn is_delta(&self) -> bool {
+        true
     }
 }

@@ -14,6 +14,10 @@ use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// Lambertian BSDF.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,22 +26,30 @@ pub struct Diffuse {
     pub reflectance: Texture,
 }
 
-impl Diffuse {
-    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+impl BsdfPlugin for Diffuse {
+    const NAME: &'static str = "diffuse";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        Ok(Self {
+            reflectance: l.texture(p, "reflectance", Color::splat(0.5))?,
+        })
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
         self.reflectance.eval(uv) * (FRAC_1_PI * wi.z)
     }
 
-    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 {
             return 0.0;
         }
         cosine_hemisphere_pdf(wi)
     }
 
-    pub(crate) fn sample(&self, uv: [f64; 2], wo: Vec3, u: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, uv: [f64; 2], wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
@@ -49,5 +61,9 @@ impl Diffuse {
             pdf,
             delta: false,
         })
+    }
+
+    fn diffuse_reflectance(&self, uv: [f64; 2], _wo: Vec3) -> Color {
+        self.reflectance.eval(uv)
     }
 }

@@ -1,6 +1,8 @@
 //! Fresnel reflectance of conductors (complex index of refraction `eta + i k`).
 
 use crate::math::Color;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
 
 /// Unpolarised reflectance of a conductor at incidence cosine `cos_i` (≥ 0), per channel
 /// (the exact formula, as in Mitsuba 3's `fresnel_conductor`).
@@ -84,6 +86,44 @@ pub const NAMED_IOR: &[(&str, f64)] = &[
     ("pet", 1.575),
     ("diamond", 2.419),
 ];
+
+/// An index of refraction given as a number or as one of Mitsuba's material names.
+pub(crate) fn ior_value(p: &mut Props<'_>, name: &str, default: f64) -> SceneResult<f64> {
+    let Some(n) = p.get(name) else {
+        return Ok(default);
+    };
+    let v = n.required("value")?;
+    let value = match n.tag.as_str() {
+        "string" => NAMED_IOR
+            .iter()
+            .find(|(k, _)| *k == v.value)
+            .map(|(_, x)| *x)
+            .ok_or_else(|| {
+                let names: Vec<&str> = NAMED_IOR.iter().map(|(k, _)| *k).collect();
+                SceneError::at(
+                    &v.loc,
+                    format!("unknown index of refraction \"{}\"", v.value),
+                )
+                .hint(format!("give a number or one of: {}", names.join(", ")))
+            })?,
+        "float" | "integer" | "cli" => v.value.trim().parse::<f64>().map_err(|_| {
+            SceneError::at(&v.loc, format!("\"{}\" is not a number ({name})", v.value))
+        })?,
+        other => {
+            return Err(SceneError::at(
+                &n.loc,
+                format!("{name} is <{other}>, expected <float> or <string>"),
+            ))
+        }
+    };
+    if !(value > 0.0 && value.is_finite()) {
+        return Err(SceneError::at(
+            &v.loc,
+            format!("{name} must be a positive number, got {value}"),
+        ));
+    }
+    Ok(value)
+}
 
 #[cfg(test)]
 mod tests {

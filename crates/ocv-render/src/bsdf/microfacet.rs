@@ -7,6 +7,8 @@
 //! draw the visible slope's x by Newton–bisection on its CDF in the erf domain and y from
 //! its normal marginal, rotate, unstretch. Without it, normals come from `D(m) cos θ_m`.
 
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
 use std::f64::consts::PI;
 
 use crate::math::{erf, Vec3};
@@ -260,4 +262,34 @@ fn beckmann_visible_slopes(cos_t: f64, u: [f64; 2]) -> (f64, f64) {
         };
     }
     (erfinv(b), sy)
+}
+
+impl Microfacet {
+    /// A microfacet distribution: `distribution`, `alpha` (or, when `anisotropic`, `alpha_u`
+    /// and `alpha_v`), `sample_visible`; alpha clamped to ≥ 1e-4 as in Mitsuba.
+    pub fn from_props(p: &mut Props<'_>, anisotropic: bool) -> SceneResult<Self> {
+        let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
+        let (au, av) = if anisotropic && (p.has("alpha_u") || p.has("alpha_v")) {
+            (p.float_required("alpha_u")?, p.float_required("alpha_v")?)
+        } else {
+            let a = p.float("alpha", 0.1)?;
+            (a, a)
+        };
+        if au < 0.0 || av < 0.0 {
+            return Err(SceneError::at(
+                &p.node().loc,
+                "roughness alpha must be >= 0",
+            ));
+        }
+        Ok(Self {
+            kind: if dist == "ggx" {
+                Kind::Ggx
+            } else {
+                Kind::Beckmann
+            },
+            alpha_u: au.max(1e-4),
+            alpha_v: av.max(1e-4),
+            sample_visible: p.bool("sample_visible", true)?,
+        })
+    }
 }

@@ -4,26 +4,14 @@
 //! (the sampled direction). As in Mitsuba, `eval` **includes the cosine** `|cos θ_wi|`, and
 //! `sample` returns the weight `eval / pdf`.
 
-pub mod blend;
-pub mod conductor;
-pub mod diffuse;
 pub mod fresnel;
 pub mod microfacet;
-pub mod plastic;
 pub mod presets;
-pub mod roughconductor;
-pub mod roughplastic;
-pub mod twosided;
 
 use crate::math::{Color, Vec3};
-
-pub use blend::Blend;
-pub use conductor::Conductor;
-pub use diffuse::Diffuse;
-pub use plastic::Plastic;
-pub use roughconductor::RoughConductor;
-pub use roughplastic::RoughPlastic;
-pub use twosided::TwoSided;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// A sampled direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,119 +41,133 @@ pub(crate) fn smooth_sample(wi: Vec3, pdf: f64, value: Color) -> Option<BsdfSamp
     })
 }
 
-/// Every BSDF (enum dispatch).
-#[derive(Debug, Clone, PartialEq)]
-pub enum Bsdf {
-    /// Lambertian.
-    Diffuse(Diffuse),
-    /// Smooth conductor (Dirac reflection).
-    Conductor(Conductor),
-    /// Rough conductor (microfacet).
-    RoughConductor(RoughConductor),
-    /// Two-sided adapter.
-    TwoSided(TwoSided),
-    /// Smooth plastic.
-    Plastic(Plastic),
-    /// Blend of two BSDFs.
-    Blend(Blend),
-    /// Rough plastic.
-    RoughPlastic(RoughPlastic),
+/// What every BSDF plugin provides. Directions are in the local shading frame.
+pub trait BsdfPlugin: Sized {
+    /// The Mitsuba plugin name (`type="..."`).
+    const NAME: &'static str;
+    /// Reads the plugin's parameters; nested textures and BSDFs come from `l`.
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self>;
+    /// `f(wo, wi) · |cos θ_wi|` (zero for Dirac lobes).
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color;
+    /// Density of `sample` producing `wi` (zero for Dirac lobes).
+    fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64;
+    /// Draws `wi` given `wo`; `None` when the draw fails.
+    fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample>;
+    /// Calls `f(wi, weight)` for every Dirac lobe at `wo` (see [`Bsdf::delta_lobes`]).
+    fn delta_lobes(&self, _uv: [f64; 2], _wo: Vec3, _f: &mut dyn FnMut(Vec3, Color)) {}
+    /// Every lobe is a Dirac delta.
+    fn is_delta(&self) -> bool {
+        false
+    }
+    /// The albedo of its diffuse part (Mitsuba's `eval_diffuse_reflectance`; zero when it
+    /// has none): what correlated sampling's control function uses.
+    fn diffuse_reflectance(&self, _uv: [f64; 2], _wo: Vec3) -> Color {
+        Color::ZERO
+    }
 }
 
-impl Bsdf {
-    /// `f(wo, wi) · |cos θ_wi|` (zero for Dirac lobes).
-    pub fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
-        match self {
-            Self::Diffuse(b) => b.eval(uv, wo, wi),
-            Self::Conductor(_) => Color::ZERO,
-            Self::RoughConductor(b) => b.eval(uv, wo, wi),
-            Self::TwoSided(b) => b.eval(uv, wo, wi),
-            Self::Plastic(b) => b.eval(uv, wo, wi),
-            Self::Blend(b) => b.eval(uv, wo, wi),
-            Self::RoughPlastic(b) => b.eval(uv, wo, wi),
-        }
-    }
+macro_rules! bsdfs {
+    ($($(#[$doc:meta])* $variant:ident($module:ident::$ty:ident)),* $(,)?) => {
+        $(pub mod $module;)*
+        $(pub use $module::$ty;)*
 
-    /// Density of `sample` producing `wi` (zero for Dirac lobes).
-    pub fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
-        match self {
-            Self::Diffuse(b) => b.pdf(wo, wi),
-            Self::Conductor(_) => 0.0,
-            Self::RoughConductor(b) => b.pdf(wo, wi),
-            Self::TwoSided(b) => b.pdf(uv, wo, wi),
-            Self::Plastic(b) => b.pdf(wo, wi),
-            Self::Blend(b) => b.pdf(uv, wo, wi),
-            Self::RoughPlastic(b) => b.pdf(wo, wi),
+        /// Every BSDF (enum dispatch).
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum Bsdf {
+            $($(#[$doc])* $variant($ty)),*
         }
-    }
 
-    /// Draws `wi` given `wo`; `None` when the draw fails (e.g. below the horizon).
-    pub fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
-        match self {
-            Self::Diffuse(b) => b.sample(uv, wo, u2),
-            Self::Conductor(b) => b.sample(uv, wo),
-            Self::RoughConductor(b) => b.sample(uv, wo, u2),
-            Self::TwoSided(b) => b.sample(uv, wo, u1, u2),
-            Self::Plastic(b) => b.sample(uv, wo, u1, u2),
-            Self::Blend(b) => b.sample(uv, wo, u1, u2),
-            Self::RoughPlastic(b) => b.sample(uv, wo, u1, u2),
-        }
-    }
+        /// Every BSDF's plugin name.
+        pub const BSDF_TYPES: &[&str] = &[$(<$ty as BsdfPlugin>::NAME),*];
 
-    /// Calls `f(wi, weight)` for every Dirac lobe at `wo`, with the lobe's full weight
-    /// (`∫` of the lobe, e.g. Fresnel × tint for a mirror) — the part of the BSDF that a
-    /// mixture of densities cannot represent and an integrator handles by tracing `wi`.
-    pub fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
-        let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
-        match self {
-            Self::Conductor(b) if wo.z > 0.0 => f(
-                mirror,
-                b.ior.fresnel(wo.z) * b.specular_reflectance.eval(uv),
-            ),
-            Self::Plastic(b) if wo.z > 0.0 => {
-                f(mirror, b.specular_reflectance.eval(uv) * b.fresnel_o(wo.z))
-            }
-            Self::TwoSided(b) => {
-                if wo.z >= 0.0 {
-                    b.front.delta_lobes(uv, wo, f)
-                } else {
-                    let flip = |v: Vec3| Vec3::new(v.x, v.y, -v.z);
-                    b.back
-                        .delta_lobes(uv, flip(wo), &mut |wi, w| f(flip(wi), w))
+        impl Bsdf {
+            /// `f(wo, wi) · |cos θ_wi|` (zero for Dirac lobes).
+            pub fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+                match self {
+                    $(Self::$variant(b) => b.eval(uv, wo, wi),)*
                 }
             }
-            Self::Blend(b) => {
-                let w = b.weight_at(uv);
-                b.b0.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * (1.0 - w)));
-                b.b1.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * w));
+
+            /// Density of `sample` producing `wi` (zero for Dirac lobes).
+            pub fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+                match self {
+                    $(Self::$variant(b) => b.pdf(uv, wo, wi),)*
+                }
             }
-            _ => {}
-        }
-    }
 
-    /// True when every lobe is a Dirac delta (no density to combine in a mixture).
-    pub fn is_delta(&self) -> bool {
-        match self {
-            Self::Conductor(_) => true,
-            Self::Diffuse(_)
-            | Self::RoughConductor(_)
-            | Self::Plastic(_)
-            | Self::RoughPlastic(_) => false,
-            Self::TwoSided(b) => b.front.is_delta() && b.back.is_delta(),
-            Self::Blend(b) => b.b0.is_delta() && b.b1.is_delta(),
-        }
-    }
+            /// Draws `wi` given `wo`; `None` when the draw fails (e.g. below the horizon).
+            pub fn sample(
+                &self,
+                uv: [f64; 2],
+                wo: Vec3,
+                u1: f64,
+                u2: [f64; 2],
+            ) -> Option<BsdfSample> {
+                match self {
+                    $(Self::$variant(b) => b.sample(uv, wo, u1, u2),)*
+                }
+            }
 
-    /// Short name (the Mitsuba plugin name).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::Diffuse(_) => "diffuse",
-            Self::Conductor(_) => "conductor",
-            Self::RoughConductor(_) => "roughconductor",
-            Self::TwoSided(_) => "twosided",
-            Self::Plastic(_) => "plastic",
-            Self::Blend(_) => "blendbsdf",
-            Self::RoughPlastic(_) => "roughplastic",
+            /// Calls `f(wi, weight)` for every Dirac lobe at `wo`, with the lobe's full
+            /// weight (`∫` of the lobe, e.g. Fresnel × tint for a mirror) — the part of the
+            /// BSDF that a mixture of densities cannot represent and an integrator handles
+            /// by tracing `wi`.
+            pub fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+                match self {
+                    $(Self::$variant(b) => b.delta_lobes(uv, wo, f),)*
+                }
+            }
+
+            /// True when every lobe is a Dirac delta (no density to combine in a mixture).
+            pub fn is_delta(&self) -> bool {
+                match self {
+                    $(Self::$variant(b) => b.is_delta(),)*
+                }
+            }
+
+            /// The albedo of the diffuse part at `uv` seen from `wo` (zero if none).
+            pub fn diffuse_reflectance(&self, uv: [f64; 2], wo: Vec3) -> Color {
+                match self {
+                    $(Self::$variant(b) => b.diffuse_reflectance(uv, wo),)*
+                }
+            }
+
+            /// Short name (the Mitsuba plugin name).
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(Self::$variant(_) => <$ty as BsdfPlugin>::NAME,)*
+                }
+            }
+
+            /// The BSDF of plugin `kind` from its properties (`None`: no such plugin).
+            pub fn from_props<'a>(
+                kind: &str,
+                l: &mut Loader<'a>,
+                p: &mut Props<'a>,
+            ) -> SceneResult<Option<Self>> {
+                $(if kind == <$ty as BsdfPlugin>::NAME {
+                    return Ok(Some(Self::$variant($ty::from_props(l, p)?)));
+                })*
+                Ok(None)
+            }
         }
-    }
+    };
+}
+
+// The registry: one line per BSDF plugin (its file, its type).
+bsdfs! {
+    /// Lambertian.
+    Diffuse(diffuse::Diffuse),
+    /// Smooth conductor (Dirac reflection).
+    Conductor(conductor::Conductor),
+    /// Rough conductor (microfacet).
+    RoughConductor(roughconductor::RoughConductor),
+    /// Two-sided adapter.
+    TwoSided(twosided::TwoSided),
+    /// Smooth plastic.
+    Plastic(plastic::Plastic),
+    /// Blend of two BSDFs.
+    Blend(blend::Blend),
+    /// Rough plastic.
+    RoughPlastic(roughplastic::RoughPlastic),
 }

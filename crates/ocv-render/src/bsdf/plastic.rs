@@ -24,6 +24,10 @@ use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// Smooth plastic.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,22 +92,31 @@ impl Plastic {
         let f_i = fresnel::dielectric(cos_i, self.eta);
         r * (FRAC_1_PI * cos_i * (1.0 - f_o) * (1.0 - f_i) / (self.eta * self.eta))
     }
+}
 
-    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+impl BsdfPlugin for Plastic {
+    const NAME: &'static str = "plastic";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let c = Coating::from_props(l, p)?;
+        Ok(Self::new(c.diffuse, c.specular, c.eta, c.nonlinear))
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
         self.diffuse(uv, fresnel::dielectric(wo.z, self.eta), wi.z)
     }
 
-    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
         (1.0 - self.prob_specular(fresnel::dielectric(wo.z, self.eta))) * cosine_hemisphere_pdf(wi)
     }
 
-    pub(crate) fn sample(
+    fn sample(
         &self,
         uv: [f64; 2],
         wo: Vec3,
@@ -129,5 +142,38 @@ impl Plastic {
             (1.0 - ps) * cosine_hemisphere_pdf(wi),
             self.diffuse(uv, f_o, wi.z),
         )
+    }
+
+    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+        if wo.z > 0.0 {
+            let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
+            f(mirror, self.specular_reflectance.eval(uv) * self.fresnel_o(wo.z));
+        }
+    }
+
+    fn diffuse_reflectance(&self, uv: [f64; 2], _wo: Vec3) -> Color {
+        self.diffuse_reflectance.eval(uv)
+    }
+}
+
+/// Parameters shared by the plastic BSDFs.
+pub(crate) struct Coating {
+    pub(crate) eta: f64,
+    pub(crate) diffuse: Texture,
+    pub(crate) specular: Texture,
+    pub(crate) nonlinear: bool,
+}
+
+impl Coating {
+    /// The parameters of a dielectric coating over a diffuse base (`plastic`, `roughplastic`).
+    pub(crate) fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let int_ior = super::fresnel::ior_value(p, "int_ior", 1.49)?;
+        let ext_ior = super::fresnel::ior_value(p, "ext_ior", 1.000_277)?;
+        Ok(Self {
+            eta: int_ior / ext_ior,
+            diffuse: l.texture(p, "diffuse_reflectance", Color::splat(0.5))?,
+            specular: l.texture(p, "specular_reflectance", Color::ONE)?,
+            nonlinear: p.bool("nonlinear", false)?,
+        })
     }
 }

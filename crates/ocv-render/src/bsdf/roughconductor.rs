@@ -20,6 +20,10 @@ use super::microfacet::Microfacet;
 use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// Rough conductor.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,8 +36,19 @@ pub struct RoughConductor {
     pub specular_reflectance: Texture,
 }
 
-impl RoughConductor {
-    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+impl BsdfPlugin for RoughConductor {
+    const NAME: &'static str = "roughconductor";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let distribution = Microfacet::from_props(p, true)?;
+        Ok(Self {
+            distribution,
+            ior: Ior::from_props(p)?,
+            specular_reflectance: l.texture(p, "specular_reflectance", Color::ONE)?,
+        })
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
@@ -47,7 +62,7 @@ impl RoughConductor {
         f * (d * g / (4.0 * wo.z))
     }
 
-    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
@@ -60,7 +75,7 @@ impl RoughConductor {
         }
     }
 
-    pub(crate) fn sample(&self, uv: [f64; 2], wo: Vec3, u: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, uv: [f64; 2], wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
@@ -69,6 +84,6 @@ impl RoughConductor {
         if wi.z <= 0.0 || wo.dot(m) <= 0.0 {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(wo, wi), self.eval(uv, wo, wi))
+        super::smooth_sample(wi, self.pdf(uv, wo, wi), self.eval(uv, wo, wi))
     }
 }

@@ -30,6 +30,11 @@ use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;
+use super::plastic::Coating;
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// Resolution of the transmittance table (Mitsuba's `MI_ROUGH_TRANSMITTANCE_RES`).
 const TABLE: usize = 64;
@@ -152,8 +157,24 @@ impl RoughPlastic {
             0.0
         }
     }
+}
 
-    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+impl BsdfPlugin for RoughPlastic {
+    const NAME: &'static str = "roughplastic";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let distribution = Microfacet::from_props(p, false)?;
+        let c = Coating::from_props(l, p)?;
+        Ok(Self::new(
+            distribution,
+            c.diffuse,
+            c.specular,
+            c.eta,
+            c.nonlinear,
+        ))
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
@@ -178,7 +199,7 @@ impl RoughPlastic {
         spec + r * (FRAC_1_PI * wi.z * self.t(wo.z) * self.t(wi.z) / (self.eta * self.eta))
     }
 
-    pub(crate) fn pdf(&self, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
@@ -194,7 +215,7 @@ impl RoughPlastic {
         }
     }
 
-    pub(crate) fn sample(
+    fn sample(
         &self,
         uv: [f64; 2],
         wo: Vec3,
@@ -213,6 +234,10 @@ impl RoughPlastic {
         if wi.z <= 0.0 {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(wo, wi), self.eval(uv, wo, wi))
+        super::smooth_sample(wi, self.pdf(uv, wo, wi), self.eval(uv, wo, wi))
+    }
+
+    fn diffuse_reflectance(&self, uv: [f64; 2], _wo: Vec3) -> Color {
+        self.diffuse_reflectance.eval(uv)
     }
 }

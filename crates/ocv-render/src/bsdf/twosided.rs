@@ -9,6 +9,10 @@
 
 use super::{Bsdf, BsdfSample};
 use crate::math::{Color, Vec3};
+use super::BsdfPlugin;
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
 
 /// Two-sided adapter.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,8 +27,32 @@ fn flip(v: Vec3) -> Vec3 {
     Vec3::new(v.x, v.y, -v.z)
 }
 
-impl TwoSided {
-    pub(crate) fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+impl BsdfPlugin for TwoSided {
+    const NAME: &'static str = "twosided";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let children = p.objects(&["bsdf"]);
+        let inner: Vec<Bsdf> = children
+            .iter()
+            .map(|c| l.nested_bsdf(c))
+            .collect::<SceneResult<_>>()?;
+        match inner.len() {
+            1 => Ok(Self {
+                front: Box::new(inner[0].clone()),
+                back: Box::new(inner[0].clone()),
+            }),
+            2 => Ok(Self {
+                front: Box::new(inner[0].clone()),
+                back: Box::new(inner[1].clone()),
+            }),
+            k => Err(SceneError::at(
+                &p.node().loc,
+                format!("twosided needs 1 or 2 nested BSDFs, got {k}"),
+            )),
+        }
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
         if wo.z >= 0.0 {
             self.front.eval(uv, wo, wi)
         } else {
@@ -32,7 +60,7 @@ impl TwoSided {
         }
     }
 
-    pub(crate) fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
         if wo.z >= 0.0 {
             self.front.pdf(uv, wo, wi)
         } else {
@@ -40,7 +68,7 @@ impl TwoSided {
         }
     }
 
-    pub(crate) fn sample(
+    fn sample(
         &self,
         uv: [f64; 2],
         wo: Vec3,
@@ -54,6 +82,27 @@ impl TwoSided {
                 wi: flip(s.wi),
                 ..s
             })
+        }
+    }
+
+    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+        if wo.z >= 0.0 {
+            self.front.delta_lobes(uv, wo, f)
+        } else {
+            self.back
+                .delta_lobes(uv, flip(wo), &mut |wi, w| f(flip(wi), w))
+        }
+    }
+
+    fn is_delta(&self) -> bool {
+        self.front.is_delta() && self.back.is_delta()
+    }
+
+    fn diffuse_reflectance(&self, uv: [f64; 2], wo: Vec3) -> Color {
+        if wo.z >= 0.0 {
+            self.front.diffuse_reflectance(uv, wo)
+        } else {
+            self.back.diffuse_reflectance(uv, flip(wo))
         }
     }
 }

@@ -10,7 +10,6 @@
 
 use std::f64::consts::PI;
 
-use crate::bsdf::Bsdf;
 use crate::emitter::Emitter;
 use crate::math::{Color, Ray, Vec3};
 use crate::scene::Scene;
@@ -18,27 +17,6 @@ use crate::shape::Geometry;
 
 /// Segments of the polygons standing in for circles.
 const CIRCLE: usize = 1024;
-
-/// The diffuse albedo the correlated function uses (zero for BSDFs without a diffuse part).
-pub fn diffuse_albedo(bsdf: &Bsdf, uv: [f64; 2], wo: Vec3) -> Color {
-    match bsdf {
-        Bsdf::Diffuse(d) => d.reflectance.eval(uv),
-        Bsdf::Plastic(p) => p.diffuse_reflectance.eval(uv),
-        Bsdf::RoughPlastic(p) => p.diffuse_reflectance.eval(uv),
-        Bsdf::TwoSided(t) => {
-            if wo.z >= 0.0 {
-                diffuse_albedo(&t.front, uv, wo)
-            } else {
-                diffuse_albedo(&t.back, uv, Vec3::new(wo.x, wo.y, -wo.z))
-            }
-        }
-        Bsdf::Blend(b) => {
-            let w = b.weight_at(uv);
-            diffuse_albedo(&b.b0, uv, wo) * (1.0 - w) + diffuse_albedo(&b.b1, uv, wo) * w
-        }
-        Bsdf::Conductor(_) | Bsdf::RoughConductor(_) => Color::ZERO,
-    }
-}
 
 /// `∫ max(0, n·ω) dω` over the solid angle of the polygon `verts` (world space) seen from
 /// `p`, the part below the tangent plane clipped away.

@@ -16,9 +16,11 @@
 //! <integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>
 //! ```
 
+use super::IntegratorPlugin;
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
-use crate::scene::Scene;
+use crate::scene::props::Props;
+use crate::scene::{Scene, SceneResult};
 
 /// Settings of `direct`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,6 +31,24 @@ pub struct DirectSettings {
     pub bsdf_samples: u32,
     /// Do not show emitters seen directly by the camera.
     pub hide_emitters: bool,
+}
+
+impl IntegratorPlugin for DirectSettings {
+    const NAME: &'static str = "direct";
+
+    fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
+        let shading = p.int("shading_samples", 1, 0, 1 << 16)? as u32;
+        Ok(Self {
+            emitter_samples: p.int("emitter_samples", i64::from(shading), 0, 1 << 16)? as u32,
+            bsdf_samples: p.int("bsdf_samples", i64::from(shading), 0, 1 << 16)? as u32,
+            hide_emitters: p.bool("hide_emitters", false)?,
+        })
+    }
+
+    #[inline]
+    fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler, _aov: &mut [f64]) -> Color {
+        li(self, scene, ray, sampler)
+    }
 }
 
 impl Default for DirectSettings {

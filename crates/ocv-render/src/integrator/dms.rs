@@ -6,7 +6,7 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `estimator` | `bsdf`, `light`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis`, `cs` | `ocv` |
+//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis`, `cs` | `ocv` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
 //! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
@@ -21,9 +21,10 @@
 //! - Every sample carries the exact density of every component: the BSDF's `pdf`, and for
 //!   each light component [`Scene::emitter_pdf`] — occlusion-independent, summing every
 //!   crossing of the light's shape.
-//! - `bsdf` puts every sample on the BSDF component (single-technique IS); `light` every
-//!   sample on the lights (balance heuristic among them); `cs` samples the BSDF only, with
-//!   the correlated function of [`super::control`] (exact integral per shading point).
+//! - The one-technique estimators (`single`, `cs`) put every sample on the BSDF component
+//!   (`single`: BSDF sampling alone; `cs`: with the correlated function of
+//!   [`super::control`], exact integral per shading point). Light sampling alone is `mis`
+//!   with `bsdf_weight` 0.
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
 //!   followed once with their full weight; point lights are added by one shadow ray each;
 //!   a BSDF's draw of a Dirac lobe counts as a null sample of the BSDF component.
@@ -39,68 +40,25 @@
 
 use std::cell::RefCell;
 
-use ocv_estimators::{Estimator, EstimatorKind, MixtureLayout, OcvOptions, Sample};
+use ocv_estimators::{
+    Draws, Estimator, EstimatorInfo, EstimatorKind, EstimatorOptions, MixtureLayout, OcvOptions,
+    Sample,
+};
 
+use super::IntegratorPlugin;
 use crate::emitter::Emitter;
 use crate::math::{Color, Ray, Vec3};
 use crate::sampler::PixelSampler;
 use crate::sampling::sample_discrete;
+use crate::scene::props::Props;
 use crate::scene::{Interaction, Scene};
-
-/// Estimators of `dms`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DmsEstimator {
-    /// BSDF sampling only.
-    Bsdf,
-    /// Light sampling only.
-    Light,
-    /// Balance-heuristic MIS (the DMS estimator).
-    Mis,
-    /// Power-heuristic MIS.
-    Power,
-    /// Optimizing control variates.
-    Ocv,
-    /// Cross-fitted (unbiased) OCV.
-    OcvUnbiased,
-    /// Optimal MIS (Kondapaneni et al. 2019).
-    Omis,
-    /// Correlated sampling (Szécsi et al. 2004): BSDF sampling with the unoccluded lights
-    /// through the diffuse part of the BSDF as correlated function ([`super::control`]).
-    Cs,
-}
-
-impl DmsEstimator {
-    /// Every estimator with its name.
-    pub const ALL: [(&'static str, Self); 8] = [
-        ("bsdf", Self::Bsdf),
-        ("light", Self::Light),
-        ("mis", Self::Mis),
-        ("power", Self::Power),
-        ("ocv", Self::Ocv),
-        ("ocv-unbiased", Self::OcvUnbiased),
-        ("omis", Self::Omis),
-        ("cs", Self::Cs),
-    ];
-
-    /// The estimator called `name`.
-    pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, e)| *e)
-    }
-
-    /// Its name.
-    pub fn name(&self) -> &'static str {
-        Self::ALL
-            .iter()
-            .find(|(_, e)| e == self)
-            .map_or("?", |(n, _)| n)
-    }
-}
+use crate::scene::{SceneError, SceneResult};
 
 /// Settings of `dms`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DmsSettings {
-    /// The estimator.
-    pub estimator: DmsEstimator,
+    /// The estimator (any entry of the estimator registry).
+    pub estimator: &'static EstimatorInfo,
     /// Samples per estimate.
     pub spe: u32,
     /// Mixture weight of the BSDF component.
@@ -131,6 +89,88 @@ pub struct Plan {
     /// Unique per prepared plan: the per-thread estimator is rebuilt when it changes (a
     /// plan re-prepared in place, e.g. with another estimator, may keep its address).
     pub id: u64,
+}
+
+impl IntegratorPlugin for DmsSettings {
+    const NAME: &'static str = "dms";
+
+    fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
+        let estimator = match p.string("estimator")? {
+            None => ocv_estimators::registry::find("ocv").ok_or_else(|| {
+                SceneError::at(&p.node().loc, "the estimator registry has no \"ocv\"")
+            })?,
+            Some((name, node)) => ocv_estimators::registry::find(&name).ok_or_else(|| {
+                SceneError::at(
+                    node.attr("value").map_or(&node.loc, |a| &a.loc),
+                    format!("unknown estimator \"{name}\""),
+                )
+                .hint(format!(
+                    "choose one of: {} (light sampling alone: mis with bsdf_weight 0)",
+                    ocv_estimators::registry::names()
+                ))
+            })?,
+        };
+        let bsdf_weight = p.float("bsdf_weight", 0.5)?;
+        if !(0.0..=1.0).contains(&bsdf_weight) {
+            return Err(SceneError::at(
+                &p.node().loc,
+                format!("bsdf_weight must be in [0, 1], got {bsdf_weight}"),
+            ));
+        }
+        let lambda = p.float("lambda", 1.0)?;
+        if lambda < 0.0 {
+            return Err(SceneError::at(
+                &p.node().loc,
+                format!("lambda must be >= 0, got {lambda}"),
+            ));
+        }
+        let light_weights = match p.string("light_weights")? {
+            None => None,
+            Some((text, node)) => {
+                let loc = node.attr("value").map_or(&node.loc, |a| &a.loc);
+                let ws = text
+                    .split(|c: char| c == ',' || c.is_whitespace())
+                    .filter(|t| !t.is_empty())
+                    .map(|t| t.parse::<f64>().ok().filter(|w| w.is_finite() && *w >= 0.0))
+                    .collect::<Option<Vec<f64>>>()
+                    .ok_or_else(|| {
+                        SceneError::at(
+                            loc,
+                            format!(
+                                "light_weights \"{text}\" must be numbers >= 0, e.g. \"1, 2, 1\""
+                            ),
+                        )
+                    })?;
+                Some(ws)
+            }
+        };
+        Ok(Self {
+            estimator,
+            spe: p.int("spe", 64, 1, 1 << 16)? as u32,
+            bsdf_weight,
+            light_weights,
+            ocv: OcvOptions {
+                lambda,
+                penalise_intercept: p.bool("penalise_intercept", false)?,
+            },
+            max_components: p.int("max_components", 8, 2, MAX_COMPONENTS as i64)? as usize,
+            hide_emitters: p.bool("hide_emitters", false)?,
+            plan: None,
+        })
+    }
+
+    fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
+        self.prepare_for(&scene.geometry, &scene.emitters)
+    }
+
+    #[inline]
+    fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler, aov: &mut [f64]) -> Color {
+        li(self, scene, ray, sampler, aov)
+    }
+
+    fn aov_names(&self) -> Vec<String> {
+        self.aov_names()
+    }
 }
 
 /// Source of [`Plan::id`]s.
@@ -196,7 +236,7 @@ fn group_lights(mut lights: Vec<(usize, Vec3)>, k: usize, out: &mut Vec<Vec<usiz
 
 impl DmsSettings {
     /// Derives the light components and the layout from the scene's emitters.
-    pub fn prepare(
+    pub fn prepare_for(
         &mut self,
         geometry: &[crate::shape::Geometry],
         emitters: &[Emitter],
@@ -291,35 +331,19 @@ impl DmsSettings {
                 }
             }
         }
-        match self.estimator {
-            DmsEstimator::Bsdf | DmsEstimator::Cs => {
-                weights.iter_mut().for_each(|w| *w = 0.0);
-                weights[0] = 1.0;
-            }
-            DmsEstimator::Light if !groups.is_empty() => {
-                weights[0] = 0.0;
-                for w in weights.iter_mut().skip(1) {
-                    *w = 1.0 / groups.len() as f64;
-                }
-            }
-            _ => {}
+        // One-technique estimators (`single`, `cs`) get every sample on the BSDF.
+        if self.estimator.draws == Draws::One {
+            weights.iter_mut().for_each(|w| *w = 0.0);
+            weights[0] = 1.0;
         }
         let layout =
             MixtureLayout::new(&weights, self.spe as usize).map_err(|e| format!("dms: {e}"))?;
-        let kind = match self.estimator {
-            DmsEstimator::Bsdf => EstimatorKind::Single { technique: 0 },
-            DmsEstimator::Light | DmsEstimator::Mis => EstimatorKind::Balance,
-            DmsEstimator::Power => EstimatorKind::Power,
-            DmsEstimator::Ocv => EstimatorKind::Ocv(self.ocv),
-            DmsEstimator::OcvUnbiased => EstimatorKind::OcvCrossFit(self.ocv),
-            DmsEstimator::Omis => EstimatorKind::OptimalMis,
-            DmsEstimator::Cs => EstimatorKind::Correlated {
-                technique: 0,
-                integral: [0.0; 3],
-            },
-        };
+        let kind = self.estimator.make(&EstimatorOptions {
+            ocv: self.ocv,
+            technique: 0,
+        });
         Estimator::new(kind, &layout)
-            .map_err(|e| format!("dms with estimator {}: {e}", self.estimator.name()))?;
+            .map_err(|e| format!("dms with estimator {}: {e}", self.estimator.name))?;
         self.plan = Some(Plan {
             groups,
             point_lights,
@@ -368,25 +392,26 @@ impl DmsSettings {
                 format!("light{}", j - 1)
             }
         };
+        let Some(fit) = self.estimator.fit else {
+            return Vec::new();
+        };
         let active: Vec<usize> = plan.layout.active().collect();
-        match plan.kind {
-            EstimatorKind::Ocv(_) => std::iter::once("ocv_b0".to_string())
-                .chain(
-                    active[..active.len().saturating_sub(1)]
-                        .iter()
-                        .map(|&j| format!("ocv_beta_{}", name(j))),
-                )
-                .collect(),
-            EstimatorKind::OcvCrossFit(_) => active[..active.len().saturating_sub(1)]
-                .iter()
-                .map(|&j| format!("ocv_beta_{}", name(j)))
-                .collect(),
-            EstimatorKind::OptimalMis => active
-                .iter()
-                .map(|&j| format!("omis_alpha_{}", name(j)))
-                .collect(),
-            _ => Vec::new(),
-        }
+        let coefficients = if fit.last {
+            &active[..]
+        } else {
+            &active[..active.len().saturating_sub(1)]
+        };
+        let intercept = fit
+            .intercept
+            .then(|| format!("{}_b0", fit.prefix))
+            .into_iter();
+        intercept
+            .chain(
+                coefficients
+                    .iter()
+                    .map(|&j| format!("{}_{}_{}", fit.prefix, fit.symbol, name(j))),
+            )
+            .collect()
     }
 }
 
@@ -438,9 +463,9 @@ pub fn li(
         }
         let (_, est) = cell.as_mut()?;
         // Correlated sampling: the correlated function's integral at this shading point.
-        let control = matches!(plan.kind, EstimatorKind::Correlated { .. });
+        let control = s.estimator.needs_control;
         let rho = if control {
-            super::control::diffuse_albedo(bsdf, uv, wo) * std::f64::consts::FRAC_1_PI
+            bsdf.diffuse_reflectance(uv, wo) * std::f64::consts::FRAC_1_PI
         } else {
             Color::ZERO
         };

@@ -1,7 +1,12 @@
 //! Integrators: compute the radiance arriving along a camera ray.
 //!
-//! One integrator = one file plus one variant of [`IntegratorSpec`] and one line in
-//! [`crate::scene::load`]'s integrator registry.
+//! One integrator = one file (its settings type implementing [`IntegratorPlugin`]: its
+//! parameter table, `from_props`, `li`) plus one line in the `integrators!` registry below,
+//! which generates the [`Integrator`] enum (enum dispatch per camera sample), its plugin
+//! names ([`INTEGRATOR_TYPES`]) and its construction from XML. The scene does not own an
+//! integrator: [`Integrator::from_scene`] builds the one its file names, and
+//! [`Integrator::build`] any other, both prepared for that scene (as Mitsuba's
+//! `mi.render(scene, integrator=...)`).
 
 pub mod control;
 pub mod direct;
@@ -9,11 +14,12 @@ pub mod dms;
 
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
-use crate::scene::Interaction;
-use crate::scene::Scene;
+use crate::scene::props::Props;
+use crate::scene::xml::{Attr, Node};
+use crate::scene::{Interaction, Scene, SceneError, SceneResult};
 
 pub use direct::DirectSettings;
-pub use dms::{DmsEstimator, DmsSettings};
+pub use dms::DmsSettings;
 
 /// The first hit of a camera ray and the emitted radiance seen there (unless emitters are
 /// hidden); `Err` with the environment's radiance (or black) when the ray leaves the scene.
@@ -35,70 +41,162 @@ pub fn camera_hit(
     Ok((si, emitted))
 }
 
-/// A configured integrator.
-#[derive(Debug, Clone, PartialEq)]
-#[allow(
-    clippy::large_enum_variant,
-    reason = "one per scene, matched once per camera sample: boxing would add a pointer chase"
-)]
-pub enum IntegratorSpec {
+/// What every integrator plugin provides.
+pub trait IntegratorPlugin: Sized {
+    /// The Mitsuba plugin name (`type="..."`).
+    const NAME: &'static str;
+    /// Reads the plugin's parameters (every one it does not read is an error).
+    fn from_props(p: &mut Props<'_>) -> SceneResult<Self>;
+    /// Derives what it needs from the scene it will render (e.g. light groups).
+    fn prepare(&mut self, _scene: &Scene) -> Result<(), String> {
+        Ok(())
+    }
+    /// Radiance along `ray`, writing one value per AOV into `aov` when it is not empty
+    /// (entries stay NaN for samples without one, e.g. a ray that leaves the scene).
+    fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler, aov: &mut [f64]) -> Color;
+    /// Names of its auxiliary per-pixel outputs (AOVs).
+    fn aov_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+}
+
+macro_rules! integrators {
+    ($($(#[$doc:meta])* $variant:ident($settings:ty)),* $(,)?) => {
+        /// A configured integrator, prepared for one scene.
+        #[derive(Debug, Clone, PartialEq)]
+        #[allow(
+            clippy::large_enum_variant,
+            reason = "one per render, matched once per camera sample: boxing would add a pointer chase"
+        )]
+        pub enum Integrator {
+            $($(#[$doc])* $variant($settings)),*
+        }
+
+        /// Every integrator's plugin name.
+        pub const INTEGRATOR_TYPES: &[&str] = &[$(<$settings as IntegratorPlugin>::NAME),*];
+
+        impl Integrator {
+            /// Radiance along `ray`, also writing one value per AOV into `aov` when it is
+            /// not empty.
+            #[inline]
+            pub fn li_aov(
+                &self,
+                scene: &Scene,
+                ray: &Ray,
+                sampler: &mut PixelSampler,
+                aov: &mut [f64],
+            ) -> Color {
+                match self {
+                    $(Self::$variant(s) => s.li(scene, ray, sampler, aov),)*
+                }
+            }
+
+            /// Names of the auxiliary per-pixel outputs of [`li_aov`](Self::li_aov).
+            pub fn aov_names(&self) -> Vec<String> {
+                match self {
+                    $(Self::$variant(s) => s.aov_names(),)*
+                }
+            }
+
+            /// Plugin name.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(Self::$variant(_) => <$settings as IntegratorPlugin>::NAME,)*
+                }
+            }
+
+            fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
+                match self {
+                    $(Self::$variant(s) => s.prepare(scene),)*
+                }
+            }
+
+            fn parse(kind: &str, p: &mut Props<'_>) -> SceneResult<Option<Self>> {
+                $(if kind == <$settings as IntegratorPlugin>::NAME {
+                    return Ok(Some(Self::$variant(<$settings>::from_props(p)?)));
+                })*
+                Ok(None)
+            }
+        }
+    };
+}
+
+integrators! {
     /// Mitsuba's `direct`.
     Direct(DirectSettings),
     /// The paper's deterministic-mixture integrator with any estimator.
     Dms(DmsSettings),
 }
 
-impl IntegratorSpec {
+impl Integrator {
     /// Radiance along `ray`.
     #[inline]
     pub fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
-        match self {
-            Self::Direct(s) => direct::li(s, scene, ray, sampler),
-            Self::Dms(s) => dms::li(s, scene, ray, sampler, &mut []),
+        self.li_aov(scene, ray, sampler, &mut [])
+    }
+
+    /// The integrator `<integrator>` element `n` describes, prepared for `scene`; errors
+    /// point into the file.
+    pub fn from_node(n: &Node, scene: &Scene) -> SceneResult<Self> {
+        let t = n.required("type")?;
+        let mut p = Props::new(n)?;
+        let mut integrator = Self::parse(&t.value, &mut p)?.ok_or_else(|| {
+            SceneError::at(&t.loc, format!("unknown integrator type \"{}\"", t.value)).hint(
+                format!(
+                    "supported integrators: {}; override the scene's with --integrator TYPE",
+                    INTEGRATOR_TYPES.join(", ")
+                ),
+            )
+        })?;
+        p.finish()?;
+        integrator
+            .prepare(scene)
+            .map_err(|e| SceneError::at(&n.loc, e))?;
+        Ok(integrator)
+    }
+
+    /// The integrator the scene's file names (or the command line's `--integrator`, which
+    /// replaced it at load time), prepared for `scene`; Mitsuba's default, `direct`, when
+    /// there is none.
+    pub fn from_scene(scene: &Scene) -> SceneResult<Self> {
+        match &scene.integrator_node {
+            Some(n) => Self::from_node(n, scene),
+            None => Ok(Self::Direct(DirectSettings::default())),
         }
     }
 
-    /// Names of the auxiliary per-pixel outputs (AOVs) of [`li_aov`](Self::li_aov).
-    pub fn aov_names(&self) -> Vec<String> {
-        match self {
-            Self::Direct(_) => Vec::new(),
-            Self::Dms(s) => s.aov_names(),
-        }
+    /// An integrator of plugin `kind` with `params` (name, value; the value is parsed as
+    /// the parameter's type), prepared for `scene`: what `--integrator kind --param k=v`
+    /// builds, without reloading anything.
+    pub fn build(scene: &Scene, kind: &str, params: &[(String, String)]) -> SceneResult<Self> {
+        Self::from_node(&synthetic_node(&scene.root_loc, kind, params), scene)
     }
+}
 
-    /// Radiance along `ray`, also writing one value per AOV into `aov` (entries stay NaN
-    /// for samples without one, e.g. a camera ray that leaves the scene).
-    #[inline]
-    pub fn li_aov(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        sampler: &mut PixelSampler,
-        aov: &mut [f64],
-    ) -> Color {
-        match self {
-            Self::Direct(s) => direct::li(s, scene, ray, sampler),
-            Self::Dms(s) => dms::li(s, scene, ray, sampler, aov),
-        }
-    }
-
-    /// Plugin name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::Direct(_) => "direct",
-            Self::Dms(_) => "dms",
-        }
-    }
-
-    /// Derives what the integrator needs from the loaded scene.
-    pub fn prepare(
-        &mut self,
-        geometry: &[crate::shape::Geometry],
-        emitters: &[crate::emitter::Emitter],
-    ) -> Result<(), String> {
-        match self {
-            Self::Direct(_) => Ok(()),
-            Self::Dms(s) => s.prepare(geometry, emitters),
-        }
+/// An `<integrator>` element made from a type name and `name=value` parameters (the values
+/// are typed by the plugin that reads them), located at `loc`.
+pub fn synthetic_node(
+    loc: &crate::scene::source::Loc,
+    kind: &str,
+    params: &[(String, String)],
+) -> Node {
+    let attr = |name: &str, value: &str| Attr {
+        name: name.into(),
+        value: value.into(),
+        loc: loc.clone(),
+    };
+    Node {
+        tag: "integrator".into(),
+        attrs: vec![attr("type", kind)],
+        children: params
+            .iter()
+            .map(|(k, v)| Node {
+                tag: "cli".into(),
+                attrs: vec![attr("name", k), attr("value", v)],
+                children: Vec::new(),
+                loc: loc.clone(),
+            })
+            .collect(),
+        loc: loc.clone(),
     }
 }

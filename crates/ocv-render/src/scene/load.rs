@@ -9,25 +9,20 @@ use std::path::Path;
 use super::props::{transform_of, Props};
 use super::resolve::{resolve, Params};
 use super::source::{SceneError, SceneResult};
-use super::xml::{parse_file, parse_str, Attr, Node};
+use super::xml::{parse_file, parse_str, Node};
 use super::{Scene, ShapeInfo};
 use crate::accel::ObvhsBvh;
 use crate::bitmap::{Bitmap, FilterType, WrapMode};
-use crate::bsdf::conductor::Ior;
-use crate::bsdf::microfacet::{Kind, Microfacet};
-use crate::bsdf::{
-    Blend, Bsdf, Conductor, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided,
-};
+use crate::bsdf::{Bsdf, Diffuse, BSDF_TYPES};
 use crate::camera::{FovAxis, Perspective};
 use crate::emitter::{AreaLight, ConstantLight, Emitter, PointLight};
 use crate::film::{FilmSpec, Filter};
-use crate::integrator::{DirectSettings, DmsEstimator, DmsSettings, IntegratorSpec};
+use crate::integrator::{synthetic_node, Integrator};
 use crate::math::{Color, Transform, Vec3};
 use crate::sampler::{SamplerKind, SamplerSpec};
 use crate::shape::mesh::{Mesh, MeshData};
 use crate::shape::{obj, ply, primitives, Disk, Geometry, Sphere};
 use crate::texture::Texture;
-use ocv_estimators::OcvOptions;
 
 /// What the command line adds to or overrides in a scene.
 #[derive(Debug, Clone, Default)]
@@ -133,23 +128,10 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
     if let Some(f) = opts.filter {
         film.filter = f;
     }
-    let mut integrator_loc = root.loc.clone();
-    let mut integrator = match &opts.integrator {
-        Some((kind, params)) => {
-            let synthetic = cli_node(&root, kind, params);
-            integrator_of(&synthetic)?
-        }
-        None => match integrator {
-            Some(n) => {
-                integrator_loc = n.loc.clone();
-                integrator_of(n)?
-            }
-            None => IntegratorSpec::Direct(DirectSettings::default()),
-        },
+    let integrator_node = match &opts.integrator {
+        Some((kind, params)) => Some(synthetic_node(&root.loc, kind, params)),
+        None => integrator.cloned(),
     };
-    integrator
-        .prepare(&l.geometry, &l.emitters)
-        .map_err(|e| SceneError::at(&integrator_loc, e))?;
     let accel: Box<dyn crate::accel::Intersector> = match opts.accel {
         AccelKind::Obvhs => Box::new(ObvhsBvh::build(&l.geometry)),
         #[cfg(feature = "embree")]
@@ -161,7 +143,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
             ))
         }
     };
-    Ok(Scene {
+    let scene = Scene {
         path: path.to_path_buf(),
         geometry: l.geometry,
         shapes: l.shapes,
@@ -171,34 +153,15 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         camera,
         film,
         sampler,
-        integrator,
+        integrator_node,
+        root_loc: root.loc.clone(),
         accel,
         content_hash,
-    })
-}
-
-/// An `<integrator>` node made from the command line, located at the scene root.
-fn cli_node(root: &Node, kind: &str, params: &[(String, String)]) -> Node {
-    let loc = root.loc.clone();
-    let attr = |name: &str, value: &str| Attr {
-        name: name.into(),
-        value: value.into(),
-        loc: loc.clone(),
     };
-    Node {
-        tag: "integrator".into(),
-        attrs: vec![attr("type", kind)],
-        children: params
-            .iter()
-            .map(|(k, v)| Node {
-                tag: "cli".into(),
-                attrs: vec![attr("name", k), attr("value", v)],
-                children: Vec::new(),
-                loc: loc.clone(),
-            })
-            .collect(),
-        loc,
-    }
+    // The integrator is built per render; check its description now, so a bad parameter
+    // is reported at load time with its location.
+    Integrator::from_scene(&scene)?;
+    Ok(scene)
 }
 
 fn collect_ids<'a>(n: &'a Node, ids: &mut HashMap<String, &'a Node>) {
@@ -213,18 +176,8 @@ fn collect_ids<'a>(n: &'a Node, ids: &mut HashMap<String, &'a Node>) {
 }
 
 const SHAPE_TYPES: &[&str] = &["obj", "ply", "rectangle", "cube", "sphere", "disk"];
-const BSDF_TYPES: &[&str] = &[
-    "diffuse",
-    "twosided",
-    "conductor",
-    "roughconductor",
-    "plastic",
-    "blendbsdf",
-    "roughplastic",
-];
 const TEXTURE_TYPES: &[&str] = &["checkerboard", "bitmap"];
 const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
-const INTEGRATOR_TYPES: &[&str] = &["direct", "dms"];
 
 fn known_type<'a>(n: &'a Node, types: &[&str]) -> SceneResult<&'a str> {
     let t = n.required("type")?;
@@ -238,7 +191,9 @@ fn known_type<'a>(n: &'a Node, types: &[&str]) -> SceneResult<&'a str> {
     }
 }
 
-struct Loader<'a> {
+/// The state of one load: what plugins' `from_props` use to read nested objects
+/// (textures, BSDFs) and to follow `<ref>`s.
+pub struct Loader<'a> {
     ids: HashMap<String, &'a Node>,
     bsdf_by_id: HashMap<String, usize>,
     bsdfs: Vec<Bsdf>,
@@ -417,7 +372,7 @@ impl<'a> Loader<'a> {
         if let Some(i) = id.as_ref().and_then(|id| self.bsdf_by_id.get(id)) {
             return Ok(*i);
         }
-        let b = self.bsdf_value(n)?;
+        let b = self.nested_bsdf(n)?;
         self.bsdfs.push(b);
         let i = self.bsdfs.len() - 1;
         if let Some(id) = id {
@@ -426,114 +381,23 @@ impl<'a> Loader<'a> {
         Ok(i)
     }
 
-    fn bsdf_value(&mut self, n: &'a Node) -> SceneResult<Bsdf> {
+    /// A BSDF element (or a `<ref>` to one) made anew, e.g. nested in another BSDF.
+    pub fn nested_bsdf(&mut self, n: &'a Node) -> SceneResult<Bsdf> {
         let n = self.deref(n, "bsdf")?;
         let kind = known_type(n, BSDF_TYPES)?;
         let mut p = Props::new(n)?;
-        let b = match kind {
-            "diffuse" => Bsdf::Diffuse(Diffuse {
-                reflectance: self.texture(&mut p, "reflectance", Color::splat(0.5))?,
-            }),
-            "twosided" => {
-                let children = p.objects(&["bsdf"]);
-                let inner: Vec<Bsdf> = children
-                    .iter()
-                    .map(|c| self.bsdf_value(c))
-                    .collect::<SceneResult<_>>()?;
-                match inner.len() {
-                    1 => Bsdf::TwoSided(TwoSided {
-                        front: Box::new(inner[0].clone()),
-                        back: Box::new(inner[0].clone()),
-                    }),
-                    2 => Bsdf::TwoSided(TwoSided {
-                        front: Box::new(inner[0].clone()),
-                        back: Box::new(inner[1].clone()),
-                    }),
-                    k => {
-                        return Err(SceneError::at(
-                            &n.loc,
-                            format!("twosided needs 1 or 2 nested BSDFs, got {k}"),
-                        ))
-                    }
-                }
-            }
-            "conductor" => Bsdf::Conductor(Conductor {
-                ior: ior(&mut p)?,
-                specular_reflectance: self.texture(&mut p, "specular_reflectance", Color::ONE)?,
-            }),
-            "roughconductor" => {
-                let distribution = microfacet_of(&mut p, true)?;
-                Bsdf::RoughConductor(RoughConductor {
-                    distribution,
-                    ior: ior(&mut p)?,
-                    specular_reflectance: self.texture(
-                        &mut p,
-                        "specular_reflectance",
-                        Color::ONE,
-                    )?,
-                })
-            }
-            "plastic" => {
-                let c = self.coating(&mut p)?;
-                Bsdf::Plastic(Plastic::new(c.diffuse, c.specular, c.eta, c.nonlinear))
-            }
-            "roughplastic" => {
-                let distribution = microfacet_of(&mut p, false)?;
-                let c = self.coating(&mut p)?;
-                Bsdf::RoughPlastic(RoughPlastic::new(
-                    distribution,
-                    c.diffuse,
-                    c.specular,
-                    c.eta,
-                    c.nonlinear,
-                ))
-            }
-            "blendbsdf" => {
-                if !p.has("weight") {
-                    return Err(SceneError::at(
-                        &n.loc,
-                        "blendbsdf needs a \"weight\" (float or texture)",
-                    ));
-                }
-                let weight = self.texture(&mut p, "weight", Color::ZERO)?;
-                let children = p.objects(&["bsdf"]);
-                if children.len() != 2 {
-                    return Err(SceneError::at(
-                        &n.loc,
-                        format!(
-                            "blendbsdf needs exactly 2 nested BSDFs, got {}",
-                            children.len()
-                        ),
-                    ));
-                }
-                let b0 = self.bsdf_value(children[0])?;
-                let b1 = self.bsdf_value(children[1])?;
-                Bsdf::Blend(Blend {
-                    weight,
-                    b0: Box::new(b0),
-                    b1: Box::new(b1),
-                })
-            }
-            _ => unreachable_type(n)?,
-        };
+        let b = Bsdf::from_props(kind, self, &mut p)?.map_or_else(|| unreachable_type(n), Ok)?;
         p.finish()?;
         Ok(b)
     }
 
-    /// The parameters of a dielectric coating over a diffuse base (`plastic`, `roughplastic`).
-    fn coating(&mut self, p: &mut Props<'a>) -> SceneResult<Coating> {
-        let int_ior = ior_value(p, "int_ior", 1.49)?;
-        let ext_ior = ior_value(p, "ext_ior", 1.000_277)?;
-        Ok(Coating {
-            eta: int_ior / ext_ior,
-            diffuse: self.texture(p, "diffuse_reflectance", Color::splat(0.5))?,
-            specular: self.texture(p, "specular_reflectance", Color::ONE)?,
-            nonlinear: p.bool("nonlinear", false)?,
-        })
-    }
-
     /// A colour-valued parameter that may also be a texture (nested or by `<ref name>`).
-    fn texture(&mut self, p: &mut Props<'a>, name: &str, default: Color) -> SceneResult<Texture> {
+    pub fn texture(
+        &mut self,
+        p: &mut Props<'a>,
+        name: &str,
+        default: Color,
+    ) -> SceneResult<Texture> {
         let Some(n) = p.get(name) else {
             return Ok(Texture::Constant(default));
         };
@@ -634,115 +498,6 @@ fn unreachable_type<T>(n: &Node) -> SceneResult<T> {
 
 fn static_name(names: &[&'static str], s: &str) -> &'static str {
     names.iter().find(|n| **n == s).copied().unwrap_or("?")
-}
-
-/// Parameters shared by the plastic BSDFs.
-struct Coating {
-    eta: f64,
-    diffuse: Texture,
-    specular: Texture,
-    nonlinear: bool,
-}
-
-/// A microfacet distribution: `distribution`, `alpha` (or, when `anisotropic`, `alpha_u`
-/// and `alpha_v`), `sample_visible`; alpha clamped to ≥ 1e-4 as in Mitsuba.
-fn microfacet_of(p: &mut Props<'_>, anisotropic: bool) -> SceneResult<Microfacet> {
-    let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
-    let (au, av) = if anisotropic && (p.has("alpha_u") || p.has("alpha_v")) {
-        (p.float_required("alpha_u")?, p.float_required("alpha_v")?)
-    } else {
-        let a = p.float("alpha", 0.1)?;
-        (a, a)
-    };
-    if au < 0.0 || av < 0.0 {
-        return Err(SceneError::at(
-            &p.node().loc,
-            "roughness alpha must be >= 0",
-        ));
-    }
-    Ok(Microfacet {
-        kind: if dist == "ggx" {
-            Kind::Ggx
-        } else {
-            Kind::Beckmann
-        },
-        alpha_u: au.max(1e-4),
-        alpha_v: av.max(1e-4),
-        sample_visible: p.bool("sample_visible", true)?,
-    })
-}
-
-/// An index of refraction given as a number or as one of Mitsuba's material names.
-fn ior_value(p: &mut Props<'_>, name: &str, default: f64) -> SceneResult<f64> {
-    let Some(n) = p.get(name) else {
-        return Ok(default);
-    };
-    let v = n.required("value")?;
-    let value = match n.tag.as_str() {
-        "string" => crate::bsdf::fresnel::NAMED_IOR
-            .iter()
-            .find(|(k, _)| *k == v.value)
-            .map(|(_, x)| *x)
-            .ok_or_else(|| {
-                let names: Vec<&str> = crate::bsdf::fresnel::NAMED_IOR
-                    .iter()
-                    .map(|(k, _)| *k)
-                    .collect();
-                SceneError::at(
-                    &v.loc,
-                    format!("unknown index of refraction \"{}\"", v.value),
-                )
-                .hint(format!("give a number or one of: {}", names.join(", ")))
-            })?,
-        "float" | "integer" | "cli" => v.value.trim().parse::<f64>().map_err(|_| {
-            SceneError::at(&v.loc, format!("\"{}\" is not a number ({name})", v.value))
-        })?,
-        other => {
-            return Err(SceneError::at(
-                &n.loc,
-                format!("{name} is <{other}>, expected <float> or <string>"),
-            ))
-        }
-    };
-    if !(value > 0.0 && value.is_finite()) {
-        return Err(SceneError::at(
-            &v.loc,
-            format!("{name} must be a positive number, got {value}"),
-        ));
-    }
-    Ok(value)
-}
-
-fn ior(p: &mut Props<'_>) -> SceneResult<Ior> {
-    let material = p.string("material")?;
-    let eta = p.color_opt("eta")?;
-    let k = p.color_opt("k")?;
-    match (eta, k, material) {
-        (Some(eta), Some(k), _) => Ok(Ior::Complex { eta, k }),
-        (Some(_), None, _) | (None, Some(_), _) => Err(SceneError::at(
-            &p.node().loc,
-            "give both \"eta\" and \"k\" for a conductor",
-        )),
-        (None, None, None) => Ok(Ior::None),
-        (None, None, Some((m, _))) if m == "none" => Ok(Ior::None),
-        (None, None, Some((m, node))) => match crate::bsdf::presets::conductor(&m) {
-            Some((eta, k)) => Ok(Ior::Complex {
-                eta: Color::from_array(eta),
-                k: Color::from_array(k),
-            }),
-            None => {
-                let names: Vec<&str> = crate::bsdf::presets::CONDUCTORS
-                    .iter()
-                    .map(|(n, _, _)| *n)
-                    .collect();
-                Err(SceneError::at(
-                    node.attr("value").map_or(&node.loc, |a| &a.loc),
-                    format!("unknown conductor material \"{m}\""),
-                )
-                .hint(format!("use \"none\" or one of: {}", names.join(", "))))
-            }
-        },
-    }
 }
 
 fn read_mesh(kind: &str, file: &str, fnode: &Node, flip_tex: bool) -> SceneResult<MeshData> {
@@ -953,85 +708,4 @@ fn sampler_of(n: &Node) -> SceneResult<SamplerSpec> {
         sample_count,
         seed,
     })
-}
-
-fn integrator_of(n: &Node) -> SceneResult<IntegratorSpec> {
-    let kind = known_type(n, INTEGRATOR_TYPES).map_err(|e| {
-        e.hint(format!(
-            "supported integrators: {}; override the scene's with --integrator TYPE",
-            INTEGRATOR_TYPES.join(", ")
-        ))
-    })?;
-    let mut p = Props::new(n)?;
-    let spec = match kind {
-        "direct" => {
-            let shading = p.int("shading_samples", 1, 0, 1 << 16)? as u32;
-            IntegratorSpec::Direct(DirectSettings {
-                emitter_samples: p.int("emitter_samples", i64::from(shading), 0, 1 << 16)? as u32,
-                bsdf_samples: p.int("bsdf_samples", i64::from(shading), 0, 1 << 16)? as u32,
-                hide_emitters: p.bool("hide_emitters", false)?,
-            })
-        }
-        "dms" => {
-            let names: Vec<&str> = DmsEstimator::ALL.iter().map(|(n, _)| *n).collect();
-            let estimator = match p.string("estimator")? {
-                None => DmsEstimator::Ocv,
-                Some((name, node)) => DmsEstimator::parse(&name).ok_or_else(|| {
-                    SceneError::at(
-                        node.attr("value").map_or(&node.loc, |a| &a.loc),
-                        format!("unknown estimator \"{name}\""),
-                    )
-                    .hint(format!("choose one of: {}", names.join(", ")))
-                })?,
-            };
-            let bsdf_weight = p.float("bsdf_weight", 0.5)?;
-            if !(0.0..=1.0).contains(&bsdf_weight) {
-                return Err(SceneError::at(
-                    &n.loc,
-                    format!("bsdf_weight must be in [0, 1], got {bsdf_weight}"),
-                ));
-            }
-            let lambda = p.float("lambda", 1.0)?;
-            if lambda < 0.0 {
-                return Err(SceneError::at(
-                    &n.loc,
-                    format!("lambda must be >= 0, got {lambda}"),
-                ));
-            }
-            let light_weights = match p.string("light_weights")? {
-                None => None,
-                Some((text, node)) => {
-                    let loc = node.attr("value").map_or(&node.loc, |a| &a.loc);
-                    let ws = text
-                        .split(|c: char| c == ',' || c.is_whitespace())
-                        .filter(|t| !t.is_empty())
-                        .map(|t| t.parse::<f64>().ok().filter(|w| w.is_finite() && *w >= 0.0))
-                        .collect::<Option<Vec<f64>>>()
-                        .ok_or_else(|| SceneError::at(loc, format!("light_weights \"{text}\" must be numbers >= 0, e.g. \"1, 2, 1\"")))?;
-                    Some(ws)
-                }
-            };
-            IntegratorSpec::Dms(DmsSettings {
-                estimator,
-                spe: p.int("spe", 64, 1, 1 << 16)? as u32,
-                bsdf_weight,
-                light_weights,
-                ocv: OcvOptions {
-                    lambda,
-                    penalise_intercept: p.bool("penalise_intercept", false)?,
-                },
-                max_components: p.int(
-                    "max_components",
-                    8,
-                    2,
-                    crate::integrator::dms::MAX_COMPONENTS as i64,
-                )? as usize,
-                hide_emitters: p.bool("hide_emitters", false)?,
-                plan: None,
-            })
-        }
-        _ => unreachable_type(n)?,
-    };
-    p.finish()?;
-    Ok(spec)
 }

@@ -17,7 +17,6 @@ use crate::bsdf::Bsdf;
 use crate::camera::Perspective;
 use crate::emitter::Emitter;
 use crate::film::FilmSpec;
-use crate::integrator::IntegratorSpec;
 use crate::math::{Frame, Ray, Vec3};
 use crate::sampler::SamplerSpec;
 use crate::shape::{Geometry, SurfacePoint};
@@ -58,8 +57,12 @@ pub struct Scene {
     pub film: FilmSpec,
     /// Sampler settings.
     pub sampler: SamplerSpec,
-    /// The integrator to render with.
-    pub integrator: IntegratorSpec,
+    /// The scene's `<integrator>` element (or the command line's replacement), which
+    /// [`Integrator::from_scene`](crate::integrator::Integrator::from_scene) builds: the
+    /// scene describes its integrator but does not own one.
+    pub integrator_node: Option<xml::Node>,
+    /// Where the scene's root element is (synthetic elements are located there).
+    pub root_loc: source::Loc,
     /// Ray intersection.
     pub accel: Box<dyn Intersector>,
     /// A hash of what the scene was loaded from: the resolved element tree (defaults,

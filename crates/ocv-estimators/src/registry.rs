@@ -1,0 +1,104 @@
+//! The estimator registry: every estimator of the crate, once. A new estimator is its own
+//! file (an accumulator with its [`EstimatorInfo`] and `build`), its variant of
+//! [`EstimatorKind`], and one line in the `registry!` list below; the per-sample dispatch,
+//! the name lookup and the list every tool shows ([`ESTIMATORS`]) follow from that line.
+
+use crate::balance::Balance;
+use crate::core::{Accumulator, EstimatorInfo, EstimatorKind, Fit};
+use crate::correlated::Correlated;
+use crate::crossfit::CrossFit;
+use crate::ocv::Ocv;
+use crate::omis::OptimalMis;
+use crate::power::Power;
+use crate::sample::Prepared;
+use crate::single::SingleTechnique;
+use crate::{EstimatorError, MixtureLayout, Rgb};
+
+macro_rules! registry {
+    ($($variant:ident => $acc:ty),* $(,)?) => {
+        /// The accumulator of one estimator (enum dispatch: no virtual call per sample).
+        // Estimators live long and are few (one per thread); boxing the large variants
+        // would only add an indirection to every sample.
+        #[allow(clippy::large_enum_variant)]
+        #[derive(Debug, Clone)]
+        pub(crate) enum State {
+            $($variant($acc)),*
+        }
+
+        impl State {
+            pub(crate) fn build(
+                kind: &EstimatorKind,
+                layout: &MixtureLayout,
+            ) -> Result<Self, EstimatorError> {
+                Ok(match kind {
+                    $(EstimatorKind::$variant { .. } => {
+                        Self::$variant(<$acc as Accumulator>::build(kind, layout)?)
+                    })*
+                })
+            }
+
+            #[inline]
+            pub(crate) fn add(&mut self, s: &Prepared<'_>) {
+                match self {
+                    $(Self::$variant(a) => a.add(s),)*
+                }
+            }
+
+            pub(crate) fn finish(&mut self, layout: &MixtureLayout) -> Rgb {
+                match self {
+                    $(Self::$variant(a) => a.finish(layout),)*
+                }
+            }
+
+            pub(crate) fn fit(&self) -> Option<Fit<'_>> {
+                match self {
+                    $(Self::$variant(a) => a.fit(),)*
+                }
+            }
+
+            pub(crate) fn set_control_integral(&mut self, integral: Rgb) {
+                match self {
+                    $(Self::$variant(a) => a.set_control_integral(integral),)*
+                }
+            }
+        }
+
+        pub(crate) fn info(kind: &EstimatorKind) -> &'static EstimatorInfo {
+            match kind {
+                $(EstimatorKind::$variant { .. } => &<$acc as Accumulator>::INFO,)*
+            }
+        }
+
+        /// Every estimator, in the order tools list them.
+        pub static ESTIMATORS: &[EstimatorInfo] = &[$(<$acc as Accumulator>::INFO),*];
+    };
+}
+
+registry! {
+    Single => SingleTechnique,
+    Balance => Balance,
+    Power => Power,
+    Ocv => Ocv,
+    OcvCrossFit => CrossFit,
+    OptimalMis => OptimalMis,
+    Correlated => Correlated,
+}
+
+/// The estimator called `name`.
+pub fn find(name: &str) -> Option<&'static EstimatorInfo> {
+    ESTIMATORS.iter().find(|e| e.name == name)
+}
+
+/// Every estimator's name, comma-separated (for help texts and error messages).
+pub fn names() -> String {
+    ESTIMATORS
+        .iter()
+        .map(|e| e.name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The estimator called `name`, or a message naming every estimator.
+pub fn lookup(name: &str) -> Result<&'static EstimatorInfo, String> {
+    find(name).ok_or_else(|| format!("unknown estimator \"{name}\"; choose one of: {}", names()))
+}
