@@ -19,6 +19,9 @@
 use std::path::Path;
 
 use crate::math::{Color, Transform, Vec3};
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
+use crate::texture::Texture;
 
 /// Interpolation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,6 +68,40 @@ fn srgb_to_linear(v: f64) -> f64 {
     } else {
         ((v + 0.055) / 1.055).powf(2.4)
     }
+}
+
+/// `bitmap`: `filename` (PNG or EXR, relative to the scene file), `filter_type`
+/// (bilinear/nearest), `wrap_mode` (repeat/mirror/clamp), `raw`, `to_uv`.
+pub fn from_props(p: &mut Props<'_>) -> SceneResult<Texture> {
+    let (file, fnode) = p.string("filename")?.ok_or_else(|| {
+        SceneError::at(
+            &p.node().loc,
+            "a bitmap texture needs a \"filename\" string",
+        )
+    })?;
+    let filter = match p.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
+        "nearest" => FilterType::Nearest,
+        _ => FilterType::Bilinear,
+    };
+    let wrap = match p.choice("wrap_mode", "repeat", &["repeat", "mirror", "clamp"])? {
+        "mirror" => WrapMode::Mirror,
+        "clamp" => WrapMode::Clamp,
+        _ => WrapMode::Repeat,
+    };
+    let raw = p.bool("raw", false)?;
+    let to_uv = p.transform("to_uv")?;
+    let path = fnode.loc.dir().join(&file);
+    let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
+    let (w, h, data) = Bitmap::read(&path, raw).map_err(|e| {
+        SceneError::at(loc, e)
+            .hint("image paths are relative to the scene file; PNG and EXR are supported")
+    })?;
+    if w == 0 || h == 0 {
+        return Err(SceneError::at(loc, format!("{} is empty", path.display())));
+    }
+    Ok(Texture::Bitmap(Box::new(Bitmap::new(
+        w, h, data, filter, wrap, to_uv,
+    ))))
 }
 
 impl Bitmap {

@@ -2,6 +2,10 @@
 //! semantics: every sample is splatted to every pixel whose centre lies within the filter
 //! radius, weighted by the separable filter, and a pixel is `Σ w L / Σ w`.
 
+use crate::scene::props::Props;
+use crate::scene::xml::Node;
+use crate::scene::{SceneError, SceneResult};
+
 /// A reconstruction filter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Filter {
@@ -244,6 +248,62 @@ impl Block {
                 })
             })
             .collect()
+    }
+}
+
+impl FilmSpec {
+    /// `hdrfilm`: `width` (768), `height` (576), `file_format`, `pixel_format`,
+    /// `component_format`, `sample_border` (accepted; ocv writes float EXR), and an `rfilter`:
+    /// `box`, `tent` (`radius` 1), `gaussian` (`stddev` 0.5, the default).
+    pub fn from_node(n: &Node) -> SceneResult<Self> {
+        let t = n.required("type")?;
+        if t.value != "hdrfilm" {
+            return Err(
+                SceneError::at(&t.loc, format!("unknown film type \"{}\"", t.value))
+                    .hint("supported film types: hdrfilm"),
+            );
+        }
+        let mut p = Props::new(n)?;
+        let width = p.int("width", 768, 1, 1 << 16)? as u32;
+        let height = p.int("height", 576, 1, 1 << 16)? as u32;
+        p.choice("file_format", "openexr", &["openexr", "exr"])?;
+        p.choice("pixel_format", "rgb", &["rgb", "rgba"])?;
+        p.choice("component_format", "float16", &["float16", "float32"])?;
+        p.bool("sample_border", false)?;
+        let mut filter = Filter::Gaussian { stddev: 0.5 };
+        for f in p.objects(&["rfilter"]) {
+            let kind = f.required("type")?;
+            let mut fp = Props::new(f)?;
+            filter = match kind.value.as_str() {
+                "box" => Filter::Box,
+                "tent" => Filter::Tent {
+                    radius: fp.float("radius", 1.0)?,
+                },
+                "gaussian" => Filter::Gaussian {
+                    stddev: fp.float("stddev", 0.5)?,
+                },
+                other => {
+                    return Err(SceneError::at(
+                        &kind.loc,
+                        format!("unknown rfilter type \"{other}\""),
+                    )
+                    .hint("supported: box, tent, gaussian"))
+                }
+            };
+            fp.finish()?;
+            if !(filter.radius() > 0.0 && filter.radius() <= 16.0) {
+                return Err(SceneError::at(
+                    &f.loc,
+                    "the filter radius must be in (0, 16] pixels",
+                ));
+            }
+        }
+        p.finish()?;
+        Ok(Self {
+            width,
+            height,
+            filter,
+        })
     }
 }
 

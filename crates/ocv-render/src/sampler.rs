@@ -7,6 +7,10 @@
 //! bit-identical for any thread count, and estimators compared with the same seed see the
 //! same numbers (common random numbers).
 
+use crate::scene::props::Props;
+use crate::scene::xml::Node;
+use crate::scene::{SceneError, SceneResult};
+
 /// Which sampler.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SamplerKind {
@@ -122,6 +126,35 @@ impl PixelSampler {
     #[inline]
     pub fn next_2d(&mut self) -> [f64; 2] {
         [self.next_1d(), self.next_1d()]
+    }
+}
+
+impl SamplerSpec {
+    /// `independent` or `stratified` (`jitter` accepted): `sample_count` (4), `seed` (0).
+    pub fn from_node(n: &Node) -> SceneResult<Self> {
+        let t = n.required("type")?;
+        let kind = match t.value.as_str() {
+            "independent" => SamplerKind::Independent,
+            "stratified" => SamplerKind::Stratified,
+            other => {
+                return Err(
+                    SceneError::at(&t.loc, format!("unknown sampler type \"{other}\""))
+                        .hint("supported sampler types: independent, stratified"),
+                )
+            }
+        };
+        let mut p = Props::new(n)?;
+        let sample_count = p.int("sample_count", 4, 1, 1 << 24)? as u32;
+        let seed = p.int("seed", 0, 0, i64::MAX)? as u64;
+        if kind == SamplerKind::Stratified {
+            p.bool("jitter", true)?;
+        }
+        p.finish()?;
+        Ok(Self {
+            kind,
+            sample_count,
+            seed,
+        })
     }
 }
 

@@ -6,6 +6,8 @@
 
 use crate::bitmap::Bitmap;
 use crate::math::{Color, Transform, Vec3};
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// A texture evaluated at surface coordinates `uv`.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,6 +25,29 @@ pub enum Texture {
     },
     /// An image ([`crate::bitmap`]).
     Bitmap(Box<Bitmap>),
+}
+
+/// Builds a texture from its parameters (each plugin's `from_props`).
+pub type TextureFn = fn(&mut Props<'_>) -> SceneResult<Texture>;
+
+/// The texture registry: one line per plugin (name, the `from_props` in its file).
+pub const TEXTURES: &[(&str, TextureFn)] = &[
+    ("checkerboard", checkerboard_from_props),
+    ("bitmap", crate::bitmap::from_props),
+];
+
+/// Every texture's plugin name.
+pub fn texture_types() -> Vec<&'static str> {
+    TEXTURES.iter().map(|(n, _)| *n).collect()
+}
+
+/// `checkerboard`: `color0` (0.4), `color1` (0.2), `to_uv`.
+fn checkerboard_from_props(p: &mut Props<'_>) -> SceneResult<Texture> {
+    Ok(Texture::Checkerboard {
+        color0: p.color("color0", Color::splat(0.4))?,
+        color1: p.color("color1", Color::splat(0.2))?,
+        to_uv: Box::new(p.transform("to_uv")?),
+    })
 }
 
 /// True in the cells of a checkerboard that show `color0`.

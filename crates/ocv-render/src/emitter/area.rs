@@ -14,6 +14,8 @@
 
 use crate::math::{Color, Frame, Vec3};
 use crate::sampling::{square_to_uniform_cone, uniform_cone_pdf};
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
 use crate::shape::{Geometry, SurfacePoint};
 
 use super::DirectionSample;
@@ -28,6 +30,14 @@ pub struct AreaLight {
 }
 
 impl AreaLight {
+    /// `area` on shape `shape`: `radiance` (required).
+    pub fn from_props(p: &mut Props<'_>, shape: usize) -> SceneResult<Self> {
+        let radiance = p
+            .color_opt("radiance")?
+            .ok_or_else(|| SceneError::at(&p.node().loc, "an area emitter needs a \"radiance\""))?;
+        Ok(Self { shape, radiance })
+    }
+
     /// Radiance leaving `q` towards the viewer, the ray travelling along `d`.
     pub fn eval(&self, q: &SurfacePoint, d: Vec3) -> Color {
         if q.ns.dot(-d) > 0.0 {

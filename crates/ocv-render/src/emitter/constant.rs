@@ -9,6 +9,9 @@
 //! <emitter type="constant"><rgb name="radiance" value="0.5"/></emitter>
 //! ```
 
+use super::Emitter;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 use std::f64::consts::PI;
 
 use crate::math::{Color, Vec3};
@@ -21,6 +24,13 @@ use super::DirectionSample;
 pub struct ConstantLight {
     /// Radiance from every direction.
     pub radiance: Color,
+}
+
+/// `constant`: `radiance` (1).
+pub fn from_props(p: &mut Props<'_>) -> SceneResult<Emitter> {
+    Ok(Emitter::Constant(ConstantLight {
+        radiance: p.color("radiance", Color::ONE)?,
+    }))
 }
 
 /// Density of a direction.

@@ -9,11 +9,31 @@ pub mod constant;
 pub mod point;
 
 use crate::math::{Color, Vec3};
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 use crate::shape::{Geometry, SurfacePoint};
 
 pub use area::AreaLight;
 pub use constant::ConstantLight;
 pub use point::PointLight;
+
+/// Builds an emitter that stands on its own (not on a shape) from its parameters.
+pub type EmitterFn = fn(&mut Props<'_>) -> SceneResult<Emitter>;
+
+/// The registry of emitters declared at the top level: one line per plugin (name, the
+/// `from_props` in its file). `area` emitters are built by their shape
+/// ([`AreaLight::from_props`]).
+pub const TOP_EMITTERS: &[(&str, EmitterFn)] = &[
+    ("point", point::from_props),
+    ("constant", constant::from_props),
+];
+
+/// Every emitter's plugin name.
+pub fn emitter_types() -> Vec<&'static str> {
+    std::iter::once("area")
+        .chain(TOP_EMITTERS.iter().map(|(n, _)| *n))
+        .collect()
+}
 
 /// A direction sampled towards an emitter.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,6 +67,11 @@ pub enum Emitter {
 }
 
 impl Emitter {
+    /// An environment (seen by rays that leave the scene; one per scene).
+    pub fn is_environment(&self) -> bool {
+        matches!(self, Self::Constant(_))
+    }
+
     /// Samples a direction from `p`.
     pub fn sample_direction(
         &self,

@@ -9,7 +9,10 @@
 //! <emitter type="point"><point name="position" x="0" y="2" z="0"/><rgb name="intensity" value="5"/></emitter>
 //! ```
 
+use super::Emitter;
 use crate::math::{Color, Vec3};
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 use super::DirectionSample;
 
@@ -20,6 +23,18 @@ pub struct PointLight {
     pub position: Vec3,
     /// Radiant intensity.
     pub intensity: Color,
+}
+
+/// `point`: `intensity` (1), `position` (or the origin of `to_world`).
+pub fn from_props(p: &mut Props<'_>) -> SceneResult<Emitter> {
+    let to_world = p.transform("to_world")?;
+    let position = p
+        .vec3_opt("position")?
+        .unwrap_or_else(|| to_world.point(Vec3::ZERO));
+    Ok(Emitter::Point(PointLight {
+        position,
+        intensity: p.color("intensity", Color::ONE)?,
+    }))
 }
 
 impl PointLight {

@@ -1,7 +1,9 @@
-//! Stage 3 of loading: resolved nodes → scene objects.
-//!
-//! Registries (one line per plugin) live in the `match`es of `shape`, `bsdf`, `texture`,
-//! `emitter` and `integrator`. Every property a plugin does not read is an error.
+//! Stage 3 of loading: resolved nodes → scene objects. This module only orchestrates:
+//! every plugin reads its own parameters (`from_props` in its file), found through its
+//! kind's registry — [`crate::shape::SHAPES`], [`crate::bsdf::Bsdf`] (`bsdfs!`),
+//! [`crate::texture::TEXTURES`], [`crate::emitter::TOP_EMITTERS`], and
+//! [`crate::integrator::Integrator`] (`integrators!`), which the scene keeps as a
+//! description and builds per render. Every property a plugin does not read is an error.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -12,17 +14,15 @@ use super::source::{SceneError, SceneResult};
 use super::xml::{parse_file, parse_str, Node};
 use super::{Scene, ShapeInfo};
 use crate::accel::ObvhsBvh;
-use crate::bitmap::{Bitmap, FilterType, WrapMode};
 use crate::bsdf::{Bsdf, Diffuse, BSDF_TYPES};
 use crate::camera::{FovAxis, Perspective};
-use crate::emitter::{AreaLight, ConstantLight, Emitter, PointLight};
+use crate::emitter::{emitter_types, AreaLight, Emitter, TOP_EMITTERS};
 use crate::film::{FilmSpec, Filter};
 use crate::integrator::{synthetic_node, Integrator};
-use crate::math::{Color, Transform, Vec3};
+use crate::math::{Color, Transform};
 use crate::sampler::{SamplerKind, SamplerSpec};
-use crate::shape::mesh::{Mesh, MeshData};
-use crate::shape::{obj, ply, primitives, Disk, Geometry, Sphere};
-use crate::texture::Texture;
+use crate::shape::{shape_types, Geometry, ShapeCommon, SHAPES};
+use crate::texture::{texture_types, Texture, TEXTURES};
 
 /// What the command line adds to or overrides in a scene.
 #[derive(Debug, Clone, Default)]
@@ -106,7 +106,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
                 }
             }
             "texture" => {
-                known_type(child, TEXTURE_TYPES)?;
+                known_type(child, &texture_types())?;
             }
             other => return Err(SceneError::at(
                 &child.loc,
@@ -175,10 +175,6 @@ fn collect_ids<'a>(n: &'a Node, ids: &mut HashMap<String, &'a Node>) {
     }
 }
 
-const SHAPE_TYPES: &[&str] = &["obj", "ply", "rectangle", "cube", "sphere", "disk"];
-const TEXTURE_TYPES: &[&str] = &["checkerboard", "bitmap"];
-const EMITTER_TYPES: &[&str] = &["area", "point", "constant"];
-
 fn known_type<'a>(n: &'a Node, types: &[&str]) -> SceneResult<&'a str> {
     let t = n.required("type")?;
     if types.contains(&t.value.as_str()) {
@@ -226,55 +222,14 @@ impl<'a> Loader<'a> {
     }
 
     fn shape(&mut self, n: &'a Node) -> SceneResult<()> {
-        let kind = known_type(n, SHAPE_TYPES)?;
+        let kind = known_type(n, &shape_types())?;
         let mut p = Props::new(n)?;
         let to_world = p.transform("to_world")?;
         let flip = p.bool("flip_normals", false)?;
-        let geometry = match kind {
-            "obj" | "ply" => {
-                let face_normals = p.bool("face_normals", false)?;
-                let flip_tex = p.bool("flip_tex_coords", kind == "obj")?;
-                let (file, fnode) = p.string("filename")?.ok_or_else(|| {
-                    SceneError::at(
-                        &n.loc,
-                        format!("a {kind} shape needs a \"filename\" string"),
-                    )
-                })?;
-                let data = read_mesh(kind, &file, fnode, flip_tex)?;
-                Geometry::Mesh(Mesh::new(data, &to_world, flip, face_normals))
-            }
-            "rectangle" => {
-                Geometry::Mesh(Mesh::new(primitives::rectangle(), &to_world, flip, true))
-            }
-            "cube" => Geometry::Mesh(Mesh::new(primitives::cube(), &to_world, flip, true)),
-            "sphere" => {
-                let center = p.vec3("center", Vec3::ZERO)?;
-                let radius = p.float("radius", 1.0)?;
-                if radius <= 0.0 {
-                    return Err(SceneError::at(
-                        &n.loc,
-                        format!("sphere radius must be > 0, got {radius}"),
-                    ));
-                }
-                // Mitsuba: to_world applies to the unit sphere placed by center/radius.
-                let c = to_world.point(center);
-                let scale = to_world.vector(Vec3::new(1.0, 0.0, 0.0)).length();
-                let mut m = to_world.m;
-                for row in m.iter_mut().take(3) {
-                    for v in row.iter_mut().take(3) {
-                        *v /= scale;
-                    }
-                    row[3] = 0.0;
-                }
-                Geometry::Sphere(Sphere {
-                    center: c,
-                    radius: radius * scale,
-                    flip,
-                    orientation: Transform::from_matrix(m).unwrap_or(Transform::IDENTITY),
-                })
-            }
-            "disk" => Geometry::Disk(Disk::new(to_world, flip)),
-            _ => unreachable_type(n)?,
+        let common = ShapeCommon { to_world, flip };
+        let geometry = match SHAPES.iter().find(|(name, _)| *name == kind) {
+            Some((_, make)) => make(&mut p, &common)?,
+            None => unreachable_type(n)?,
         };
         if !(geometry.area() > 0.0 && geometry.area().is_finite()) {
             return Err(SceneError::at(
@@ -336,7 +291,7 @@ impl<'a> Loader<'a> {
         let shape_index = self.geometry.len();
         let emitter = match emitter {
             Some(e) => {
-                let t = known_type(e, EMITTER_TYPES)?;
+                let t = known_type(e, &emitter_types())?;
                 if t != "area" {
                     return Err(SceneError::at(
                         &e.loc,
@@ -344,21 +299,16 @@ impl<'a> Loader<'a> {
                     ));
                 }
                 let mut ep = Props::new(e)?;
-                let radiance = ep.color_opt("radiance")?.ok_or_else(|| {
-                    SceneError::at(&e.loc, "an area emitter needs a \"radiance\"")
-                })?;
+                let light = AreaLight::from_props(&mut ep, shape_index)?;
                 ep.finish()?;
-                self.emitters.push(Emitter::Area(AreaLight {
-                    shape: shape_index,
-                    radiance,
-                }));
+                self.emitters.push(Emitter::Area(light));
                 Some(self.emitters.len() - 1)
             }
             None => None,
         };
         self.geometry.push(geometry);
         self.shapes.push(ShapeInfo {
-            kind: static_name(SHAPE_TYPES, kind),
+            kind: static_name(&shape_types(), kind),
             id: n.attr("id").map(|a| a.value.clone()),
             bsdf,
             emitter,
@@ -404,46 +354,11 @@ impl<'a> Loader<'a> {
         match n.tag.as_str() {
             "texture" | "ref" => {
                 let t = self.deref(n, "texture")?;
-                let kind = known_type(t, TEXTURE_TYPES)?;
+                let kind = known_type(t, &texture_types())?;
                 let mut tp = Props::new(t)?;
-                let tex = match kind {
-                    "checkerboard" => Texture::Checkerboard {
-                        color0: tp.color("color0", Color::splat(0.4))?,
-                        color1: tp.color("color1", Color::splat(0.2))?,
-                        to_uv: Box::new(tp.transform("to_uv")?),
-                    },
-                    "bitmap" => {
-                        let (file, fnode) = tp.string("filename")?.ok_or_else(|| {
-                            SceneError::at(&t.loc, "a bitmap texture needs a \"filename\" string")
-                        })?;
-                        let filter =
-                            match tp.choice("filter_type", "bilinear", &["bilinear", "nearest"])? {
-                                "nearest" => FilterType::Nearest,
-                                _ => FilterType::Bilinear,
-                            };
-                        let wrap = match tp.choice(
-                            "wrap_mode",
-                            "repeat",
-                            &["repeat", "mirror", "clamp"],
-                        )? {
-                            "mirror" => WrapMode::Mirror,
-                            "clamp" => WrapMode::Clamp,
-                            _ => WrapMode::Repeat,
-                        };
-                        let raw = tp.bool("raw", false)?;
-                        let to_uv = tp.transform("to_uv")?;
-                        let path = fnode.loc.dir().join(&file);
-                        let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
-                        let (w, h, data) = Bitmap::read(&path, raw).map_err(|e| SceneError::at(loc, e).hint("image paths are relative to the scene file; PNG and EXR are supported"))?;
-                        if w == 0 || h == 0 {
-                            return Err(SceneError::at(
-                                loc,
-                                format!("{} is empty", path.display()),
-                            ));
-                        }
-                        Texture::Bitmap(Box::new(Bitmap::new(w, h, data, filter, wrap, to_uv)))
-                    }
-                    _ => unreachable_type(t)?,
+                let tex = match TEXTURES.iter().find(|(name, _)| *name == kind) {
+                    Some((_, make)) => make(&mut tp)?,
+                    None => unreachable_type(t)?,
                 };
                 tp.finish()?;
                 Ok(tex)
@@ -453,36 +368,24 @@ impl<'a> Loader<'a> {
     }
 
     fn top_emitter(&mut self, n: &'a Node) -> SceneResult<()> {
-        let kind = known_type(n, EMITTER_TYPES)?;
+        let kind = known_type(n, &emitter_types())?;
         let mut p = Props::new(n)?;
-        let e = match kind {
-            "point" => {
-                let to_world = p.transform("to_world")?;
-                let position = p
-                    .vec3_opt("position")?
-                    .unwrap_or_else(|| to_world.point(Vec3::ZERO));
-                Emitter::Point(PointLight {
-                    position,
-                    intensity: p.color("intensity", Color::ONE)?,
-                })
-            }
-            "constant" => {
-                if self.environment.is_some() {
-                    return Err(SceneError::at(&n.loc, "a second environment emitter")
-                        .hint("a scene can have one environment"));
-                }
-                self.environment = Some(self.emitters.len());
-                Emitter::Constant(ConstantLight {
-                    radiance: p.color("radiance", Color::ONE)?,
-                })
-            }
-            _ => {
+        let e = match TOP_EMITTERS.iter().find(|(name, _)| *name == kind) {
+            Some((_, make)) => make(&mut p)?,
+            None => {
                 return Err(
                     SceneError::at(&n.loc, "an area emitter must be nested in a <shape>")
                         .hint("move it inside the shape that emits"),
                 );
             }
         };
+        if e.is_environment() {
+            if self.environment.is_some() {
+                return Err(SceneError::at(&n.loc, "a second environment emitter")
+                    .hint("a scene can have one environment"));
+            }
+            self.environment = Some(self.emitters.len());
+        }
         p.finish()?;
         self.emitters.push(e);
         Ok(())
@@ -498,39 +401,6 @@ fn unreachable_type<T>(n: &Node) -> SceneResult<T> {
 
 fn static_name(names: &[&'static str], s: &str) -> &'static str {
     names.iter().find(|n| **n == s).copied().unwrap_or("?")
-}
-
-fn read_mesh(kind: &str, file: &str, fnode: &Node, flip_tex: bool) -> SceneResult<MeshData> {
-    let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
-    let path = fnode.loc.dir().join(file);
-    let bytes = std::fs::read(&path).map_err(|e| {
-        SceneError::at(loc, format!("cannot read mesh {}: {e}", path.display()))
-            .hint("mesh paths are relative to the scene file")
-    })?;
-    let shown = path.display();
-    match kind {
-        "obj" => {
-            let text = String::from_utf8_lossy(&bytes);
-            obj::parse(&text, flip_tex)
-                .map_err(|(line, m)| SceneError::at(loc, format!("{shown}:{line}: {m}")))
-        }
-        _ => ply::parse(&bytes)
-            .map(|mut d| {
-                if flip_tex {
-                    for uv in &mut d.uvs {
-                        uv[1] = 1.0 - uv[1];
-                    }
-                }
-                d
-            })
-            .map_err(|(w, m)| {
-                let at = match w {
-                    ply::PlyWhere::Line(l) => format!("{shown}:{l}"),
-                    ply::PlyWhere::Byte(b) => format!("{shown} (byte {b})"),
-                };
-                SceneError::at(loc, format!("{at}: {m}"))
-            }),
-    }
 }
 
 fn default_sensor(opts: &LoadOptions) -> (Perspective, FilmSpec, SamplerSpec) {
@@ -610,8 +480,8 @@ fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec
     };
     for obj in p.objects(&["film", "sampler"]) {
         match obj.tag.as_str() {
-            "film" => film = film_of(obj)?,
-            "sampler" => sampler = sampler_of(obj)?,
+            "film" => film = FilmSpec::from_node(obj)?,
+            "sampler" => sampler = SamplerSpec::from_node(obj)?,
             _ => {
                 return Err(SceneError::at(
                     &obj.loc,
@@ -632,80 +502,4 @@ fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec
     }
     let camera = Perspective::new(to_world, fov, axis, film.width, film.height, near, far);
     Ok((camera, film, sampler))
-}
-
-fn film_of(n: &Node) -> SceneResult<FilmSpec> {
-    let t = n.required("type")?;
-    if t.value != "hdrfilm" {
-        return Err(
-            SceneError::at(&t.loc, format!("unknown film type \"{}\"", t.value))
-                .hint("supported film types: hdrfilm"),
-        );
-    }
-    let mut p = Props::new(n)?;
-    let width = p.int("width", 768, 1, 1 << 16)? as u32;
-    let height = p.int("height", 576, 1, 1 << 16)? as u32;
-    p.choice("file_format", "openexr", &["openexr", "exr"])?;
-    p.choice("pixel_format", "rgb", &["rgb", "rgba"])?;
-    p.choice("component_format", "float16", &["float16", "float32"])?;
-    p.bool("sample_border", false)?;
-    let mut filter = Filter::Gaussian { stddev: 0.5 };
-    for f in p.objects(&["rfilter"]) {
-        let kind = f.required("type")?;
-        let mut fp = Props::new(f)?;
-        filter = match kind.value.as_str() {
-            "box" => Filter::Box,
-            "tent" => Filter::Tent {
-                radius: fp.float("radius", 1.0)?,
-            },
-            "gaussian" => Filter::Gaussian {
-                stddev: fp.float("stddev", 0.5)?,
-            },
-            other => {
-                return Err(
-                    SceneError::at(&kind.loc, format!("unknown rfilter type \"{other}\""))
-                        .hint("supported: box, tent, gaussian"),
-                )
-            }
-        };
-        fp.finish()?;
-        if !(filter.radius() > 0.0 && filter.radius() <= 16.0) {
-            return Err(SceneError::at(
-                &f.loc,
-                "the filter radius must be in (0, 16] pixels",
-            ));
-        }
-    }
-    p.finish()?;
-    Ok(FilmSpec {
-        width,
-        height,
-        filter,
-    })
-}
-
-fn sampler_of(n: &Node) -> SceneResult<SamplerSpec> {
-    let t = n.required("type")?;
-    let kind = match t.value.as_str() {
-        "independent" => SamplerKind::Independent,
-        "stratified" => SamplerKind::Stratified,
-        other => {
-            return Err(
-                SceneError::at(&t.loc, format!("unknown sampler type \"{other}\""))
-                    .hint("supported sampler types: independent, stratified"),
-            )
-        }
-    };
-    let mut p = Props::new(n)?;
-    let sample_count = p.int("sample_count", 4, 1, 1 << 24)? as u32;
-    let seed = p.int("seed", 0, 0, i64::MAX)? as u64;
-    if kind == SamplerKind::Stratified {
-        p.bool("jitter", true)?;
-    }
-    p.finish()?;
-    Ok(SamplerSpec {
-        kind,
-        sample_count,
-        seed,
-    })
 }

@@ -3,9 +3,16 @@
 
 use std::f64::consts::PI;
 
-use super::SurfacePoint;
+use super::{Geometry, ShapeCommon, SurfacePoint};
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::square_to_disk;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
+
+/// `disk`: `to_world`, `flip_normals`.
+pub fn from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
+    Ok(Geometry::Disk(Disk::new(c.to_world, c.flip)))
+}
 
 /// A disk (an ellipse under a general `to_world`).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,6 +9,9 @@
 use super::SurfacePoint;
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::{sample_discrete, square_to_triangle};
+use crate::scene::props::Props;
+use crate::scene::source::Loc;
+use crate::scene::{SceneError, SceneResult};
 
 /// A triangle mesh.
 #[derive(Debug, Clone)]
@@ -216,4 +219,25 @@ fn smooth_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
         }
     }
     normals.into_iter().map(Vec3::normalize).collect()
+}
+
+/// The bytes of the mesh file a shape's `filename` names (relative to the scene file),
+/// with the located string element for messages.
+pub(crate) fn read_file<'a>(
+    p: &mut Props<'a>,
+    kind: &str,
+) -> SceneResult<(Vec<u8>, String, &'a Loc)> {
+    let (file, fnode) = p.string("filename")?.ok_or_else(|| {
+        SceneError::at(
+            &p.node().loc,
+            format!("a {kind} shape needs a \"filename\" string"),
+        )
+    })?;
+    let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
+    let path = fnode.loc.dir().join(file);
+    let bytes = std::fs::read(&path).map_err(|e| {
+        SceneError::at(loc, format!("cannot read mesh {}: {e}", path.display()))
+            .hint("mesh paths are relative to the scene file")
+    })?;
+    Ok((bytes, path.display().to_string(), loc))
 }

@@ -10,11 +10,41 @@ pub mod ply;
 pub mod primitives;
 pub mod sphere;
 
-use crate::math::{Ray, Vec3};
+use crate::math::{Ray, Transform, Vec3};
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 pub use disk::Disk;
 pub use mesh::Mesh;
 pub use sphere::Sphere;
+
+/// What the loader reads for every shape before its own parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeCommon {
+    /// `to_world`.
+    pub to_world: Transform,
+    /// `flip_normals`.
+    pub flip: bool,
+}
+
+/// Builds a shape's geometry from its own parameters (each plugin's `from_props`).
+pub type ShapeFn = fn(&mut Props<'_>, &ShapeCommon) -> SceneResult<Geometry>;
+
+/// The shape registry: one line per plugin (name, the `from_props` in its file). Mesh
+/// shapes become [`Geometry::Mesh`]; an analytic shape also adds its `Geometry` variant.
+pub const SHAPES: &[(&str, ShapeFn)] = &[
+    ("obj", obj::from_props),
+    ("ply", ply::from_props),
+    ("rectangle", primitives::rectangle_from_props),
+    ("cube", primitives::cube_from_props),
+    ("sphere", sphere::from_props),
+    ("disk", disk::from_props),
+];
+
+/// Every shape's plugin name.
+pub fn shape_types() -> Vec<&'static str> {
+    SHAPES.iter().map(|(n, _)| *n).collect()
+}
 
 /// A point on a surface.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,8 +4,28 @@
 
 use std::collections::HashMap;
 
-use super::mesh::MeshData;
+use super::mesh::{Mesh, MeshData};
+use super::{Geometry, ShapeCommon};
 use crate::math::Vec3;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
+
+/// `obj`: `filename`, `face_normals` (false), `flip_tex_coords` (true), plus `to_world`
+/// and `flip_normals`.
+pub fn from_props(p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
+    let face_normals = p.bool("face_normals", false)?;
+    let flip_tex = p.bool("flip_tex_coords", true)?;
+    let (bytes, shown, loc) = super::mesh::read_file(p, "obj")?;
+    let text = String::from_utf8_lossy(&bytes);
+    let data = parse(&text, flip_tex)
+        .map_err(|(line, m)| SceneError::at(loc, format!("{shown}:{line}: {m}")))?;
+    Ok(Geometry::Mesh(Mesh::new(
+        data,
+        &c.to_world,
+        c.flip,
+        face_normals,
+    )))
+}
 
 /// Parses OBJ text; errors carry the 1-based line number.
 pub fn parse(text: &str, flip_tex_coords: bool) -> Result<MeshData, (usize, String)> {

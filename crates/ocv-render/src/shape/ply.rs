@@ -3,8 +3,37 @@
 //! property `vertex_indices` (or `vertex_index`), polygons fan-triangulated. Other
 //! elements and properties are skipped.
 
-use super::mesh::MeshData;
+use super::mesh::{Mesh, MeshData};
+use super::{Geometry, ShapeCommon};
 use crate::math::Vec3;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
+
+/// `ply`: `filename`, `face_normals` (false), `flip_tex_coords` (false), plus `to_world`
+/// and `flip_normals`.
+pub fn from_props(p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
+    let face_normals = p.bool("face_normals", false)?;
+    let flip_tex = p.bool("flip_tex_coords", false)?;
+    let (bytes, shown, loc) = super::mesh::read_file(p, "ply")?;
+    let mut data = parse(&bytes).map_err(|(w, m)| {
+        let at = match w {
+            PlyWhere::Line(l) => format!("{shown}:{l}"),
+            PlyWhere::Byte(b) => format!("{shown} (byte {b})"),
+        };
+        SceneError::at(loc, format!("{at}: {m}"))
+    })?;
+    if flip_tex {
+        for uv in &mut data.uvs {
+            uv[1] = 1.0 - uv[1];
+        }
+    }
+    Ok(Geometry::Mesh(Mesh::new(
+        data,
+        &c.to_world,
+        c.flip,
+        face_normals,
+    )))
+}
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Scalar {

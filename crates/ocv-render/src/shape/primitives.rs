@@ -1,8 +1,11 @@
 //! Mitsuba's built-in meshes: `rectangle` ([-1,1]² at z = 0, normal +z) and `cube`
 //! ([-1,1]³, outward normals, flat shading).
 
-use super::mesh::MeshData;
+use super::mesh::{Mesh, MeshData};
+use super::{Geometry, ShapeCommon};
 use crate::math::Vec3;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
 
 /// The unit rectangle: two triangles, counter-clockwise seen from +z.
 pub fn rectangle() -> MeshData {
@@ -66,6 +69,21 @@ pub fn cube() -> MeshData {
         d.indices.push([base + 2, base + 3, base]);
     }
     d
+}
+
+/// `rectangle`: `to_world`, `flip_normals`.
+pub fn rectangle_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
+    Ok(Geometry::Mesh(Mesh::new(
+        rectangle(),
+        &c.to_world,
+        c.flip,
+        true,
+    )))
+}
+
+/// `cube`: `to_world`, `flip_normals`.
+pub fn cube_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
+    Ok(Geometry::Mesh(Mesh::new(cube(), &c.to_world, c.flip, true)))
 }
 
 #[cfg(test)]

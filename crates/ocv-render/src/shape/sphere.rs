@@ -2,9 +2,40 @@
 
 use std::f64::consts::PI;
 
-use super::SurfacePoint;
+use super::{Geometry, ShapeCommon, SurfacePoint};
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::square_to_uniform_sphere;
+use crate::scene::props::Props;
+use crate::scene::{SceneError, SceneResult};
+
+/// `sphere`: `center` (0), `radius` (1), `to_world` (applied to the sphere placed by
+/// center and radius, as in Mitsuba), `flip_normals`.
+pub fn from_props(p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
+    let center = p.vec3("center", Vec3::ZERO)?;
+    let radius = p.float("radius", 1.0)?;
+    if radius <= 0.0 {
+        return Err(SceneError::at(
+            &p.node().loc,
+            format!("sphere radius must be > 0, got {radius}"),
+        ));
+    }
+    let to_world = &c.to_world;
+    let centre = to_world.point(center);
+    let scale = to_world.vector(Vec3::new(1.0, 0.0, 0.0)).length();
+    let mut m = to_world.m;
+    for row in m.iter_mut().take(3) {
+        for v in row.iter_mut().take(3) {
+            *v /= scale;
+        }
+        row[3] = 0.0;
+    }
+    Ok(Geometry::Sphere(Sphere {
+        center: centre,
+        radius: radius * scale,
+        flip: c.flip,
+        orientation: Transform::from_matrix(m).unwrap_or(Transform::IDENTITY),
+    }))
+}
 
 /// A sphere in world space.
 #[derive(Debug, Clone, Copy, PartialEq)]
