@@ -45,11 +45,11 @@ use ocv_estimators::{
     Sample,
 };
 
+use super::lights::{Group, LightComponents};
 use super::IntegratorPlugin;
 use crate::emitter::Emitter;
 use crate::math::{Color, Ray, Vec3};
 use crate::sampler::PixelSampler;
-use crate::sampling::sample_discrete;
 use crate::scene::props::Props;
 use crate::scene::{Interaction, Scene};
 use crate::scene::{SceneError, SceneResult};
@@ -176,64 +176,6 @@ impl IntegratorPlugin for DmsSettings {
 /// Source of [`Plan::id`]s.
 static PLAN_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
-/// Lights sampled as one component.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Group {
-    /// Emitter indices.
-    pub lights: Vec<usize>,
-    /// Selection probabilities.
-    pub probs: Vec<f64>,
-    cdf: Vec<f64>,
-}
-
-fn power(scene_geometry: &[crate::shape::Geometry], e: &Emitter) -> f64 {
-    match e {
-        Emitter::Area(a) => a.radiance.luminance().max(0.0) * scene_geometry[a.shape].area(),
-        _ => 1.0,
-    }
-}
-
-fn center(g: &crate::shape::Geometry) -> Vec3 {
-    let mut lo = Vec3::splat(f64::INFINITY);
-    let mut hi = Vec3::splat(f64::NEG_INFINITY);
-    for i in 0..g.primitive_count() {
-        let (a, b) = g.bounds(i);
-        lo = lo.zip(a, f64::min);
-        hi = hi.zip(b, f64::max);
-    }
-    (lo + hi) * 0.5
-}
-
-/// Splits `lights` into `k` groups by recursive median splits of their positions.
-fn group_lights(mut lights: Vec<(usize, Vec3)>, k: usize, out: &mut Vec<Vec<usize>>) {
-    if k <= 1 || lights.len() <= 1 {
-        out.push(lights.into_iter().map(|(i, _)| i).collect());
-        return;
-    }
-    let lo = lights
-        .iter()
-        .fold(Vec3::splat(f64::INFINITY), |a, (_, c)| a.zip(*c, f64::min));
-    let hi = lights
-        .iter()
-        .fold(Vec3::splat(f64::NEG_INFINITY), |a, (_, c)| {
-            a.zip(*c, f64::max)
-        });
-    let ext = hi - lo;
-    let axis = if ext.x >= ext.y && ext.x >= ext.z {
-        0
-    } else if ext.y >= ext.z {
-        1
-    } else {
-        2
-    };
-    lights.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
-    let k_left = k / 2;
-    let split = (lights.len() * k_left / k).clamp(1, lights.len() - 1);
-    let right = lights.split_off(split);
-    group_lights(lights, k_left, out);
-    group_lights(right, k - k_left, out);
-}
-
 impl DmsSettings {
     /// Derives the light components and the layout from the scene's emitters.
     pub fn prepare_for(
@@ -241,61 +183,15 @@ impl DmsSettings {
         geometry: &[crate::shape::Geometry],
         emitters: &[Emitter],
     ) -> Result<(), String> {
-        let point_lights: Vec<usize> = (0..emitters.len())
-            .filter(|&i| emitters[i].is_delta())
-            .collect();
-        let others: Vec<(usize, Vec3)> = (0..emitters.len())
-            .filter(|&i| !emitters[i].is_delta())
-            .map(|i| {
-                let c = match &emitters[i] {
-                    Emitter::Area(a) => center(&geometry[a.shape]),
-                    _ => Vec3::ZERO,
-                };
-                (i, c)
-            })
-            .collect();
-        // Environments form their own group; area lights are grouped when there are many.
-        let (envs, areas): (Vec<_>, Vec<_>) = others
-            .into_iter()
-            .partition(|(i, _)| matches!(emitters[*i], Emitter::Constant(_)));
         let max_light_components = self
             .max_components
             .saturating_sub(1)
             .min(self.spe.saturating_sub(1) as usize)
             .max(1);
-        let mut group_ids: Vec<Vec<usize>> = envs.into_iter().map(|(i, _)| vec![i]).collect();
-        let room = max_light_components.saturating_sub(group_ids.len()).max(1);
-        if !areas.is_empty() {
-            if areas.len() <= room {
-                group_ids.extend(areas.into_iter().map(|(i, _)| vec![i]));
-            } else {
-                group_lights(areas, room, &mut group_ids);
-            }
-        }
-        let groups: Vec<Group> = group_ids
-            .into_iter()
-            .map(|lights| {
-                let w: Vec<f64> = lights
-                    .iter()
-                    .map(|&l| power(geometry, &emitters[l]))
-                    .collect();
-                let total: f64 = w.iter().sum();
-                let probs: Vec<f64> = if total > 0.0 {
-                    w.iter().map(|x| x / total).collect()
-                } else {
-                    vec![1.0 / lights.len() as f64; lights.len()]
-                };
-                let mut acc = 0.0;
-                let cdf = probs
-                    .iter()
-                    .map(|p| {
-                        acc += p;
-                        acc
-                    })
-                    .collect();
-                Group { lights, probs, cdf }
-            })
-            .collect();
+        let LightComponents {
+            groups,
+            point_lights,
+        } = LightComponents::new(geometry, emitters, max_light_components);
         let m = 1 + groups.len();
         let mut weights = vec![0.0; m];
         let light_share = if groups.is_empty() {
@@ -484,10 +380,8 @@ pub fn li(
                     .filter(|b| !b.delta)
                     .map(|b| si.frame.to_world(b.wi))
             } else {
-                let g = &plan.groups[t - 1];
-                let (k, _) = sample_discrete(&g.cdf, u1);
-                scene.emitters[g.lights[k]]
-                    .sample_direction(&scene.geometry, si.sp.p, u2)
+                plan.groups[t - 1]
+                    .sample_direction(scene, si.sp.p, u1, u2)
                     .map(|ds| ds.d)
             };
             let Some(d) = dir else {
@@ -505,12 +399,7 @@ pub fn li(
             };
             pdfs[0] = bsdf.pdf(uv, wo, wi);
             for (c, g) in plan.groups.iter().enumerate() {
-                pdfs[1 + c] = g
-                    .lights
-                    .iter()
-                    .zip(&g.probs)
-                    .map(|(&l, q)| q * scene.emitter_pdf(l, si.sp.p, d))
-                    .sum();
+                pdfs[1 + c] = g.pdf(scene, si.sp.p, d);
             }
             let g = if control && !rho.is_black() {
                 rho * super::control::light_value(scene, si.sp.p, si.frame.n, d)

@@ -11,6 +11,7 @@
 pub mod control;
 pub mod direct;
 pub mod dms;
+pub mod lights;
 
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;

@@ -1,0 +1,169 @@
+//! Light components of a deterministic mixture: the lights of a scene grouped into at
+//! most a given number of components, each sampling its lights in proportion to power,
+//! with the exact density of the group for any direction. Used by `dms` (and meant for
+//! every integrator that samples lights as mixture components). pbrt keeps the same
+//! concern in its light samplers.
+//!
+//! Point lights cannot be mixture components (no density); they are listed apart.
+//! Environments form their own groups; area lights are grouped by recursive median splits
+//! of their positions along the widest axis when there are more than fit.
+
+use crate::emitter::{DirectionSample, Emitter};
+use crate::math::Vec3;
+use crate::sampling::sample_discrete;
+use crate::scene::Scene;
+
+/// The light components of one scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightComponents {
+    /// Light groups, one mixture component each.
+    pub groups: Vec<Group>,
+    /// Point lights (outside the mixture).
+    pub point_lights: Vec<usize>,
+}
+
+impl LightComponents {
+    /// Groups the non-delta emitters into at most `max_groups` components.
+    pub fn new(
+        geometry: &[crate::shape::Geometry],
+        emitters: &[Emitter],
+        max_groups: usize,
+    ) -> Self {
+        let point_lights: Vec<usize> = (0..emitters.len())
+            .filter(|&i| emitters[i].is_delta())
+            .collect();
+        let others: Vec<(usize, Vec3)> = (0..emitters.len())
+            .filter(|&i| !emitters[i].is_delta())
+            .map(|i| {
+                let c = match &emitters[i] {
+                    Emitter::Area(a) => center(&geometry[a.shape]),
+                    _ => Vec3::ZERO,
+                };
+                (i, c)
+            })
+            .collect();
+        // Environments form their own group; area lights are grouped when there are many.
+        let (envs, areas): (Vec<_>, Vec<_>) = others
+            .into_iter()
+            .partition(|(i, _)| matches!(emitters[*i], Emitter::Constant(_)));
+        let mut group_ids: Vec<Vec<usize>> = envs.into_iter().map(|(i, _)| vec![i]).collect();
+        let room = max_groups.saturating_sub(group_ids.len()).max(1);
+        if !areas.is_empty() {
+            if areas.len() <= room {
+                group_ids.extend(areas.into_iter().map(|(i, _)| vec![i]));
+            } else {
+                group_lights(areas, room, &mut group_ids);
+            }
+        }
+        let groups: Vec<Group> = group_ids
+            .into_iter()
+            .map(|lights| {
+                let w: Vec<f64> = lights
+                    .iter()
+                    .map(|&l| power(geometry, &emitters[l]))
+                    .collect();
+                let total: f64 = w.iter().sum();
+                let probs: Vec<f64> = if total > 0.0 {
+                    w.iter().map(|x| x / total).collect()
+                } else {
+                    vec![1.0 / lights.len() as f64; lights.len()]
+                };
+                let mut acc = 0.0;
+                let cdf = probs
+                    .iter()
+                    .map(|p| {
+                        acc += p;
+                        acc
+                    })
+                    .collect();
+                Group { lights, probs, cdf }
+            })
+            .collect();
+        Self {
+            groups,
+            point_lights,
+        }
+    }
+}
+
+/// Lights sampled as one component.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Emitter indices.
+    pub lights: Vec<usize>,
+    /// Selection probabilities.
+    pub probs: Vec<f64>,
+    cdf: Vec<f64>,
+}
+
+fn power(scene_geometry: &[crate::shape::Geometry], e: &Emitter) -> f64 {
+    match e {
+        Emitter::Area(a) => a.radiance.luminance().max(0.0) * scene_geometry[a.shape].area(),
+        _ => 1.0,
+    }
+}
+
+fn center(g: &crate::shape::Geometry) -> Vec3 {
+    let mut lo = Vec3::splat(f64::INFINITY);
+    let mut hi = Vec3::splat(f64::NEG_INFINITY);
+    for i in 0..g.primitive_count() {
+        let (a, b) = g.bounds(i);
+        lo = lo.zip(a, f64::min);
+        hi = hi.zip(b, f64::max);
+    }
+    (lo + hi) * 0.5
+}
+
+/// Splits `lights` into `k` groups by recursive median splits of their positions.
+fn group_lights(mut lights: Vec<(usize, Vec3)>, k: usize, out: &mut Vec<Vec<usize>>) {
+    if k <= 1 || lights.len() <= 1 {
+        out.push(lights.into_iter().map(|(i, _)| i).collect());
+        return;
+    }
+    let lo = lights
+        .iter()
+        .fold(Vec3::splat(f64::INFINITY), |a, (_, c)| a.zip(*c, f64::min));
+    let hi = lights
+        .iter()
+        .fold(Vec3::splat(f64::NEG_INFINITY), |a, (_, c)| {
+            a.zip(*c, f64::max)
+        });
+    let ext = hi - lo;
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    lights.sort_by(|a, b| a.1[axis].total_cmp(&b.1[axis]).then(a.0.cmp(&b.0)));
+    let k_left = k / 2;
+    let split = (lights.len() * k_left / k).clamp(1, lights.len() - 1);
+    let right = lights.split_off(split);
+    group_lights(lights, k_left, out);
+    group_lights(right, k - k_left, out);
+}
+
+impl Group {
+    /// Draws one light of the group (by `u1`) and a direction towards it (by `u2`).
+    pub fn sample_direction(
+        &self,
+        scene: &Scene,
+        p: Vec3,
+        u1: f64,
+        u2: [f64; 2],
+    ) -> Option<DirectionSample> {
+        let (k, _) = sample_discrete(&self.cdf, u1);
+        scene.emitters[self.lights[k]].sample_direction(&scene.geometry, p, u2)
+    }
+
+    /// The group's density of direction `d` from `p`: the mixture of its lights'
+    /// occlusion-independent densities.
+    pub fn pdf(&self, scene: &Scene, p: Vec3, d: Vec3) -> f64 {
+        self.lights
+            .iter()
+            .zip(&self.probs)
+            .map(|(&l, q)| q * scene.emitter_pdf(l, p, d))
+            .sum()
+    }
+}
