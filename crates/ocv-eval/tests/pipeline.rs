@@ -323,5 +323,18 @@ fn a_report_folder_has_every_file_it_links() {
     }
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4);
+    // The JSON parses, with every row and a curve per method.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let scene = &json["scenes"][0];
+    assert_eq!(scene["scene"], "checkers");
+    assert_eq!(scene["rows"].as_array().unwrap().len(), 4);
+    assert!(scene["curves"]["ocv"]
+        .as_array()
+        .is_some_and(|c| !c.is_empty()));
+    // The intro's table is a table, its paragraph a paragraph; nothing is escaped twice.
+    assert!(html.contains("<p>intro</p>"));
+    assert!(html.contains("<th>a</th><th>b</th>"));
+    assert!(!html.contains("&amp;amp;") && !html.contains("&#x2f;"));
     let _ = std::fs::remove_dir_all(&dir);
 }

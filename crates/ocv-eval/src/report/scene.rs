@@ -1,0 +1,236 @@
+//! One scene's part of the report: writes its images (renders, error and std-dev maps,
+//! magnified crops, convergence plots) into `<report>/<scene>/` and returns the view the
+//! page template shows.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::analysis::{crop_windows, error_map, percentile, stddev_map};
+use super::html::{Figure, Table};
+use super::tables::{fmt_sig, markdown};
+use crate::canvas::{false_colour, tonemap};
+use crate::compare::{CurvePoint, SceneComparison};
+use crate::plot::{Plot, Series, PALETTE};
+
+/// A scene's section of the page.
+#[derive(Debug, Serialize)]
+pub struct SceneView {
+    name: String,
+    width: usize,
+    height: usize,
+    spe: u32,
+    spp: u32,
+    reference_spp: u64,
+    budget: Option<String>,
+    table: Table,
+    notes: Vec<String>,
+    warnings: Vec<String>,
+    images: Vec<Figure>,
+    maps: Vec<MapRow>,
+    crops: Vec<CropRow>,
+    plots: Vec<Figure>,
+}
+
+#[derive(Debug, Serialize)]
+struct MapRow {
+    kind: &'static str,
+    max: String,
+    figures: Vec<Figure>,
+}
+
+#[derive(Debug, Serialize)]
+struct CropRow {
+    index: usize,
+    x: usize,
+    y: usize,
+    size: usize,
+    magnification: usize,
+    figures: Vec<Figure>,
+}
+
+/// Writes the scene's images into `dir/<scene>/` and returns its section.
+pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> {
+    let sub = dir.join(&c.name);
+    std::fs::create_dir_all(&sub).map_err(|e| format!("cannot create {}: {e}", sub.display()))?;
+    let fig = |file: &str, caption: String, class| Figure {
+        src: format!("{}/{file}", c.name),
+        caption,
+        class,
+    };
+    let (w, h) = (c.reference.image.width, c.reference.image.height);
+    let reference = tonemap(&c.reference.image);
+    reference.write_png(&sub.join("reference.png"))?;
+    c.reference.image.write_exr(&sub.join("reference.exr"))?;
+    let mut notes = Vec::new();
+    if let Some((base, rest)) = c.methods.split_first() {
+        for m in rest {
+            if let Some(r) = crate::compare::paired_time_ratio(m, base) {
+                notes.push(format!(
+                    "{}: time per pass {r:.3}× {}'s (median over {} paired passes).",
+                    m.estimator.name,
+                    base.estimator.name,
+                    m.curve.len().min(base.curve.len())
+                ));
+            }
+        }
+    }
+    let err_maps: Vec<Vec<f64>> = c
+        .methods
+        .iter()
+        .map(|m| error_map(&m.samples.image(), c))
+        .collect();
+    let sd_maps: Vec<Vec<f64>> = c
+        .methods
+        .iter()
+        .map(|m| stddev_map(&m.samples, c))
+        .collect();
+    let all_err: Vec<f64> = err_maps.iter().flatten().copied().collect();
+    let all_sd: Vec<f64> = sd_maps.iter().flatten().copied().collect();
+    let (emax, sdmax) = (percentile(&all_err, 0.99), percentile(&all_sd, 0.99));
+    let windows = crop_windows(&err_maps, w, h);
+    // The reference with the crop windows marked.
+    let mut marked = reference.clone();
+    for (k, &(x, y, s)) in windows.iter().enumerate() {
+        marked.outline(x as i64, y as i64, s as i64, s as i64, 1, PALETTE[k + 4]);
+    }
+    marked.write_png(&sub.join("reference_marked.png"))?;
+    let mut images = vec![fig(
+        "reference_marked.png",
+        "reference (crops marked)".into(),
+        "img",
+    )];
+    for m in &c.methods {
+        let name = m.estimator.name;
+        let img = m.samples.image();
+        img.write_exr(&sub.join(format!("{name}.exr")))?;
+        tonemap(&img).write_png(&sub.join(format!("{name}.png")))?;
+        images.push(fig(
+            &format!("{name}.png"),
+            format!("{name}: error {:.4}", m.samples_errors.perceptual),
+            "img",
+        ));
+    }
+    let mut maps = Vec::new();
+    for (kind, max, per_method, caption) in [
+        ("error", emax, &err_maps, "error"),
+        ("stddev", sdmax, &sd_maps, "std. dev."),
+    ] {
+        let mut figures = Vec::new();
+        for (m, map) in c.methods.iter().zip(per_method) {
+            let name = m.estimator.name;
+            let file = format!("{name}_{kind}.png");
+            false_colour(w, h, map, max).write_png(&sub.join(&file))?;
+            figures.push(fig(&file, format!("{name} {caption}"), "img"));
+        }
+        maps.push(MapRow {
+            kind,
+            max: fmt_sig(max),
+            figures,
+        });
+    }
+    let mut crops = Vec::new();
+    for (k, &(x, y, s)) in windows.iter().enumerate() {
+        let mag = (192 / s).max(2);
+        let file = format!("crop{}_reference.png", k + 1);
+        reference
+            .crop(x, y, s, s)
+            .magnified(mag)
+            .write_png(&sub.join(&file))?;
+        let mut figures = vec![fig(&file, "reference".into(), "crop")];
+        for (m, map) in c.methods.iter().zip(&err_maps) {
+            let name = m.estimator.name;
+            let file = format!("crop{}_{name}.png", k + 1);
+            tonemap(&m.samples.image())
+                .crop(x, y, s, s)
+                .magnified(mag)
+                .write_png(&sub.join(&file))?;
+            figures.push(fig(&file, name.into(), "crop"));
+            let file = format!("crop{}_{name}_error.png", k + 1);
+            false_colour(w, h, map, emax)
+                .crop(x, y, s, s)
+                .magnified(mag)
+                .write_png(&sub.join(&file))?;
+            figures.push(fig(&file, format!("{name} error"), "crop"));
+        }
+        crops.push(CropRow {
+            index: k + 1,
+            x,
+            y,
+            size: s,
+            magnification: mag,
+            figures,
+        });
+    }
+    let plots = convergence_plots(&sub, c)?
+        .into_iter()
+        .map(|(file, caption)| fig(file, caption.into(), "plot"))
+        .collect();
+    Ok(SceneView {
+        name: c.name.clone(),
+        width: w,
+        height: h,
+        spe: c.spe,
+        spp: c.spp,
+        reference_spp: c.reference_spp,
+        budget: c.budget.map(|b| format!("{b:.2}")),
+        table: Table::from_markdown(&markdown(&c.rows())),
+        notes,
+        warnings: c.warnings.clone(),
+        images,
+        maps,
+        crops,
+        plots,
+    })
+}
+
+/// Writes the error-against-spp and error-against-time plots; returns (file, caption).
+fn convergence_plots(
+    sub: &Path,
+    c: &SceneComparison,
+) -> Result<Vec<(&'static str, &'static str)>, String> {
+    let series = |x: fn(&CurvePoint) -> f64| -> Vec<Series> {
+        c.methods
+            .iter()
+            .enumerate()
+            .map(|(i, m)| Series {
+                label: m.estimator.name.to_string(),
+                colour: PALETTE[i % PALETTE.len()],
+                points: m
+                    .curve
+                    .iter()
+                    .map(|p| (x(p), p.errors.perceptual))
+                    .collect(),
+            })
+            .collect()
+    };
+    type Axis = fn(&CurvePoint) -> f64;
+    let plots: [(&str, &str, &str, Axis, &str); 2] = [
+        (
+            "convergence_spp.png",
+            "samples per pixel",
+            "samples per pixel",
+            |p| p.spp as f64,
+            "error against samples per pixel",
+        ),
+        (
+            "convergence_time.png",
+            "render time",
+            "seconds",
+            |p| p.seconds,
+            "error against render time",
+        ),
+    ];
+    let mut out = Vec::new();
+    for (file, what, x_label, x, caption) in plots {
+        Plot {
+            title: format!("{}: perceptual error vs {what}", c.name),
+            x_label: x_label.into(),
+            y_label: "error".into(),
+            series: series(x),
+        }
+        .write_png(&sub.join(file), 640, 400)?;
+        out.push((file, caption));
+    }
+    Ok(out)
+}
