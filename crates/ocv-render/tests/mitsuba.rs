@@ -252,6 +252,7 @@ fn agrees_with_mitsuba_direct() {
         ),
         ("meshes", repo().join("scenes/crosscheck/meshes.xml"), 32),
         ("lights", repo().join("scenes/crosscheck/lights.xml"), 384),
+        ("glass", repo().join("scenes/crosscheck/glass.xml"), 64),
     ];
     let cbox = repo().join("../shared/data/scenes/cornell-box/scene.xml");
     if cbox.exists() {
@@ -291,6 +292,8 @@ fn dms_estimators_converge_to_mitsuba_direct() {
         ));
     }
     cases.push(("materials-ocv".into(), materials, 64, Ours::Dms("ocv", 16)));
+    let glass = repo().join("scenes/crosscheck/glass.xml");
+    cases.push(("glass-ocv".into(), glass, 64, Ours::Dms("ocv", 16)));
     let cbox = repo().join("../shared/data/scenes/cornell-box/scene.xml");
     if cbox.exists() {
         cases.push(("cbox-ocv".into(), cbox.clone(), 192, Ours::Dms("ocv", 16)));

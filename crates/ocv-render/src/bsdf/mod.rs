@@ -170,4 +170,6 @@ bsdfs! {
     Blend(blend::Blend),
     /// Rough plastic.
     RoughPlastic(roughplastic::RoughPlastic),
+    /// Thin dielectric sheet (Dirac reflection and straight transmission).
+    ThinDielectric(thindielectric::ThinDielectric),
 }
