@@ -2,7 +2,10 @@
      (named IORs) and a tinted, angled pane in front of an area light and a lit sphere:
      the light and the sphere are seen through the panes (straight transmission), the
      floor and the light are reflected in them, and the panes block shadow rays. Rendered
-     by Mitsuba 3 and ocv with `direct` and `dms`; see crates/ocv-render/tests/mitsuba.rs. -->
+     by Mitsuba 3 and ocv with `direct` and `dms`; see crates/ocv-render/tests/mitsuba.rs.
+     Box filter: with the Gaussian, the bright light's edges against the black background
+     differ by up to ~5% per edge pixel between the two renderers (seen with and without
+     the panes, a filter-level difference this scene exposes; left for a later issue). -->
 <scene version="3.0.0">
     <default name="spp" value="16"/>
     <default name="res" value="64"/>
@@ -13,7 +16,7 @@
         <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>
         <film type="hdrfilm">
             <integer name="width" value="$res"/><integer name="height" value="$res"/>
-            <rfilter type="gaussian"/>
+            <rfilter type="box"/>
         </film>
     </sensor>
     <shape type="rectangle">

@@ -21,7 +21,8 @@ pub struct SceneArgs {
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_pair, requires = "integrator")]
     pub params: Vec<(String, String)>,
     /// Estimator of the `dms` integrator (any of the estimator registry; light sampling
-    /// alone: mis with --param bsdf_weight=0); implies --integrator dms.
+    /// alone: `--integrator dms --param bsdf_weight=0 --estimator mis`); implies
+    /// --integrator dms.
     #[arg(long, value_parser = estimator_names())]
     pub estimator: Option<String>,
     /// Samples per estimate of the `dms` integrator; implies --integrator dms.

@@ -284,109 +284,137 @@ pub fn compare(
         .collect::<Result<_, String>>()?;
     let n = runs.len();
     let total = f64::from(spec.spp) * n as f64;
-    {
-        // Equal samples, methods interleaved pass by pass, in alternating order (so no
-        // method always runs first in a round).
-        for p in 0..spec.spp {
-            for i in round_order(n, p) {
-                let run = &mut runs[i];
+    // Equal samples, methods interleaved pass by pass, in alternating order (so no
+    // method always runs first in a round).
+    for p in 0..spec.spp {
+        for i in round_order(n, p) {
+            let run = &mut runs[i];
+            progress(
+                &format!(
+                    "{name}: {} pass {}/{} (equal samples)",
+                    run.estimator.name,
+                    p + 1,
+                    spec.spp
+                ),
+                (f64::from(p) * n as f64 + i as f64) / total,
+            );
+            pass(scene, run, &reference, spec, cancel)?;
+        }
+    }
+    let mut methods: Vec<MethodResult> = runs
+        .iter()
+        .map(|r| MethodResult {
+            estimator: r.estimator,
+            samples: r.acc.clone(),
+            samples_errors: r.curve.last().map(|c| c.errors).unwrap_or(Errors {
+                perceptual: f64::NAN,
+                perceptual_raw: f64::NAN,
+                reference_noise: f64::NAN,
+                mse: f64::NAN,
+                rel_mse: f64::NAN,
+            }),
+            time: None,
+            curve: Vec::new(),
+        })
+        .collect();
+    let mut budget = None;
+    if spec.equal_time {
+        let b = runs[0].acc.seconds * spec.budget_factor;
+        budget = Some(b);
+        equal_time_passes(
+            scene, &mut runs, b, &reference, spec, name, progress, cancel,
+        )?;
+        for (m, r) in methods.iter_mut().zip(&runs) {
+            let e = errors(&r.acc.image(), &reference, spec.scale)?;
+            m.time = Some((r.acc.clone(), e));
+        }
+    }
+    for (m, r) in methods.iter_mut().zip(&mut runs) {
+        m.curve = std::mem::take(&mut r.curve);
+    }
+    let mut c = SceneComparison {
+        name: name.to_string(),
+        spe,
+        spp: spec.spp,
+        reference: reference.clone(),
+        reference_spp,
+        methods,
+        budget,
+        scale: spec.scale,
+        warnings: Vec::new(),
+    };
+    c.warnings.extend(reference_noise_warning(&c));
+    Ok(c)
+}
+
+/// After the equal-samples passes: every method takes further passes while that brings
+/// its render time closer to `budget` seconds.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the state of one comparison, passed through"
+)]
+fn equal_time_passes(
+    scene: &Scene,
+    runs: &mut [Run],
+    b: f64,
+    reference: &Reference,
+    spec: &CompareSpec,
+    name: &str,
+    progress: CompareProgress<'_>,
+    cancel: &AtomicBool,
+) -> Result<(), String> {
+    let n = runs.len();
+    // Each method takes passes while that brings its time closer to the budget.
+    for round in 0..100_000u32 {
+        let mut any = false;
+        for i in round_order(n, spec.spp + round) {
+            let run = &mut runs[i];
+            let t = run.acc.seconds;
+            if t + 0.5 * run.last_pass < b {
                 progress(
                     &format!(
-                        "{name}: {} pass {}/{} (equal samples)",
+                        "{name}: {} pass {} (equal time, {:.1}s of {:.1}s)",
                         run.estimator.name,
-                        p + 1,
-                        spec.spp
+                        run.acc.passes + 1,
+                        t,
+                        b
                     ),
-                    (f64::from(p) * n as f64 + i as f64) / total,
+                    (t / b).min(1.0),
                 );
-                pass(scene, run, &reference, spec, cancel)?;
+                pass(scene, run, reference, spec, cancel)?;
+                any = true;
             }
         }
-        let mut methods: Vec<MethodResult> = runs
-            .iter()
-            .map(|r| MethodResult {
-                estimator: r.estimator,
-                samples: r.acc.clone(),
-                samples_errors: r.curve.last().map(|c| c.errors).unwrap_or(Errors {
-                    perceptual: f64::NAN,
-                    perceptual_raw: f64::NAN,
-                    reference_noise: f64::NAN,
-                    mse: f64::NAN,
-                    rel_mse: f64::NAN,
-                }),
-                time: None,
-                curve: Vec::new(),
-            })
-            .collect();
-        let mut budget = None;
-        if spec.equal_time {
-            let b = runs[0].acc.seconds * spec.budget_factor;
-            budget = Some(b);
-            // Each method takes passes while that brings its time closer to the budget.
-            for round in 0..100_000u32 {
-                let mut any = false;
-                for i in round_order(n, spec.spp + round) {
-                    let run = &mut runs[i];
-                    let t = run.acc.seconds;
-                    if t + 0.5 * run.last_pass < b {
-                        progress(
-                            &format!(
-                                "{name}: {} pass {} (equal time, {:.1}s of {:.1}s)",
-                                run.estimator.name,
-                                run.acc.passes + 1,
-                                t,
-                                b
-                            ),
-                            (t / b).min(1.0),
-                        );
-                        pass(scene, run, &reference, spec, cancel)?;
-                        any = true;
-                    }
-                }
-                if !any || round == 99_999 {
-                    break;
-                }
-            }
-            for (m, r) in methods.iter_mut().zip(&runs) {
-                let e = errors(&r.acc.image(), &reference, spec.scale)?;
-                m.time = Some((r.acc.clone(), e));
-            }
+        if !any || round == 99_999 {
+            break;
         }
-        for (m, r) in methods.iter_mut().zip(&mut runs) {
-            m.curve = std::mem::take(&mut r.curve);
-        }
-        let mut c = SceneComparison {
-            name: name.to_string(),
-            spe,
-            spp: spec.spp,
-            reference: reference.clone(),
-            reference_spp,
-            methods,
-            budget,
-            scale: spec.scale,
-            warnings: Vec::new(),
-        };
-        // One warning per scene, for the error the reference's noise affects most.
-        let worst = c.rows().into_iter().max_by(|a, b| {
-            a.errors
-                .reference_inflation()
-                .total_cmp(&b.errors.reference_inflation())
-        });
-        if let Some(r) = worst.filter(|r| r.errors.reference_inflation() > 0.01) {
-            c.warnings.push(format!(
-                "{}: the reference's own noise ({:.3}) is {:.0}% of the smallest error it measures \
-                 ({} at {}, {:.3}) and would raise it by {:.1}% (over 1%); the tables report \
-                 noise-corrected errors, which stay unbiased — a reference with more samples \
-                 makes them less noisy",
-                r.scene,
-                r.errors.reference_noise,
-                100.0 * r.errors.reference_noise / r.errors.perceptual,
-                r.method,
-                r.mode,
-                r.errors.perceptual,
-                100.0 * r.errors.reference_inflation()
-            ));
-        }
-        Ok(c)
     }
+    Ok(())
+}
+
+/// One warning per scene, for the error the reference's noise affects most (when it
+/// would raise the uncorrected error by more than 1%).
+fn reference_noise_warning(c: &SceneComparison) -> Option<String> {
+    // One warning per scene, for the error the reference's noise affects most.
+    let worst = c.rows().into_iter().max_by(|a, b| {
+        a.errors
+            .reference_inflation()
+            .total_cmp(&b.errors.reference_inflation())
+    });
+    if let Some(r) = worst.filter(|r| r.errors.reference_inflation() > 0.01) {
+        return Some(format!(
+            "{}: the reference's own noise ({:.3}) is {:.0}% of the smallest error it measures \
+             ({} at {}, {:.3}) and would raise it by {:.1}% (over 1%); the tables report \
+             noise-corrected errors, which stay unbiased — a reference with more samples \
+             makes them less noisy",
+            r.scene,
+            r.errors.reference_noise,
+            100.0 * r.errors.reference_noise / r.errors.perceptual,
+            r.method,
+            r.mode,
+            r.errors.perceptual,
+            100.0 * r.errors.reference_inflation()
+        ));
+    }
+    None
 }

@@ -66,6 +66,8 @@ fn label(v: f64) -> String {
 }
 
 impl Plot {
+    // Long on purpose: axes, ticks, labels, series and legend drawn in order on one canvas;
+    // every step uses the same scales.
     /// Draws the plot on a `w`×`h` canvas.
     pub fn draw(&self, w: usize, h: usize) -> Canvas {
         let mut c = Canvas::new(w, h, [255; 3]);

@@ -129,39 +129,7 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
             figures,
         });
     }
-    let mut crops = Vec::new();
-    for (k, &(x, y, s)) in windows.iter().enumerate() {
-        let mag = (192 / s).max(2);
-        let file = format!("crop{}_reference.png", k + 1);
-        reference
-            .crop(x, y, s, s)
-            .magnified(mag)
-            .write_png(&sub.join(&file))?;
-        let mut figures = vec![fig(&file, "reference".into(), "crop")];
-        for (m, map) in c.methods.iter().zip(&err_maps) {
-            let name = m.estimator.name;
-            let file = format!("crop{}_{name}.png", k + 1);
-            tonemap(&m.samples.image())
-                .crop(x, y, s, s)
-                .magnified(mag)
-                .write_png(&sub.join(&file))?;
-            figures.push(fig(&file, name.into(), "crop"));
-            let file = format!("crop{}_{name}_error.png", k + 1);
-            false_colour(w, h, map, emax)
-                .crop(x, y, s, s)
-                .magnified(mag)
-                .write_png(&sub.join(&file))?;
-            figures.push(fig(&file, format!("{name} error"), "crop"));
-        }
-        crops.push(CropRow {
-            index: k + 1,
-            x,
-            y,
-            size: s,
-            magnification: mag,
-            figures,
-        });
-    }
+    let crops = crop_rows(&sub, c, &reference, &windows, &err_maps, emax)?;
     let plots = convergence_plots(&sub, c)?
         .into_iter()
         .map(|(file, caption)| fig(file, caption.into(), "plot"))
@@ -182,6 +150,58 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
         crops,
         plots,
     })
+}
+
+/// Writes the magnified crops of the reference and of every method's render and error
+/// map (colour scale `emax`) for every window.
+fn crop_rows(
+    sub: &Path,
+    c: &SceneComparison,
+    reference: &crate::canvas::Canvas,
+    windows: &[(usize, usize, usize)],
+    err_maps: &[Vec<f64>],
+    emax: f64,
+) -> Result<Vec<CropRow>, String> {
+    let (w, h) = (c.reference.image.width, c.reference.image.height);
+    let fig = |file: &str, caption: String| Figure {
+        src: format!("{}/{file}", c.name),
+        caption,
+        class: "crop",
+    };
+    let mut crops = Vec::new();
+    for (k, &(x, y, s)) in windows.iter().enumerate() {
+        let mag = (192 / s).max(2);
+        let file = format!("crop{}_reference.png", k + 1);
+        reference
+            .crop(x, y, s, s)
+            .magnified(mag)
+            .write_png(&sub.join(&file))?;
+        let mut figures = vec![fig(&file, "reference".into())];
+        for (m, map) in c.methods.iter().zip(err_maps) {
+            let name = m.estimator.name;
+            let file = format!("crop{}_{name}.png", k + 1);
+            tonemap(&m.samples.image())
+                .crop(x, y, s, s)
+                .magnified(mag)
+                .write_png(&sub.join(&file))?;
+            figures.push(fig(&file, name.into()));
+            let file = format!("crop{}_{name}_error.png", k + 1);
+            false_colour(w, h, map, emax)
+                .crop(x, y, s, s)
+                .magnified(mag)
+                .write_png(&sub.join(&file))?;
+            figures.push(fig(&file, format!("{name} error")));
+        }
+        crops.push(CropRow {
+            index: k + 1,
+            x,
+            y,
+            size: s,
+            magnification: mag,
+            figures,
+        });
+    }
+    Ok(crops)
 }
 
 /// Writes the error-against-spp and error-against-time plots; returns (file, caption).

@@ -311,6 +311,23 @@ impl DmsSettings {
     }
 }
 
+/// Writes the last estimate's fitted coefficients (as luminance) into `aov`, in the order
+/// of [`DmsSettings::aov_names`].
+fn write_fit(est: &Estimator, aov: &mut [f64]) {
+    if let Some(fit) = est.fit() {
+        let lum = |c: &[f64; 3]| Color::from_array(*c).luminance();
+        let mut out = aov.iter_mut();
+        if let Some(b0) = fit.intercept {
+            if let Some(o) = out.next() {
+                *o = lum(&b0);
+            }
+        }
+        for (o, c) in out.zip(fit.coefficients) {
+            *o = lum(c);
+        }
+    }
+}
+
 /// Radiance along `ray`; the fitted coefficients go to `aov` (see
 /// [`DmsSettings::aov_names`]) when it is not empty.
 pub fn li(
@@ -410,18 +427,7 @@ pub fn li(
         }
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
         if !aov.is_empty() {
-            if let Some(fit) = est.fit() {
-                let lum = |c: &[f64; 3]| Color::from_array(*c).luminance();
-                let mut out = aov.iter_mut();
-                if let Some(b0) = fit.intercept {
-                    if let Some(o) = out.next() {
-                        *o = lum(&b0);
-                    }
-                }
-                for (o, c) in out.zip(fit.coefficients) {
-                    *o = lum(c);
-                }
-            }
+            write_fit(est, aov);
         }
         value
     });

@@ -313,6 +313,8 @@ fn vec3_of(n: &Node, name: &str) -> SceneResult<Vec3> {
     Ok(Vec3::new(get("x")?, get("y")?, get("z")?))
 }
 
+// Long on purpose: one arm per transform operation (translate, rotate, scale, matrix,
+// lookat), each validating its attributes with located errors.
 /// A `<transform>`: each child op left-multiplies (ops apply in document order).
 pub fn transform_of(n: &Node) -> SceneResult<Transform> {
     n.only_attrs(&["name"])?;

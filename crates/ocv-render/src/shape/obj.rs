@@ -27,6 +27,8 @@ pub fn from_props(p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
     )))
 }
 
+// Long on purpose: one pass over the lines, one match arm per OBJ statement; splitting it
+// would thread the vertex tables through helpers for no clarity.
 /// Parses OBJ text; errors carry the 1-based line number.
 pub fn parse(text: &str, flip_tex_coords: bool) -> Result<MeshData, (usize, String)> {
     let mut pos = Vec::new();

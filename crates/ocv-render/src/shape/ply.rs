@@ -100,6 +100,8 @@ pub enum PlyWhere {
     Byte(usize),
 }
 
+// Long on purpose: header, then vertex and face elements in file order for three
+// encodings; the state (property layouts, offsets) is local to this one pass.
 /// Parses a PLY file.
 pub fn parse(bytes: &[u8]) -> Result<MeshData, (PlyWhere, String)> {
     let (format, elements, body) = header(bytes)?;
