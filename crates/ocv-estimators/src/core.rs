@@ -230,18 +230,10 @@ pub(crate) fn check_ocv(o: &OcvOptions) -> Result<(), EstimatorError> {
 }
 
 /// An accumulator was built for another estimator's kind (a registry bug, never user input).
-pub(crate) fn wrong_kind(kind: &EstimatorKind) -> EstimatorError {
+pub(crate) fn wrong_kind(_kind: &EstimatorKind) -> EstimatorError {
     EstimatorError::InvalidParameter {
         name: "kind",
         value: f64::NAN,
-        hint: match kind {
-            EstimatorKind::Single { .. } => "single",
-            EstimatorKind::Balance => "mis",
-            EstimatorKind::Power => "power",
-            EstimatorKind::Ocv(_) => "ocv",
-            EstimatorKind::OcvCrossFit(_) => "ocv-unbiased",
-            EstimatorKind::OptimalMis => "omis",
-            EstimatorKind::Correlated { .. } => "cs",
-        },
+        hint: "the estimator registry paired this kind with another estimator's accumulator",
     }
 }
