@@ -21,8 +21,10 @@
 //! samples identical) are left out of the fit (coefficient 0). The estimate is consistent,
 //! not unbiased: β depends on the samples it is applied to (bias O(1/N)); see
 //! [`crossfit`](crate::crossfit) for the unbiased variant. The ridge λ is in the units of
-//! the sums (as in the paper): it matters relative to `Σ w²` ≈ N, and relative to the scale
-//! of `y` — for integrands far below one it pulls OCV towards balance MIS.
+//! the sums (as in the paper): it matters relative to `Σ w²` ≈ N (the controls `w` are
+//! dimensionless), so its pull on β weakens as N grows. It does not depend on the scale of
+//! `y`: the ridge solution is linear in `y`, so scaling `f` by any constant scales the
+//! estimate by the same constant (tested to 1e-12 relative over 24 decades).
 
 use crate::core::{
     check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,

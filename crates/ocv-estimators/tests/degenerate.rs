@@ -458,3 +458,46 @@ fn zero_weight_components_take_no_part() -> Result<(), EstimatorError> {
     }
     Ok(())
 }
+
+/// The OCV fit (ridge regression) is linear in `y`: scaling the integrand by `c` scales
+/// every OCV-family estimate by `c`, whatever λ — the ridge does not depend on the
+/// integrand's units.
+#[test]
+fn ocv_estimates_scale_with_the_integrand() -> Result<(), EstimatorError> {
+    let layout = MixtureLayout::new(&[0.5, 0.5], 16)?;
+    let mut rng = Rng::new(7, 0);
+    let samples: Vec<(usize, f64, [f64; 2])> = layout
+        .slots()
+        .map(|(t, _)| {
+            let u = rng.uniform();
+            let x = if t == 0 { u } else { u.sqrt() };
+            (t, x * x + 0.1, [1.0, 2.0 * x])
+        })
+        .collect();
+    for kind in [
+        EstimatorKind::OCV,
+        EstimatorKind::OCV_UNBIASED,
+        EstimatorKind::Ocv(OcvOptions {
+            lambda: 100.0,
+            penalise_intercept: true,
+        }),
+    ] {
+        let estimate = |c: f64| -> Result<f64, EstimatorError> {
+            let mut e = Estimator::new(kind, &layout)?;
+            for (t, f, p) in &samples {
+                e.add(&Sample::new([c * f; 3], *t, p));
+            }
+            Ok(e.finish()?.value[0])
+        };
+        let base = estimate(1.0)?;
+        for c in [1e-12, 1e-6, 1e6, 1e12] {
+            let scaled = estimate(c)? / c;
+            assert!(
+                (scaled - base).abs() <= 1e-12 * base.abs(),
+                "{}: estimate of {c}·f is {c} × {scaled}, of f {base}",
+                kind.name()
+            );
+        }
+    }
+    Ok(())
+}
