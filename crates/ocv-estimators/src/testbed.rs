@@ -410,7 +410,13 @@ mod tests {
                     c,
                     Density::UniformSphere | Density::CosineHemisphere | Density::Cone { .. }
                 );
-                let (n, mut sum) = (400_000, 0.0);
+                // Small cones on the sphere need more samples for the same precision.
+                let n = if matches!(c, Density::Cone { .. }) {
+                    16_000_000
+                } else {
+                    400_000
+                };
+                let (mut sum, mut sum2) = (0.0, 0.0);
                 for _ in 0..n {
                     let u = [rng.uniform(), rng.uniform()];
                     let (x, inv_pdf) = if sphere {
@@ -418,7 +424,9 @@ mod tests {
                     } else {
                         ([u[0], u[1], 0.0], 1.0)
                     };
-                    sum += c.pdf(&x) * inv_pdf;
+                    let v = c.pdf(&x) * inv_pdf;
+                    sum += v;
+                    sum2 += v * v;
                     let s = c.sample(u);
                     assert!(
                         c.pdf(&s) > 0.0,
@@ -426,10 +434,18 @@ mod tests {
                         p.name
                     );
                 }
+                // Noise-aware: within 4 standard errors of 1, and the standard error small
+                // enough (≤ 0.4%) that a density off by 2% would fail.
                 let mean = sum / n as f64;
+                let se = ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt();
                 assert!(
-                    (mean - 1.0).abs() < 0.02,
-                    "{} component {j}: ∫p = {mean}",
+                    se <= 4e-3,
+                    "{} component {j}: standard error {se} too large to test ∫p = 1",
+                    p.name
+                );
+                assert!(
+                    (mean - 1.0).abs() <= 4.0 * se + 1e-9,
+                    "{} component {j}: ∫p = {mean} ± {se}",
                     p.name
                 );
             }
