@@ -229,8 +229,8 @@ fn damaged_values_and_densities_are_counted_not_propagated() -> Result<(), Estim
 
 #[test]
 fn values_spanning_sixteen_decades() -> Result<(), EstimatorError> {
-    // Scale-equivariant estimators give scale × the unscaled estimate; the ridge of OCV
-    // is in absolute units, so OCV is only required to stay finite and close to MIS.
+    // Every estimator is scale-equivariant (the OCV ridge fit is linear in y, whatever λ):
+    // scale × the unscaled estimate, to rounding.
     let base = problem("sphere-two-lights").ok_or(EstimatorError::NoSamplesFor { technique: 0 })?;
     let layout = base.layout(32)?;
     let equivariant = [
@@ -246,6 +246,8 @@ fn values_spanning_sixteen_decades() -> Result<(), EstimatorError> {
             penalise_intercept: false,
         }),
         EstimatorKind::OptimalMis,
+        EstimatorKind::OCV,
+        EstimatorKind::OCV_UNBIASED,
     ];
     for scale in [1e-8, 1e8] {
         let mut reference = build(&equivariant, &layout)?;
