@@ -136,6 +136,7 @@ fn empty_scene_and_degenerate_rays() {
 #[cfg(feature = "embree")]
 #[test]
 fn embree_and_obvhs_render_the_same_bits() {
+    use ocv_render::integrator::Integrator;
     use ocv_render::render::render;
     use ocv_render::scene::{load_file, AccelKind, LoadOptions, Scene};
     let render_scene = |s: &Scene, threads, stream, progress: &(dyn Fn(usize, usize) + Sync)| {
