@@ -230,7 +230,7 @@ pub(crate) fn check_ocv(o: &OcvOptions) -> Result<(), EstimatorError> {
 }
 
 /// An accumulator was built for another estimator's kind (a registry bug, never user input).
-pub(crate) fn wrong_kind(_kind: &EstimatorKind) -> EstimatorError {
+pub(crate) fn wrong_kind() -> EstimatorError {
     EstimatorError::InvalidParameter {
         name: "kind",
         value: f64::NAN,

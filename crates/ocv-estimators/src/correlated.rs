@@ -73,7 +73,7 @@ impl Accumulator for Correlated {
             integral,
         } = *kind
         else {
-            return Err(wrong_kind(kind));
+            return Err(wrong_kind());
         };
         check_technique(technique, layout)?;
         if let Some(&value) = integral.iter().find(|v| !v.is_finite()) {

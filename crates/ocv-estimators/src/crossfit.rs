@@ -127,7 +127,7 @@ impl Accumulator for CrossFit {
 
     fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
         let EstimatorKind::OcvCrossFit(o) = kind else {
-            return Err(wrong_kind(kind));
+            return Err(wrong_kind());
         };
         check_ocv(o)?;
         if let Some(component) = layout.active().find(|j| layout.count(*j) < 2) {

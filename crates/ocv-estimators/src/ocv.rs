@@ -101,7 +101,7 @@ impl Accumulator for Ocv {
 
     fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
         let EstimatorKind::Ocv(o) = kind else {
-            return Err(wrong_kind(kind));
+            return Err(wrong_kind());
         };
         check_ocv(o)?;
         Ok(Self::new(layout, o))

@@ -39,7 +39,7 @@ impl Accumulator for SingleTechnique {
 
     fn build(kind: &EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
         let EstimatorKind::Single { technique } = *kind else {
-            return Err(wrong_kind(kind));
+            return Err(wrong_kind());
         };
         check_technique(technique, layout)?;
         Ok(Self::new(technique))

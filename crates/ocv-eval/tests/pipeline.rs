@@ -86,6 +86,11 @@ fn an_interrupted_reference_resumes_to_the_same_image_and_is_cached() {
     let (again, info) = ensure(&scene, &base, &cache, &SPEC, 0, &|_, _, _, _| {}, &never).unwrap();
     assert_eq!((info.cached_passes, info.rendered_passes), (4, 0));
     assert_eq!(again.image, fresh.image);
+    // The scene still describes its own integrator (ocv): the MIS reference built its own.
+    match Integrator::from_scene(&scene).unwrap() {
+        Integrator::Dms(s) => assert_eq!(s.estimator.name, "ocv"),
+        other => panic!("{other:?}"),
+    }
     let _ = std::fs::remove_dir_all(&cache);
     let _ = std::fs::remove_dir_all(&other);
 }
@@ -219,6 +224,11 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     let rows = c.rows();
     assert_eq!(rows.len(), 6);
     assert!(rows[3..].iter().all(|r| r.mode == "equal time"));
+    // The scene still describes its own integrator (ocv): the comparison built its own.
+    match Integrator::from_scene(&scene).unwrap() {
+        Integrator::Dms(s) => assert_eq!(s.estimator.name, "ocv"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]

@@ -26,9 +26,11 @@ fn render_scene(
     size: Option<(u32, u32)>,
 ) -> ocv_render::render::Rendered {
     // `light`: light sampling alone (`mis` with `bsdf_weight` 0).
-    let (estimator, bsdf_weight) = match estimator {
-        "light" => ("mis", "0"),
-        e => (e, "0.5"),
+    let light_only = estimator == "light";
+    let (estimator, bsdf_weight) = if light_only {
+        ("mis", "0")
+    } else {
+        (estimator, "0.5")
     };
     let params: HashMap<String, String> =
         [("estimator", estimator), ("width", "144"), ("height", "96")]
@@ -50,7 +52,7 @@ fn render_scene(
     });
     // The file's own dms element, but light sampling alone.
     let integrator = integrator.or_else(|| {
-        (bsdf_weight != "0.5").then(|| {
+        light_only.then(|| {
             let p = [
                 ("estimator", estimator),
                 ("spe", "64"),

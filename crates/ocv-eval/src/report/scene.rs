@@ -49,15 +49,20 @@ struct CropRow {
     figures: Vec<Figure>,
 }
 
+/// The figure of image `file` in the scene's folder.
+fn figure(scene: &str, file: &str, caption: String, class: &'static str) -> Figure {
+    Figure {
+        src: format!("{scene}/{file}"),
+        caption,
+        class,
+    }
+}
+
 /// Writes the scene's images into `dir/<scene>/` and returns its section.
 pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> {
     let sub = dir.join(&c.name);
     std::fs::create_dir_all(&sub).map_err(|e| format!("cannot create {}: {e}", sub.display()))?;
-    let fig = |file: &str, caption: String, class| Figure {
-        src: format!("{}/{file}", c.name),
-        caption,
-        class,
-    };
+    let fig = |file: &str, caption: String, class| figure(&c.name, file, caption, class);
     let (w, h) = (c.reference.image.width, c.reference.image.height);
     let reference = tonemap(&c.reference.image);
     reference.write_png(&sub.join("reference.png"))?;
@@ -163,11 +168,7 @@ fn crop_rows(
     emax: f64,
 ) -> Result<Vec<CropRow>, String> {
     let (w, h) = (c.reference.image.width, c.reference.image.height);
-    let fig = |file: &str, caption: String| Figure {
-        src: format!("{}/{file}", c.name),
-        caption,
-        class: "crop",
-    };
+    let fig = |file: &str, caption: String| figure(&c.name, file, caption, "crop");
     let mut crops = Vec::new();
     for (k, &(x, y, s)) in windows.iter().enumerate() {
         let mag = (192 / s).max(2);

@@ -223,14 +223,16 @@ impl<'a> Loader<'a> {
 
     fn shape(&mut self, n: &'a Node) -> SceneResult<()> {
         let kind = known_type(n, &shape_types())?;
+        let (kind, make) = SHAPES
+            .iter()
+            .find(|(name, _)| *name == kind)
+            .copied()
+            .ok_or_else(|| SceneError::at(&n.loc, format!("unsupported shape \"{kind}\"")))?;
         let mut p = Props::new(n)?;
         let to_world = p.transform("to_world")?;
         let flip = p.bool("flip_normals", false)?;
         let common = ShapeCommon { to_world, flip };
-        let geometry = match SHAPES.iter().find(|(name, _)| *name == kind) {
-            Some((_, make)) => make(&mut p, &common)?,
-            None => unreachable_type(n)?,
-        };
+        let geometry = make(&mut p, &common)?;
         if !(geometry.area() > 0.0 && geometry.area().is_finite()) {
             return Err(SceneError::at(
                 &n.loc,
@@ -308,7 +310,7 @@ impl<'a> Loader<'a> {
         };
         self.geometry.push(geometry);
         self.shapes.push(ShapeInfo {
-            kind: static_name(&shape_types(), kind),
+            kind,
             id: n.attr("id").map(|a| a.value.clone()),
             bsdf,
             emitter,
@@ -397,10 +399,6 @@ fn unreachable_type<T>(n: &Node) -> SceneResult<T> {
         &n.loc,
         format!("unsupported <{}> type", n.tag),
     ))
-}
-
-fn static_name(names: &[&'static str], s: &str) -> &'static str {
-    names.iter().find(|n| **n == s).copied().unwrap_or("?")
 }
 
 fn default_sensor(opts: &LoadOptions) -> (Perspective, FilmSpec, SamplerSpec) {
