@@ -5,7 +5,6 @@ use std::path::PathBuf;
 
 use ocv_eval::compare::{compare, CompareSpec};
 use ocv_eval::metrics::DEFAULT_SCALE;
-use ocv_eval::variant::parse_estimators;
 
 use crate::eval_args::{load_dms, show_reference, RefArgs};
 use crate::progress::Progress;
@@ -23,10 +22,12 @@ pub enum Mode {
 /// Comparison settings shared with `ocv paper`.
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Estimators to compare, comma-separated; the first is the baseline whose time sets
-    /// the equal-time budget.
-    #[arg(long, default_value = "mis,ocv")]
-    pub estimators: String,
+    /// Methods to compare, comma-separated: an estimator (the dms integrator with it) or
+    /// an integrator, each optionally with @key=value settings, e.g.
+    /// `direct,mis@spe=64,ocv@spe=8@spp=32` (see the README). The first one's time sets
+    /// the equal-time budget; plain `direct` is added when missing.
+    #[arg(long, alias = "estimators", default_value = "mis,ocv")]
+    pub methods: String,
     /// Equal samples only, or also equal time.
     #[arg(long, value_enum, default_value = "both")]
     pub mode: Mode,
@@ -80,7 +81,7 @@ pub struct Args {
 /// Compares.
 pub fn run(args: &Args) -> Result<(), String> {
     args.compare.check()?;
-    let estimators = parse_estimators(&args.compare.estimators)?;
+    let methods = ocv_eval::method::parse_methods(&args.compare.methods, true)?;
     let path = &args.scene.scene;
     let name = path
         .file_stem()
@@ -89,6 +90,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
     let spe = args.scene.spe.unwrap_or(base.spe);
     let spp = args.scene.spp.unwrap_or(scene.sampler.sample_count);
+    ocv_eval::method::check_all(&methods, &scene, &base, spe)?;
     let cancel = crate::cancel::on_ctrl_c("stopping after the pass in flight");
     let progress = Progress::new(&name, !args.compare.quiet);
     let reference = ocv_eval::reference::ensure(
@@ -104,11 +106,13 @@ pub fn run(args: &Args) -> Result<(), String> {
     let (reference, info) = reference?;
     let spec = CompareSpec {
         base: base.clone(),
-        estimators,
+        methods,
         spe: Some(spe),
         spp,
+        equal_samples: true,
         equal_time: args.compare.mode == Mode::Both,
         budget_factor: args.compare.budget_factor,
+        budget_seconds: None,
         scale: args.compare.scale,
         threads: args.compare.threads,
     };
@@ -140,17 +144,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         std::slice::from_ref(&c),
     )?;
     println!("{}", ocv_eval::report::markdown(&rows));
-    if let Some((base, rest)) = c.methods.split_first() {
-        for m in rest {
-            if let Some(r) = ocv_eval::compare::paired_time_ratio(m, base) {
-                println!(
-                    "{}: time per pass {r:.3}× {}'s (median over {} paired passes)",
-                    m.estimator.name,
-                    base.estimator.name,
-                    m.curve.len().min(base.curve.len())
-                );
-            }
-        }
+    for n in ocv_eval::compare::time_ratio_notes(&c) {
+        println!("{n}");
     }
     for w in &c.warnings {
         eprintln!("warning: {w}");

@@ -7,6 +7,7 @@
 //! - `ocv reference`: a scene's cached high-sample MIS reference.
 //! - `ocv compare`: estimators side by side on a scene, written as a report.
 //! - `ocv paper`: the paper's Table 1 on the built-in scenes.
+//! - `ocv sweep`: every estimator × SPE and plain `direct` at equal time on a scene.
 
 use std::process::ExitCode;
 
@@ -22,6 +23,7 @@ mod progress;
 mod reference_cmd;
 mod render_cmd;
 mod scene_args;
+mod sweep_cmd;
 
 /// Optimizing control variate estimators for rendering, side by side.
 #[derive(Debug, Parser)]
@@ -45,6 +47,9 @@ enum Command {
     Compare(compare_cmd::Args),
     /// Reproduce the paper's Table 1 on the built-in scenes and write the report.
     Paper(paper_cmd::Args),
+    /// Every estimator at every samples-per-estimate, and plain direct, at equal time on
+    /// a scene: where OCV pays; write a report.
+    Sweep(sweep_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +61,7 @@ fn main() -> ExitCode {
         Command::Reference(args) => reference_cmd::run(&args),
         Command::Compare(args) => compare_cmd::run(&args),
         Command::Paper(args) => paper_cmd::run_cmd(&args),
+        Command::Sweep(args) => sweep_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

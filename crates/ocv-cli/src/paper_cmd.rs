@@ -44,6 +44,11 @@ pub struct Args {
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Methods to compare besides Table 1's mis and ocv, comma-separated
+    /// (`NAME[@KEY=VALUE]...`, as `ocv compare --methods`); plain `direct` is always
+    /// added.
+    #[arg(long, default_value = "")]
+    methods: String,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -75,7 +80,13 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
         }
     }
     let preset = if args.quick { QUICK } else { FULL };
+    let methods = if args.methods.trim().is_empty() {
+        Vec::new()
+    } else {
+        ocv_eval::method::parse_methods(&args.methods, false)?
+    };
     let opts = PaperOptions {
+        methods,
         scenes,
         statue: statue.clone(),
         preset,

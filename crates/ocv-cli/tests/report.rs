@@ -112,8 +112,8 @@ fn compare_writes_a_report_that_opens_in_a_browser() {
         "2",
         "--spe",
         "16",
-        "--estimators",
-        "mis,ocv,power",
+        "--methods",
+        "mis,ocv,power,ocv@spe=4",
         "--ref-spp",
         "8",
         "--ref-passes",
@@ -135,12 +135,23 @@ fn compare_writes_a_report_that_opens_in_a_browser() {
             "{stdout}"
         );
     }
+    // Plain direct is added (16 × 2 / 2 = 16 spp at equal samples), and SPE 4 gets 8 spp.
+    assert!(
+        stdout.contains("| checkers | direct | equal samples | — | 16 |"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("| checkers | ocv@spe=4 | equal samples | 4 | 8 |"),
+        "{stdout}"
+    );
     for f in [
         "index.html",
         "results.md",
         "results.csv",
         "results.json",
         "checkers/ocv.exr",
+        "checkers/direct.exr",
+        "checkers/ocv_spe4.exr",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -206,13 +217,22 @@ fn bad_evaluation_flags_fail_with_a_message() {
     let s = scene("checkers");
     for (args, want) in [
         (
-            vec!["compare", s.as_str(), "--estimators", "mis,nope"],
-            "unknown estimator \"nope\"",
+            vec!["compare", s.as_str(), "--methods", "mis,nope"],
+            "unknown method \"nope\"",
         ),
         (
             vec!["compare", s.as_str(), "--estimators", "mis,mis"],
             "listed twice",
         ),
+        (
+            vec!["compare", s.as_str(), "--methods", "direct@spe=8"],
+            "setting of dms",
+        ),
+        (
+            vec!["compare", s.as_str(), "--methods", "direct@nonsense=1"],
+            "nonsense",
+        ),
+        (vec!["paper", "--methods", "ocv@spp=x"], "whole number"),
         (
             vec!["compare", s.as_str(), "--budget-factor=-1"],
             "--budget-factor",
@@ -240,4 +260,62 @@ fn bad_evaluation_flags_fail_with_a_message() {
         assert!(stderr.contains(want), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn sweep_writes_every_configuration_and_the_best_per_estimator() {
+    let dir = temp("sweep");
+    let out = dir.join("report");
+    let (ok, stdout, stderr) = ocv(&[
+        "sweep",
+        &scene("checkers"),
+        "-D",
+        "width=32",
+        "-D",
+        "height=24",
+        "--budget",
+        "0.05",
+        "--estimators",
+        "mis,ocv",
+        "--spes",
+        "2,8",
+        "--ref-spp",
+        "8",
+        "--ref-passes",
+        "4",
+        "--cache",
+        dir.join("cache").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(ok, "{stderr}");
+    for m in ["direct", "mis@spe=2", "mis@spe=8", "ocv@spe=2", "ocv@spe=8"] {
+        assert!(
+            stdout.contains(&format!("| checkers | {m} | equal time |")),
+            "{m}: {stdout}"
+        );
+    }
+    assert!(stdout.contains("| direct (plain) | — |"), "{stdout}");
+    for f in [
+        "index.html",
+        "results.csv",
+        "sweep_error.png",
+        "sweep_efficiency.png",
+        "checkers/direct.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    check_in_browser(&out.join("index.html"));
+    for (args, want) in [
+        (vec!["--spes", "0"], "--spes"),
+        (vec!["--estimators", "nope"], "unknown estimator"),
+        (vec!["--budget", "0"], "--budget"),
+    ] {
+        let mut a = vec!["sweep", "/nonexistent-but-flags-first.xml"];
+        a.extend(args);
+        let (ok, _, stderr) = ocv(&a);
+        assert!(!ok && stderr.contains(want), "{a:?}: {stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -13,6 +13,7 @@ use ocv_render::integrator::Integrator;
 use ocv_render::render::{render_pass, Pass};
 use ocv_render::scene::Scene;
 
+use crate::bias::{region_means, Bias, RegionSums};
 use crate::metrics::{luminance, Reference};
 
 const MAGIC: &[u8; 8] = b"OCVACC01";
@@ -36,6 +37,10 @@ pub struct Accum {
     lum_sum: Vec<f64>,
     /// Per pixel, the sum over passes of its square.
     lum_sq: Vec<f64>,
+    /// Per region (image, 4×4 cells), the passes' mean luminances, for the measured bias
+    /// ([`crate::bias`]); not kept in checkpoints (a loaded accumulation starts them
+    /// empty).
+    pub regions: RegionSums,
 }
 
 impl Accum {
@@ -50,6 +55,7 @@ impl Accum {
             seconds: 0.0,
             lum_sum: vec![0.0; width * height],
             lum_sq: vec![0.0; width * height],
+            regions: RegionSums::default(),
         }
     }
 
@@ -88,6 +94,11 @@ impl Accum {
             *s += y;
             *q += y * y;
         }
+        self.regions.add(&region_means(
+            r.image.data.iter().map(|p| luminance(*p)),
+            self.width,
+            self.height,
+        ));
         self.passes += 1;
         self.spp += u64::from(pass.spp);
         self.seconds += secs;
@@ -136,6 +147,12 @@ impl Accum {
                 })
                 .collect()
         }
+    }
+
+    /// The measured bias against `reference` (z-scores need [`crate::bias::MIN_PASSES_FOR_Z`] passes rendered
+    /// since this accumulation was made or loaded).
+    pub fn bias(&self, reference: &Reference) -> Bias {
+        Bias::measure(&self.regions, reference)
     }
 
     /// This accumulation as a reference.

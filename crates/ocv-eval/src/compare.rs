@@ -1,39 +1,50 @@
-//! Comparing estimators on one scene against its reference: equal samples (the paper's
-//! Table 1) and equal time (every estimator gets the same wall-clock budget), with the
-//! error after every pass for convergence curves.
+//! Comparing methods (integrators with their settings, [`crate::method`]) on one scene
+//! against its reference: equal samples (the paper's Table 1; methods with other samples
+//! per camera sample get as many shading samples per pixel) and equal time (every method
+//! gets the same wall-clock budget), with the error after every pass for convergence
+//! curves, the error ratio to plain `direct`, and the measured bias ([`crate::bias`]).
 //!
-//! Every method renders the same passes of one sample per pixel each (pass k: sample
-//! k mod SPP of the SPP-sample set of stream k / SPP), so they see common random numbers
-//! and the first SPP passes are exactly one SPP-sample render; the passes of the methods
-//! are interleaved so that a noisy machine slows all of them alike.
+//! Every method renders its equal-samples spp in at most SPP passes (pass k: part k mod
+//! SET of the stratified set of stream k / SET), so methods at the same settings see
+//! common random numbers and the first SET passes are exactly one render; later passes
+//! add independent sets. The passes of the methods are interleaved so that a noisy
+//! machine slows all of them alike.
 
 use std::sync::atomic::AtomicBool;
 
-use ocv_estimators::EstimatorInfo;
 use ocv_render::integrator::{DmsSettings, Integrator};
 use ocv_render::render::Pass;
 use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
+use crate::bias::Bias;
+use crate::method::{shading_samples, Method};
 use crate::metrics::{errors, Errors, Reference};
-use crate::variant::dms_with;
 
 /// What to compare.
 #[derive(Debug, Clone)]
 pub struct CompareSpec {
-    /// The `dms` settings every method shares (see [`crate::variant::base_dms`]); each
-    /// method replaces the estimator and the samples per estimate.
+    /// The `dms` settings every `dms` method shares (see [`crate::variant::base_dms`]);
+    /// each replaces the estimator and, when it says so, the samples per estimate.
     pub base: DmsSettings,
-    /// Estimators, the first being the baseline (its time sets the equal-time budget).
-    pub estimators: Vec<&'static EstimatorInfo>,
-    /// Samples per estimate (`None`: the base settings').
+    /// Methods ([`crate::method`]); the first one's equal-samples time sets the
+    /// equal-time budget unless [`CompareSpec::budget_seconds`] does.
+    pub methods: Vec<Method>,
+    /// Samples per estimate of the `dms` methods that set none (`None`: the base
+    /// settings').
     pub spe: Option<u32>,
-    /// Samples per pixel at equal samples.
+    /// Samples per pixel at equal samples of a method at the comparison's SPE; the others
+    /// get as many shading samples per pixel (see [`crate::method`]).
     pub spp: u32,
+    /// Compare at equal samples.
+    pub equal_samples: bool,
     /// Also compare at equal time.
     pub equal_time: bool,
-    /// Equal-time budget as a multiple of the baseline's equal-samples time.
+    /// Equal-time budget as a multiple of the first method's equal-samples time.
     pub budget_factor: f64,
+    /// Equal-time budget in seconds (replaces `budget_factor`; needed without equal
+    /// samples).
+    pub budget_seconds: Option<f64>,
     /// Luminance scale, cd/m² per unit.
     pub scale: f64,
     /// Worker threads (0: all cores).
@@ -51,19 +62,46 @@ pub struct CurvePoint {
     pub errors: Errors,
 }
 
-/// One estimator's results.
+/// A method's render at one budget, with its errors and measured bias.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The render.
+    pub acc: Accum,
+    /// Its errors.
+    pub errors: Errors,
+    /// Its measured bias.
+    pub bias: Bias,
+}
+
+/// One method's results.
 #[derive(Debug, Clone)]
 pub struct MethodResult {
-    /// The estimator.
-    pub estimator: &'static EstimatorInfo,
-    /// Its render at equal samples.
-    pub samples: Accum,
-    /// Its errors at equal samples.
-    pub samples_errors: Errors,
-    /// Its render and errors at equal time.
-    pub time: Option<(Accum, Errors)>,
+    /// The method.
+    pub method: Method,
+    /// Samples per estimate (`dms` methods).
+    pub spe: Option<u32>,
+    /// Shading samples per camera sample.
+    pub shading_samples: u32,
+    /// Camera samples per pixel of each pass.
+    pub pass_spp: u32,
+    /// At equal samples.
+    pub samples: Option<Outcome>,
+    /// At equal time.
+    pub time: Option<Outcome>,
     /// Errors after every pass.
     pub curve: Vec<CurvePoint>,
+}
+
+impl MethodResult {
+    /// Its label.
+    pub fn label(&self) -> &str {
+        &self.method.label
+    }
+
+    /// The outcome the report shows: equal samples when there is one, else equal time.
+    pub fn shown(&self) -> Option<&Outcome> {
+        self.samples.as_ref().or(self.time.as_ref())
+    }
 }
 
 /// The comparison of one scene.
@@ -71,9 +109,9 @@ pub struct MethodResult {
 pub struct SceneComparison {
     /// Scene name (for tables and file names).
     pub name: String,
-    /// Samples per estimate used.
+    /// Samples per estimate of the methods that set none.
     pub spe: u32,
-    /// Samples per pixel at equal samples.
+    /// Samples per pixel at equal samples (of a method at that SPE).
     pub spp: u32,
     /// The reference.
     pub reference: Reference,
@@ -94,12 +132,12 @@ pub struct SceneComparison {
 pub struct Row {
     /// Scene.
     pub scene: String,
-    /// Estimator name.
+    /// Method label.
     pub method: String,
     /// "equal samples" or "equal time".
     pub mode: &'static str,
-    /// Samples per estimate.
-    pub spe: u32,
+    /// Samples per estimate (`dms` methods).
+    pub spe: Option<u32>,
     /// Samples per pixel.
     pub spp: u64,
     /// Render seconds.
@@ -108,6 +146,11 @@ pub struct Row {
     pub errors: Errors,
     /// `1 / (E² · t)` with `E` the perceptual error.
     pub efficiency: f64,
+    /// Perceptual error and relMSE over plain `direct`'s in the same mode (when the
+    /// comparison has it).
+    pub vs_plain: Option<(f64, f64)>,
+    /// The measured bias.
+    pub bias: Bias,
 }
 
 /// Efficiency `1 / (E² t)`.
@@ -122,32 +165,51 @@ pub fn efficiency(e: f64, t: f64) -> f64 {
 impl SceneComparison {
     /// The table rows: every method at equal samples, then at equal time.
     pub fn rows(&self) -> Vec<Row> {
-        let row = |m: &MethodResult, mode, a: &Accum, e: &Errors| Row {
+        let plain = self.plain();
+        let row = |m: &MethodResult, mode, o: &Outcome, p: Option<&Outcome>| Row {
             scene: self.name.clone(),
-            method: m.estimator.name.to_string(),
+            method: m.label().to_string(),
             mode,
-            spe: self.spe,
-            spp: a.spp,
-            seconds: a.seconds,
-            errors: *e,
-            efficiency: efficiency(e.perceptual, a.seconds),
+            spe: m.spe,
+            spp: o.acc.spp,
+            seconds: o.acc.seconds,
+            errors: o.errors,
+            efficiency: efficiency(o.errors.perceptual, o.acc.seconds),
+            vs_plain: p.map(|p| {
+                (
+                    o.errors.perceptual / p.errors.perceptual,
+                    o.errors.rel_mse / p.errors.rel_mse,
+                )
+            }),
+            bias: o.bias.clone(),
         };
-        let mut rows: Vec<Row> = self
-            .methods
-            .iter()
-            .map(|m| row(m, "equal samples", &m.samples, &m.samples_errors))
-            .collect();
+        let mut rows = Vec::new();
         for m in &self.methods {
-            if let Some((a, e)) = &m.time {
-                rows.push(row(m, "equal time", a, e));
+            if let Some(o) = &m.samples {
+                rows.push(row(
+                    m,
+                    "equal samples",
+                    o,
+                    plain.and_then(|p| p.samples.as_ref()),
+                ));
+            }
+        }
+        for m in &self.methods {
+            if let Some(o) = &m.time {
+                rows.push(row(m, "equal time", o, plain.and_then(|p| p.time.as_ref())));
             }
         }
         rows
     }
 
-    /// The result of the estimator called `name`.
-    pub fn method(&self, name: &str) -> Option<&MethodResult> {
-        self.methods.iter().find(|m| m.estimator.name == name)
+    /// The result of the method labelled `label`.
+    pub fn method(&self, label: &str) -> Option<&MethodResult> {
+        self.methods.iter().find(|m| m.label() == label)
+    }
+
+    /// The plain baseline (`direct` with its defaults), when compared.
+    pub fn plain(&self) -> Option<&MethodResult> {
+        self.methods.iter().find(|m| m.method.is_plain())
     }
 }
 
@@ -155,11 +217,69 @@ impl SceneComparison {
 pub type CompareProgress<'a> = &'a (dyn Fn(&str, f64) + Sync);
 
 struct Run {
-    estimator: &'static EstimatorInfo,
+    method: Method,
+    spe: Option<u32>,
+    shading: u32,
     integrator: Integrator,
+    /// Camera samples per pixel of each pass.
+    pass_spp: u32,
+    /// Passes per random stream (their samples form one stratified set); also the
+    /// passes at equal samples.
+    set: u32,
     acc: Accum,
     curve: Vec<CurvePoint>,
     last_pass: f64,
+}
+
+impl Run {
+    fn new(
+        scene: &Scene,
+        method: &Method,
+        spec: &CompareSpec,
+        spe: u32,
+        (w, h): (usize, usize),
+    ) -> Result<Self, String> {
+        let integrator = method.build(scene, &spec.base, spe)?;
+        let shading = shading_samples(&integrator);
+        let spe_of = match &integrator {
+            Integrator::Dms(s) => Some(s.spe),
+            _ => None,
+        };
+        // Equal shading samples per pixel unless the method sets its spp.
+        let spp = method.spp.unwrap_or_else(|| {
+            let n = (f64::from(spec.spp) * f64::from(spe) / f64::from(shading)).round();
+            n.clamp(1.0, f64::from(u32::MAX)) as u32
+        });
+        let (pass_spp, set) = pass_plan(spp, spec.spp);
+        Ok(Self {
+            method: method.clone(),
+            spe: spe_of,
+            shading,
+            integrator,
+            pass_spp,
+            set,
+            acc: Accum::new(w, h),
+            curve: Vec::new(),
+            last_pass: 0.0,
+        })
+    }
+
+    fn label(&self) -> &str {
+        &self.method.label
+    }
+}
+
+/// Splits `spp` samples per pixel into at most `passes` passes of equal size (fewer when
+/// `spp` has no divisor that fits): `(samples per pass, passes)`.
+fn pass_plan(spp: u32, passes: u32) -> (u32, u32) {
+    let passes = passes.max(1);
+    if spp <= passes {
+        return (1, spp.max(1));
+    }
+    let d = (spp.div_ceil(passes)..=spp)
+        .find(|d| spp.is_multiple_of(*d))
+        .unwrap_or(spp);
+    (d, spp / d)
 }
 
 fn pass(
@@ -170,15 +290,15 @@ fn pass(
     cancel: &AtomicBool,
 ) -> Result<(), String> {
     let before = run.acc.seconds;
-    // Pass k takes sample k mod SPP of the SPP-sample set of stream k / SPP: the first
-    // SPP passes are exactly one SPP render (stratified when the scene's sampler is), later
-    // ones add further independent sets.
+    // Pass k takes part k mod SET of the SET·PASS_SPP-sample set of stream k / SET: the
+    // first SET passes are exactly one render of the method's equal-samples spp
+    // (stratified when the scene's sampler is), later ones add further independent sets.
     let k = run.acc.passes;
     let pass = Pass {
-        first: k % spec.spp,
-        spp: 1,
-        count: spec.spp,
-        stream: u64::from(k / spec.spp),
+        first: (k % run.set) * run.pass_spp,
+        spp: run.pass_spp,
+        count: run.set * run.pass_spp,
+        stream: u64::from(k / run.set),
         aov: false,
     };
     if !run.acc.render_pass(
@@ -201,6 +321,20 @@ fn pass(
     Ok(())
 }
 
+fn outcome(run: &Run, reference: &Reference) -> Outcome {
+    Outcome {
+        acc: run.acc.clone(),
+        errors: run.curve.last().map(|c| c.errors).unwrap_or(Errors {
+            perceptual: f64::NAN,
+            perceptual_raw: f64::NAN,
+            reference_noise: f64::NAN,
+            mse: f64::NAN,
+            rel_mse: f64::NAN,
+        }),
+        bias: run.acc.bias(reference),
+    }
+}
+
 /// The order of the methods in round `r`: forwards in even rounds, backwards in odd ones.
 fn round_order(n: usize, r: u32) -> Vec<usize> {
     if r.is_multiple_of(2) {
@@ -208,6 +342,28 @@ fn round_order(n: usize, r: u32) -> Vec<usize> {
     } else {
         (0..n).rev().collect()
     }
+}
+
+/// One line per method after the first: its time per shading sample over the first
+/// method's (the median of its paired per-pass time ratios, scaled by the passes' shading
+/// samples).
+pub fn time_ratio_notes(c: &SceneComparison) -> Vec<String> {
+    let mut notes = Vec::new();
+    if let Some((base, rest)) = c.methods.split_first() {
+        let per_pass = |m: &MethodResult| f64::from(m.shading_samples) * f64::from(m.pass_spp);
+        for m in rest {
+            if let Some(r) = paired_time_ratio(m, base) {
+                let r = r * per_pass(base) / per_pass(m);
+                notes.push(format!(
+                    "{}: time per shading sample {r:.3}× {}'s (median over {} paired passes).",
+                    m.label(),
+                    base.label(),
+                    m.curve.len().min(base.curve.len()),
+                ));
+            }
+        }
+    }
+    notes
 }
 
 /// The median over rounds of `a`'s pass time over `b`'s, pairing the passes both
@@ -244,8 +400,7 @@ pub fn paired_time_ratio(a: &MethodResult, b: &MethodResult) -> Option<f64> {
     })
 }
 
-/// Compares `spec.estimators` on `scene` against `reference`, each with the `dms`
-/// integrator of `spec.base` and its own estimator.
+/// Compares `spec.methods` on `scene` against `reference`.
 pub fn compare(
     scene: &Scene,
     name: &str,
@@ -255,11 +410,16 @@ pub fn compare(
     progress: CompareProgress<'_>,
     cancel: &AtomicBool,
 ) -> Result<SceneComparison, String> {
-    if spec.estimators.is_empty() {
-        return Err("no estimators to compare".into());
+    if spec.methods.is_empty() {
+        return Err("no methods to compare".into());
     }
     if spec.spp == 0 {
         return Err("--spp must be at least 1".into());
+    }
+    if !(spec.equal_samples || (spec.equal_time && spec.budget_seconds.is_some())) {
+        return Err(
+            "without equal samples a comparison needs an equal-time budget in seconds".into(),
+        );
     }
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     if (reference.image.width, reference.image.height) != (w, h) {
@@ -270,63 +430,63 @@ pub fn compare(
     }
     let spe = spec.spe.unwrap_or(spec.base.spe);
     let mut runs: Vec<Run> = spec
-        .estimators
+        .methods
         .iter()
-        .map(|&e| {
-            Ok(Run {
-                estimator: e,
-                integrator: dms_with(scene, &spec.base, e, Some(spe))?,
-                acc: Accum::new(w, h),
-                curve: Vec::new(),
-                last_pass: 0.0,
-            })
-        })
+        .map(|m| Run::new(scene, m, spec, spe, (w, h)))
         .collect::<Result<_, String>>()?;
     let n = runs.len();
-    let total = f64::from(spec.spp) * n as f64;
-    // Equal samples, methods interleaved pass by pass, in alternating order (so no
-    // method always runs first in a round).
-    for p in 0..spec.spp {
-        for i in round_order(n, p) {
-            let run = &mut runs[i];
-            progress(
-                &format!(
-                    "{name}: {} pass {}/{} (equal samples)",
-                    run.estimator.name,
-                    p + 1,
-                    spec.spp
-                ),
-                (f64::from(p) * n as f64 + i as f64) / total,
-            );
-            pass(scene, run, &reference, spec, cancel)?;
-        }
-    }
     let mut methods: Vec<MethodResult> = runs
         .iter()
         .map(|r| MethodResult {
-            estimator: r.estimator,
-            samples: r.acc.clone(),
-            samples_errors: r.curve.last().map(|c| c.errors).unwrap_or(Errors {
-                perceptual: f64::NAN,
-                perceptual_raw: f64::NAN,
-                reference_noise: f64::NAN,
-                mse: f64::NAN,
-                rel_mse: f64::NAN,
-            }),
+            method: r.method.clone(),
+            spe: r.spe,
+            shading_samples: r.shading,
+            pass_spp: r.pass_spp,
+            samples: None,
             time: None,
             curve: Vec::new(),
         })
         .collect();
+    if spec.equal_samples {
+        // Equal samples, methods interleaved pass by pass, in alternating order (so no
+        // method always runs first in a round).
+        let total: u32 = runs.iter().map(|r| r.set).sum();
+        let rounds = runs.iter().map(|r| r.set).max().unwrap_or(0);
+        let mut done = 0u32;
+        for p in 0..rounds {
+            for i in round_order(n, p) {
+                let run = &mut runs[i];
+                if run.acc.passes >= run.set {
+                    continue;
+                }
+                progress(
+                    &format!(
+                        "{name}: {} pass {}/{} (equal samples)",
+                        run.label(),
+                        p + 1,
+                        run.set
+                    ),
+                    f64::from(done) / f64::from(total.max(1)),
+                );
+                pass(scene, run, &reference, spec, cancel)?;
+                done += 1;
+            }
+        }
+        for (m, r) in methods.iter_mut().zip(&runs) {
+            m.samples = Some(outcome(r, &reference));
+        }
+    }
     let mut budget = None;
     if spec.equal_time {
-        let b = runs[0].acc.seconds * spec.budget_factor;
+        let b = spec
+            .budget_seconds
+            .unwrap_or(runs[0].acc.seconds * spec.budget_factor);
         budget = Some(b);
         equal_time_passes(
             scene, &mut runs, b, &reference, spec, name, progress, cancel,
         )?;
         for (m, r) in methods.iter_mut().zip(&runs) {
-            let e = errors(&r.acc.image(), &reference, spec.scale)?;
-            m.time = Some((r.acc.clone(), e));
+            m.time = Some(outcome(r, &reference));
         }
     }
     for (m, r) in methods.iter_mut().zip(&mut runs) {
@@ -374,7 +534,7 @@ fn equal_time_passes(
                 progress(
                     &format!(
                         "{name}: {} pass {} (equal time, {:.1}s of {:.1}s)",
-                        run.estimator.name,
+                        run.label(),
                         run.acc.passes + 1,
                         t,
                         b

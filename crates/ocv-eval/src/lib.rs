@@ -7,11 +7,14 @@
 //! paper's Table 1 on the built-in scenes ([`paper`]).
 
 pub mod accum;
+pub mod bias;
 pub mod canvas;
 pub mod compare;
+pub mod method;
 pub mod metrics;
 pub mod paper;
 pub mod plot;
 pub mod reference;
 pub mod report;
+pub mod sweep;
 pub mod variant;

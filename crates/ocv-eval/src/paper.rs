@@ -68,7 +68,7 @@ pub const TABLE1: [PaperScene; 3] = [
 ];
 
 /// Table 1's irradiance-caching row, which needs an integrator ocv does not have yet.
-pub const BOX_ROW: &str = "| Box (irradiance cache) | 18 | 9 | 196.5 / 207 | 4.9 / 4.0 | 0.82 | 1.053 | not reproduced: needs irradiance caching (a later issue) | | | |";
+pub const BOX_ROW: &str = "| Box (irradiance cache) | 18 | 9 | 196.5 / 207 | 4.9 / 4.0 | 0.82 | 1.053 | not reproduced: needs irradiance caching (a later issue) | | | | |";
 
 /// The paper's time overhead target of ours: OCV at most 3% slower than MIS.
 pub const TIME_TARGET: f64 = 1.03;
@@ -125,6 +125,25 @@ pub struct PaperOptions {
     pub scale: f64,
     /// Worker threads (0: all cores).
     pub threads: usize,
+    /// Methods compared besides Table 1's `mis` and `ocv` (which come first, MIS setting
+    /// the equal-time budget); plain `direct` is added when missing.
+    pub methods: Vec<crate::method::Method>,
+}
+
+impl PaperOptions {
+    /// The methods of every scene: `mis`, `ocv`, the extra ones, plain `direct`.
+    pub fn all_methods(&self) -> Result<Vec<crate::method::Method>, String> {
+        let mut m = crate::method::parse_methods("mis,ocv", false)?;
+        for x in &self.methods {
+            if !m.iter().any(|o| o.label == x.label) {
+                m.push(x.clone());
+            }
+        }
+        if !m.iter().any(crate::method::Method::is_plain) {
+            m.push(crate::method::Method::parse(crate::method::PLAIN)?);
+        }
+        Ok(m)
+    }
 }
 
 /// Progress: a message and the fraction of the current step done.
@@ -167,6 +186,8 @@ pub fn run(
         };
         let scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
         let base = crate::variant::base_dms(&scene)?;
+        let methods = o.all_methods()?;
+        crate::method::check_all(&methods, &scene, &base, p.spe)?;
         let spec = ReferenceSpec {
             spp: o.preset.ref_spp[i],
             passes: o.preset.ref_passes,
@@ -189,11 +210,13 @@ pub fn run(
         )?;
         let cspec = CompareSpec {
             base: base.clone(),
-            estimators: crate::variant::parse_estimators("mis,ocv")?,
+            methods,
             spe: Some(p.spe),
             spp: p.spp,
+            equal_samples: true,
             equal_time: true,
             budget_factor: o.preset.budget_factor,
+            budget_seconds: None,
             scale: o.scale,
             threads: o.threads,
         };
@@ -218,21 +241,34 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time per pass, median of pairs (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time |",
+        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time per pass, median of pairs (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time | Ours OCV / plain direct error, equal time |",
         preset.name
     );
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (p, c) in results {
         let (Some(m), Some(o)) = (c.method("mis"), c.method("ocv")) else {
             continue;
         };
-        let err = o.samples_errors.perceptual / m.samples_errors.perceptual;
+        let (Some(os), Some(ms)) = (&o.samples, &m.samples) else {
+            continue;
+        };
+        let err = os.errors.perceptual / ms.errors.perceptual;
         // Median of the paired per-pass time ratios over every pass both rendered (equal
         // samples and equal time): robust to the load spikes of a shared machine.
         let time = crate::compare::paired_time_ratio(o, m).unwrap_or(f64::NAN);
+        let vs_plain = match (&o.time, c.plain().and_then(|d| d.time.as_ref())) {
+            (Some(eo), Some(ed)) => {
+                let r = eo.errors.perceptual / ed.errors.perceptual;
+                format!(
+                    "{r:.3} ({})",
+                    if r < 1.0 { "OCV ahead" } else { "direct ahead" }
+                )
+            }
+            _ => "—".into(),
+        };
         let eq_time = match (&o.time, &m.time) {
-            (Some((_, eo)), Some((_, em))) => {
-                let r = eo.perceptual / em.perceptual;
+            (Some(eo), Some(em)) => {
+                let r = eo.errors.perceptual / em.errors.perceptual;
                 format!(
                     "{r:.3} ({})",
                     if r < 1.0 { "OCV ahead" } else { "MIS ahead" }
@@ -242,7 +278,7 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
         };
         let _ = writeln!(
             s,
-            "| {} ({}) | {} | {} | {} / {} | {:.2} / {:.2} | {:.3} | {:.3} | {:.3} ({}) | {:.2} | {:.3} ({}) | {} |",
+            "| {} ({}) | {} | {} | {} / {} | {:.2} / {:.2} | {:.3} | {:.3} | {:.3} ({}) | {:.2} | {:.3} ({}) | {} | {} |",
             p.paper_name,
             p.name,
             p.spe,
@@ -258,7 +294,8 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
             p.target,
             time,
             verdict(time <= TIME_TARGET),
-            eq_time
+            eq_time,
+            vs_plain
         );
     }
     s.push_str(BOX_ROW);

@@ -3,7 +3,6 @@
 //! estimate. The scene is loaded once and never changed; each method gets its own
 //! integrator (`ocv_render::render::render(&scene, &integrator, …)`).
 
-use ocv_estimators::registry::lookup;
 use ocv_estimators::EstimatorInfo;
 use ocv_render::integrator::{DmsSettings, Integrator, IntegratorPlugin};
 use ocv_render::scene::Scene;
@@ -39,20 +38,4 @@ pub fn dms_with(
     s.prepare(scene)
         .map_err(|e| format!("{}: {e}", scene.path.display()))?;
     Ok(Integrator::Dms(s))
-}
-
-/// Parses a comma-separated list of estimator names (the estimator registry's).
-pub fn parse_estimators(list: &str) -> Result<Vec<&'static EstimatorInfo>, String> {
-    let mut out: Vec<&'static EstimatorInfo> = Vec::new();
-    for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let e = lookup(name)?;
-        if out.contains(&e) {
-            return Err(format!("estimator {name:?} is listed twice"));
-        }
-        out.push(e);
-    }
-    if out.is_empty() {
-        return Err("no estimators given; e.g. --estimators mis,ocv".into());
-    }
-    Ok(out)
 }

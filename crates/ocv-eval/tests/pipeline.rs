@@ -14,9 +14,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use ocv_eval::compare::{compare, CompareSpec};
+use ocv_eval::method::parse_methods;
 use ocv_eval::metrics::{errors, Reference};
 use ocv_eval::reference::{ensure, ReferenceSpec};
-use ocv_eval::variant::{base_dms, parse_estimators};
+use ocv_eval::variant::base_dms;
 use ocv_render::integrator::Integrator;
 use ocv_render::scene::{load_file, load_str, LoadOptions, Scene};
 
@@ -174,11 +175,13 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     });
     let spec = CompareSpec {
         base: base.clone(),
-        estimators: parse_estimators("mis,ocv,single").unwrap(),
+        methods: parse_methods("mis,ocv,single", true).unwrap(),
         spe: Some(64),
         spp: 4,
+        equal_samples: true,
         equal_time: true,
         budget_factor: 3.0,
+        budget_seconds: None,
         scale: 80.0,
         threads: 0,
     };
@@ -196,34 +199,46 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     // Cosine-sampled diffuse under a constant environment is exact for BSDF sampling
     // (f ∝ p): the bsdf estimator has zero error, OCV (which can fit f = β p, up to its
     // ridge λ = 1) far less than balance MIS.
-    let bsdf = c.method("single").unwrap();
-    assert!(
-        bsdf.samples_errors.perceptual < 1e-9,
-        "{:?}",
-        bsdf.samples_errors
-    );
-    let ocv = c.method("ocv").unwrap();
-    let mis = c.method("mis").unwrap();
+    let at_samples = |name: &str| c.method(name).unwrap().samples.as_ref().unwrap();
+    let bsdf = at_samples("single");
+    assert!(bsdf.errors.perceptual < 1e-9, "{:?}", bsdf.errors);
+    let (ocv, mis, direct) = (at_samples("ocv"), at_samples("mis"), at_samples("direct"));
     println!(
-        "furnace: mis {:.4}, ocv {:.4}",
-        mis.samples_errors.perceptual, ocv.samples_errors.perceptual
+        "furnace: mis {:.4}, ocv {:.4}, direct {:.4}",
+        mis.errors.perceptual, ocv.errors.perceptual, direct.errors.perceptual
     );
-    assert!(mis.samples_errors.perceptual > 0.01);
-    assert!(ocv.samples_errors.perceptual < 0.2 * mis.samples_errors.perceptual);
+    assert!(mis.errors.perceptual > 0.01);
+    assert!(ocv.errors.perceptual < 0.2 * mis.errors.perceptual);
     // The stored errors are those of the stored image.
-    let again = errors(&mis.samples.image(), &truth, 80.0).unwrap();
-    assert_eq!(again, mis.samples_errors);
+    let again = errors(&mis.acc.image(), &truth, 80.0).unwrap();
+    assert_eq!(again, mis.errors);
+    // Plain direct was added, with as many shading samples: 4 spp × SPE 64 / 2 samples
+    // per camera sample, in 4 passes of 32.
+    let plain = c.plain().unwrap();
+    assert_eq!((plain.shading_samples, plain.pass_spp), (2, 32));
+    assert_eq!(direct.acc.spp, 128);
+    assert!(direct.errors.perceptual > 0.0 && direct.errors.perceptual.is_finite());
     // A curve point per pass; equal samples then more passes for equal time.
     for m in &c.methods {
-        assert_eq!(m.samples.spp, 4);
-        let (t, _) = m.time.as_ref().unwrap();
-        assert!(t.spp >= 4);
-        assert_eq!(m.curve.len() as u64, t.spp);
+        let s = m.samples.as_ref().unwrap();
+        assert_eq!(s.acc.passes, 4);
+        let t = m.time.as_ref().unwrap();
+        assert!(t.acc.spp >= s.acc.spp);
+        assert_eq!(m.curve.len() as u32, t.acc.passes);
         assert!(m.curve.windows(2).all(|w| w[1].seconds >= w[0].seconds));
     }
     let rows = c.rows();
-    assert_eq!(rows.len(), 6);
-    assert!(rows[3..].iter().all(|r| r.mode == "equal time"));
+    assert_eq!(rows.len(), 8);
+    assert!(rows[4..].iter().all(|r| r.mode == "equal time"));
+    // Every row carries its error ratio to plain direct in the same mode.
+    for r in &rows {
+        let (e, _) = r.vs_plain.unwrap();
+        let p = rows
+            .iter()
+            .find(|q| q.method == "direct" && q.mode == r.mode)
+            .unwrap();
+        assert!((e - r.errors.perceptual / p.errors.perceptual).abs() < 1e-12);
+    }
     // The scene still describes its own integrator (ocv): the comparison built its own.
     match Integrator::from_scene(&scene).unwrap() {
         Integrator::Dms(s) => assert_eq!(s.estimator.name, "ocv"),
@@ -249,17 +264,19 @@ fn equal_samples_passes_are_one_render_of_all_samples() {
     .unwrap();
     let spec = CompareSpec {
         base: base.clone(),
-        estimators: parse_estimators("ocv").unwrap(),
+        methods: parse_methods("ocv", false).unwrap(),
         spe: None,
         spp,
+        equal_samples: true,
         equal_time: false,
         budget_factor: 1.0,
+        budget_seconds: None,
         scale: 80.0,
         threads: 1,
     };
     let reference = Reference::exact(whole.image.clone());
     let c = compare(&scene, "room", reference, 0, &spec, &|_, _| {}, &never).unwrap();
-    let img = c.methods[0].samples.image();
+    let img = c.methods[0].samples.as_ref().unwrap().acc.image();
     let max_diff = img
         .data
         .iter()
@@ -290,11 +307,13 @@ fn a_report_folder_has_every_file_it_links() {
     .unwrap();
     let spec = CompareSpec {
         base: base.clone(),
-        estimators: parse_estimators("mis,ocv").unwrap(),
+        methods: parse_methods("mis,ocv@spe=4", true).unwrap(),
         spe: Some(16),
         spp: 2,
+        equal_samples: true,
         equal_time: true,
         budget_factor: 2.0,
+        budget_seconds: None,
         scale: 80.0,
         threads: 0,
     };
@@ -323,28 +342,107 @@ fn a_report_folder_has_every_file_it_links() {
         assert!(out.join(src).is_file(), "{src} is missing");
         n += 1;
     }
-    // Reference + 2 renders, 2 error and 2 std-dev maps, crops (reference + 2 × 2 per
-    // crop, at least one crop), 2 plots.
-    assert!(n >= 1 + 2 + 2 + 2 + 5 + 2, "{n} images");
+    // Reference + 3 renders (mis, ocv@spe=4, direct), 3 error and 3 std-dev maps, crops
+    // (reference + 3 × 2 per crop, at least one crop), 2 plots.
+    assert!(n >= 1 + 3 + 3 + 3 + 7 + 2, "{n} images");
+    assert!(out.join("checkers/ocv_spe4.png").is_file());
     assert!(html.contains("<table>"));
     for f in ["results.md", "results.csv", "results.json"] {
         let t = std::fs::read_to_string(out.join(f)).unwrap();
         assert!(t.contains("ocv") && t.contains("checkers"), "{f}");
     }
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 4);
+    assert_eq!(csv.lines().count(), 1 + 6);
     // The JSON parses, with every row and a curve per method.
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     let scene = &json["scenes"][0];
     assert_eq!(scene["scene"], "checkers");
-    assert_eq!(scene["rows"].as_array().unwrap().len(), 4);
-    assert!(scene["curves"]["ocv"]
+    assert_eq!(scene["rows"].as_array().unwrap().len(), 6);
+    assert!(scene["rows"][0]["bias_image"].is_number());
+    assert!(scene["rows"][0]["perceptual_error_over_direct"].is_number());
+    assert!(scene["curves"]["ocv@spe=4"]
         .as_array()
         .is_some_and(|c| !c.is_empty()));
     // The intro's table is a table, its paragraph a paragraph; nothing is escaped twice.
     assert!(html.contains("<p>intro</p>"));
     assert!(html.contains("<th>a</th><th>b</th>"));
     assert!(!html.contains("&amp;amp;") && !html.contains("&#x2f;"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_sweep_runs_every_configuration_at_equal_time_and_names_the_best() {
+    let scene = builtin("checkers", 24, 24);
+    let base = base_dms(&scene).unwrap();
+    let truth = {
+        let mut a = ocv_eval::accum::Accum::new(24, 24);
+        let mis = ocv_eval::variant::dms_with(
+            &scene,
+            &base,
+            ocv_estimators::registry::find("mis").unwrap(),
+            Some(16),
+        )
+        .unwrap();
+        let never = AtomicBool::new(false);
+        for k in 0..4 {
+            let pass = ocv_render::render::Pass {
+                first: 0,
+                spp: 16,
+                count: 16,
+                stream: 1000 + k,
+                aov: false,
+            };
+            assert!(a
+                .render_pass(&scene, &mis, &pass, 0, &|_, _| {}, &never)
+                .unwrap());
+        }
+        a.reference()
+    };
+    let spec = ocv_eval::sweep::SweepSpec {
+        base,
+        estimators: ["mis", "ocv", "ocv-unbiased"]
+            .iter()
+            .map(|n| ocv_estimators::registry::find(n).unwrap())
+            .collect(),
+        spes: vec![1, 4, 16],
+        budget: 0.05,
+        scale: 80.0,
+        threads: 0,
+    };
+    let never = AtomicBool::new(false);
+    let s =
+        ocv_eval::sweep::sweep(&scene, "checkers", truth, 64, &spec, &|_, _| {}, &never).unwrap();
+    // SPE 1 cannot cover BSDF + light; cross-fitted OCV needs 2 samples per component.
+    let refused: Vec<&str> = s.refused.iter().map(|r| r.label.as_str()).collect();
+    assert!(refused.contains(&"mis@spe=1") && refused.contains(&"ocv-unbiased@spe=1"));
+    assert!(s.refused.iter().all(|r| !r.why.is_empty()));
+    // Plain direct first, then every configuration that runs, each at equal time only.
+    let c = &s.comparison;
+    assert!(c.methods[0].method.is_plain());
+    assert_eq!(c.methods.len() + s.refused.len(), 1 + 3 * 3);
+    for m in &c.methods {
+        assert!(m.samples.is_none());
+        let t = m.time.as_ref().unwrap();
+        assert!(t.acc.passes >= 1 && t.errors.perceptual.is_finite());
+    }
+    // The best of each estimator is one of its configurations, the most efficient.
+    for name in ["mis", "ocv"] {
+        let e = ocv_estimators::registry::find(name).unwrap();
+        let best = s.best(e).unwrap();
+        assert_eq!(best.method.estimator(), Some(e));
+        let eff = |m: &ocv_eval::compare::MethodResult| {
+            let o = m.time.as_ref().unwrap();
+            ocv_eval::compare::efficiency(o.errors.perceptual, o.acc.seconds)
+        };
+        assert!(s.of(e).iter().all(|m| eff(m) <= eff(best)));
+    }
+    let md = s.summary_markdown();
+    assert!(md.contains("| direct (plain) |") && md.contains("Refused configurations"));
+    assert_eq!(s.shown()[0], "direct");
+    let dir = temp("sweep");
+    let plots = s.write_plots(&dir).unwrap();
+    assert_eq!(plots.len(), 2);
+    assert!(plots.iter().all(|(f, _)| dir.join(f).is_file()));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -30,7 +30,18 @@ struct IndexView {
     title: String,
     intro: Vec<html::IntroBlock>,
     results: html::Table,
+    figures: Vec<html::Figure>,
     scenes: Vec<scene::SceneView>,
+}
+
+/// What a report shows besides its tables.
+#[derive(Debug, Clone, Default)]
+pub struct Extras {
+    /// Figures under the introduction: `(file in the report folder, caption)`.
+    pub figures: Vec<(String, String)>,
+    /// Only these methods' images and curves in the scene sections (all when `None`);
+    /// the tables keep every method.
+    pub shown: Option<Vec<String>>,
 }
 
 /// Writes the whole report: `index.html`, `results.md`, `results.csv`, `results.json` and
@@ -41,6 +52,18 @@ pub fn write(
     title: &str,
     intro_md: &str,
     cs: &[SceneComparison],
+) -> Result<(), String> {
+    write_with(dir, title, intro_md, cs, &Extras::default())
+}
+
+/// [`write`] with figures under the introduction and a choice of the methods whose
+/// images are shown.
+pub fn write_with(
+    dir: &Path,
+    title: &str,
+    intro_md: &str,
+    cs: &[SceneComparison],
+    extras: &Extras,
 ) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let rows: Vec<Row> = cs.iter().flat_map(SceneComparison::rows).collect();
@@ -59,9 +82,18 @@ pub fn write(
         title: title.to_string(),
         intro: html::intro_blocks(intro_md),
         results: html::Table::from_markdown(&table),
+        figures: extras
+            .figures
+            .iter()
+            .map(|(src, caption)| html::Figure {
+                src: src.clone(),
+                caption: caption.clone(),
+                class: "plot",
+            })
+            .collect(),
         scenes: cs
             .iter()
-            .map(|c| scene::scene_view(dir, c))
+            .map(|c| scene::scene_view(dir, c, extras.shown.as_deref()))
             .collect::<Result<_, _>>()?,
     };
     write_text(&dir.join("index.html"), &html::render_index(&view)?)

@@ -10,7 +10,7 @@ use super::analysis::{crop_windows, error_map, percentile, stddev_map};
 use super::html::{Figure, Table};
 use super::tables::{fmt_sig, markdown};
 use crate::canvas::{false_colour, tonemap};
-use crate::compare::{CurvePoint, SceneComparison};
+use crate::compare::{CurvePoint, Outcome, SceneComparison};
 use crate::plot::{Plot, Series, PALETTE};
 
 /// A scene's section of the page.
@@ -21,6 +21,7 @@ pub struct SceneView {
     height: usize,
     spe: u32,
     spp: u32,
+    mode: &'static str,
     reference_spp: u64,
     budget: Option<String>,
     table: Table,
@@ -59,7 +60,14 @@ fn figure(scene: &str, file: &str, caption: String, class: &'static str) -> Figu
 }
 
 /// Writes the scene's images into `dir/<scene>/` and returns its section.
-pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> {
+/// Only the methods labelled in `shown` get images and curves (all when `None`).
+pub fn scene_view(
+    dir: &Path,
+    c: &SceneComparison,
+    shown: Option<&[String]>,
+) -> Result<SceneView, String> {
+    let picked =
+        |m: &crate::compare::MethodResult| shown.is_none_or(|s| s.iter().any(|l| l == m.label()));
     let sub = dir.join(&c.name);
     std::fs::create_dir_all(&sub).map_err(|e| format!("cannot create {}: {e}", sub.display()))?;
     let fig = |file: &str, caption: String, class| figure(&c.name, file, caption, class);
@@ -68,27 +76,26 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
     reference.write_png(&sub.join("reference.png"))?;
     c.reference.image.write_exr(&sub.join("reference.exr"))?;
     let mut notes = Vec::new();
-    if let Some((base, rest)) = c.methods.split_first() {
-        for m in rest {
-            if let Some(r) = crate::compare::paired_time_ratio(m, base) {
-                notes.push(format!(
-                    "{}: time per pass {r:.3}× {}'s (median over {} paired passes).",
-                    m.estimator.name,
-                    base.estimator.name,
-                    m.curve.len().min(base.curve.len())
-                ));
-            }
-        }
-    }
-    let err_maps: Vec<Vec<f64>> = c
+    notes.extend(crate::compare::time_ratio_notes(c));
+    // Every method's shown render: equal samples when compared so, else equal time.
+    let shown: Vec<(&str, String, &Outcome)> = c
         .methods
         .iter()
-        .map(|m| error_map(&m.samples.image(), c))
+        .filter(|m| picked(m))
+        .filter_map(|m| m.shown().map(|o| (m.label(), m.method.file_stem(), o)))
         .collect();
-    let sd_maps: Vec<Vec<f64>> = c
-        .methods
+    let mode = if c.methods.iter().any(|m| m.samples.is_some()) {
+        "equal samples"
+    } else {
+        "equal time"
+    };
+    let err_maps: Vec<Vec<f64>> = shown
         .iter()
-        .map(|m| stddev_map(&m.samples, c))
+        .map(|(_, _, o)| error_map(&o.acc.image(), c))
+        .collect();
+    let sd_maps: Vec<Vec<f64>> = shown
+        .iter()
+        .map(|(_, _, o)| stddev_map(&o.acc, c))
         .collect();
     let all_err: Vec<f64> = err_maps.iter().flatten().copied().collect();
     let all_sd: Vec<f64> = sd_maps.iter().flatten().copied().collect();
@@ -105,14 +112,13 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
         "reference (crops marked)".into(),
         "img",
     )];
-    for m in &c.methods {
-        let name = m.estimator.name;
-        let img = m.samples.image();
-        img.write_exr(&sub.join(format!("{name}.exr")))?;
-        tonemap(&img).write_png(&sub.join(format!("{name}.png")))?;
+    for (label, stem, o) in &shown {
+        let img = o.acc.image();
+        img.write_exr(&sub.join(format!("{stem}.exr")))?;
+        tonemap(&img).write_png(&sub.join(format!("{stem}.png")))?;
         images.push(fig(
-            &format!("{name}.png"),
-            format!("{name}: error {:.4}", m.samples_errors.perceptual),
+            &format!("{stem}.png"),
+            format!("{label}: error {:.4}", o.errors.perceptual),
             "img",
         ));
     }
@@ -122,11 +128,10 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
         ("stddev", sdmax, &sd_maps, "std. dev."),
     ] {
         let mut figures = Vec::new();
-        for (m, map) in c.methods.iter().zip(per_method) {
-            let name = m.estimator.name;
-            let file = format!("{name}_{kind}.png");
+        for ((label, stem, _), map) in shown.iter().zip(per_method) {
+            let file = format!("{stem}_{kind}.png");
             false_colour(w, h, map, max).write_png(&sub.join(&file))?;
-            figures.push(fig(&file, format!("{name} {caption}"), "img"));
+            figures.push(fig(&file, format!("{label} {caption}"), "img"));
         }
         maps.push(MapRow {
             kind,
@@ -134,8 +139,8 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
             figures,
         });
     }
-    let crops = crop_rows(&sub, c, &reference, &windows, &err_maps, emax)?;
-    let plots = convergence_plots(&sub, c)?
+    let crops = crop_rows(&sub, c, &shown, &reference, &windows, &err_maps, emax)?;
+    let plots = convergence_plots(&sub, c, &picked)?
         .into_iter()
         .map(|(file, caption)| fig(file, caption.into(), "plot"))
         .collect();
@@ -145,6 +150,7 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
         height: h,
         spe: c.spe,
         spp: c.spp,
+        mode,
         reference_spp: c.reference_spp,
         budget: c.budget.map(|b| format!("{b:.2}")),
         table: Table::from_markdown(&markdown(&c.rows())),
@@ -162,6 +168,7 @@ pub fn scene_view(dir: &Path, c: &SceneComparison) -> Result<SceneView, String> 
 fn crop_rows(
     sub: &Path,
     c: &SceneComparison,
+    shown: &[(&str, String, &Outcome)],
     reference: &crate::canvas::Canvas,
     windows: &[(usize, usize, usize)],
     err_maps: &[Vec<f64>],
@@ -178,20 +185,19 @@ fn crop_rows(
             .magnified(mag)
             .write_png(&sub.join(&file))?;
         let mut figures = vec![fig(&file, "reference".into())];
-        for (m, map) in c.methods.iter().zip(err_maps) {
-            let name = m.estimator.name;
-            let file = format!("crop{}_{name}.png", k + 1);
-            tonemap(&m.samples.image())
+        for ((label, stem, o), map) in shown.iter().zip(err_maps) {
+            let file = format!("crop{}_{stem}.png", k + 1);
+            tonemap(&o.acc.image())
                 .crop(x, y, s, s)
                 .magnified(mag)
                 .write_png(&sub.join(&file))?;
-            figures.push(fig(&file, name.into()));
-            let file = format!("crop{}_{name}_error.png", k + 1);
+            figures.push(fig(&file, (*label).into()));
+            let file = format!("crop{}_{stem}_error.png", k + 1);
             false_colour(w, h, map, emax)
                 .crop(x, y, s, s)
                 .magnified(mag)
                 .write_png(&sub.join(&file))?;
-            figures.push(fig(&file, format!("{name} error")));
+            figures.push(fig(&file, format!("{label} error")));
         }
         crops.push(CropRow {
             index: k + 1,
@@ -209,13 +215,15 @@ fn crop_rows(
 fn convergence_plots(
     sub: &Path,
     c: &SceneComparison,
+    picked: &dyn Fn(&crate::compare::MethodResult) -> bool,
 ) -> Result<Vec<(&'static str, &'static str)>, String> {
     let series = |x: fn(&CurvePoint) -> f64| -> Vec<Series> {
         c.methods
             .iter()
+            .filter(|m| picked(m))
             .enumerate()
             .map(|(i, m)| Series {
-                label: m.estimator.name.to_string(),
+                label: m.label().to_string(),
                 colour: PALETTE[i % PALETTE.len()],
                 points: m
                     .curve

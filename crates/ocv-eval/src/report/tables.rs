@@ -25,25 +25,50 @@ pub fn fmt_sig(v: f64) -> String {
     }
 }
 
+/// A ratio to plain `direct` (— without one).
+fn fmt_ratio(r: Option<f64>) -> String {
+    r.filter(|v| v.is_finite())
+        .map_or_else(|| "—".into(), |v| format!("{v:.3}"))
+}
+
+/// A signed relative bias in percent with its z-score: `+1.20% (z 3.1)`.
+pub fn fmt_bias(b: &crate::bias::RegionBias) -> String {
+    let rel = if b.relative.is_finite() {
+        format!("{:+.2}%", 100.0 * b.relative)
+    } else {
+        "—".into()
+    };
+    if b.z.is_finite() {
+        format!("{rel} (z {:.1})", b.z)
+    } else {
+        rel
+    }
+}
+
 /// The rows as a Markdown table.
 pub fn markdown(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| Scene | Method | Mode | SPE | SPP | Time (s) | Perceptual error | relMSE | Efficiency 1/(E²t) |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|\n",
+        "| Scene | Method | Mode | SPE | SPP | Time (s) | Perceptual error | relMSE | Error / direct | relMSE / direct | Efficiency 1/(E²t) | Bias, image (z) | Bias, worst of 4×4 cells (z) | Passes |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
             r.scene,
             r.method,
             r.mode,
-            r.spe,
+            r.spe.map_or_else(|| "—".into(), |v| v.to_string()),
             r.spp,
             r.seconds,
             r.errors.perceptual,
             fmt_sig(r.errors.rel_mse),
-            fmt_sig(r.efficiency)
+            fmt_ratio(r.vs_plain.map(|v| v.0)),
+            fmt_ratio(r.vs_plain.map(|v| v.1)),
+            fmt_sig(r.efficiency),
+            fmt_bias(&r.bias.image),
+            fmt_bias(&r.bias.worst_cell()),
+            r.bias.passes
         );
     }
     s
@@ -56,7 +81,7 @@ struct RowRecord<'a> {
     scene: Option<&'a str>,
     method: &'a str,
     mode: &'a str,
-    spe: u32,
+    spe: Option<u32>,
     spp: u64,
     seconds: Option<f64>,
     perceptual_error: Option<f64>,
@@ -65,6 +90,13 @@ struct RowRecord<'a> {
     mse: Option<f64>,
     rel_mse: Option<f64>,
     efficiency: Option<f64>,
+    perceptual_error_over_direct: Option<f64>,
+    rel_mse_over_direct: Option<f64>,
+    bias_image: Option<f64>,
+    bias_image_z: Option<f64>,
+    bias_worst_cell: Option<f64>,
+    bias_worst_cell_z: Option<f64>,
+    bias_passes: u32,
 }
 
 /// Finite numbers as numbers, the others as `null` (JSON has no NaN) or an empty field.
@@ -86,6 +118,13 @@ fn record<'a>(r: &'a Row, with_scene: bool) -> RowRecord<'a> {
         mse: finite(r.errors.mse),
         rel_mse: finite(r.errors.rel_mse),
         efficiency: finite(r.efficiency),
+        perceptual_error_over_direct: r.vs_plain.and_then(|v| finite(v.0)),
+        rel_mse_over_direct: r.vs_plain.and_then(|v| finite(v.1)),
+        bias_image: finite(r.bias.image.relative),
+        bias_image_z: finite(r.bias.image.z),
+        bias_worst_cell: finite(r.bias.worst_cell().relative),
+        bias_worst_cell_z: finite(r.bias.worst_cell().z),
+        bias_passes: r.bias.passes,
     }
 }
 
@@ -157,7 +196,7 @@ pub fn json(cs: &[SceneComparison]) -> Result<String, String> {
                             ]
                         })
                         .collect();
-                    (m.estimator.name.to_string(), serde_json::json!(points))
+                    (m.label().to_string(), serde_json::json!(points))
                 })
                 .collect(),
             curve_columns: ["spp", "seconds", "perceptual_error", "rel_mse"],
@@ -179,7 +218,7 @@ mod tests {
             scene: scene.into(),
             method: "ocv".into(),
             mode: "equal samples",
-            spe: 8,
+            spe: Some(8),
             spp: 4,
             seconds: 1.5,
             errors: Errors {
@@ -190,6 +229,15 @@ mod tests {
                 rel_mse: 2e-3,
             },
             efficiency: 1.0,
+            vs_plain: Some((0.5, 0.25)),
+            bias: crate::bias::Bias {
+                image: crate::bias::RegionBias {
+                    relative: 0.012,
+                    z: 3.125,
+                },
+                cells: Vec::new(),
+                passes: 4,
+            },
         }
     }
 
@@ -199,7 +247,7 @@ mod tests {
         let mut r = ::csv::Reader::from_reader(text.as_bytes());
         let header = r.headers().unwrap().clone();
         assert_eq!(&header[0], "scene");
-        assert_eq!(header.len(), 12);
+        assert_eq!(header.len(), 19);
         let rec = r.records().next().unwrap().unwrap();
         assert_eq!(&rec[0], "room, \"lit\"");
         assert_eq!(&rec[6], "", "NaN perceptual error: empty field");
@@ -211,5 +259,7 @@ mod tests {
         let md = markdown(&[row("a", 0.5), row("b", 0.25)]);
         assert_eq!(md.lines().count(), 4);
         assert!(md.contains("| b | ocv | equal samples | 8 | 4 | 1.50 | 0.2500 |"));
+        assert!(md.contains("| 0.500 | 0.250 |"), "{md}");
+        assert!(md.contains("| +1.20% (z 3.1) | — | 4 |"), "{md}");
     }
 }
