@@ -20,6 +20,7 @@ impl Accumulator for Balance {
         min_per_component: 1,
         draws: Draws::Mixture,
         needs_control: false,
+        pooled: false,
         fit: None,
         kind: |_| EstimatorKind::Balance,
     };

@@ -24,6 +24,9 @@ pub struct EstimatorInfo {
     /// It needs a correlated function `g` per sample ([`Sample::with_control`](crate::Sample::with_control))
     /// and its integral per estimate ([`Estimator::set_control_integral`](crate::Estimator::set_control_integral)).
     pub needs_control: bool,
+    /// It fits across estimates on a [`Pool`](crate::pooled::Pool): a renderer gives it
+    /// one pool per pixel ([`Estimator::swap_pool`](crate::Estimator::swap_pool)).
+    pub pooled: bool,
     /// The coefficients [`Estimator::fit`](crate::Estimator::fit) reports, if any.
     pub fit: Option<FitNames>,
     /// The kind, from the options every estimator may read.
@@ -110,6 +113,10 @@ pub enum EstimatorKind {
     Ocv(OcvOptions),
     /// OCV made unbiased by two-fold cross-fitting ([`crossfit`](crate::crossfit)).
     OcvCrossFit(OcvOptions),
+    /// OCV with slopes carried from earlier estimates ([`pooled`](crate::pooled)).
+    OcvCarried(OcvOptions),
+    /// OCV with slopes pooled over estimates, its own included ([`pooled`](crate::pooled)).
+    OcvPooled(OcvOptions),
     /// Optimal MIS of Kondapaneni et al. 2019 ([`omis`](crate::omis)).
     OptimalMis,
     /// Correlated sampling of Szécsi et al. 2004 ([`correlated`](crate::correlated)).
@@ -196,6 +203,11 @@ pub(crate) trait Accumulator: Sized {
     /// The known integral of the correlated function for the next estimate (estimators
     /// that [`EstimatorInfo::needs_control`]; the others ignore it).
     fn set_control_integral(&mut self, _integral: Rgb) {}
+    /// Exchanges the pool the next estimates fit on with `pool` (pooled estimators; the
+    /// others ignore it).
+    fn swap_pool(&mut self, _pool: &mut crate::pooled::Pool) {}
+    /// Empties the pool (pooled estimators).
+    fn reset_pool(&mut self) {}
 }
 
 /// `technique` exists and draws samples in `layout`.

@@ -60,6 +60,7 @@ impl Accumulator for Correlated {
         min_per_component: 1,
         draws: Draws::One,
         needs_control: true,
+        pooled: false,
         fit: None,
         kind: |o| EstimatorKind::Correlated {
             technique: o.technique,

@@ -116,6 +116,7 @@ impl Accumulator for CrossFit {
         min_per_component: 2,
         draws: Draws::Mixture,
         needs_control: false,
+        pooled: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: false,

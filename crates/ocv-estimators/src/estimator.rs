@@ -146,6 +146,18 @@ impl Estimator {
         self.state.set_control_integral(integral);
     }
 
+    /// Exchanges the pool the next estimates fit on with `pool` (pooled estimators, e.g.
+    /// `ocv-carry`: a renderer swaps in the pool of the pixel before an estimate and back
+    /// after it). A pool of another size is emptied first. Other estimators ignore it.
+    pub fn swap_pool(&mut self, pool: &mut crate::pooled::Pool) {
+        self.state.swap_pool(pool);
+    }
+
+    /// Empties the pool of a pooled estimator (its next estimate starts as balance MIS).
+    pub fn reset_pool(&mut self) {
+        self.state.reset_pool();
+    }
+
     /// The fitted coefficients of the last estimate (OCV, cross-fitted OCV, optimal MIS,
     /// correlated sampling); `None` for the estimators that fit nothing.
     pub fn fit(&self) -> Option<Fit<'_>> {

@@ -71,6 +71,7 @@ mod layout;
 mod linalg;
 pub mod ocv;
 pub mod omis;
+pub mod pooled;
 pub mod power;
 pub mod registry;
 pub mod sample;
@@ -84,6 +85,7 @@ pub use error::{EstimatorError, LayoutError};
 pub use estimator::Estimator;
 pub use layout::MixtureLayout;
 pub use registry::ESTIMATORS;
+pub use pooled::Pool;
 pub use sample::Sample;
 
 /// A value per colour channel (linear RGB), in `f64`.

@@ -286,6 +286,104 @@ impl NormalEquations {
     }
 }
 
+/// Within-estimate (centred) normal equations pooled over estimates: `Σ_e (Sxx − sx sxᵀ/n)`
+/// and `Σ_e (Sxy − sx syᵀ/n)` over the estimates `e` absorbed, i.e. the regression of the
+/// deviations of `y` from its estimate's mean on those of the controls. Every estimate
+/// keeps its own intercept, so estimates of different integrals pool their slopes only.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct PooledEquations {
+    d: usize,
+    /// Estimates absorbed.
+    pub estimates: u64,
+    /// Row-major `d × d`, both triangles.
+    gxx: Vec<f64>,
+    gxy: Vec<Rgb>,
+    /// Per column, the uncentred square sum (the pivot tolerance's scale).
+    diag: Vec<f64>,
+}
+
+impl PooledEquations {
+    /// Empty, for `d` regressors.
+    pub(crate) fn new(d: usize) -> Self {
+        Self {
+            d,
+            estimates: 0,
+            gxx: vec![0.0; d * d],
+            gxy: vec![[0.0; 3]; d],
+            diag: vec![0.0; d],
+        }
+    }
+
+    /// The number of regressors.
+    pub(crate) fn dim(&self) -> usize {
+        self.d
+    }
+
+    /// Adds one estimate's equations (`eq.d` must equal `self.d`; estimates without
+    /// samples add nothing).
+    pub(crate) fn absorb(&mut self, eq: &NormalEquations) {
+        let d = self.d;
+        if eq.d != d || eq.n == 0.0 {
+            return;
+        }
+        let inv_n = 1.0 / eq.n;
+        for k in 0..d {
+            for l in k..d {
+                let v = eq.sxx[k * d + l] - eq.sx[k] * eq.sx[l] * inv_n;
+                self.gxx[k * d + l] += v;
+                if l != k {
+                    self.gxx[l * d + k] += v;
+                }
+            }
+            self.diag[k] += eq.sxx[k * d + k];
+            for c in 0..3 {
+                self.gxy[k][c] += eq.sxy[k][c] - eq.sx[k] * eq.sy[c] * inv_n;
+            }
+        }
+        self.estimates += 1;
+    }
+
+    /// The pooled slopes with ridge `λ`: `(G + λI) β = g`, into `out.beta` (zero with
+    /// nothing absorbed; dependent columns are left out as in [`solve_psd`]).
+    pub(crate) fn solve(&self, lambda: f64, scratch: &mut Vec<f64>, rhs: &mut Vec<Rgb>, out: &mut Solution) {
+        let d = self.d;
+        out.intercept = [0.0; 3];
+        out.dropped = 0;
+        if self.estimates == 0 || out.beta.len() != d {
+            out.beta.fill([0.0; 3]);
+            return;
+        }
+        scratch.clear();
+        scratch.extend_from_slice(&self.gxx);
+        for k in 0..d {
+            scratch[k * d + k] += lambda;
+        }
+        rhs.clear();
+        rhs.extend_from_slice(&self.gxy);
+        out.reference.clear();
+        out.reference.extend(self.diag.iter().map(|v| v + lambda));
+        out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
+    }
+}
+
+impl NormalEquations {
+    /// The control-variate estimate with fixed slopes `beta` of the controls (whose
+    /// expectation is 1 each): `Σ_k β_k + ȳ − Σ_k β_k x̄_k`, unbiased when `beta` does
+    /// not depend on these samples. Zero without samples.
+    pub(crate) fn cv_estimate(&self, beta: &[Rgb]) -> Rgb {
+        if self.n == 0.0 {
+            return [0.0; 3];
+        }
+        let mut v = self.residual_mean(beta);
+        for b in beta {
+            for c in 0..3 {
+                v[c] += b[c];
+            }
+        }
+        v
+    }
+}
+
 /// Relative size below which a Cholesky pivot counts as zero (the column is dependent).
 const PIVOT_TOLERANCE: f64 = 1e-10;
 

@@ -90,6 +90,7 @@ impl Accumulator for Ocv {
         min_per_component: 1,
         draws: Draws::Mixture,
         needs_control: false,
+        pooled: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: true,

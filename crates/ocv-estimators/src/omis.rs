@@ -52,6 +52,7 @@ impl Accumulator for OptimalMis {
         min_per_component: 1,
         draws: Draws::Mixture,
         needs_control: false,
+        pooled: false,
         fit: Some(FitNames {
             prefix: "omis",
             intercept: false,

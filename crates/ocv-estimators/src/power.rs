@@ -33,6 +33,7 @@ impl Accumulator for Power {
         min_per_component: 1,
         draws: Draws::Mixture,
         needs_control: false,
+        pooled: false,
         fit: None,
         kind: |_| EstimatorKind::Power,
     };

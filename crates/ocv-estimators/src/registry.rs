@@ -9,6 +9,7 @@ use crate::correlated::Correlated;
 use crate::crossfit::CrossFit;
 use crate::ocv::Ocv;
 use crate::omis::OptimalMis;
+use crate::pooled::{Carried, PoolWithOwn};
 use crate::power::Power;
 use crate::sample::Prepared;
 use crate::single::SingleTechnique;
@@ -61,6 +62,18 @@ macro_rules! registry {
                     $(Self::$variant(a) => a.set_control_integral(integral),)*
                 }
             }
+
+            pub(crate) fn swap_pool(&mut self, pool: &mut crate::pooled::Pool) {
+                match self {
+                    $(Self::$variant(a) => a.swap_pool(pool),)*
+                }
+            }
+
+            pub(crate) fn reset_pool(&mut self) {
+                match self {
+                    $(Self::$variant(a) => a.reset_pool(),)*
+                }
+            }
         }
 
         pub(crate) fn info(kind: &EstimatorKind) -> &'static EstimatorInfo {
@@ -80,6 +93,8 @@ registry! {
     Power => Power,
     Ocv => Ocv,
     OcvCrossFit => CrossFit,
+    OcvCarried => Carried,
+    OcvPooled => PoolWithOwn,
     OptimalMis => OptimalMis,
     Correlated => Correlated,
 }

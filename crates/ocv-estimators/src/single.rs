@@ -31,6 +31,7 @@ impl Accumulator for SingleTechnique {
         min_per_component: 1,
         draws: Draws::One,
         needs_control: false,
+        pooled: false,
         fit: None,
         kind: |o| EstimatorKind::Single {
             technique: o.technique,

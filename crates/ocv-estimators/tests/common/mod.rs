@@ -13,6 +13,22 @@ pub fn run(
     reps: u64,
     seed: u64,
 ) -> Result<Vec<Stats>, EstimatorError> {
+    run_pooled(problem, layout, kinds, reps, seed, POOL)
+}
+
+/// Estimates per pool of the pooled estimators (`ocv-carry`, `ocv-pool`): as a pixel of
+/// 16 camera samples.
+pub const POOL: u64 = 16;
+
+/// [`run`] with the pools of pooled estimators emptied every `pool` estimates.
+pub fn run_pooled(
+    problem: &Problem,
+    layout: &MixtureLayout,
+    kinds: &[EstimatorKind],
+    reps: u64,
+    seed: u64,
+    pool: u64,
+) -> Result<Vec<Stats>, EstimatorError> {
     let mut estimators = kinds
         .iter()
         .map(|k| Estimator::new(*k, layout))
@@ -20,6 +36,9 @@ pub fn run(
     let mut stats = vec![Stats::default(); kinds.len()];
     let mut out = vec![[0.0; 3]; kinds.len()];
     for r in 0..reps {
+        if r % pool.max(1) == 0 {
+            estimators.iter_mut().for_each(Estimator::reset_pool);
+        }
         let mut rng = Rng::new(seed, r);
         problem.estimate_all(layout, &mut rng, &mut estimators, &mut out)?;
         for (s, o) in stats.iter_mut().zip(&out) {
@@ -66,6 +85,7 @@ pub fn unbiased_kinds(problem: &Problem, layout: &MixtureLayout) -> Vec<Estimato
     if layout.active().all(|j| layout.count(j) >= 2) {
         kinds.push(EstimatorKind::OCV_UNBIASED);
     }
+    kinds.push(EstimatorKind::OcvCarried(Default::default()));
     let _ = problem;
     kinds
 }
