@@ -21,6 +21,7 @@ impl Accumulator for Balance {
         draws: Draws::Mixture,
         needs_control: false,
         pooled: false,
+        random_draws: true,
         fit: None,
         kind: |_| EstimatorKind::Balance,
     };

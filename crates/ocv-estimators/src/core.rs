@@ -27,6 +27,9 @@ pub struct EstimatorInfo {
     /// It fits across estimates on a [`Pool`](crate::pooled::Pool): a renderer gives it
     /// one pool per pixel ([`Estimator::swap_pool`](crate::Estimator::swap_pool)).
     pub pooled: bool,
+    /// It works with a random mixture ([`MixtureLayout::random`](crate::MixtureLayout::random):
+    /// fewer samples than components, each sample's component drawn at random).
+    pub random_draws: bool,
     /// The coefficients [`Estimator::fit`](crate::Estimator::fit) reports, if any.
     pub fit: Option<FitNames>,
     /// The kind, from the options every estimator may read.

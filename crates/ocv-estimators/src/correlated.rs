@@ -61,6 +61,7 @@ impl Accumulator for Correlated {
         draws: Draws::One,
         needs_control: true,
         pooled: false,
+        random_draws: false,
         fit: None,
         kind: |o| EstimatorKind::Correlated {
             technique: o.technique,

@@ -117,6 +117,7 @@ impl Accumulator for CrossFit {
         draws: Draws::Mixture,
         needs_control: false,
         pooled: false,
+        random_draws: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: false,

@@ -84,6 +84,29 @@ pub enum EstimatorError {
         /// Samples actually added.
         got: usize,
     },
+    /// A random-mixture estimate got another number of samples than its layout's.
+    #[error("the estimate got {got} samples, the random mixture layout has {expected}")]
+    SampleCountMismatch {
+        /// Samples in the layout.
+        expected: usize,
+        /// Samples actually added.
+        got: usize,
+    },
+    /// The estimator needs every component's samples counted in advance.
+    #[error(
+        "estimator {estimator} needs a deterministic mixture, but {samples} samples per \
+         estimate cannot cover {components} components: use at least {components} samples \
+         per estimate, or an estimator that takes random components (mis, ocv, ocv-carry, \
+         ocv-pool)"
+    )]
+    NeedsDeterministicMixture {
+        /// The estimator.
+        estimator: &'static str,
+        /// Samples per estimate.
+        samples: usize,
+        /// Components with positive weight.
+        components: usize,
+    },
     /// An estimator parameter is out of range.
     #[error("estimator parameter {name} = {value} is invalid: {hint}")]
     InvalidParameter {

@@ -26,6 +26,13 @@ impl Estimator {
     /// An estimator of `kind` for samples laid out as `layout`.
     pub fn new(kind: EstimatorKind, layout: &MixtureLayout) -> Result<Self, EstimatorError> {
         let m = layout.components();
+        if layout.is_random() && !kind.info().random_draws {
+            return Err(EstimatorError::NeedsDeterministicMixture {
+                estimator: kind.name(),
+                samples: layout.samples(),
+                components: layout.active().count(),
+            });
+        }
         let state = State::build(&kind, layout)?;
         Ok(Self {
             kind,
@@ -111,19 +118,27 @@ impl Estimator {
     /// The estimate from the samples added since the last `finish`, which must follow the
     /// layout's counts. Resets the estimator for the next estimate (also on error).
     pub fn finish(&mut self) -> Result<Estimate, EstimatorError> {
-        let mismatch = self
-            .seen
-            .iter()
-            .zip(self.layout.counts())
-            .enumerate()
-            .find(|(_, (got, expected))| got != expected)
-            .map(
-                |(technique, (&got, &expected))| EstimatorError::CountMismatch {
-                    technique,
-                    expected,
-                    got,
-                },
-            );
+        let mismatch = if self.layout.is_random() {
+            // Random components: only the total is fixed.
+            let got: usize = self.seen.iter().sum();
+            (got != self.layout.samples()).then(|| EstimatorError::SampleCountMismatch {
+                expected: self.layout.samples(),
+                got,
+            })
+        } else {
+            self.seen
+                .iter()
+                .zip(self.layout.counts())
+                .enumerate()
+                .find(|(_, (got, expected))| got != expected)
+                .map(
+                    |(technique, (&got, &expected))| EstimatorError::CountMismatch {
+                        technique,
+                        expected,
+                        got,
+                    },
+                )
+        };
         let value = self.state.finish(&self.layout);
         let estimate = Estimate {
             value,

@@ -4,6 +4,13 @@
 //! draws exactly `n_j` of the `N` samples. Counts are integers, so the weights asked for are
 //! rounded by the largest-remainder method, with at least one sample for every component of
 //! positive weight, and the estimators then use the exact fractions `α_j = n_j / N`.
+//!
+//! With fewer samples than components a mixture can still be sampled *at random*
+//! ([`MixtureLayout::random`]): each sample's component is drawn with probability `α_j`
+//! ([`MixtureLayout::pick`]). `y = f/p_α` and every control `p_j/p_α` keep their means
+//! (the integral and 1), so the estimators that use plain sample means
+//! ([`EstimatorInfo::random_draws`](crate::EstimatorInfo)) stay valid; counts are then
+//! random and [`MixtureLayout::count`] is 0.
 
 use crate::error::LayoutError;
 
@@ -13,6 +20,7 @@ pub struct MixtureLayout {
     counts: Vec<usize>,
     alphas: Vec<f64>,
     samples: usize,
+    random: bool,
 }
 
 impl MixtureLayout {
@@ -82,6 +90,46 @@ impl MixtureLayout {
         Ok(Self::from_valid_counts(counts))
     }
 
+    /// `samples` samples each drawn from component `j` with probability `α_j` (the
+    /// normalised `weights`), for any `samples ≥ 1`: the caller picks every sample's
+    /// component with [`MixtureLayout::pick`].
+    pub fn random(weights: &[f64], samples: usize) -> Result<Self, LayoutError> {
+        // The weights' checks of a deterministic layout (one sample per active component).
+        Self::new(weights, weights.iter().filter(|w| **w > 0.0).count().max(1))?;
+        if samples == 0 {
+            return Err(LayoutError::TooFewSamples { samples, needed: 1 });
+        }
+        let total: f64 = weights.iter().sum();
+        Ok(Self {
+            counts: vec![0; weights.len()],
+            alphas: weights.iter().map(|w| w / total).collect(),
+            samples,
+            random: true,
+        })
+    }
+
+    /// Whether each sample's component is drawn at random ([`MixtureLayout::random`]).
+    pub fn is_random(&self) -> bool {
+        self.random
+    }
+
+    /// The component a uniform `u ∈ [0, 1)` picks with probabilities `α_j` (never one of
+    /// weight zero).
+    pub fn pick(&self, u: f64) -> usize {
+        let mut acc = 0.0;
+        let mut last = 0;
+        for (j, a) in self.alphas.iter().enumerate() {
+            if *a > 0.0 {
+                acc += a;
+                last = j;
+                if u < acc {
+                    return j;
+                }
+            }
+        }
+        last
+    }
+
     /// A layout with exactly these counts (`α_j = n_j / N`).
     pub fn from_counts(counts: &[usize]) -> Result<Self, LayoutError> {
         if counts.is_empty() {
@@ -100,6 +148,7 @@ impl MixtureLayout {
             counts,
             alphas,
             samples,
+            random: false,
         }
     }
 
@@ -135,7 +184,7 @@ impl MixtureLayout {
 
     /// Components that draw samples, in index order.
     pub fn active(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.counts.len()).filter(|j| self.counts[*j] > 0)
+        (0..self.counts.len()).filter(|j| self.alphas[*j] > 0.0)
     }
 
     /// The mixture density `p_α(x) = Σ_j α_j p_j(x)` from the densities of all components.
@@ -157,7 +206,8 @@ impl MixtureLayout {
         None
     }
 
-    /// Every sample slot in component order: `(technique, index within technique)`.
+    /// Every sample slot in component order: `(technique, index within technique)` (none
+    /// for a random layout: pick each sample's component instead).
     pub fn slots(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
         self.counts
             .iter()
@@ -301,5 +351,27 @@ mod tests {
         assert_eq!(l.technique_of(5), None);
         assert_eq!(l.active().collect::<Vec<_>>(), vec![0, 2]);
         Ok(())
+    }
+
+    #[test]
+    fn random_layouts_pick_components_by_weight() {
+        let l = MixtureLayout::random(&[0.5, 0.0, 0.25, 0.25], 1).unwrap();
+        assert!(l.is_random() && l.samples() == 1);
+        assert_eq!(l.active().collect::<Vec<_>>(), vec![0, 2, 3]);
+        assert_eq!(l.slots().count(), 0);
+        assert_eq!(
+            (
+                l.pick(0.0),
+                l.pick(0.49),
+                l.pick(0.5),
+                l.pick(0.8),
+                l.pick(0.999_999)
+            ),
+            (0, 0, 2, 3, 3)
+        );
+        // Never the zero-weight component, even at the boundaries.
+        assert!((0..1000).all(|i| l.pick(f64::from(i) / 1000.0) != 1));
+        assert!(MixtureLayout::random(&[1.0], 0).is_err());
+        assert!(MixtureLayout::random(&[-1.0, 1.0], 1).is_err());
     }
 }

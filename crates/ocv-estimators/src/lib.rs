@@ -84,8 +84,8 @@ pub use crate::core::{
 pub use error::{EstimatorError, LayoutError};
 pub use estimator::Estimator;
 pub use layout::MixtureLayout;
-pub use registry::ESTIMATORS;
 pub use pooled::Pool;
+pub use registry::ESTIMATORS;
 pub use sample::Sample;
 
 /// A value per colour channel (linear RGB), in `f64`.

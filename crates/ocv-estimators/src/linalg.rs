@@ -10,7 +10,7 @@ use crate::Rgb;
 ///
 /// Accumulates `n`, `Σx`, `Σxxᵀ` (upper triangle), `Σy` and `Σx yᵀ` in `f64` as rows
 /// arrive; no design matrix is stored.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct NormalEquations {
     d: usize,
     n: f64,
@@ -290,6 +290,8 @@ impl NormalEquations {
 /// and `Σ_e (Sxy − sx syᵀ/n)` over the estimates `e` absorbed, i.e. the regression of the
 /// deviations of `y` from its estimate's mean on those of the controls. Every estimate
 /// keeps its own intercept, so estimates of different integrals pool their slopes only.
+/// Estimates of one sample have no deviations; when no estimate had two, the slopes come
+/// from the plain regression over all samples with one shared intercept (`total`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct PooledEquations {
     d: usize,
@@ -300,6 +302,10 @@ pub(crate) struct PooledEquations {
     gxy: Vec<Rgb>,
     /// Per column, the uncentred square sum (the pivot tolerance's scale).
     diag: Vec<f64>,
+    /// Degrees of freedom of the within-estimate sums, `Σ_e (n_e − 1)`.
+    within: f64,
+    /// Every sample's row, one shared intercept.
+    total: Option<NormalEquations>,
 }
 
 impl PooledEquations {
@@ -311,6 +317,8 @@ impl PooledEquations {
             gxx: vec![0.0; d * d],
             gxy: vec![[0.0; 3]; d],
             diag: vec![0.0; d],
+            within: 0.0,
+            total: Some(NormalEquations::new(d)),
         }
     }
 
@@ -340,18 +348,35 @@ impl PooledEquations {
                 self.gxy[k][c] += eq.sxy[k][c] - eq.sx[k] * eq.sy[c] * inv_n;
             }
         }
+        self.within += eq.n - 1.0;
+        if let Some(t) = &mut self.total {
+            t.add_sums(eq);
+        }
         self.estimates += 1;
     }
 
     /// The pooled slopes with ridge `λ`: `(G + λI) β = g`, into `out.beta` (zero with
     /// nothing absorbed; dependent columns are left out as in [`solve_psd`]).
-    pub(crate) fn solve(&self, lambda: f64, scratch: &mut Vec<f64>, rhs: &mut Vec<Rgb>, out: &mut Solution) {
+    pub(crate) fn solve(
+        &self,
+        lambda: f64,
+        scratch: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        out: &mut Solution,
+    ) {
         let d = self.d;
         out.intercept = [0.0; 3];
         out.dropped = 0;
         if self.estimates == 0 || out.beta.len() != d {
             out.beta.fill([0.0; 3]);
             return;
+        }
+        if self.within == 0.0 {
+            if let Some(t) = &self.total {
+                t.solve(lambda, Intercept::Free, scratch, rhs, out);
+                out.intercept = [0.0; 3];
+                return;
+            }
         }
         scratch.clear();
         scratch.extend_from_slice(&self.gxx);
@@ -367,6 +392,28 @@ impl PooledEquations {
 }
 
 impl NormalEquations {
+    /// Adds another problem's sums (same `d`).
+    pub(crate) fn add_sums(&mut self, o: &NormalEquations) {
+        if o.d != self.d {
+            return;
+        }
+        self.n += o.n;
+        for c in 0..3 {
+            self.sy[c] += o.sy[c];
+        }
+        for (a, b) in self.sx.iter_mut().zip(&o.sx) {
+            *a += b;
+        }
+        for (a, b) in self.sxx.iter_mut().zip(&o.sxx) {
+            *a += b;
+        }
+        for (a, b) in self.sxy.iter_mut().zip(&o.sxy) {
+            for c in 0..3 {
+                a[c] += b[c];
+            }
+        }
+    }
+
     /// The control-variate estimate with fixed slopes `beta` of the controls (whose
     /// expectation is 1 each): `Σ_k β_k + ȳ − Σ_k β_k x̄_k`, unbiased when `beta` does
     /// not depend on these samples. Zero without samples.

@@ -91,6 +91,7 @@ impl Accumulator for Ocv {
         draws: Draws::Mixture,
         needs_control: false,
         pooled: false,
+        random_draws: true,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: true,

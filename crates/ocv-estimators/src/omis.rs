@@ -53,6 +53,7 @@ impl Accumulator for OptimalMis {
         draws: Draws::Mixture,
         needs_control: false,
         pooled: false,
+        random_draws: false,
         fit: Some(FitNames {
             prefix: "omis",
             intercept: false,

@@ -192,6 +192,7 @@ pooled_accumulator!(
         draws: Draws::Mixture,
         needs_control: false,
         pooled: true,
+        random_draws: true,
         fit: FIT,
         kind: |o| EstimatorKind::OcvCarried(o.ocv),
     }
@@ -209,6 +210,7 @@ pooled_accumulator!(
         draws: Draws::Mixture,
         needs_control: false,
         pooled: true,
+        random_draws: true,
         fit: FIT,
         kind: |o| EstimatorKind::OcvPooled(o.ocv),
     }

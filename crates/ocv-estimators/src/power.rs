@@ -34,6 +34,7 @@ impl Accumulator for Power {
         draws: Draws::Mixture,
         needs_control: false,
         pooled: false,
+        random_draws: false,
         fit: None,
         kind: |_| EstimatorKind::Power,
     };

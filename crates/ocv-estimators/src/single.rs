@@ -32,6 +32,7 @@ impl Accumulator for SingleTechnique {
         draws: Draws::One,
         needs_control: false,
         pooled: false,
+        random_draws: false,
         fit: None,
         kind: |o| EstimatorKind::Single {
             technique: o.technique,

@@ -188,11 +188,20 @@ impl Problem {
     }
 
     /// Draws one estimate's samples (one stream of `rng` per estimate gives common random
-    /// numbers) and hands each to `visit`.
+    /// numbers) and hands each to `visit`; a random layout's components are picked with
+    /// one more uniform number per sample.
     pub fn draw(&self, layout: &MixtureLayout, rng: &mut Rng, mut visit: impl FnMut(&Sample<'_>)) {
         let m = self.components.len().min(MAX_COMPONENTS);
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        for (technique, _) in layout.slots() {
+        let random = layout.is_random();
+        let slots = layout.slots().map(|(t, _)| t);
+        let picks = (0..if random { layout.samples() } else { 0 }).map(|_| usize::MAX);
+        for slot in slots.chain(picks) {
+            let technique = if random {
+                layout.pick(rng.uniform())
+            } else {
+                slot
+            };
             let u = [rng.uniform(), rng.uniform()];
             let x = self.components[technique].sample(u);
             for (p, c) in pdfs.iter_mut().zip(&self.components[..m]) {

@@ -45,7 +45,10 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
                 var[1] / var[0], var[2] / var[0], var[3] / var[0]
             );
             if !(z[2] <= 4.0) {
-                failures.push(format!("{} N={n}: ocv-carry |z| = {:.2}", problem.name, z[2]));
+                failures.push(format!(
+                    "{} N={n}: ocv-carry |z| = {:.2}",
+                    problem.name, z[2]
+                ));
             }
             cases += 1;
             ocv_biased += usize::from(z[1] > 4.0);
@@ -55,7 +58,10 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
     }
     assert!(failures.is_empty(), "biased: {failures:#?}");
     // The test can tell a biased estimator: per-estimate OCV is caught on several cases.
-    assert!(ocv_biased >= 3, "OCV caught biased on only {ocv_biased} cases");
+    assert!(
+        ocv_biased >= 3,
+        "OCV caught biased on only {ocv_biased} cases"
+    );
     assert!(
         pool_less_biased * 2 > cases,
         "pooled OCV less biased than OCV on only {pool_less_biased} of {cases} cases"
@@ -80,7 +86,10 @@ fn a_carried_pool_starts_as_balance_mis_and_pools_swap() -> Result<(), Estimator
     p.estimate_all(&layout, &mut Rng::new(3, 0), &mut both, &mut out)?;
     // An empty pool: β = 0, balance MIS.
     for c in 0..3 {
-        assert!((out[0][c] - out[1][c]).abs() <= 1e-12 * out[1][c].abs(), "{out:?}");
+        assert!(
+            (out[0][c] - out[1][c]).abs() <= 1e-12 * out[1][c].abs(),
+            "{out:?}"
+        );
     }
     // Two pixels' pools, interleaved, give the same estimates as each pixel alone.
     let (mut a, mut b) = (Pool::default(), Pool::default());
@@ -99,6 +108,48 @@ fn a_carried_pool_starts_as_balance_mis_and_pools_swap() -> Result<(), Estimator
             p.draw(&layout, &mut Rng::new(5, r), |s| carry.add(s));
             assert_eq!(carry.finish()?.value, interleaved[r as usize]);
         }
+    }
+    Ok(())
+}
+
+#[test]
+fn random_mixtures_below_one_sample_per_component_stay_unbiased() -> Result<(), EstimatorError> {
+    let carry = EstimatorKind::OcvCarried(Default::default());
+    let kinds = [EstimatorKind::Balance, carry];
+    let mut carry_wins = 0;
+    let mut cases = 0;
+    for problem in problems() {
+        for n in [1, 2] {
+            let layout = MixtureLayout::random(&problem.weights, n)?;
+            let active = layout.active().count();
+            if n >= active {
+                continue;
+            }
+            let s = common::run(&problem, &layout, &kinds, REPS, 23)?;
+            let z: Vec<f64> = s.iter().map(|s| common::max_z(s, &problem.truth)).collect();
+            let var: Vec<f64> = s.iter().map(|s| s.total_variance()).collect();
+            println!(
+                "{:18} N={n} of {active} components, random: |z| mis {:.2} carry {:.2}  var carry/mis {:.3}",
+                problem.name, z[0], z[1], var[1] / var[0]
+            );
+            assert!(z[0] <= 4.0 && z[1] <= 4.0, "{}: biased", problem.name);
+            cases += 1;
+            carry_wins += usize::from(var[1] < var[0]);
+        }
+    }
+    assert!(
+        cases >= 4 && carry_wins * 2 > cases,
+        "{carry_wins} of {cases}"
+    );
+    // Estimators that count samples per component refuse a random mixture, saying why.
+    let layout = MixtureLayout::random(&[0.5, 0.5], 1)?;
+    for kind in [
+        EstimatorKind::Power,
+        EstimatorKind::OCV_UNBIASED,
+        EstimatorKind::OptimalMis,
+    ] {
+        let e = ocv_estimators::Estimator::new(kind, &layout).unwrap_err();
+        assert!(e.to_string().contains("deterministic mixture"), "{e}");
     }
     Ok(())
 }

@@ -35,6 +35,7 @@ pub struct SamplerSpec {
 #[derive(Debug, Clone)]
 pub struct PixelSampler {
     kind: SamplerKind,
+    pixel: u64,
     key: u64,
     sample: u32,
     count: u32,
@@ -99,11 +100,18 @@ impl PixelSampler {
                 ^ mix(pixel.wrapping_add(mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)))));
         Self {
             kind: spec.kind,
+            pixel,
             key,
             sample,
             count: spec.sample_count.max(1),
             dim: 0,
         }
+    }
+
+    /// The pixel this stream belongs to (`y · width + x`): integrators that keep state per
+    /// pixel (the pooled estimators of `dms`) index it with this.
+    pub fn pixel(&self) -> u64 {
+        self.pixel
     }
 
     /// The next number in `[0, 1)`.

@@ -238,14 +238,24 @@ fn degenerate_light_setups() {
             [want; 3],
         );
     }
-    // SPE 1 cannot hold two components: the loader must say so, not panic.
-    let xml = plane_scene(&lights(""), &dms("ocv", 1), 4);
+    // SPE 1 cannot hold two components deterministically: the estimators that take
+    // random components draw each sample's component at random and stay unbiased ...
+    for e in ["mis", "ocv-carry"] {
+        check(
+            &format!("SPE 1 < 2 components, random mixture, {e}"),
+            &plane_scene(&lights(""), &dms(e, 1), 256),
+            [want; 3],
+        );
+    }
+    // ... the others are refused by the loader with a message, not a panic.
+    let xml = plane_scene(&lights(""), &dms("power", 1), 4);
     let err = ocv_render::scene::load_str(std::path::Path::new("t.xml"), &xml, &Default::default())
         .err()
         .map(|e| e.to_string());
     assert!(
-        err.as_deref()
-            .is_some_and(|m| m.contains("samples cannot cover")),
+        err.as_deref().is_some_and(
+            |m| m.contains("samples cannot cover") || m.contains("deterministic mixture")
+        ),
         "{err:?}"
     );
 }

@@ -42,7 +42,7 @@ use std::cell::RefCell;
 
 use ocv_estimators::{
     Draws, Estimator, EstimatorInfo, EstimatorKind, EstimatorOptions, MixtureLayout, OcvOptions,
-    Sample,
+    Pool, Sample,
 };
 
 use super::lights::{Group, LightComponents};
@@ -89,6 +89,50 @@ pub struct Plan {
     /// Unique per prepared plan: the per-thread estimator is rebuilt when it changes (a
     /// plan re-prepared in place, e.g. with another estimator, may keep its address).
     pub id: u64,
+    /// One pool per pixel for the pooled estimators (`ocv-carry`, `ocv-pool`).
+    pub pools: Option<PixelPools>,
+}
+
+/// The per-pixel pools of a pooled estimator: the fit each pixel's estimates carry from
+/// one camera sample to the next, across the passes rendered with this prepared
+/// integrator (prepare it again to start afresh). A pixel's pool is only touched by the
+/// thread rendering that pixel, in sample order, so images do not depend on the thread
+/// count.
+#[derive(Clone)]
+pub struct PixelPools(std::sync::Arc<Vec<std::sync::Mutex<Pool>>>);
+
+impl PixelPools {
+    /// Empty pools for `pixels` pixels.
+    pub fn new(pixels: usize) -> Self {
+        Self(std::sync::Arc::new(
+            (0..pixels)
+                .map(|_| std::sync::Mutex::new(Pool::default()))
+                .collect(),
+        ))
+    }
+
+    /// The number of pixels.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// No pixels.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl std::fmt::Debug for PixelPools {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "PixelPools({} pixels)", self.0.len())
+    }
+}
+
+/// Pools are the same when they are one allocation.
+impl PartialEq for PixelPools {
+    fn eq(&self, other: &Self) -> bool {
+        std::sync::Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 impl IntegratorPlugin for DmsSettings {
@@ -160,7 +204,14 @@ impl IntegratorPlugin for DmsSettings {
     }
 
     fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
-        self.prepare_for(&scene.geometry, &scene.emitters)
+        self.prepare_for(&scene.geometry, &scene.emitters)?;
+        if self.estimator.pooled {
+            if let Some(plan) = &mut self.plan {
+                let pixels = scene.film.width as usize * scene.film.height as usize;
+                plan.pools = Some(PixelPools::new(pixels));
+            }
+        }
+        Ok(())
     }
 
     #[inline]
@@ -232,8 +283,15 @@ impl DmsSettings {
             weights.iter_mut().for_each(|w| *w = 0.0);
             weights[0] = 1.0;
         }
-        let layout =
-            MixtureLayout::new(&weights, self.spe as usize).map_err(|e| format!("dms: {e}"))?;
+        let needed = weights.iter().filter(|w| **w > 0.0).count();
+        // Fewer samples than components: each sample's component drawn at random, for the
+        // estimators that allow it.
+        let layout = if (self.spe as usize) < needed && self.estimator.random_draws {
+            MixtureLayout::random(&weights, self.spe as usize)
+        } else {
+            MixtureLayout::new(&weights, self.spe as usize)
+        }
+        .map_err(|e| format!("dms: {e}"))?;
         let kind = self.estimator.make(&EstimatorOptions {
             ocv: self.ocv,
             technique: 0,
@@ -246,6 +304,7 @@ impl DmsSettings {
             layout,
             kind,
             id: PLAN_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            pools: None,
         });
         Ok(())
     }
@@ -375,6 +434,17 @@ pub fn li(
                 .map(|e| (key, e));
         }
         let (_, est) = cell.as_mut()?;
+        // Pooled estimators: this pixel's pool for this estimate (none prepared: an empty
+        // pool every time, so the result never depends on which thread ran before).
+        let pixel_pool = plan
+            .pools
+            .as_ref()
+            .and_then(|p| p.0.get(sampler.pixel() as usize));
+        let mut pool_guard = pixel_pool.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
+        match pool_guard.as_deref_mut() {
+            Some(pool) => est.swap_pool(pool),
+            None => est.reset_pool(),
+        }
         // Correlated sampling: the correlated function's integral at this shading point.
         let control = s.estimator.needs_control;
         let rho = if control {
@@ -388,7 +458,15 @@ pub fn li(
             );
         }
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        for (t, _) in plan.layout.slots() {
+        let random = plan.layout.is_random();
+        let picks = (0..if random { plan.layout.samples() } else { 0 }).map(|_| usize::MAX);
+        for slot in plan.layout.slots().map(|(t, _)| t).chain(picks) {
+            // A random layout picks the component with one more number.
+            let t = if random {
+                plan.layout.pick(sampler.next_1d())
+            } else {
+                slot
+            };
             // Always three numbers per sample: common random numbers across estimators.
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
@@ -426,6 +504,9 @@ pub fn li(
             est.add(&Sample::new(f.to_array(), t, &pdfs[..m]).with_control(g.to_array()));
         }
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
+        if let Some(pool) = pool_guard.as_deref_mut() {
+            est.swap_pool(pool);
+        }
         if !aov.is_empty() {
             write_fit(est, aov);
         }
