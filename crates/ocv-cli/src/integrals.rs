@@ -4,7 +4,9 @@
 //! drawn with common random numbers (every estimator sees the same samples), and the
 //! table reports, per estimator: the relative error of the mean of the estimates (bias
 //! plus noise), its z-score against the exact answer, the variance of one estimate, and
-//! that variance relative to balance MIS (below 1: better than MIS).
+//! that variance relative to balance MIS (below 1: better than MIS). The pooled
+//! estimators (`ocv-carry`, `ocv-pool`) carry their slopes over `--pool` consecutive
+//! estimates (16: as over the camera samples of a pixel), then start afresh.
 
 use std::fmt::Write as _;
 
@@ -21,6 +23,10 @@ pub struct Args {
     /// Independent estimates per estimator.
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(2..))]
     estimates: u64,
+    /// Estimates per pool of the pooled estimators (ocv-carry, ocv-pool): their slopes
+    /// carry over this many consecutive estimates, as over the camera samples of one pixel.
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..))]
+    pool: u64,
     /// Seed of the random numbers.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -73,6 +79,7 @@ fn kinds(problem: &Problem, lambda: f64) -> Vec<(EstimatorKind, Option<[f64; 3]>
         ocv: OcvOptions {
             lambda,
             penalise_intercept: false,
+            penalised_cv: false,
         },
         technique: 0,
     };
@@ -142,6 +149,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         let mut stats = vec![Stats::default(); kinds.len()];
         let mut out = vec![[0.0; 3]; kinds.len()];
         for r in 0..args.estimates {
+            if r % args.pool == 0 {
+                estimators.iter_mut().for_each(Estimator::reset_pool);
+            }
             let mut rng = Rng::new(args.seed, r);
             problem
                 .estimate_all(&layout, &mut rng, &mut estimators, &mut out)

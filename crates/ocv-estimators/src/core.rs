@@ -89,6 +89,11 @@ pub struct OcvOptions {
     /// Penalise the intercept too, as the paper literally writes (λI over all of b). This
     /// shrinks the estimate towards zero; off by default, kept for ablation.
     pub penalise_intercept: bool,
+    /// With `penalise_intercept`: the paper's *other* literal reading — the β of the
+    /// penalised system (eq. 11) put into the control-variate estimate (eq. 7),
+    /// `Σ_j β_j + mean(y − Σ_j β_j w_j)`, instead of summing the penalised `b_0` with
+    /// the β's (eq. 10). Ignored without `penalise_intercept`.
+    pub penalised_cv: bool,
 }
 
 impl Default for OcvOptions {
@@ -96,6 +101,7 @@ impl Default for OcvOptions {
         Self {
             lambda: 1.0,
             penalise_intercept: false,
+            penalised_cv: false,
         }
     }
 }
@@ -136,12 +142,14 @@ impl EstimatorKind {
     pub const OCV: Self = Self::Ocv(OcvOptions {
         lambda: 1.0,
         penalise_intercept: false,
+        penalised_cv: false,
     });
 
     /// Cross-fitted OCV with the paper's defaults.
     pub const OCV_UNBIASED: Self = Self::OcvCrossFit(OcvOptions {
         lambda: 1.0,
         penalise_intercept: false,
+        penalised_cv: false,
     });
 
     /// The registry entry of this kind's estimator: its name, summary and properties.

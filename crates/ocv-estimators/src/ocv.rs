@@ -12,9 +12,12 @@
 //! `min ‖y − A b‖² + λ‖b‖²` with λ = 1 by default, and `Î_OCV = b_0 + Σ_{j<m} b_j`.
 //!
 //! By default the intercept is *not* penalised: then `b_0 = ȳ − Σ_j b_j w̄_j` and the
-//! estimate is exactly `Î_CV(b)`. The paper's literal form (λI over all of b, which also
-//! shrinks `b_0` towards zero and biases the estimate) is available with
-//! [`OcvOptions::penalise_intercept`](crate::OcvOptions).
+//! estimate is exactly `Î_CV(b)`. The paper's literal form (λI over all of b, eq. 11) has
+//! two readings, both available for ablation with
+//! [`OcvOptions::penalise_intercept`](crate::OcvOptions): (i) the penalised `b_0` summed
+//! with the β's (eq. 10; shrinks the estimate towards zero: about −10% at N = 8), and,
+//! with [`OcvOptions::penalised_cv`](crate::OcvOptions), (ii) the penalised β put into
+//! `Î_CV` (eq. 7; biased only as the free form is, by fitting on its own samples).
 //!
 //! The normal equations are accumulated in `f64` as samples arrive; one Cholesky factor is
 //! shared by the three colour channels. Components whose columns are dependent (e.g. all
@@ -37,6 +40,7 @@ use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 pub(crate) struct Ocv {
     lambda: f64,
     intercept: Intercept,
+    penalised_cv: bool,
     alphas: Vec<f64>,
     /// Components used as regressors: the active ones but the last.
     columns: Vec<usize>,
@@ -70,6 +74,7 @@ impl Ocv {
         Self {
             lambda: options.lambda,
             intercept: intercept_mode(options),
+            penalised_cv: options.penalised_cv,
             alphas: layout.alphas().to_vec(),
             row: vec![0.0; d],
             eq: NormalEquations::new(d),
@@ -124,7 +129,12 @@ impl Accumulator for Ocv {
             &mut self.sol,
         );
         // Free intercept: b_0 = ȳ − Σ b_j w̄_j, so this is Î_CV(b). Penalised: the paper's
-        // literal b_0 + Σ b_j.
+        // literal b_0 + Σ b_j (eq. 10), or its β in the control-variate form (eq. 7).
+        if self.penalised_cv && self.intercept == Intercept::Penalised {
+            let v = self.eq.cv_estimate(&self.sol.beta);
+            self.eq.reset();
+            return v;
+        }
         let mut v = self.sol.intercept;
         for b in &self.sol.beta {
             for c in 0..3 {

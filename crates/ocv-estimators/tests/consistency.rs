@@ -87,6 +87,7 @@ fn paper_literal_ridge_is_biased_and_free_intercept_is_not() -> Result<(), Estim
     let literal = OcvOptions {
         lambda: 1.0,
         penalise_intercept: true,
+        penalised_cv: false,
     };
     let kinds = [
         EstimatorKind::Ocv(literal),
@@ -108,6 +109,76 @@ fn paper_literal_ridge_is_biased_and_free_intercept_is_not() -> Result<(), Estim
     );
     assert!(common::max_z(&s[0], &problem.truth) > 4.0);
     assert!(common::max_z(&s[2], &problem.truth) <= 4.0);
+    // The other literal reading, eq. 11's β in eq. 7, is biased only as the free form is
+    // (by its own samples), far less than the summed b_0.
+    let cv = OcvOptions {
+        penalised_cv: true,
+        ..literal
+    };
+    let s2 = common::run(&problem, &layout, &[EstimatorKind::Ocv(cv)], REPS, 2)?;
+    let b2 = common::max_relative_bias(&s2[0], &problem.truth);
+    println!("relative bias at N=8: literal β in eq. 7 {b2:.3e}");
+    assert!(b2 < 0.5 * bias[0] && b2 < 3.0 * bias[1], "{b2} vs {bias:?}");
+    Ok(())
+}
+
+#[test]
+fn penalised_beta_in_the_control_variate_form_matches_a_hand_solution() -> Result<(), EstimatorError>
+{
+    // Two components, four samples: rows [1, w_i0], targets y_i. Solve the 2×2 penalised
+    // system (AᵀA + λI) b = Aᵀy by hand, then Î = β + mean(y) − β mean(w_0).
+    use ocv_estimators::{Estimator, MixtureLayout, Sample};
+    let layout = MixtureLayout::new(&[0.5, 0.5], 4)?;
+    let pts: [(usize, [f64; 2], f64); 4] = [
+        (0, [1.0, 0.5], 0.7),
+        (0, [0.8, 1.6], 1.1),
+        (1, [0.3, 1.9], 0.4),
+        (1, [1.2, 0.6], 0.9),
+    ];
+    let lambda = 1.0;
+    let opts = OcvOptions {
+        lambda,
+        penalise_intercept: true,
+        penalised_cv: true,
+    };
+    let mut e = Estimator::new(EstimatorKind::Ocv(opts), &layout)?;
+    let (mut s11, mut s1w, mut sww, mut sy, mut swy, mut sw) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (t, pdfs, f) in pts {
+        e.add(&Sample::new([f; 3], t, &pdfs));
+        let pa = 0.5 * pdfs[0] + 0.5 * pdfs[1];
+        let (w, y) = (pdfs[0] / pa, f / pa);
+        s11 += 1.0;
+        s1w += w;
+        sww += w * w;
+        sy += y;
+        swy += w * y;
+        sw += w;
+    }
+    let (a, b, d) = (s11 + lambda, s1w, sww + lambda);
+    let det = a * d - b * b;
+    let beta = (a * swy - b * sy) / det;
+    let want = beta + sy / 4.0 - beta * sw / 4.0;
+    let got = e.finish()?.value[0];
+    assert!((got - want).abs() < 1e-12 * want.abs(), "{got} vs {want}");
+    // And reading (i) differs: it sums the shrunk b_0 with β.
+    let b0 = (d * sy - b * swy) / det;
+    let mut e1 = Estimator::new(
+        EstimatorKind::Ocv(OcvOptions {
+            penalised_cv: false,
+            ..opts
+        }),
+        &layout,
+    )?;
+    for (t, pdfs, f) in pts {
+        e1.add(&Sample::new([f; 3], t, &pdfs));
+    }
+    let got1 = e1.finish()?.value[0];
+    assert!(
+        (got1 - (b0 + beta)).abs() < 1e-12 * got1.abs(),
+        "{got1} vs {}",
+        b0 + beta
+    );
+    assert!((got1 - got).abs() > 1e-6);
     Ok(())
 }
 
@@ -153,6 +224,25 @@ fn optimal_mis_and_correlated_sampling_converge() -> Result<(), EstimatorError> 
             problem.name,
             rel[1][0]
         );
+        // Correlated sampling converges late where BSDF samples rarely reach the light its
+        // correlated function stands for (sphere-two-lights: 12% at N = 256, 1.1% at
+        // 1024): at N = 4096 its bias must be gone or below 1%, so an estimator that
+        // merely shrinks towards a wrong value fails.
+        let layout = problem.layout(4096)?;
+        let s = common::run(&problem, &layout, &[cs], 2_000, 5)?;
+        let (r, zz) = (
+            common::max_relative_bias(&s[0], &problem.truth),
+            common::max_z(&s[0], &problem.truth),
+        );
+        println!(
+            "{:18} N=4096 cs relative bias {r:.3e} (|z| {zz:.1})",
+            problem.name
+        );
+        assert!(
+            zz <= 4.0 || r < 0.01,
+            "{}: cs bias {r:.3e} at N=4096",
+            problem.name
+        );
     }
     Ok(())
 }
@@ -164,6 +254,7 @@ fn ocv_without_ridge_equals_optimal_mis() -> Result<(), EstimatorError> {
     let lambda0 = EstimatorKind::Ocv(OcvOptions {
         lambda: 0.0,
         penalise_intercept: false,
+        penalised_cv: false,
     });
     for problem in problems() {
         let layout = problem.layout(64)?;

@@ -18,10 +18,12 @@ fn all_kinds(problem: &Problem) -> Vec<EstimatorKind> {
         EstimatorKind::Ocv(OcvOptions {
             lambda: 0.0,
             penalise_intercept: false,
+            penalised_cv: false,
         }),
         EstimatorKind::Ocv(OcvOptions {
             lambda: 1.0,
             penalise_intercept: true,
+            penalised_cv: false,
         }),
         EstimatorKind::OCV_UNBIASED,
         EstimatorKind::OptimalMis,
@@ -240,10 +242,12 @@ fn values_spanning_sixteen_decades() -> Result<(), EstimatorError> {
         EstimatorKind::Ocv(OcvOptions {
             lambda: 0.0,
             penalise_intercept: false,
+            penalised_cv: false,
         }),
         EstimatorKind::OcvCrossFit(OcvOptions {
             lambda: 0.0,
             penalise_intercept: false,
+            penalised_cv: false,
         }),
         EstimatorKind::OptimalMis,
         EstimatorKind::OCV,
@@ -398,7 +402,8 @@ fn malformed_calls_are_errors_and_the_estimator_recovers() -> Result<(), Estimat
             bad(
                 EstimatorKind::Ocv(OcvOptions {
                     lambda,
-                    penalise_intercept: false
+                    penalise_intercept: false,
+                    penalised_cv: false,
                 }),
                 &layout
             ),
@@ -482,6 +487,7 @@ fn ocv_estimates_scale_with_the_integrand() -> Result<(), EstimatorError> {
         EstimatorKind::Ocv(OcvOptions {
             lambda: 100.0,
             penalise_intercept: true,
+            penalised_cv: false,
         }),
     ] {
         let estimate = |c: f64| -> Result<f64, EstimatorError> {

@@ -6,12 +6,13 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv`, `ocv-unbiased`, `omis`, `cs` | `ocv` |
+//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `omis`, `cs` | `ocv-carry` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
 //! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
 //! | `lambda` | float: OCV ridge penalty | 1 |
-//! | `penalise_intercept` | boolean: the paper's literal λI over all coefficients | false |
+//! | `penalise_intercept` | boolean: the paper's literal λI over all coefficients (eq. 11), estimate `b_0 + Σ b_j` (eq. 10) | false |
+//! | `penalised_cv` | boolean: with `penalise_intercept`, the other literal reading: eq. 11's β in the control-variate estimate (eq. 7) | false |
 //! | `max_components` | integer: BSDF + light components at most | 8 |
 //! | `hide_emitters` | boolean | false |
 //!
@@ -25,6 +26,12 @@
 //!   (`single`: BSDF sampling alone; `cs`: with the correlated function of
 //!   [`super::control`], exact integral per shading point). Light sampling alone is `mis`
 //!   with `bsdf_weight` 0.
+//! - SPE below the number of components: the estimators that take random components
+//!   (`mis`, `ocv`, `ocv-carry`, `ocv-pool`) draw every sample's component at random with
+//!   the mixture weights (one more random number per sample); the others are refused.
+//! - Pooled estimators (`ocv-carry`, `ocv-pool`) keep one pool per pixel for the whole
+//!   life of the prepared integrator: the slopes a pixel's estimates fit carry from one
+//!   camera sample to the next and from one pass to the next.
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
 //!   followed once with their full weight; point lights are added by one shadow ray each;
 //!   a BSDF's draw of a Dirac lobe counts as a null sample of the BSDF component.
@@ -53,6 +60,11 @@ use crate::sampler::PixelSampler;
 use crate::scene::props::Props;
 use crate::scene::{Interaction, Scene};
 use crate::scene::{SceneError, SceneResult};
+
+/// The estimator of a `dms` element that names none: OCV with slopes carried from the
+/// pixel's earlier estimates, unbiased at any SPE (the paper's per-estimate OCV is
+/// `estimator="ocv"`).
+pub const DEFAULT_ESTIMATOR: &str = "ocv-carry";
 
 /// Settings of `dms`.
 #[derive(Debug, Clone, PartialEq)]
@@ -140,8 +152,11 @@ impl IntegratorPlugin for DmsSettings {
 
     fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
         let estimator = match p.string("estimator")? {
-            None => ocv_estimators::registry::find("ocv").ok_or_else(|| {
-                SceneError::at(&p.node().loc, "the estimator registry has no \"ocv\"")
+            None => ocv_estimators::registry::find(DEFAULT_ESTIMATOR).ok_or_else(|| {
+                SceneError::at(
+                    &p.node().loc,
+                    format!("the estimator registry has no \"{DEFAULT_ESTIMATOR}\""),
+                )
             })?,
             Some((name, node)) => ocv_estimators::registry::find(&name).ok_or_else(|| {
                 SceneError::at(
@@ -196,6 +211,7 @@ impl IntegratorPlugin for DmsSettings {
             ocv: OcvOptions {
                 lambda,
                 penalise_intercept: p.bool("penalise_intercept", false)?,
+                penalised_cv: p.bool("penalised_cv", false)?,
             },
             max_components: p.int("max_components", 8, 2, MAX_COMPONENTS as i64)? as usize,
             hide_emitters: p.bool("hide_emitters", false)?,
