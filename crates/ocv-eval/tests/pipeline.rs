@@ -413,9 +413,11 @@ fn a_sweep_runs_every_configuration_at_equal_time_and_names_the_best() {
     let never = AtomicBool::new(false);
     let s =
         ocv_eval::sweep::sweep(&scene, "checkers", truth, 64, &spec, &|_, _| {}, &never).unwrap();
-    // SPE 1 cannot cover BSDF + light; cross-fitted OCV needs 2 samples per component.
+    // SPE 1 cannot cover BSDF + light deterministically: MIS and OCV draw components at
+    // random; cross-fitted OCV needs 2 samples per component and is refused.
     let refused: Vec<&str> = s.refused.iter().map(|r| r.label.as_str()).collect();
-    assert!(refused.contains(&"mis@spe=1") && refused.contains(&"ocv-unbiased@spe=1"));
+    assert!(refused.contains(&"ocv-unbiased@spe=1") && !refused.contains(&"mis@spe=1"));
+    assert!(s.comparison.method("mis@spe=1").is_some());
     assert!(s.refused.iter().all(|r| !r.why.is_empty()));
     // Plain direct first, then every configuration that runs, each at equal time only.
     let c = &s.comparison;
