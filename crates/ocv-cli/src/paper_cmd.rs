@@ -128,7 +128,10 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
         "Fan et al. 2006, Table 1 (direct lighting), on ocv's built-in scenes, {} preset. \
          Errors: noise-corrected perceptual RMS error (eq. 12), luminance scale {} cd/m² per unit, \
          so absolute errors are not comparable with the paper's; ratios are. \
-         Times are measured here, interleaving the estimators pass by pass.\n\n{summary}",
+         Times are measured here, interleaving the methods pass by pass. Plain `direct` \
+         (one light and one BSDF sample per camera sample, power heuristic, as many shading \
+         samples per pixel) is the baseline users run today: every row gives its error over \
+         `direct`'s, and its measured bias.\n\n{summary}",
         preset.name, args.scale
     );
     let comparisons: Vec<_> = results.into_iter().map(|(_, c)| c).collect();
