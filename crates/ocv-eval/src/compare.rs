@@ -578,3 +578,33 @@ fn reference_noise_warning(c: &SceneComparison) -> Option<String> {
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn passes_split_the_samples_evenly_into_at_most_the_given_number() {
+        // (spp, passes) → (samples per pass, passes)
+        for (spp, passes, want) in [
+            (128, 4, (32, 4)),
+            (4, 4, (1, 4)),
+            (2, 4, (1, 2)),
+            (10, 4, (5, 2)),
+            (7, 4, (7, 1)),
+            (1, 16, (1, 1)),
+            (64, 0, (64, 1)),
+        ] {
+            let got = pass_plan(spp, passes);
+            assert_eq!(got, want, "pass_plan({spp}, {passes})");
+            assert_eq!(got.0 * got.1, spp.max(1));
+            assert!(got.1 <= passes.max(1));
+        }
+    }
+
+    #[test]
+    fn round_order_alternates() {
+        assert_eq!(round_order(3, 0), vec![0, 1, 2]);
+        assert_eq!(round_order(3, 1), vec![2, 1, 0]);
+    }
+}
