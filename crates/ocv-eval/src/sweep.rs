@@ -5,10 +5,9 @@
 //!
 //! Configurations render in small passes (about [`PASS_SHADING_SAMPLES`] shading samples
 //! per pixel, at least one camera sample), so a budget is met to within one pass and the
-//! bias z-scores come from many passes; [`SET_PASSES`] consecutive passes are one
-//! stratified set of the scene's sampler, as one render with that many samples would be
-//! (the sampler visits strata in a random permutation, so a set cut short by the budget
-//! is still unbiased). A configuration the estimator refuses (e.g. cross-fitted OCV with fewer than 2
+//! bias z-scores come from many independent passes; each pass is one complete stratified
+//! set of the scene's sampler ([`SET_PASSES`]), so no configuration is judged on a set
+//! its budget cut short (a partial set is unbiased but noisier than a complete one). A configuration the estimator refuses (e.g. cross-fitted OCV with fewer than 2
 //! samples per component) is listed with the reason.
 
 use std::fmt::Write as _;
@@ -28,8 +27,12 @@ use crate::report::tables::{fmt_bias, fmt_sig};
 /// fewer; one camera sample otherwise).
 pub const PASS_SHADING_SAMPLES: u32 = 8;
 
-/// Passes per stratified set (per random stream).
-pub const SET_PASSES: u32 = 16;
+/// Passes per stratified set (per random stream): 1, every pass its own set. A render that
+/// ends part-way through a stratified set is worse than one that ends on a complete set
+/// (measured: `direct` on checkers, 2 complete 128-sample sets 0.137, plus half a third
+/// set 0.187), so with longer sets equal-time errors would depend on where each
+/// configuration's budget cut its last set.
+pub const SET_PASSES: u32 = 1;
 
 /// The default samples per estimate: 1, 2, 4, …, 64.
 pub const DEFAULT_SPES: [u32; 7] = [1, 2, 4, 8, 16, 32, 64];
