@@ -55,3 +55,46 @@ pub fn show_reference(progress: &Progress, label: &str, p: u32, n: u32, d: usize
     let frac = (f64::from(p) + d as f64 / t.max(1) as f64) / f64::from(n.max(1));
     progress.status(&format!("{label}pass {}/{n}", (p + 1).min(n)), frac);
 }
+
+/// A scene's name for reports: its file stem.
+pub fn scene_name(path: &std::path::Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into())
+}
+
+/// The reference of `scene` for estimates of `spe` samples: from the cache of `args`,
+/// rendering the passes it lacks with a progress bar (unless `quiet`).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the settings of one reference, passed through"
+)]
+pub fn ensure_reference(
+    scene: &Scene,
+    base: &DmsSettings,
+    args: &RefArgs,
+    spe: u32,
+    threads: usize,
+    name: &str,
+    quiet: bool,
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Result<
+    (
+        ocv_eval::metrics::Reference,
+        ocv_eval::reference::ReferenceInfo,
+    ),
+    String,
+> {
+    let progress = Progress::new(name, !quiet);
+    let reference = ocv_eval::reference::ensure(
+        scene,
+        base,
+        &args.cache(),
+        &args.spec(spe),
+        threads,
+        &|p, n, d, t| show_reference(&progress, "reference ", p, n, d, t),
+        cancel,
+    );
+    progress.finish();
+    reference
+}

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use ocv_eval::metrics::DEFAULT_SCALE;
 use ocv_eval::sweep::{sweep, SweepSpec, DEFAULT_SPES};
 
-use crate::eval_args::{load_dms, show_reference, RefArgs};
+use crate::eval_args::{ensure_reference, load_dms, scene_name, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -98,25 +98,20 @@ pub fn run(args: &Args) -> Result<(), String> {
     let spes = parse_spes(&args.spes)?;
     let estimators = parse_estimators(args.estimators.as_deref())?;
     let path = &args.scene.scene;
-    let name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scene".into());
+    let name = scene_name(path);
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
     let spe = args.scene.spe.unwrap_or(base.spe);
     let cancel = crate::cancel::on_ctrl_c("stopping after the pass in flight");
-    let progress = Progress::new(&name, !args.quiet);
-    let reference = ocv_eval::reference::ensure(
+    let (reference, info) = ensure_reference(
         &scene,
         &base,
-        &args.reference.cache(),
-        &args.reference.spec(spe),
+        &args.reference,
+        spe,
         args.threads,
-        &|p, n, d, t| show_reference(&progress, "reference ", p, n, d, t),
+        &name,
+        args.quiet,
         &cancel,
-    );
-    progress.finish();
-    let (reference, info) = reference?;
+    )?;
     let spec = SweepSpec {
         base,
         estimators,

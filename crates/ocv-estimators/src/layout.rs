@@ -130,6 +130,18 @@ impl MixtureLayout {
         last
     }
 
+    /// The technique of sample `i` (`0..N`): the `i`-th slot of a deterministic layout
+    /// (component by component), or, for a random layout, the component `pick(u())`
+    /// draws (`u` is only called then, so callers spend a random number only when needed).
+    #[inline]
+    pub fn technique(&self, i: usize, u: impl FnOnce() -> f64) -> usize {
+        if self.random {
+            self.pick(u())
+        } else {
+            self.technique_of(i).map_or(0, |(t, _)| t)
+        }
+    }
+
     /// A layout with exactly these counts (`α_j = n_j / N`).
     pub fn from_counts(counts: &[usize]) -> Result<Self, LayoutError> {
         if counts.is_empty() {

@@ -305,7 +305,7 @@ pub(crate) struct PooledEquations {
     /// Degrees of freedom of the within-estimate sums, `Σ_e (n_e − 1)`.
     within: f64,
     /// Every sample's row, one shared intercept.
-    total: Option<NormalEquations>,
+    total: NormalEquations,
 }
 
 impl PooledEquations {
@@ -318,8 +318,18 @@ impl PooledEquations {
             gxy: vec![[0.0; 3]; d],
             diag: vec![0.0; d],
             within: 0.0,
-            total: Some(NormalEquations::new(d)),
+            total: NormalEquations::new(d),
         }
+    }
+
+    /// Empties the sums, keeping the size and the storage.
+    pub(crate) fn clear(&mut self) {
+        self.estimates = 0;
+        self.gxx.fill(0.0);
+        self.gxy.fill([0.0; 3]);
+        self.diag.fill(0.0);
+        self.within = 0.0;
+        self.total.reset();
     }
 
     /// The number of regressors.
@@ -349,9 +359,7 @@ impl PooledEquations {
             }
         }
         self.within += eq.n - 1.0;
-        if let Some(t) = &mut self.total {
-            t.add_sums(eq);
-        }
+        self.total.add_sums(eq);
         self.estimates += 1;
     }
 
@@ -372,11 +380,9 @@ impl PooledEquations {
             return;
         }
         if self.within == 0.0 {
-            if let Some(t) = &self.total {
-                t.solve(lambda, Intercept::Free, scratch, rhs, out);
-                out.intercept = [0.0; 3];
-                return;
-            }
+            self.total.solve(lambda, Intercept::Free, scratch, rhs, out);
+            out.intercept = [0.0; 3];
+            return;
         }
         scratch.clear();
         scratch.extend_from_slice(&self.gxx);

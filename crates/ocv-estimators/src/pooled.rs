@@ -112,17 +112,15 @@ impl Pooled {
     fn swap(&mut self, pool: &mut Pool) {
         if pool.eq.dim() != self.columns.len() {
             // A pool of another layout (or a fresh one): start it empty at this size.
-            *pool = Pool {
-                eq: PooledEquations::new(self.columns.len()),
-            };
+            pool.eq = PooledEquations::new(self.columns.len());
         }
         std::mem::swap(&mut self.pool, pool);
     }
 
+    /// Empties the pool in place (no allocation: `dms` without per-pixel pools calls this
+    /// before every estimate).
     fn reset(&mut self) {
-        self.pool = Pool {
-            eq: PooledEquations::new(self.columns.len()),
-        };
+        self.pool.eq.clear();
     }
 
     fn fitted(&self) -> Option<Fit<'_>> {

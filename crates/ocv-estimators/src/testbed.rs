@@ -193,15 +193,8 @@ impl Problem {
     pub fn draw(&self, layout: &MixtureLayout, rng: &mut Rng, mut visit: impl FnMut(&Sample<'_>)) {
         let m = self.components.len().min(MAX_COMPONENTS);
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        let random = layout.is_random();
-        let slots = layout.slots().map(|(t, _)| t);
-        let picks = (0..if random { layout.samples() } else { 0 }).map(|_| usize::MAX);
-        for slot in slots.chain(picks) {
-            let technique = if random {
-                layout.pick(rng.uniform())
-            } else {
-                slot
-            };
+        for i in 0..layout.samples() {
+            let technique = layout.technique(i, || rng.uniform());
             let u = [rng.uniform(), rng.uniform()];
             let x = self.components[technique].sample(u);
             for (p, c) in pdfs.iter_mut().zip(&self.components[..m]) {

@@ -459,7 +459,8 @@ pub fn li(
         let mut pool_guard = pixel_pool.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
         match pool_guard.as_deref_mut() {
             Some(pool) => est.swap_pool(pool),
-            None => est.reset_pool(),
+            None if s.estimator.pooled => est.reset_pool(),
+            None => {}
         }
         // Correlated sampling: the correlated function's integral at this shading point.
         let control = s.estimator.needs_control;
@@ -474,15 +475,9 @@ pub fn li(
             );
         }
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        let random = plan.layout.is_random();
-        let picks = (0..if random { plan.layout.samples() } else { 0 }).map(|_| usize::MAX);
-        for slot in plan.layout.slots().map(|(t, _)| t).chain(picks) {
+        for i in 0..plan.layout.samples() {
             // A random layout picks the component with one more number.
-            let t = if random {
-                plan.layout.pick(sampler.next_1d())
-            } else {
-                slot
-            };
+            let t = plan.layout.technique(i, || sampler.next_1d());
             // Always three numbers per sample: common random numbers across estimators.
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
