@@ -45,13 +45,19 @@ impl Default for RegionSums {
     }
 }
 
+/// The 4×4 cell (1-based region index) of pixel `i` of a `w`×`h` image.
+#[inline]
+fn cell_of(i: usize, w: usize, h: usize) -> usize {
+    let (px, py) = (i % w.max(1), i / w.max(1));
+    1 + (py * GRID / h.max(1)) * GRID + px * GRID / w.max(1)
+}
+
 /// The region means of the luminances `lum` of a `w`×`h` image: whole image first.
 pub fn region_means(lum: impl Iterator<Item = f64>, w: usize, h: usize) -> [f64; REGIONS] {
     let mut sum = [0.0; REGIONS];
     let mut count = [0usize; REGIONS];
     for (i, y) in lum.enumerate() {
-        let (px, py) = (i % w.max(1), i / w.max(1));
-        let cell = 1 + (py * GRID / h.max(1)) * GRID + px * GRID / w.max(1);
+        let cell = cell_of(i, w, h);
         sum[0] += y;
         count[0] += 1;
         sum[cell] += y;
@@ -139,9 +145,7 @@ impl Bias {
         let mut ref_var = [0.0; REGIONS];
         let mut count = [0usize; REGIONS];
         for (i, v) in reference.lum_variance.iter().enumerate() {
-            let (px, py) = (i % w.max(1), i / w.max(1));
-            let cell = 1 + (py * GRID / h.max(1)) * GRID + px * GRID / w.max(1);
-            for r in [0, cell] {
+            for r in [0, cell_of(i, w, h)] {
                 ref_var[r] += v;
                 count[r] += 1;
             }
