@@ -5,7 +5,7 @@
 //! table reports, per estimator: the relative error of the mean of the estimates (bias
 //! plus noise), its z-score against the exact answer, the variance of one estimate, and
 //! that variance relative to balance MIS (below 1: better than MIS). The pooled
-//! estimators (`ocv-carry`, `ocv-pool`) carry their slopes over `--pool` consecutive
+//! estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`) carry their slopes over `--pool` consecutive
 //! estimates (16: as over the camera samples of a pixel), then start afresh.
 
 use std::fmt::Write as _;
@@ -23,7 +23,7 @@ pub struct Args {
     /// Independent estimates per estimator.
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(2..))]
     estimates: u64,
-    /// Estimates per pool of the pooled estimators (ocv-carry, ocv-pool): their slopes
+    /// Estimates per pool of the pooled estimators (ocv-carry, ocv-pool, ocv-shrink): their slopes
     /// carry over this many consecutive estimates, as over the camera samples of one pixel.
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..))]
     pool: u64,

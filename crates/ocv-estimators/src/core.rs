@@ -126,6 +126,8 @@ pub enum EstimatorKind {
     OcvCarried(OcvOptions),
     /// OCV with slopes pooled over estimates, its own included ([`pooled`](crate::pooled)).
     OcvPooled(OcvOptions),
+    /// OCV with its own slopes shrunk towards the carried ones ([`pooled`](crate::pooled)).
+    OcvShrunk(OcvOptions),
     /// Optimal MIS of Kondapaneni et al. 2019 ([`omis`](crate::omis)).
     OptimalMis,
     /// Correlated sampling of Szécsi et al. 2004 ([`correlated`](crate::correlated)).

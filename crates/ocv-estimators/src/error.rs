@@ -97,7 +97,7 @@ pub enum EstimatorError {
         "estimator {estimator} needs a deterministic mixture, but {samples} samples per \
          estimate cannot cover {components} components: use at least {components} samples \
          per estimate, or an estimator that takes random components (mis, ocv, ocv-carry, \
-         ocv-pool)"
+         ocv-pool, ocv-shrink)"
     )]
     NeedsDeterministicMixture {
         /// The estimator.

@@ -8,8 +8,8 @@ use crate::Rgb;
 
 /// Running sums of a least-squares problem `y ≈ b_0 + Σ_k b_k x_k` with `d` regressors.
 ///
-/// Accumulates `n`, `Σx`, `Σxxᵀ` (upper triangle), `Σy` and `Σx yᵀ` in `f64` as rows
-/// arrive; no design matrix is stored.
+/// Accumulates `n`, `Σx`, `Σxxᵀ` (upper triangle), `Σy`, `Σy²` and `Σx yᵀ` in `f64` as
+/// rows arrive; no design matrix is stored.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct NormalEquations {
     d: usize,
@@ -18,6 +18,8 @@ pub(crate) struct NormalEquations {
     /// Row-major `d × d`, only `k <= l` is written.
     sxx: Vec<f64>,
     sy: Rgb,
+    /// Per channel `Σy²` (the residual variance of a fit).
+    syy: Rgb,
     sxy: Vec<Rgb>,
 }
 
@@ -65,8 +67,14 @@ impl NormalEquations {
             sx: vec![0.0; d],
             sxx: vec![0.0; d * d],
             sy: [0.0; 3],
+            syy: [0.0; 3],
             sxy: vec![[0.0; 3]; d],
         }
+    }
+
+    /// Samples added.
+    pub(crate) fn count(&self) -> f64 {
+        self.n
     }
 
     pub(crate) fn reset(&mut self) {
@@ -74,6 +82,7 @@ impl NormalEquations {
         self.sx.fill(0.0);
         self.sxx.fill(0.0);
         self.sy = [0.0; 3];
+        self.syy = [0.0; 3];
         self.sxy.fill([0.0; 3]);
     }
 
@@ -129,6 +138,7 @@ impl NormalEquations {
             self.n += 1.0;
             for c in 0..3 {
                 self.sy[c] += y[c];
+                self.syy[c] += y[c] * y[c];
             }
             return;
         }
@@ -147,6 +157,7 @@ impl NormalEquations {
         self.n += 1.0;
         for c in 0..3 {
             self.sy[c] += y[c];
+            self.syy[c] += y[c] * y[c];
         }
         for k in 0..D {
             let xk = x[k];
@@ -167,6 +178,7 @@ impl NormalEquations {
         self.n += 1.0;
         for c in 0..3 {
             self.sy[c] += y[c];
+            self.syy[c] += y[c] * y[c];
         }
         for k in 0..d {
             let xk = x[k];
@@ -196,6 +208,132 @@ impl NormalEquations {
         r.map(|v| v / self.n)
     }
 
+    /// The centred normal equations with ridge `λ`: `(Sxx − sx sxᵀ/n + λI)` into `m`
+    /// (row-major, both triangles), `Sxy − sx syᵀ/n` into `rhs`, and per column the
+    /// magnitude a pivot is compared with into `reference`.
+    fn centred_system(
+        &self,
+        lambda: f64,
+        m: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        reference: &mut Vec<f64>,
+    ) {
+        let d = self.d;
+        let inv_n = 1.0 / self.n;
+        m.clear();
+        m.resize(d * d, 0.0);
+        rhs.clear();
+        reference.clear();
+        for k in 0..d {
+            for l in k..d {
+                let v = self.sxx[k * d + l] - self.sx[k] * self.sx[l] * inv_n;
+                m[k * d + l] = v;
+                m[l * d + k] = v;
+            }
+            m[k * d + k] += lambda;
+            // Centring cancels: a column is constant when its centred square sum is
+            // rounding noise next to the uncentred one.
+            reference.push(self.sxx[k * d + k] + lambda);
+            let mut r = self.sxy[k];
+            for c in 0..3 {
+                r[c] -= self.sx[k] * self.sy[c] * inv_n;
+            }
+            rhs.push(r);
+        }
+    }
+
+    /// How far this problem's ridge slopes `β̂ = A g` (`A = (G + λI)⁻¹`, centred sums)
+    /// lie from what they would be if its true slopes were `prior`, `A G prior`, for the
+    /// method-of-moments estimate of the scatter of slopes between problems:
+    /// `(‖A (g − G prior)‖², tr(A G A), tr((A G)ᵀ A G))`, the squared deviation (channels
+    /// summed), its expectation per unit residual variance from sampling noise alone, and
+    /// per unit scatter variance of the true slopes about `prior`. `None` above 16
+    /// regressors or when `G + λI` is singular.
+    pub(crate) fn ridge_scatter(&self, lambda: f64, prior: &[Rgb]) -> Option<(f64, f64, f64)> {
+        const MAX: usize = 16;
+        let d = self.d;
+        if d == 0 || d > MAX || self.n == 0.0 || prior.len() != d {
+            return None;
+        }
+        let inv_n = 1.0 / self.n;
+        let mut g = [0.0f64; MAX * MAX];
+        let mut m = [0.0f64; MAX * MAX];
+        let mut r = [[0.0f64; 3]; MAX];
+        for k in 0..d {
+            for l in 0..d {
+                let (a, b) = (k.min(l), k.max(l));
+                let v = self.sxx[a * d + b] - self.sx[a] * self.sx[b] * inv_n;
+                g[k * d + l] = v;
+                m[k * d + l] = v + if k == l { lambda } else { 0.0 };
+            }
+            for c in 0..3 {
+                r[k][c] = self.sxy[k][c] - self.sx[k] * self.sy[c] * inv_n;
+            }
+        }
+        for k in 0..d {
+            for l in 0..d {
+                for c in 0..3 {
+                    r[k][c] -= g[k * d + l] * prior[l][c];
+                }
+            }
+        }
+        let a = invert_spd(&mut m, d)?;
+        // A·r (deviation), A·G, and the traces.
+        let mut dev2 = 0.0;
+        for k in 0..d {
+            let mut v = [0.0; 3];
+            for l in 0..d {
+                for c in 0..3 {
+                    v[c] += a[k * d + l] * r[l][c];
+                }
+            }
+            dev2 += v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        }
+        let mut ag = [0.0f64; MAX * MAX];
+        for k in 0..d {
+            for l in 0..d {
+                ag[k * d + l] = (0..d).map(|j| a[k * d + j] * g[j * d + l]).sum();
+            }
+        }
+        let (mut noise, mut signal) = (0.0, 0.0);
+        for k in 0..d {
+            for l in 0..d {
+                // tr(A G A) = Σ (A G)_kl A_lk; tr((AG)ᵀ AG) = Σ (AG)_kl².
+                noise += ag[k * d + l] * a[l * d + k];
+                signal += ag[k * d + l] * ag[k * d + l];
+            }
+        }
+        (dev2.is_finite() && noise.is_finite() && signal > 0.0).then_some((dev2, noise, signal))
+    }
+
+    /// Slopes shrunk towards `prior`: `(G + (λ + q) I) β = g + q·prior` with `G`, `g`
+    /// the centred sums ([`Self::centred_system`]), i.e. the ridge fit with the extra
+    /// penalty `q‖β − prior‖²` (the posterior mean under both priors).
+    pub(crate) fn solve_toward(
+        &self,
+        lambda: f64,
+        q: f64,
+        prior: &[Rgb],
+        scratch: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        out: &mut Solution,
+    ) {
+        let d = self.d;
+        out.intercept = [0.0; 3];
+        out.dropped = 0;
+        if self.n == 0.0 {
+            out.beta.fill([0.0; 3]);
+            return;
+        }
+        self.centred_system(lambda + q, scratch, rhs, &mut out.reference);
+        for (r, p) in rhs.iter_mut().zip(prior) {
+            for c in 0..3 {
+                r[c] += q * p[c];
+            }
+        }
+        out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
+    }
+
     /// Solves the ridge problem `min ‖y − b_0 − X b‖² + λ‖b‖²` (and `+ λ b_0²` when the
     /// intercept is penalised) into `out`, using `scratch` (`(d+1)²` entries) for the matrix.
     pub(crate) fn solve(
@@ -215,28 +353,7 @@ impl NormalEquations {
         }
         match intercept {
             Intercept::Free => {
-                // Centred system: (Sxx − sx sxᵀ/n + λI) b = Sxy − sx syᵀ/n.
-                let inv_n = 1.0 / self.n;
-                scratch.clear();
-                scratch.resize(d * d, 0.0);
-                rhs.clear();
-                out.reference.clear();
-                for k in 0..d {
-                    for l in k..d {
-                        let v = self.sxx[k * d + l] - self.sx[k] * self.sx[l] * inv_n;
-                        scratch[k * d + l] = v;
-                        scratch[l * d + k] = v;
-                    }
-                    scratch[k * d + k] += lambda;
-                    // Centring cancels: a column is constant when its centred square sum
-                    // is rounding noise next to the uncentred one.
-                    out.reference.push(self.sxx[k * d + k] + lambda);
-                    let mut r = self.sxy[k];
-                    for c in 0..3 {
-                        r[c] -= self.sx[k] * self.sy[c] * inv_n;
-                    }
-                    rhs.push(r);
-                }
+                self.centred_system(lambda, scratch, rhs, &mut out.reference);
                 out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
                 out.intercept = self.residual_mean(&out.beta);
             }
@@ -300,6 +417,8 @@ pub(crate) struct PooledEquations {
     /// Row-major `d × d`, both triangles.
     gxx: Vec<f64>,
     gxy: Vec<Rgb>,
+    /// Per channel `Σ_e (Syy − sy²/n)`.
+    gyy: Rgb,
     /// Per column, the uncentred square sum (the pivot tolerance's scale).
     diag: Vec<f64>,
     /// Degrees of freedom of the within-estimate sums, `Σ_e (n_e − 1)`.
@@ -316,6 +435,7 @@ impl PooledEquations {
             estimates: 0,
             gxx: vec![0.0; d * d],
             gxy: vec![[0.0; 3]; d],
+            gyy: [0.0; 3],
             diag: vec![0.0; d],
             within: 0.0,
             total: NormalEquations::new(d),
@@ -327,6 +447,7 @@ impl PooledEquations {
         self.estimates = 0;
         self.gxx.fill(0.0);
         self.gxy.fill([0.0; 3]);
+        self.gyy = [0.0; 3];
         self.diag.fill(0.0);
         self.within = 0.0;
         self.total.reset();
@@ -358,9 +479,35 @@ impl PooledEquations {
                 self.gxy[k][c] += eq.sxy[k][c] - eq.sx[k] * eq.sy[c] * inv_n;
             }
         }
+        for c in 0..3 {
+            self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
+        }
         self.within += eq.n - 1.0;
         self.total.add_sums(eq);
         self.estimates += 1;
+    }
+
+    /// The residual variance per sample about slopes `beta`, summed over the channels:
+    /// `Σ_c (gyy − 2 βᵀ gxy + βᵀ G β) / (Σ_e (n_e − 1) − d)`; `None` until the
+    /// within-estimate sums have more degrees of freedom than regressors.
+    pub(crate) fn residual_variance(&self, beta: &[Rgb]) -> Option<f64> {
+        let d = self.d;
+        let dof = self.within - d as f64;
+        if !(dof >= 1.0) || beta.len() != d {
+            return None;
+        }
+        let mut rss = 0.0;
+        for c in 0..3 {
+            let mut r = self.gyy[c];
+            for k in 0..d {
+                r -= 2.0 * beta[k][c] * self.gxy[k][c];
+                for l in 0..d {
+                    r += beta[k][c] * self.gxx[k * d + l] * beta[l][c];
+                }
+            }
+            rss += r.max(0.0);
+        }
+        Some(rss / dof)
     }
 
     /// The pooled slopes with ridge `λ`: `(G + λI) β = g`, into `out.beta` (zero with
@@ -406,6 +553,7 @@ impl NormalEquations {
         self.n += o.n;
         for c in 0..3 {
             self.sy[c] += o.sy[c];
+            self.syy[c] += o.syy[c];
         }
         for (a, b) in self.sx.iter_mut().zip(&o.sx) {
             *a += b;
@@ -516,12 +664,84 @@ pub(crate) fn solve_psd(
     dropped
 }
 
+/// The inverse of a symmetric positive definite `d × d` matrix (`d ≤ 16`, row-major in
+/// `m`, overwritten) by Gauss–Jordan elimination without pivoting (safe for SPD); `None`
+/// when a pivot is not positive.
+fn invert_spd(m: &mut [f64; 256], d: usize) -> Option<[f64; 256]> {
+    let mut inv = [0.0f64; 256];
+    for k in 0..d {
+        inv[k * d + k] = 1.0;
+    }
+    for k in 0..d {
+        let p = m[k * d + k];
+        if !(p > 0.0 && p.is_finite()) {
+            return None;
+        }
+        let ip = 1.0 / p;
+        for j in 0..d {
+            m[k * d + j] *= ip;
+            inv[k * d + j] *= ip;
+        }
+        for i in 0..d {
+            if i == k {
+                continue;
+            }
+            let f = m[i * d + k];
+            if f == 0.0 {
+                continue;
+            }
+            for j in 0..d {
+                m[i * d + j] -= f * m[k * d + j];
+                inv[i * d + j] -= f * inv[k * d + j];
+            }
+        }
+    }
+    Some(inv)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn inverts_spd_and_measures_ridge_scatter() {
+        let m0 = [4.0, 2.0, 0.0, 2.0, 3.0, 1.0, 0.0, 1.0, 2.0];
+        let mut m = [0.0; 256];
+        m[..9].copy_from_slice(&m0);
+        let inv = invert_spd(&mut m, 3).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                let v: f64 = (0..3).map(|k| m0[i * 3 + k] * inv[k * 3 + j]).sum();
+                assert!(close(v, if i == j { 1.0 } else { 0.0 }), "{i} {j} {v}");
+            }
+        }
+        // One regressor: A = 1/(G + λ), by hand.
+        let mut eq = NormalEquations::new(1);
+        let rows = [(0.2, 1.0), (0.9, 2.5), (1.4, 2.0), (0.5, 0.7)];
+        for (x, y) in rows {
+            eq.add_any(&[x], [y, 2.0 * y, 0.0]);
+        }
+        let n = rows.len() as f64;
+        let mx = rows.iter().map(|r| r.0).sum::<f64>() / n;
+        let my = rows.iter().map(|r| r.1).sum::<f64>() / n;
+        let g: f64 = rows.iter().map(|r| (r.0 - mx).powi(2)).sum();
+        let gy: f64 = rows.iter().map(|r| (r.0 - mx) * (r.1 - my)).sum();
+        let (lambda, prior) = (0.5, 0.3);
+        let (dev2, noise, signal) = eq
+            .ridge_scatter(lambda, &[[prior, prior, prior]])
+            .unwrap();
+        let a = 1.0 / (g + lambda);
+        let want_dev2 = [gy, 2.0 * gy, 0.0]
+            .iter()
+            .map(|gyc| (a * (gyc - g * prior)).powi(2))
+            .sum::<f64>();
+        assert!(close(dev2, want_dev2), "{dev2} {want_dev2}");
+        assert!(close(noise, a * g * a));
+        assert!(close(signal, (a * g).powi(2)));
     }
 
     #[test]

@@ -23,6 +23,20 @@
 //! - `ocv-pool` (pooled coefficients): this estimate joins the pool first, so β also uses
 //!   its own samples (like OCV, but diluted by the pool): biased, with a bias that falls
 //!   as the pool grows.
+//! - `ocv-shrink` (shrinkage): the estimate's own OCV slopes shrunk towards the carried
+//!   ones with a data-chosen weight, the posterior mean of a normal model (empirical
+//!   Bayes): the estimate's slopes scatter about the pool's with variance `τ²` per
+//!   coefficient, its least-squares slopes about its own with `σ² (G + λI)⁻¹`, so
+//!   `β = (G + (λ + q) I)⁻¹ (g + q β_pool)` with `q = σ²/τ²`. `σ²` is the pool's residual
+//!   variance per sample about `β_pool`; `τ²` the pool's method-of-moments estimate
+//!   `(Σ_e ‖β̂_e − β_pool,e‖² − σ² tr((G_e + λI)⁻¹)) / (estimates · d)` over its earlier
+//!   estimates (channels summed; the pool slopes' own noise is neglected, which
+//!   overstates `τ²` for young pools). `q` comes from earlier estimates only, so β
+//!   depends on the estimate's samples only through the shrunk fit: biased like OCV, less.
+//!   `τ² ≤ 0` (the pixel's estimates agree with their pool) gives `ocv-carry`'s slopes;
+//!   until the pool can tell (fewer than [`SHRINK_MIN_ESTIMATES`] estimates with enough
+//!   samples) the estimate uses its own slopes, as `ocv` does; estimates of one sample use
+//!   the pool's.
 
 use crate::core::{
     check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,
@@ -38,7 +52,36 @@ use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Pool {
     eq: PooledEquations,
+    /// `ocv-shrink`'s moments of the scatter of estimates' own slopes about the pool's.
+    scatter: Scatter,
 }
+
+/// Method-of-moments sums for the between-estimate variance `τ²` of the slopes (see
+/// `NormalEquations::ridge_scatter`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Scatter {
+    /// `Σ_e ‖A_e (g_e − G_e β_pool,e)‖²`: how far each estimate's ridge slopes fell from
+    /// where they would be if its true slopes were the pool's (channels summed).
+    deviations: f64,
+    /// `Σ_e σ² tr(A_e G_e A_e)`: the part of the deviations sampling noise explains.
+    noise: f64,
+    /// `Σ_e tr((A_e G_e)ᵀ A_e G_e)`: the deviations per unit `τ²`.
+    signal: f64,
+    /// Estimates counted.
+    estimates: u64,
+}
+
+impl Scatter {
+    /// `τ²` per coefficient (channels summed), once enough estimates were counted.
+    fn tau2(&self) -> Option<f64> {
+        (self.estimates >= SHRINK_MIN_ESTIMATES && self.signal > 0.0)
+            .then(|| (self.deviations - self.noise) / self.signal)
+    }
+}
+
+/// Estimates (with at least two samples each) an `ocv-shrink` pool needs before it
+/// chooses a shrinkage weight; before that an estimate uses its own slopes.
+pub const SHRINK_MIN_ESTIMATES: u64 = 2;
 
 impl Pool {
     /// Estimates absorbed so far.
@@ -54,11 +97,23 @@ const FIT: Option<FitNames> = Some(FitNames {
     last: false,
 });
 
+/// How a pooled estimator uses the pool.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// Slopes of the earlier estimates only (`ocv-carry`).
+    Carry,
+    /// Slopes of the pool with this estimate in it (`ocv-pool`).
+    Own,
+    /// This estimate's own slopes shrunk towards the earlier estimates' (`ocv-shrink`).
+    Shrink,
+}
+
 #[derive(Debug, Clone)]
 pub(crate) struct Pooled {
     lambda: f64,
-    /// β uses this estimate's own samples too (`ocv-pool`).
-    own: bool,
+    mode: Mode,
+    /// The pool's slopes (`ocv-shrink`'s prior).
+    prior: Vec<Rgb>,
     alphas: Vec<f64>,
     columns: Vec<usize>,
     row: Vec<f64>,
@@ -70,17 +125,19 @@ pub(crate) struct Pooled {
 }
 
 impl Pooled {
-    fn new(layout: &MixtureLayout, options: &OcvOptions, own: bool) -> Self {
+    fn new(layout: &MixtureLayout, options: &OcvOptions, mode: Mode) -> Self {
         let columns = ocv_columns(layout);
         let d = columns.len();
         Self {
             lambda: options.lambda,
-            own,
+            mode,
+            prior: vec![[0.0; 3]; d],
             alphas: layout.alphas().to_vec(),
             row: vec![0.0; d],
             eq: NormalEquations::new(d),
             pool: Pool {
                 eq: PooledEquations::new(d),
+                scatter: Scatter::default(),
             },
             sol: Solution::new(d),
             scratch: Vec::with_capacity(d * d),
@@ -95,24 +152,68 @@ impl Pooled {
     }
 
     fn estimate(&mut self) -> Rgb {
-        if self.own {
+        if self.mode == Mode::Own {
             self.pool.eq.absorb(&self.eq);
         }
         self.pool
             .eq
             .solve(self.lambda, &mut self.scratch, &mut self.rhs, &mut self.sol);
+        if self.mode == Mode::Shrink {
+            self.shrink();
+        }
         let v = self.eq.cv_estimate(&self.sol.beta);
-        if !self.own {
+        if self.mode != Mode::Own {
             self.pool.eq.absorb(&self.eq);
         }
         self.eq.reset();
         v
     }
 
+    /// `ocv-shrink`: replaces the pool's slopes in `self.sol` by this estimate's own
+    /// shrunk towards them, and counts this estimate's scatter into the pool.
+    fn shrink(&mut self) {
+        if self.eq.count() < 2.0 {
+            return; // no slopes of its own: the pool's
+        }
+        self.prior.copy_from_slice(&self.sol.beta);
+        let sigma2 = (self.pool.eq.estimates > 0)
+            .then(|| self.pool.eq.residual_variance(&self.prior))
+            .flatten();
+        let tau2 = self.pool.scatter.tau2();
+        if let Some(s2) = sigma2 {
+            if let Some((dev2, noise, signal)) = self.eq.ridge_scatter(self.lambda, &self.prior) {
+                let s = &mut self.pool.scatter;
+                s.deviations += dev2;
+                s.noise += s2 * noise;
+                s.signal += signal;
+                s.estimates += 1;
+            }
+        }
+        let q = match (sigma2, tau2) {
+            // The estimates agree with their pool beyond what noise explains: the pool's.
+            (Some(_), Some(t2)) if !(t2 > 0.0) => return,
+            (Some(s2), Some(t2)) => s2 / t2,
+            // The pool cannot tell yet: the estimate's own slopes, as `ocv`'s.
+            _ => 0.0,
+        };
+        if !q.is_finite() {
+            return;
+        }
+        self.eq.solve_toward(
+            self.lambda,
+            q,
+            &self.prior,
+            &mut self.scratch,
+            &mut self.rhs,
+            &mut self.sol,
+        );
+    }
+
     fn swap(&mut self, pool: &mut Pool) {
         if pool.eq.dim() != self.columns.len() {
             // A pool of another layout (or a fresh one): start it empty at this size.
             pool.eq = PooledEquations::new(self.columns.len());
+            pool.scatter = Scatter::default();
         }
         std::mem::swap(&mut self.pool, pool);
     }
@@ -121,6 +222,7 @@ impl Pooled {
     /// before every estimate).
     fn reset(&mut self) {
         self.pool.eq.clear();
+        self.pool.scatter = Scatter::default();
     }
 
     fn fitted(&self) -> Option<Fit<'_>> {
@@ -141,8 +243,12 @@ pub(crate) struct Carried(Pooled);
 #[derive(Debug, Clone)]
 pub(crate) struct PoolWithOwn(Pooled);
 
+/// Own coefficients shrunk towards the carried ones.
+#[derive(Debug, Clone)]
+pub(crate) struct Shrunk(Pooled);
+
 macro_rules! pooled_accumulator {
-    ($ty:ident, $variant:ident, $own:expr, $info:expr) => {
+    ($ty:ident, $variant:ident, $mode:expr, $info:expr) => {
         impl Accumulator for $ty {
             const INFO: EstimatorInfo = $info;
 
@@ -151,7 +257,7 @@ macro_rules! pooled_accumulator {
                     return Err(wrong_kind());
                 };
                 check_ocv(o)?;
-                Ok(Self(Pooled::new(layout, o, $own)))
+                Ok(Self(Pooled::new(layout, o, $mode)))
             }
 
             #[inline]
@@ -181,7 +287,7 @@ macro_rules! pooled_accumulator {
 pooled_accumulator!(
     Carried,
     OcvCarried,
-    false,
+    Mode::Carry,
     EstimatorInfo {
         name: "ocv-carry",
         summary: "OCV with slopes carried from earlier estimates of the pixel (unbiased, any SPE)",
@@ -199,7 +305,7 @@ pooled_accumulator!(
 pooled_accumulator!(
     PoolWithOwn,
     OcvPooled,
-    true,
+    Mode::Own,
     EstimatorInfo {
         name: "ocv-pool",
         summary: "OCV with slopes pooled over the pixel's estimates, its own included (biased, falling with the pool)",
@@ -211,5 +317,23 @@ pooled_accumulator!(
         random_draws: true,
         fit: FIT,
         kind: |o| EstimatorKind::OcvPooled(o.ocv),
+    }
+);
+
+pooled_accumulator!(
+    Shrunk,
+    OcvShrunk,
+    Mode::Shrink,
+    EstimatorInfo {
+        name: "ocv-shrink",
+        summary: "OCV with its own slopes shrunk towards the pixel's carried ones, data-chosen weight (biased, less than ocv)",
+        unbiased: false,
+        min_per_component: 1,
+        draws: Draws::Mixture,
+        needs_control: false,
+        pooled: true,
+        random_draws: true,
+        fit: FIT,
+        kind: |o| EstimatorKind::OcvShrunk(o.ocv),
     }
 );

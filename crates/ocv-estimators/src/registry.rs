@@ -9,7 +9,7 @@ use crate::correlated::Correlated;
 use crate::crossfit::CrossFit;
 use crate::ocv::Ocv;
 use crate::omis::OptimalMis;
-use crate::pooled::{Carried, PoolWithOwn};
+use crate::pooled::{Carried, PoolWithOwn, Shrunk};
 use crate::power::Power;
 use crate::sample::Prepared;
 use crate::single::SingleTechnique;
@@ -95,6 +95,7 @@ registry! {
     OcvCrossFit => CrossFit,
     OcvCarried => Carried,
     OcvPooled => PoolWithOwn,
+    OcvShrunk => Shrunk,
     OptimalMis => OptimalMis,
     Correlated => Correlated,
 }

@@ -1,7 +1,8 @@
 //! The pooled OCV estimators on the known-answer testbed, 10⁵ estimates each, pools of 16
 //! estimates (as the camera samples of one pixel): carried coefficients are unbiased at
 //! every N down to one sample per component, where per-estimate OCV is biased; pooled
-//! coefficients (own samples included) are biased far less than OCV.
+//! coefficients (own samples included) and shrunk ones (own slopes shrunk towards the
+//! carried, data-chosen weight) are biased far less than OCV.
 
 mod common;
 
@@ -25,9 +26,11 @@ fn layouts(problem: &ocv_estimators::testbed::Problem) -> Vec<MixtureLayout> {
 fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), EstimatorError> {
     let carry = EstimatorKind::OcvCarried(Default::default());
     let pool = EstimatorKind::OcvPooled(Default::default());
-    let kinds = [EstimatorKind::Balance, EstimatorKind::OCV, carry, pool];
+    let shrink = EstimatorKind::OcvShrunk(Default::default());
+    let kinds = [EstimatorKind::Balance, EstimatorKind::OCV, carry, pool, shrink];
     let mut failures = Vec::new();
     let (mut ocv_biased, mut pool_less_biased, mut cases) = (0, 0, 0);
+    let mut shrink_less_biased = 0;
     let mut carry_wins = 0;
     for problem in problems() {
         for layout in layouts(&problem) {
@@ -40,9 +43,9 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
                 .collect();
             let var: Vec<f64> = s.iter().map(|s| s.total_variance()).collect();
             println!(
-                "{:18} N={n:2} |z| mis {:5.2} ocv {:6.1} carry {:5.2} pool {:5.1}  bias ocv {:.2e} pool {:.2e}  var/mis ocv {:.3} carry {:.3} pool {:.3}",
-                problem.name, z[0], z[1], z[2], z[3], bias[1], bias[3],
-                var[1] / var[0], var[2] / var[0], var[3] / var[0]
+                "{:18} N={n:2} |z| mis {:5.2} ocv {:6.1} carry {:5.2} pool {:5.1} shrink {:5.1}  bias ocv {:.2e} pool {:.2e} shrink {:.2e}  var/mis ocv {:.3} carry {:.3} pool {:.3} shrink {:.3}",
+                problem.name, z[0], z[1], z[2], z[3], z[4], bias[1], bias[3], bias[4],
+                var[1] / var[0], var[2] / var[0], var[3] / var[0], var[4] / var[0]
             );
             if !(z[2] <= 4.0) {
                 failures.push(format!(
@@ -53,6 +56,7 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
             cases += 1;
             ocv_biased += usize::from(z[1] > 4.0);
             pool_less_biased += usize::from(bias[3] < bias[1]);
+            shrink_less_biased += usize::from(bias[4] < bias[1]);
             carry_wins += usize::from(var[2] < var[0]);
         }
     }
@@ -65,6 +69,10 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
     assert!(
         pool_less_biased * 2 > cases,
         "pooled OCV less biased than OCV on only {pool_less_biased} of {cases} cases"
+    );
+    assert!(
+        shrink_less_biased * 2 > cases,
+        "shrunk OCV less biased than OCV on only {shrink_less_biased} of {cases} cases"
     );
     assert!(
         carry_wins * 2 > cases,
@@ -151,5 +159,75 @@ fn random_mixtures_below_one_sample_per_component_stay_unbiased() -> Result<(), 
         let e = ocv_estimators::Estimator::new(kind, &layout).unwrap_err();
         assert!(e.to_string().contains("deterministic mixture"), "{e}");
     }
+    Ok(())
+}
+
+/// Draws one estimate of `f` on [0, 1] from two components, `p_0 = 1` and `p_1 = 2x`,
+/// 8 samples each (stratified in `u`), into every estimator; returns each one's slope.
+fn estimate_slopes(
+    estimators: &mut [ocv_estimators::Estimator],
+    f: impl Fn(f64) -> f64,
+    rng: &mut ocv_estimators::testbed::Rng,
+) -> Result<Vec<f64>, EstimatorError> {
+    use ocv_estimators::Sample;
+    for t in 0..2 {
+        for i in 0..8 {
+            let u = (f64::from(i) + rng.uniform()) / 8.0;
+            let x = if t == 0 { u } else { u.sqrt() };
+            let pdfs = [1.0, 2.0 * x];
+            let v = f(x);
+            for e in estimators.iter_mut() {
+                e.add(&Sample::new([v; 3], t, &pdfs));
+            }
+        }
+    }
+    estimators
+        .iter_mut()
+        .map(|e| {
+            e.finish()?;
+            Ok(e.fit().map_or(f64::NAN, |fit| fit.coefficients[0][0]))
+        })
+        .collect()
+}
+
+/// The shrinkage weight follows the data: when a pool's estimates share one integrand,
+/// `ocv-shrink`'s slopes stay near the carried ones; when the estimates' integrands have
+/// different slopes, they follow each estimate's own fit (per-estimate OCV).
+#[test]
+fn shrinkage_weight_is_chosen_by_the_scatter_of_the_slopes() -> Result<(), EstimatorError> {
+    use ocv_estimators::testbed::Rng;
+    use ocv_estimators::{Estimator, MixtureLayout};
+    let layout = MixtureLayout::new(&[0.5, 0.5], 16)?;
+    let kinds = [
+        EstimatorKind::OCV,
+        EstimatorKind::OcvCarried(Default::default()),
+        EstimatorKind::OcvShrunk(Default::default()),
+    ];
+    let wiggle = |x: f64| 0.3 * (25.0 * x).sin();
+    let same = [|x: f64| 1.0 + x, |x: f64| 1.0 + x];
+    let apart = [|x: f64| 1.0 + 3.0 * x, |x: f64| 3.0 - 2.0 * x];
+    let mut closer_to_own = Vec::new();
+    for integrands in [&same as &[fn(f64) -> f64; 2], &apart] {
+        let mut est: Vec<Estimator> = kinds
+            .iter()
+            .map(|k| Estimator::new(*k, &layout))
+            .collect::<Result<_, _>>()?;
+        let (mut to_own, mut to_carry) = (0.0, 0.0);
+        for r in 0..400u64 {
+            let g = integrands[(r % 2) as usize];
+            let b = estimate_slopes(&mut est, |x| g(x) + wiggle(x), &mut Rng::new(9, r))?;
+            if r >= 20 {
+                to_own += (b[2] - b[0]).abs();
+                to_carry += (b[2] - b[1]).abs();
+            }
+        }
+        println!("shrink: distance to own slopes {to_own:.3}, to carried {to_carry:.3}");
+        closer_to_own.push(to_own < to_carry);
+    }
+    assert_eq!(
+        closer_to_own,
+        [false, true],
+        "one integrand: near the carried slopes; two: near the own"
+    );
     Ok(())
 }

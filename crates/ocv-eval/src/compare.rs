@@ -4,10 +4,10 @@
 //! gets the same wall-clock budget), with the error after every pass for convergence
 //! curves, the error ratio to plain `direct`, and the measured bias ([`crate::bias`]).
 //!
-//! Every method renders its equal-samples spp in at most SPP passes (pass k: part k mod
-//! SET of the stratified set of stream k / SET), so methods at the same settings see
-//! common random numbers and the first SET passes are exactly one render; later passes
-//! add independent sets. The passes of the methods are interleaved so that a noisy
+//! Every method renders its equal-samples spp in at most SPP passes, the parts of one
+//! stratified set, so methods at the same settings see common random numbers and those
+//! passes are exactly one render; every further (equal-time) pass is a complete
+//! stratified set of its own ([`pass_layout`]), so no budget leaves a set cut short. The passes of the methods are interleaved so that a noisy
 //! machine slows all of them alike.
 
 use std::sync::atomic::AtomicBool;
@@ -282,6 +282,34 @@ fn pass_plan(spp: u32, passes: u32) -> (u32, u32) {
     (d, spp / d)
 }
 
+/// The samples of pass `k` of a method whose equal-samples render is `set` passes of
+/// `pass_spp` camera samples. At equal samples, passes `0..set` are the parts of one
+/// stratified set of `set · pass_spp` samples (stream 0): together exactly one render.
+/// Every other pass (the equal-time ones) is a complete stratified set of its own
+/// (stream `k + 1`), so a budget that stops a method after any pass never leaves a set
+/// cut short: a render ending part-way through a stratified set is noisier than one
+/// ending on a complete set, by luck of where the budget fell (measured on checkers:
+/// the OCV / plain `direct` error ratio moved from 0.99 to 1.60 between runs).
+fn pass_layout(k: u32, set: u32, pass_spp: u32, equal_samples: bool) -> Pass {
+    if equal_samples && k < set {
+        Pass {
+            first: k * pass_spp,
+            spp: pass_spp,
+            count: set * pass_spp,
+            stream: 0,
+            aov: false,
+        }
+    } else {
+        Pass {
+            first: 0,
+            spp: pass_spp,
+            count: pass_spp,
+            stream: u64::from(k) + 1,
+            aov: false,
+        }
+    }
+}
+
 fn pass(
     scene: &Scene,
     run: &mut Run,
@@ -290,17 +318,7 @@ fn pass(
     cancel: &AtomicBool,
 ) -> Result<(), String> {
     let before = run.acc.seconds;
-    // Pass k takes part k mod SET of the SET·PASS_SPP-sample set of stream k / SET: the
-    // first SET passes are exactly one render of the method's equal-samples spp
-    // (stratified when the scene's sampler is), later ones add further independent sets.
-    let k = run.acc.passes;
-    let pass = Pass {
-        first: (k % run.set) * run.pass_spp,
-        spp: run.pass_spp,
-        count: run.set * run.pass_spp,
-        stream: u64::from(k / run.set),
-        aov: false,
-    };
+    let pass = pass_layout(run.acc.passes, run.set, run.pass_spp, spec.equal_samples);
     if !run.acc.render_pass(
         scene,
         &run.integrator,
@@ -599,6 +617,41 @@ mod tests {
             assert_eq!(got, want, "pass_plan({spp}, {passes})");
             assert_eq!(got.0 * got.1, spp.max(1));
             assert!(got.1 <= passes.max(1));
+        }
+    }
+
+    /// Any prefix of a method's passes is a union of complete stratified sets, except
+    /// while the equal-samples set itself is being rendered; no two passes share samples.
+    #[test]
+    fn equal_time_passes_are_complete_sets_of_their_own() {
+        for equal_samples in [true, false] {
+            let (set, pass_spp) = (4, 8);
+            let passes: Vec<Pass> = (0..12)
+                .map(|k| pass_layout(k, set, pass_spp, equal_samples))
+                .collect();
+            let mut used = std::collections::HashSet::new();
+            for p in &passes {
+                assert_eq!(p.spp, pass_spp);
+                assert!(p.first + p.spp <= p.count);
+                for i in p.first..p.first + p.spp {
+                    assert!(used.insert((p.stream, i)), "sample reused: {p:?}");
+                }
+            }
+            for end in 1..=passes.len() {
+                let mut covered: std::collections::HashMap<u64, (u32, u32)> =
+                    std::collections::HashMap::new();
+                for p in &passes[..end] {
+                    let e = covered.entry(p.stream).or_insert((0, p.count));
+                    e.0 += p.spp;
+                }
+                let partial = covered.values().filter(|(got, count)| got != count).count();
+                let in_first_set = equal_samples && end < set as usize;
+                assert_eq!(
+                    partial,
+                    usize::from(in_first_set),
+                    "after {end} passes (equal samples {equal_samples})"
+                );
+            }
         }
     }
 

@@ -16,7 +16,7 @@ pub fn run(
     run_pooled(problem, layout, kinds, reps, seed, POOL)
 }
 
-/// Estimates per pool of the pooled estimators (`ocv-carry`, `ocv-pool`): as a pixel of
+/// Estimates per pool of the pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`): as a pixel of
 /// 16 camera samples.
 pub const POOL: u64 = 16;
 

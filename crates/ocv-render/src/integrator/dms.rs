@@ -6,7 +6,7 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `omis`, `cs` | `ocv-carry` |
+//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `ocv-shrink`, `omis`, `cs` | `ocv-carry` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
 //! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
@@ -27,9 +27,9 @@
 //!   [`super::control`], exact integral per shading point). Light sampling alone is `mis`
 //!   with `bsdf_weight` 0.
 //! - SPE below the number of components: the estimators that take random components
-//!   (`mis`, `ocv`, `ocv-carry`, `ocv-pool`) draw every sample's component at random with
+//!   (`mis`, `ocv` and the pooled ones) draw every sample's component at random with
 //!   the mixture weights (one more random number per sample); the others are refused.
-//! - Pooled estimators (`ocv-carry`, `ocv-pool`) keep one pool per pixel for the whole
+//! - Pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`) keep one pool per pixel for the whole
 //!   life of the prepared integrator: the slopes a pixel's estimates fit carry from one
 //!   camera sample to the next and from one pass to the next.
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
@@ -101,7 +101,7 @@ pub struct Plan {
     /// Unique per prepared plan: the per-thread estimator is rebuilt when it changes (a
     /// plan re-prepared in place, e.g. with another estimator, may keep its address).
     pub id: u64,
-    /// One pool per pixel for the pooled estimators (`ocv-carry`, `ocv-pool`).
+    /// One pool per pixel for the pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`).
     pub pools: Option<PixelPools>,
 }
 
