@@ -11,7 +11,7 @@
 use std::fmt::Write as _;
 
 use clap::ValueEnum;
-use ocv_estimators::testbed::{problems, Problem, Rng, Stats};
+use ocv_estimators::testbed::{problems, run_pooled, Problem};
 use ocv_estimators::{Estimator, EstimatorKind, EstimatorOptions, OcvOptions, ESTIMATORS};
 
 /// Arguments of `ocv integrals`.
@@ -146,20 +146,15 @@ pub fn run(args: &Args) -> Result<(), String> {
             layout.counts(),
             problem.description
         );
-        let mut stats = vec![Stats::default(); kinds.len()];
-        let mut out = vec![[0.0; 3]; kinds.len()];
-        for r in 0..args.estimates {
-            if r % args.pool == 0 {
-                estimators.iter_mut().for_each(Estimator::reset_pool);
-            }
-            let mut rng = Rng::new(args.seed, r);
-            problem
-                .estimate_all(&layout, &mut rng, &mut estimators, &mut out)
-                .map_err(|e| format!("problem {}: {e}", problem.name))?;
-            for (s, o) in stats.iter_mut().zip(&out) {
-                s.add(*o);
-            }
-        }
+        let stats = run_pooled(
+            problem,
+            &layout,
+            &mut estimators,
+            args.estimates,
+            args.seed,
+            args.pool,
+        )
+        .map_err(|e| format!("problem {}: {e}", problem.name))?;
         let mis_variance = stats[0].total_variance();
         for ((k, _), s) in kinds.iter().zip(&stats) {
             let (m, se) = (s.mean(), s.std_error());

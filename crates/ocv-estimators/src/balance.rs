@@ -22,6 +22,7 @@ impl Accumulator for Balance {
         needs_control: false,
         pooled: false,
         random_draws: true,
+        deferred: false,
         fit: None,
         kind: |_| EstimatorKind::Balance,
     };

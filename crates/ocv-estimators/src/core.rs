@@ -30,6 +30,12 @@ pub struct EstimatorInfo {
     /// It works with a random mixture ([`MixtureLayout::random`](crate::MixtureLayout::random):
     /// fewer samples than components, each sample's component drawn at random).
     pub random_draws: bool,
+    /// Its estimates are final only once the pool is complete (`ocv-pixel`): the value
+    /// [`Estimator::finish`](crate::Estimator::finish) returns uses slopes 0 (balance
+    /// MIS), and the caller adds [`apply_slopes`](crate::pooled::apply_slopes) of the
+    /// estimate's [`Estimator::controls`](crate::Estimator::controls) with the pool's final
+    /// [`Estimator::pool_slopes`](crate::Estimator::pool_slopes).
+    pub deferred: bool,
     /// The coefficients [`Estimator::fit`](crate::Estimator::fit) reports, if any.
     pub fit: Option<FitNames>,
     /// The kind, from the options every estimator may read.
@@ -128,6 +134,9 @@ pub enum EstimatorKind {
     OcvPooled(OcvOptions),
     /// OCV with its own slopes shrunk towards the carried ones ([`pooled`](crate::pooled)).
     OcvShrunk(OcvOptions),
+    /// OCV with slopes fitted on the whole pool, applied once it is complete
+    /// ([`pooled`](crate::pooled)).
+    OcvPixel(OcvOptions),
     /// Optimal MIS of Kondapaneni et al. 2019 ([`omis`](crate::omis)).
     OptimalMis,
     /// Correlated sampling of Szécsi et al. 2004 ([`correlated`](crate::correlated)).
@@ -221,6 +230,15 @@ pub(crate) trait Accumulator: Sized {
     fn swap_pool(&mut self, _pool: &mut crate::pooled::Pool) {}
     /// Empties the pool (pooled estimators).
     fn reset_pool(&mut self) {}
+    /// The last estimate's control deviations `1 − x̄_k` (deferred estimators; empty for
+    /// the others).
+    fn controls(&self) -> &[f64] {
+        &[]
+    }
+    /// The slopes of the current pool (pooled estimators; empty for the others).
+    fn pool_slopes(&mut self) -> &[Rgb] {
+        &[]
+    }
 }
 
 /// `technique` exists and draws samples in `layout`.

@@ -62,6 +62,7 @@ impl Accumulator for Correlated {
         needs_control: true,
         pooled: false,
         random_draws: false,
+        deferred: false,
         fit: None,
         kind: |o| EstimatorKind::Correlated {
             technique: o.technique,

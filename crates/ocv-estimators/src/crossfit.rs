@@ -118,6 +118,7 @@ impl Accumulator for CrossFit {
         needs_control: false,
         pooled: false,
         random_draws: false,
+        deferred: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: false,

@@ -173,6 +173,20 @@ impl Estimator {
         self.state.reset_pool();
     }
 
+    /// The last estimate's control deviations `1 − x̄_k`, one per regressor, for a
+    /// [deferred](crate::EstimatorInfo::deferred) estimator (`ocv-pixel`); empty for the
+    /// others. Its final value is
+    /// [`apply_slopes`](crate::pooled::apply_slopes)`(value, controls, pool_slopes)`.
+    pub fn controls(&self) -> &[f64] {
+        self.state.controls()
+    }
+
+    /// The slopes fitted on the current pool (pooled estimators; empty for the others):
+    /// for a deferred estimator, call it once the pool holds every estimate they apply to.
+    pub fn pool_slopes(&mut self) -> &[Rgb] {
+        self.state.pool_slopes()
+    }
+
     /// The fitted coefficients of the last estimate (OCV, cross-fitted OCV, optimal MIS,
     /// correlated sampling); `None` for the estimators that fit nothing.
     pub fn fit(&self) -> Option<Fit<'_>> {

@@ -77,6 +77,14 @@ impl NormalEquations {
         self.n
     }
 
+    /// Per regressor `1 − x̄_k` (the controls' expectation is 1), into `out`; zero
+    /// without samples.
+    pub(crate) fn control_deviations(&self, out: &mut [f64]) {
+        for (o, sx) in out.iter_mut().zip(&self.sx) {
+            *o = if self.n > 0.0 { 1.0 - sx / self.n } else { 0.0 };
+        }
+    }
+
     pub(crate) fn reset(&mut self) {
         self.n = 0.0;
         self.sx.fill(0.0);

@@ -97,6 +97,7 @@ impl Accumulator for Ocv {
         needs_control: false,
         pooled: false,
         random_draws: true,
+        deferred: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: true,

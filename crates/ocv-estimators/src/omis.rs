@@ -54,6 +54,7 @@ impl Accumulator for OptimalMis {
         needs_control: false,
         pooled: false,
         random_draws: false,
+        deferred: false,
         fit: Some(FitNames {
             prefix: "omis",
             intercept: false,

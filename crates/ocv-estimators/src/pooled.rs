@@ -28,15 +28,26 @@
 //!   Bayes): the estimate's slopes scatter about the pool's with variance `τ²` per
 //!   coefficient, its least-squares slopes about its own with `σ² (G + λI)⁻¹`, so
 //!   `β = (G + (λ + q) I)⁻¹ (g + q β_pool)` with `q = σ²/τ²`. `σ²` is the pool's residual
-//!   variance per sample about `β_pool`; `τ²` the pool's method-of-moments estimate
-//!   `(Σ_e ‖β̂_e − β_pool,e‖² − σ² tr((G_e + λI)⁻¹)) / (estimates · d)` over its earlier
-//!   estimates (channels summed; the pool slopes' own noise is neglected, which
-//!   overstates `τ²` for young pools). `q` comes from earlier estimates only, so β
+//!   variance per sample about `β_pool`; `τ²` the pool's method-of-moments estimate over its
+//!   earlier estimates: with `A = (G_e + λI)⁻¹`, the deviation `A (g_e − G_e β_pool)` of
+//!   an estimate's ridge slopes from where they would be if its true slopes were the
+//!   pool's has expectation `σ² tr(A G A) + τ² tr((AG)ᵀ AG)` (channels summed; the pool
+//!   slopes' own noise is neglected, which overstates `τ²` for young pools). `q` comes from earlier estimates only, so β
 //!   depends on the estimate's samples only through the shrunk fit: biased like OCV, less.
 //!   `τ² ≤ 0` (the pixel's estimates agree with their pool) gives `ocv-carry`'s slopes;
 //!   until the pool can tell (fewer than [`SHRINK_MIN_ESTIMATES`] estimates with enough
 //!   samples) the estimate uses its own slopes, as `ocv` does; estimates of one sample use
 //!   the pool's.
+//! - `ocv-pixel` (pixel-pooled, two-pass): one slope vector per pool, fitted on *all* its
+//!   estimates and applied to every one of them afterwards. It is
+//!   [deferred](crate::EstimatorInfo::deferred): `finish` returns the estimate with slopes
+//!   0 (balance MIS) and keeps its control deviations `δ_k = 1 − x̄_k`
+//!   ([`Estimator::controls`](crate::Estimator::controls)); once the pool is complete the
+//!   caller takes [`Estimator::pool_slopes`](crate::Estimator::pool_slopes) and completes
+//!   each estimate with [`apply_slopes`] (`Î_CV(β) = ȳ + Σ β_k δ_k`, exact, nothing
+//!   re-sampled). Biased (every estimate's own samples are in β), by O(1/samples of the
+//!   pool) rather than OCV's O(1/SPE). `dms` completes a pixel's samples after each pass
+//!   with the slopes of everything the pixel has seen so far.
 
 use crate::core::{
     check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,
@@ -97,6 +108,19 @@ const FIT: Option<FitNames> = Some(FitNames {
     last: false,
 });
 
+/// A deferred estimate completed with the pool's final slopes: `value + Σ_k β_k δ_k`
+/// (`value` with slopes 0 and the control deviations `δ_k = 1 − x̄_k` of the estimate,
+/// [`Estimator::controls`](crate::Estimator::controls)), i.e. `Î_CV(β)`.
+pub fn apply_slopes(value: Rgb, controls: &[f64], slopes: &[Rgb]) -> Rgb {
+    let mut v = value;
+    for (d, b) in controls.iter().zip(slopes) {
+        for c in 0..3 {
+            v[c] += b[c] * d;
+        }
+    }
+    v
+}
+
 /// How a pooled estimator uses the pool.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Mode {
@@ -106,6 +130,8 @@ enum Mode {
     Own,
     /// This estimate's own slopes shrunk towards the earlier estimates' (`ocv-shrink`).
     Shrink,
+    /// Slopes of the complete pool, applied by the caller afterwards (`ocv-pixel`).
+    Pixel,
 }
 
 #[derive(Debug, Clone)]
@@ -114,6 +140,8 @@ pub(crate) struct Pooled {
     mode: Mode,
     /// The pool's slopes (`ocv-shrink`'s prior).
     prior: Vec<Rgb>,
+    /// The last estimate's control deviations (`ocv-pixel`).
+    controls: Vec<f64>,
     alphas: Vec<f64>,
     columns: Vec<usize>,
     row: Vec<f64>,
@@ -132,6 +160,7 @@ impl Pooled {
             lambda: options.lambda,
             mode,
             prior: vec![[0.0; 3]; d],
+            controls: vec![0.0; d],
             alphas: layout.alphas().to_vec(),
             row: vec![0.0; d],
             eq: NormalEquations::new(d),
@@ -152,6 +181,15 @@ impl Pooled {
     }
 
     fn estimate(&mut self) -> Rgb {
+        if self.mode == Mode::Pixel {
+            // Slopes 0 now; the caller applies the complete pool's.
+            self.eq.control_deviations(&mut self.controls);
+            self.pool.eq.absorb(&self.eq);
+            self.sol.beta.fill([0.0; 3]);
+            let v = self.eq.cv_estimate(&self.sol.beta);
+            self.eq.reset();
+            return v;
+        }
         if self.mode == Mode::Own {
             self.pool.eq.absorb(&self.eq);
         }
@@ -247,6 +285,10 @@ pub(crate) struct PoolWithOwn(Pooled);
 #[derive(Debug, Clone)]
 pub(crate) struct Shrunk(Pooled);
 
+/// Coefficients of the complete pool, applied afterwards.
+#[derive(Debug, Clone)]
+pub(crate) struct PixelPooled(Pooled);
+
 macro_rules! pooled_accumulator {
     ($ty:ident, $variant:ident, $mode:expr, $info:expr) => {
         impl Accumulator for $ty {
@@ -280,6 +322,22 @@ macro_rules! pooled_accumulator {
             fn reset_pool(&mut self) {
                 self.0.reset();
             }
+
+            fn controls(&self) -> &[f64] {
+                if self.0.mode == Mode::Pixel {
+                    &self.0.controls
+                } else {
+                    &[]
+                }
+            }
+
+            fn pool_slopes(&mut self) -> &[Rgb] {
+                let p = &mut self.0;
+                p.pool
+                    .eq
+                    .solve(p.lambda, &mut p.scratch, &mut p.rhs, &mut p.sol);
+                &p.sol.beta
+            }
         }
     };
 }
@@ -297,6 +355,7 @@ pooled_accumulator!(
         needs_control: false,
         pooled: true,
         random_draws: true,
+        deferred: false,
         fit: FIT,
         kind: |o| EstimatorKind::OcvCarried(o.ocv),
     }
@@ -315,6 +374,7 @@ pooled_accumulator!(
         needs_control: false,
         pooled: true,
         random_draws: true,
+        deferred: false,
         fit: FIT,
         kind: |o| EstimatorKind::OcvPooled(o.ocv),
     }
@@ -333,7 +393,27 @@ pooled_accumulator!(
         needs_control: false,
         pooled: true,
         random_draws: true,
+        deferred: false,
         fit: FIT,
         kind: |o| EstimatorKind::OcvShrunk(o.ocv),
+    }
+);
+
+pooled_accumulator!(
+    PixelPooled,
+    OcvPixel,
+    Mode::Pixel,
+    EstimatorInfo {
+        name: "ocv-pixel",
+        summary: "OCV with one slope vector per pixel, fitted on all its samples and applied to every estimate afterwards (two-pass; biased, O(1/samples per pixel))",
+        unbiased: false,
+        min_per_component: 1,
+        draws: Draws::Mixture,
+        needs_control: false,
+        pooled: true,
+        random_draws: true,
+        deferred: true,
+        fit: None,
+        kind: |o| EstimatorKind::OcvPixel(o.ocv),
     }
 );

@@ -35,6 +35,7 @@ impl Accumulator for Power {
         needs_control: false,
         pooled: false,
         random_draws: false,
+        deferred: false,
         fit: None,
         kind: |_| EstimatorKind::Power,
     };

@@ -9,7 +9,7 @@ use crate::correlated::Correlated;
 use crate::crossfit::CrossFit;
 use crate::ocv::Ocv;
 use crate::omis::OptimalMis;
-use crate::pooled::{Carried, PoolWithOwn, Shrunk};
+use crate::pooled::{Carried, PixelPooled, PoolWithOwn, Shrunk};
 use crate::power::Power;
 use crate::sample::Prepared;
 use crate::single::SingleTechnique;
@@ -74,6 +74,18 @@ macro_rules! registry {
                     $(Self::$variant(a) => a.reset_pool(),)*
                 }
             }
+
+            pub(crate) fn controls(&self) -> &[f64] {
+                match self {
+                    $(Self::$variant(a) => a.controls(),)*
+                }
+            }
+
+            pub(crate) fn pool_slopes(&mut self) -> &[Rgb] {
+                match self {
+                    $(Self::$variant(a) => a.pool_slopes(),)*
+                }
+            }
         }
 
         pub(crate) fn info(kind: &EstimatorKind) -> &'static EstimatorInfo {
@@ -96,6 +108,7 @@ registry! {
     OcvCarried => Carried,
     OcvPooled => PoolWithOwn,
     OcvShrunk => Shrunk,
+    OcvPixel => PixelPooled,
     OptimalMis => OptimalMis,
     Correlated => Correlated,
 }

@@ -33,6 +33,7 @@ impl Accumulator for SingleTechnique {
         needs_control: false,
         pooled: false,
         random_draws: false,
+        deferred: false,
         fit: None,
         kind: |o| EstimatorKind::Single {
             technique: o.technique,

@@ -225,6 +225,59 @@ impl Problem {
     }
 }
 
+/// Runs `reps` estimates of `problem` (estimate `r` from stream `r` of `seed`, every
+/// estimator on the same samples), emptying the pools of the pooled estimators every
+/// `pool` estimates (as over the camera samples of one pixel) and completing the estimates
+/// of a [deferred](crate::EstimatorInfo::deferred) estimator with the slopes of their
+/// complete pool; returns the statistics of each estimator. What the tests and
+/// `ocv integrals` run.
+pub fn run_pooled(
+    problem: &Problem,
+    layout: &MixtureLayout,
+    estimators: &mut [Estimator],
+    reps: u64,
+    seed: u64,
+    pool: u64,
+) -> Result<Vec<Stats>, EstimatorError> {
+    let pool = pool.max(1);
+    let n = estimators.len();
+    let mut stats = vec![Stats::default(); n];
+    let mut out = vec![[0.0; 3]; n];
+    let deferred: Vec<bool> = estimators.iter().map(|e| e.kind().info().deferred).collect();
+    // Per deferred estimator, the pool's estimates so far: value and control deviations.
+    let mut pending: Vec<Vec<(Rgb, Vec<f64>)>> = vec![Vec::new(); n];
+    let flush = |estimators: &mut [Estimator],
+                 pending: &mut [Vec<(Rgb, Vec<f64>)>],
+                 stats: &mut [Stats]| {
+        for ((e, p), s) in estimators.iter_mut().zip(pending.iter_mut()).zip(stats) {
+            if p.is_empty() {
+                continue;
+            }
+            let slopes = e.pool_slopes().to_vec();
+            for (v, d) in p.drain(..) {
+                s.add(crate::pooled::apply_slopes(v, &d, &slopes));
+            }
+        }
+    };
+    for r in 0..reps {
+        if r % pool == 0 {
+            flush(estimators, &mut pending, &mut stats);
+            estimators.iter_mut().for_each(Estimator::reset_pool);
+        }
+        let mut rng = Rng::new(seed, r);
+        problem.estimate_all(layout, &mut rng, estimators, &mut out)?;
+        for (i, o) in out.iter().enumerate() {
+            if deferred[i] {
+                pending[i].push((*o, estimators[i].controls().to_vec()));
+            } else {
+                stats[i].add(*o);
+            }
+        }
+    }
+    flush(estimators, &mut pending, &mut stats);
+    Ok(stats)
+}
+
 /// Running mean and variance (Welford) of estimates, per channel.
 #[derive(Debug, Clone, Default)]
 pub struct Stats {

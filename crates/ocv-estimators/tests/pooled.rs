@@ -27,10 +27,11 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
     let carry = EstimatorKind::OcvCarried(Default::default());
     let pool = EstimatorKind::OcvPooled(Default::default());
     let shrink = EstimatorKind::OcvShrunk(Default::default());
-    let kinds = [EstimatorKind::Balance, EstimatorKind::OCV, carry, pool, shrink];
+    let pixel = EstimatorKind::OcvPixel(Default::default());
+    let kinds = [EstimatorKind::Balance, EstimatorKind::OCV, carry, pool, shrink, pixel];
     let mut failures = Vec::new();
     let (mut ocv_biased, mut pool_less_biased, mut cases) = (0, 0, 0);
-    let mut shrink_less_biased = 0;
+    let (mut shrink_less_biased, mut pixel_less_biased) = (0, 0);
     let mut carry_wins = 0;
     for problem in problems() {
         for layout in layouts(&problem) {
@@ -43,9 +44,9 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
                 .collect();
             let var: Vec<f64> = s.iter().map(|s| s.total_variance()).collect();
             println!(
-                "{:18} N={n:2} |z| mis {:5.2} ocv {:6.1} carry {:5.2} pool {:5.1} shrink {:5.1}  bias ocv {:.2e} pool {:.2e} shrink {:.2e}  var/mis ocv {:.3} carry {:.3} pool {:.3} shrink {:.3}",
-                problem.name, z[0], z[1], z[2], z[3], z[4], bias[1], bias[3], bias[4],
-                var[1] / var[0], var[2] / var[0], var[3] / var[0], var[4] / var[0]
+                "{:18} N={n:2} |z| mis {:5.2} ocv {:6.1} carry {:5.2} pool {:5.1} shrink {:5.1} pixel {:5.1}  bias ocv {:.2e} pool {:.2e} shrink {:.2e} pixel {:.2e}  var/mis ocv {:.3} carry {:.3} pool {:.3} shrink {:.3} pixel {:.3}",
+                problem.name, z[0], z[1], z[2], z[3], z[4], z[5], bias[1], bias[3], bias[4], bias[5],
+                var[1] / var[0], var[2] / var[0], var[3] / var[0], var[4] / var[0], var[5] / var[0]
             );
             if !(z[2] <= 4.0) {
                 failures.push(format!(
@@ -57,6 +58,7 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
             ocv_biased += usize::from(z[1] > 4.0);
             pool_less_biased += usize::from(bias[3] < bias[1]);
             shrink_less_biased += usize::from(bias[4] < bias[1]);
+            pixel_less_biased += usize::from(bias[5] < bias[1]);
             carry_wins += usize::from(var[2] < var[0]);
         }
     }
@@ -69,6 +71,10 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
     assert!(
         pool_less_biased * 2 > cases,
         "pooled OCV less biased than OCV on only {pool_less_biased} of {cases} cases"
+    );
+    assert!(
+        pixel_less_biased * 2 > cases,
+        "pixel-pooled OCV less biased than OCV on only {pixel_less_biased} of {cases} cases"
     );
     assert!(
         shrink_less_biased * 2 > cases,

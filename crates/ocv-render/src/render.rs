@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use crate::film::Block;
 use crate::image::Image;
 use crate::integrator::Integrator;
+use crate::math::Color;
 use crate::sampler::PixelSampler;
 use crate::scene::Scene;
 
@@ -232,6 +233,13 @@ fn render_tile(
         sample_count: pass.count,
         ..scene.sampler
     };
+    // Deferred corrections (pixel-pooled estimators): a pixel's samples of the pass wait
+    // for its slopes, then are completed and splatted in sample order.
+    let d = integrator.deferred_controls();
+    let mut slopes = vec![[0.0; 3]; d];
+    // Per waiting sample: (px, py, radiance), and its controls and AOVs, flat.
+    let mut waiting: Vec<(f64, f64, Color)> = Vec::new();
+    let (mut controls, mut aovs) = (Vec::new(), Vec::new());
     for y in y0..y1 {
         for x in x0..x1 {
             let pixel = (y * w + x) as u64;
@@ -241,18 +249,58 @@ fn render_tile(
                 let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
                 let ray = scene.camera.ray(px / fw, py / fh);
                 aov.fill(f64::NAN);
-                let l = integrator.li_aov(scene, &ray, &mut sampler, &mut aov);
                 stats.samples += 1;
-                if !l.is_finite() {
-                    stats.invalid += 1;
-                    continue;
+                if d == 0 {
+                    let l = integrator.li_aov(scene, &ray, &mut sampler, &mut aov);
+                    splat(&mut block, &filter, px, py, l, &aov, &mut stats);
+                } else {
+                    let at = controls.len();
+                    controls.resize(at + d, 0.0);
+                    let l = integrator.li_deferred(
+                        scene,
+                        &ray,
+                        &mut sampler,
+                        &mut aov,
+                        &mut controls[at..],
+                    );
+                    waiting.push((px, py, l));
+                    aovs.extend_from_slice(&aov);
                 }
-                block.splat(&filter, px, py, l.to_array());
-                if k > 0 && aov.iter().all(|a| a.is_finite()) {
-                    block.splat_aov(&filter, px, py, &aov);
+            }
+            if d > 0 {
+                integrator.pixel_slopes(pixel, &mut slopes);
+                for (i, (px, py, mut l)) in waiting.drain(..).enumerate() {
+                    for (b, c) in slopes.iter().zip(&controls[i * d..(i + 1) * d]) {
+                        l += Color::from_array(*b) * *c;
+                    }
+                    let aov = &aovs[i * k..(i + 1) * k];
+                    splat(&mut block, &filter, px, py, l, aov, &mut stats);
                 }
+                controls.clear();
+                aovs.clear();
             }
         }
     }
     (block, stats)
+}
+
+/// Splats one sample's radiance (and its AOVs when all are finite); a non-finite radiance
+/// is dropped and counted.
+fn splat(
+    block: &mut Block,
+    filter: &crate::film::Filter,
+    px: f64,
+    py: f64,
+    l: Color,
+    aov: &[f64],
+    stats: &mut RenderStats,
+) {
+    if !l.is_finite() {
+        stats.invalid += 1;
+        return;
+    }
+    block.splat(filter, px, py, l.to_array());
+    if !aov.is_empty() && aov.iter().all(|a| a.is_finite()) {
+        block.splat_aov(filter, px, py, aov);
+    }
 }

@@ -21,11 +21,11 @@ use ocv_render::render::render;
 
 /// Unbiased estimators: their images must match the closed forms within noise.
 /// (`light` here: light sampling alone, `mis` with `bsdf_weight` 0.)
-const UNBIASED: [&str; 5] = ["single", "light", "mis", "power", "ocv-unbiased"];
+const UNBIASED: [&str; 6] = ["single", "light", "mis", "power", "ocv-unbiased", "ocv-carry"];
 /// Correlated sampling with an exact control integral: consistent (its weight is fitted).
 const CS: &str = "cs";
 /// Consistent estimators (bias O(1/SPE)): their bias must fall with SPE.
-const CONSISTENT: [&str; 3] = ["ocv", "omis", CS];
+const CONSISTENT: [&str; 6] = ["ocv", "omis", CS, "ocv-pool", "ocv-shrink", "ocv-pixel"];
 
 fn stats(img: &Image) -> ([f64; 3], [f64; 3]) {
     let n = img.data.len() as f64;
@@ -393,4 +393,29 @@ fn every_estimator_renders_every_scene() {
             );
         }
     }
+}
+
+/// `ocv-pixel` completes every estimate with its pixel's slopes after the pixel's
+/// samples (the render loop's deferred path): on the rectangle light, where OCV pays,
+/// its pixels are less noisy than balance MIS's on the same random numbers, and its
+/// image is not MIS's (which the estimate is before the slopes are applied).
+#[test]
+fn pixel_pooled_ocv_applies_its_slopes_in_the_render_loop() {
+    let rect = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+           <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>"#;
+    let want = 0.5 * rectangle_irradiance(0.6, 0.4, 1.0, 3.0) / PI;
+    let (mis, mis_se) = measure(&plane_scene(rect, &dms("mis", 8), 16));
+    let (pixel, pixel_se) = measure(&plane_scene(rect, &dms("ocv-pixel", 8), 16));
+    let (carry, carry_se) = measure(&plane_scene(rect, &dms("ocv-carry", 8), 16));
+    println!(
+        "SE of the mean: mis {:.3e}, ocv-carry {:.3e}, ocv-pixel {:.3e}; means {:.6} {:.6} {:.6} (expected {want:.6})",
+        mis_se[0], carry_se[0], pixel_se[0], mis[0], carry[0], pixel[0]
+    );
+    assert!(pixel != mis, "ocv-pixel rendered balance MIS: slopes not applied");
+    assert!(
+        pixel_se[0] < 0.8 * mis_se[0],
+        "ocv-pixel {:.3e} vs mis {:.3e}",
+        pixel_se[0],
+        mis_se[0]
+    );
 }

@@ -1,7 +1,7 @@
 //! Shared helpers of the statistical tests.
 #![allow(dead_code)]
 
-use ocv_estimators::testbed::{Problem, Rng, Stats};
+use ocv_estimators::testbed::{Problem, Stats};
 use ocv_estimators::{Estimator, EstimatorError, EstimatorKind, MixtureLayout};
 
 /// Runs `reps` independent estimates of `problem` with every kind (common random numbers)
@@ -33,19 +33,7 @@ pub fn run_pooled(
         .iter()
         .map(|k| Estimator::new(*k, layout))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut stats = vec![Stats::default(); kinds.len()];
-    let mut out = vec![[0.0; 3]; kinds.len()];
-    for r in 0..reps {
-        if r % pool.max(1) == 0 {
-            estimators.iter_mut().for_each(Estimator::reset_pool);
-        }
-        let mut rng = Rng::new(seed, r);
-        problem.estimate_all(layout, &mut rng, &mut estimators, &mut out)?;
-        for (s, o) in stats.iter_mut().zip(&out) {
-            s.add(*o);
-        }
-    }
-    Ok(stats)
+    ocv_estimators::testbed::run_pooled(problem, layout, &mut estimators, reps, seed, pool)
 }
 
 /// Largest |z| = |mean − truth| / SE over the channels (channels with zero spread and an

@@ -6,7 +6,7 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `ocv-shrink`, `omis`, `cs` | `ocv-carry` |
+//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`, `omis`, `cs` | `ocv-carry` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
 //! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
@@ -29,7 +29,11 @@
 //! - SPE below the number of components: the estimators that take random components
 //!   (`mis`, `ocv` and the pooled ones) draw every sample's component at random with
 //!   the mixture weights (one more random number per sample); the others are refused.
-//! - Pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`) keep one pool per pixel for the whole
+//! - `ocv-pixel` is deferred: each camera sample's estimate waits (in the render loop,
+//!   [`IntegratorPlugin::li_deferred`]) until the pixel's samples of the pass are in, and
+//!   is then completed with the slopes of the pixel's whole pool
+//!   ([`IntegratorPlugin::pixel_slopes`]). Called alone, [`li`] gives its balance-MIS part.
+//! - Pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`) keep one pool per pixel for the whole
 //!   life of the prepared integrator: the slopes a pixel's estimates fit carry from one
 //!   camera sample to the next and from one pass to the next.
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
@@ -238,6 +242,42 @@ impl IntegratorPlugin for DmsSettings {
     fn aov_names(&self) -> Vec<String> {
         self.aov_names()
     }
+
+    fn deferred_controls(&self) -> usize {
+        match &self.plan {
+            Some(plan) if self.estimator.deferred => plan.layout.active().count() - 1,
+            _ => 0,
+        }
+    }
+
+    fn li_deferred(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut PixelSampler,
+        aov: &mut [f64],
+        controls: &mut [f64],
+    ) -> Color {
+        li_with(self, scene, ray, sampler, aov, controls)
+    }
+
+    fn pixel_slopes(&self, pixel: u64, out: &mut [[f64; 3]]) {
+        out.fill([0.0; 3]);
+        let Some(plan) = &self.plan else {
+            return;
+        };
+        let Some(pool) = plan.pools.as_ref().and_then(|p| p.0.get(pixel as usize)) else {
+            return;
+        };
+        with_estimator(plan, |est| {
+            let mut pool = pool.lock().unwrap_or_else(|e| e.into_inner());
+            est.swap_pool(&mut pool);
+            for (o, b) in out.iter_mut().zip(est.pool_slopes()) {
+                *o = *b;
+            }
+            est.swap_pool(&mut pool);
+        });
+    }
 }
 
 /// Source of [`Plan::id`]s.
@@ -403,14 +443,42 @@ fn write_fit(est: &Estimator, aov: &mut [f64]) {
     }
 }
 
+/// Runs `f` with this thread's estimator for `plan` (built on first use, rebuilt when
+/// the plan changes); `None` when the plan's estimator cannot be built.
+fn with_estimator<R>(plan: &Plan, f: impl FnOnce(&mut Estimator) -> R) -> Option<R> {
+    ESTIMATOR.with(|cell| {
+        let mut cell = cell.borrow_mut();
+        if cell.as_ref().is_none_or(|(k, _)| *k != plan.id) {
+            *cell = Estimator::new(plan.kind, &plan.layout)
+                .ok()
+                .map(|e| (plan.id, e));
+        }
+        let (_, est) = cell.as_mut()?;
+        Some(f(est))
+    })
+}
+
 /// Radiance along `ray`; the fitted coefficients go to `aov` (see
-/// [`DmsSettings::aov_names`]) when it is not empty.
+/// [`DmsSettings::aov_names`]) when it is not empty. A deferred estimator (`ocv-pixel`)
+/// gives its estimate with slopes 0 here; see [`IntegratorPlugin::li_deferred`].
 pub fn li(
     s: &DmsSettings,
     scene: &Scene,
     ray: &Ray,
     sampler: &mut PixelSampler,
     aov: &mut [f64],
+) -> Color {
+    li_with(s, scene, ray, sampler, aov, &mut [])
+}
+
+/// [`li`], also writing a deferred estimator's control deviations into `controls`.
+fn li_with(
+    s: &DmsSettings,
+    scene: &Scene,
+    ray: &Ray,
+    sampler: &mut PixelSampler,
+    aov: &mut [f64],
+    controls: &mut [f64],
 ) -> Color {
     let Some(plan) = &s.plan else {
         return Color::ZERO;
@@ -441,15 +509,7 @@ pub fn li(
     }
 
     let m = plan.layout.components();
-    let key = plan.id;
-    let estimate = ESTIMATOR.with(|cell| {
-        let mut cell = cell.borrow_mut();
-        if cell.as_ref().is_none_or(|(k, _)| *k != key) {
-            *cell = Estimator::new(plan.kind, &plan.layout)
-                .ok()
-                .map(|e| (key, e));
-        }
-        let (_, est) = cell.as_mut()?;
+    let estimate = with_estimator(plan, |est| {
         // Pooled estimators: this pixel's pool for this estimate (none prepared: an empty
         // pool every time, so the result never depends on which thread ran before).
         let pixel_pool = plan
@@ -515,6 +575,11 @@ pub fn li(
             est.add(&Sample::new(f.to_array(), t, &pdfs[..m]).with_control(g.to_array()));
         }
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
+        if value.is_some() {
+            for (o, c) in controls.iter_mut().zip(est.controls()) {
+                *o = *c;
+            }
+        }
         if let Some(pool) = pool_guard.as_deref_mut() {
             est.swap_pool(pool);
         }
@@ -523,5 +588,5 @@ pub fn li(
         }
         value
     });
-    result + estimate.unwrap_or(Color::ZERO)
+    result + estimate.flatten().unwrap_or(Color::ZERO)
 }

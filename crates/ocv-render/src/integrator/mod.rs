@@ -59,6 +59,28 @@ pub trait IntegratorPlugin: Sized {
     fn aov_names(&self) -> Vec<String> {
         Vec::new()
     }
+    /// Deferred per-pixel corrections (pixel-pooled estimators, `ocv-pixel`): how many
+    /// control values [`li_deferred`](Self::li_deferred) writes per sample (0: none).
+    fn deferred_controls(&self) -> usize {
+        0
+    }
+    /// [`li`](Self::li) that also writes the sample's deferred control values into
+    /// `controls` (`deferred_controls()` of them, left 0 where it has none). The render
+    /// loop adds `Σ_k slope_k · control_k` with the pixel's [`pixel_slopes`](Self::pixel_slopes)
+    /// once every sample of the pixel in the pass is in.
+    fn li_deferred(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut PixelSampler,
+        aov: &mut [f64],
+        _controls: &mut [f64],
+    ) -> Color {
+        self.li(scene, ray, sampler, aov)
+    }
+    /// The slopes of pixel `pixel`'s deferred controls (RGB, `deferred_controls()` of
+    /// them), after its samples of a pass.
+    fn pixel_slopes(&self, _pixel: u64, _out: &mut [[f64; 3]]) {}
 }
 
 macro_rules! integrators {
@@ -89,6 +111,36 @@ macro_rules! integrators {
             ) -> Color {
                 match self {
                     $(Self::$variant(s) => s.li(scene, ray, sampler, aov),)*
+                }
+            }
+
+            /// How many deferred control values a sample carries (see
+            /// [`IntegratorPlugin::deferred_controls`]; 0 for most integrators).
+            pub fn deferred_controls(&self) -> usize {
+                match self {
+                    $(Self::$variant(s) => s.deferred_controls(),)*
+                }
+            }
+
+            /// [`li_aov`](Self::li_aov) that also writes the sample's deferred controls.
+            #[inline]
+            pub fn li_deferred(
+                &self,
+                scene: &Scene,
+                ray: &Ray,
+                sampler: &mut PixelSampler,
+                aov: &mut [f64],
+                controls: &mut [f64],
+            ) -> Color {
+                match self {
+                    $(Self::$variant(s) => s.li_deferred(scene, ray, sampler, aov, controls),)*
+                }
+            }
+
+            /// The slopes of pixel `pixel`'s deferred controls, after its samples of a pass.
+            pub fn pixel_slopes(&self, pixel: u64, out: &mut [[f64; 3]]) {
+                match self {
+                    $(Self::$variant(s) => s.pixel_slopes(pixel, out),)*
                 }
             }
 
