@@ -739,9 +739,7 @@ mod tests {
         let g: f64 = rows.iter().map(|r| (r.0 - mx).powi(2)).sum();
         let gy: f64 = rows.iter().map(|r| (r.0 - mx) * (r.1 - my)).sum();
         let (lambda, prior) = (0.5, 0.3);
-        let (dev2, noise, signal) = eq
-            .ridge_scatter(lambda, &[[prior, prior, prior]])
-            .unwrap();
+        let (dev2, noise, signal) = eq.ridge_scatter(lambda, &[[prior, prior, prior]]).unwrap();
         let a = 1.0 / (g + lambda);
         let want_dev2 = [gy, 2.0 * gy, 0.0]
             .iter()

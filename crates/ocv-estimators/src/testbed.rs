@@ -243,7 +243,10 @@ pub fn run_pooled(
     let n = estimators.len();
     let mut stats = vec![Stats::default(); n];
     let mut out = vec![[0.0; 3]; n];
-    let deferred: Vec<bool> = estimators.iter().map(|e| e.kind().info().deferred).collect();
+    let deferred: Vec<bool> = estimators
+        .iter()
+        .map(|e| e.kind().info().deferred)
+        .collect();
     // Per deferred estimator, the pool's estimates so far: value and control deviations.
     let mut pending: Vec<Vec<(Rgb, Vec<f64>)>> = vec![Vec::new(); n];
     let flush = |estimators: &mut [Estimator],

@@ -28,7 +28,14 @@ fn carried_ocv_is_unbiased_at_every_n_and_pooled_ocv_nearly() -> Result<(), Esti
     let pool = EstimatorKind::OcvPooled(Default::default());
     let shrink = EstimatorKind::OcvShrunk(Default::default());
     let pixel = EstimatorKind::OcvPixel(Default::default());
-    let kinds = [EstimatorKind::Balance, EstimatorKind::OCV, carry, pool, shrink, pixel];
+    let kinds = [
+        EstimatorKind::Balance,
+        EstimatorKind::OCV,
+        carry,
+        pool,
+        shrink,
+        pixel,
+    ];
     let mut failures = Vec::new();
     let (mut ocv_biased, mut pool_less_biased, mut cases) = (0, 0, 0);
     let (mut shrink_less_biased, mut pixel_less_biased) = (0, 0);

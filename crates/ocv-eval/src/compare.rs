@@ -6,8 +6,14 @@
 //!
 //! Every method renders its equal-samples spp in at most SPP passes, the parts of one
 //! stratified set, so methods at the same settings see common random numbers and those
-//! passes are exactly one render; every further (equal-time) pass is a complete
-//! stratified set of its own ([`pass_layout`]), so no budget leaves a set cut short. The passes of the methods are interleaved so that a noisy
+//! passes are exactly one render. At equal time a method then renders one more complete
+//! stratified set, sized from its measured time per camera sample to fill the budget
+//! ([`plan_set`]); without an equal-samples render, [`PROBE_PASSES`] small complete sets
+//! time it first. Every render is therefore a union of complete sets: a render that ends
+//! part-way through a stratified set is noisier than one that ends on a complete set, and
+//! splitting a budget into many small sets throws stratification away (measured on
+//! checkers, 128×128: plain `direct` at 252 spp, one set: relMSE 7.3e-5; 63 sets of 4:
+//! 1.34e-4; `ocv-carry@spe=4` at 92 spp, one set: 2.8e-5; 92 sets of 1: 1.24e-4). The passes of the methods are interleaved so that a noisy
 //! machine slows all of them alike.
 
 use std::sync::atomic::AtomicBool;
@@ -147,11 +153,30 @@ pub struct Row {
     /// `1 / (E² · t)` with `E` the perceptual error.
     pub efficiency: f64,
     /// Perceptual error and relMSE over plain `direct`'s in the same mode (when the
-    /// comparison has it).
+    /// comparison has it). At equal time, normalised to `direct`'s time (relMSE × t/t₀,
+    /// perceptual error × √(t/t₀): the ratio at exactly equal time when error² falls as
+    /// 1/t), since planned sets end near the budget, not on it.
     pub vs_plain: Option<(f64, f64)>,
     /// The measured bias.
     pub bias: Bias,
 }
+
+/// Perceptual error and relMSE of `o` over those of the plain method's `p`; at equal time
+/// normalised to `p`'s time (see [`Row::vs_plain`]).
+pub fn vs_plain(o: &Outcome, p: &Outcome, equal_time: bool) -> (f64, f64) {
+    let t = if equal_time && o.acc.seconds > 0.0 && p.acc.seconds > 0.0 {
+        o.acc.seconds / p.acc.seconds
+    } else {
+        1.0
+    };
+    (
+        o.errors.perceptual / p.errors.perceptual * t.sqrt(),
+        o.errors.rel_mse / p.errors.rel_mse * t,
+    )
+}
+
+/// [`Row::mode`] at equal time.
+pub const EQUAL_TIME: &str = "equal time";
 
 /// Efficiency `1 / (E² t)`.
 pub fn efficiency(e: f64, t: f64) -> f64 {
@@ -175,12 +200,7 @@ impl SceneComparison {
             seconds: o.acc.seconds,
             errors: o.errors,
             efficiency: efficiency(o.errors.perceptual, o.acc.seconds),
-            vs_plain: p.map(|p| {
-                (
-                    o.errors.perceptual / p.errors.perceptual,
-                    o.errors.rel_mse / p.errors.rel_mse,
-                )
-            }),
+            vs_plain: p.map(|p| vs_plain(o, p, mode == EQUAL_TIME)),
             bias: o.bias.clone(),
         };
         let mut rows = Vec::new();
@@ -196,7 +216,7 @@ impl SceneComparison {
         }
         for m in &self.methods {
             if let Some(o) = &m.time {
-                rows.push(row(m, "equal time", o, plain.and_then(|p| p.time.as_ref())));
+                rows.push(row(m, EQUAL_TIME, o, plain.and_then(|p| p.time.as_ref())));
             }
         }
         rows
@@ -223,12 +243,12 @@ struct Run {
     integrator: Integrator,
     /// Camera samples per pixel of each pass.
     pass_spp: u32,
-    /// Passes per random stream (their samples form one stratified set); also the
-    /// passes at equal samples.
+    /// Passes at equal samples (the parts of one stratified set).
     set: u32,
+    /// The passes still to render, in order.
+    queue: std::collections::VecDeque<Pass>,
     acc: Accum,
     curve: Vec<CurvePoint>,
-    last_pass: f64,
 }
 
 impl Run {
@@ -258,9 +278,9 @@ impl Run {
             integrator,
             pass_spp,
             set,
+            queue: Default::default(),
             acc: Accum::new(w, h),
             curve: Vec::new(),
-            last_pass: 0.0,
         })
     }
 
@@ -282,32 +302,37 @@ fn pass_plan(spp: u32, passes: u32) -> (u32, u32) {
     (d, spp / d)
 }
 
-/// The samples of pass `k` of a method whose equal-samples render is `set` passes of
-/// `pass_spp` camera samples. At equal samples, passes `0..set` are the parts of one
-/// stratified set of `set · pass_spp` samples (stream 0): together exactly one render.
-/// Every other pass (the equal-time ones) is a complete stratified set of its own
-/// (stream `k + 1`), so a budget that stops a method after any pass never leaves a set
-/// cut short: a render ending part-way through a stratified set is noisier than one
-/// ending on a complete set, by luck of where the budget fell (measured on checkers:
-/// the OCV / plain `direct` error ratio moved from 0.99 to 1.60 between runs).
-fn pass_layout(k: u32, set: u32, pass_spp: u32, equal_samples: bool) -> Pass {
-    if equal_samples && k < set {
-        Pass {
-            first: k * pass_spp,
-            spp: pass_spp,
-            count: set * pass_spp,
-            stream: 0,
-            aov: false,
-        }
-    } else {
-        Pass {
-            first: 0,
-            spp: pass_spp,
-            count: pass_spp,
-            stream: u64::from(k) + 1,
-            aov: false,
-        }
+/// Small complete sets a method renders to time itself when equal time has no
+/// equal-samples render to plan from (kept: they are part of its render).
+pub const PROBE_PASSES: u32 = 2;
+
+/// Random stream of a method's equal-samples set; its probe sets take the next
+/// [`PROBE_PASSES`], its equal-time set [`TIME_STREAM`].
+const SAMPLES_STREAM: u64 = 0;
+/// Random stream of a method's equal-time set.
+const TIME_STREAM: u64 = 1 + PROBE_PASSES as u64;
+
+/// The `parts` passes of `part_spp` camera samples that make one stratified set of
+/// `parts · part_spp` samples of `stream`: together exactly one render of that set.
+fn set_passes(parts: u32, part_spp: u32, stream: u64) -> impl Iterator<Item = Pass> {
+    (0..parts).map(move |k| Pass {
+        first: k * part_spp,
+        spp: part_spp,
+        count: parts * part_spp,
+        stream,
+        aov: false,
+    })
+}
+
+/// Passes of `pass_spp` camera samples that fill `remaining` seconds at `seconds_per_spp`:
+/// the parts of one complete set whose size is the nearest multiple of `pass_spp` (none
+/// when that is 0).
+fn plan_set(remaining: f64, seconds_per_spp: f64, pass_spp: u32) -> u32 {
+    if !(remaining > 0.0 && seconds_per_spp > 0.0) {
+        return 0;
     }
+    let parts = (remaining / seconds_per_spp / f64::from(pass_spp.max(1))).round();
+    parts.clamp(0.0, f64::from(u32::MAX / pass_spp.max(1))) as u32
 }
 
 fn pass(
@@ -317,8 +342,9 @@ fn pass(
     spec: &CompareSpec,
     cancel: &AtomicBool,
 ) -> Result<(), String> {
-    let before = run.acc.seconds;
-    let pass = pass_layout(run.acc.passes, run.set, run.pass_spp, spec.equal_samples);
+    let Some(pass) = run.queue.pop_front() else {
+        return Ok(());
+    };
     if !run.acc.render_pass(
         scene,
         &run.integrator,
@@ -329,7 +355,6 @@ fn pass(
     )? {
         return Err("interrupted".into());
     }
-    run.last_pass = run.acc.seconds - before;
     let e = errors(&run.acc.image(), reference, spec.scale)?;
     run.curve.push(CurvePoint {
         spp: run.acc.spp,
@@ -452,7 +477,6 @@ pub fn compare(
         .iter()
         .map(|m| Run::new(scene, m, spec, spe, (w, h)))
         .collect::<Result<_, String>>()?;
-    let n = runs.len();
     let mut methods: Vec<MethodResult> = runs
         .iter()
         .map(|r| MethodResult {
@@ -466,30 +490,20 @@ pub fn compare(
         })
         .collect();
     if spec.equal_samples {
-        // Equal samples, methods interleaved pass by pass, in alternating order (so no
-        // method always runs first in a round).
-        let total: u32 = runs.iter().map(|r| r.set).sum();
-        let rounds = runs.iter().map(|r| r.set).max().unwrap_or(0);
-        let mut done = 0u32;
-        for p in 0..rounds {
-            for i in round_order(n, p) {
-                let run = &mut runs[i];
-                if run.acc.passes >= run.set {
-                    continue;
-                }
-                progress(
-                    &format!(
-                        "{name}: {} pass {}/{} (equal samples)",
-                        run.label(),
-                        p + 1,
-                        run.set
-                    ),
-                    f64::from(done) / f64::from(total.max(1)),
-                );
-                pass(scene, run, &reference, spec, cancel)?;
-                done += 1;
-            }
+        for run in &mut runs {
+            run.queue
+                .extend(set_passes(run.set, run.pass_spp, SAMPLES_STREAM));
         }
+        render_queues(
+            scene,
+            &mut runs,
+            &reference,
+            spec,
+            0,
+            &|run, k, of| format!("{name}: {} pass {k}/{of} (equal samples)", run.label()),
+            progress,
+            cancel,
+        )?;
         for (m, r) in methods.iter_mut().zip(&runs) {
             m.samples = Some(outcome(r, &reference));
         }
@@ -525,8 +539,50 @@ pub fn compare(
     Ok(c)
 }
 
-/// After the equal-samples passes: every method takes further passes while that brings
-/// its render time closer to `budget` seconds.
+/// Renders every run's queued passes, interleaved round by round in alternating order
+/// (so no method always runs first in a round and a noisy machine slows all alike).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the state of one comparison, passed through"
+)]
+fn render_queues(
+    scene: &Scene,
+    runs: &mut [Run],
+    reference: &Reference,
+    spec: &CompareSpec,
+    first_round: u32,
+    label: &dyn Fn(&Run, usize, usize) -> String,
+    progress: CompareProgress<'_>,
+    cancel: &AtomicBool,
+) -> Result<(), String> {
+    let n = runs.len();
+    let total: usize = runs.iter().map(|r| r.queue.len()).sum();
+    let lengths: Vec<usize> = runs.iter().map(|r| r.queue.len()).collect();
+    let mut done = 0usize;
+    for round in 0u32.. {
+        if runs.iter().all(|r| r.queue.is_empty()) {
+            break;
+        }
+        for i in round_order(n, first_round + round) {
+            let run = &mut runs[i];
+            if run.queue.is_empty() {
+                continue;
+            }
+            let k = lengths[i] - run.queue.len() + 1;
+            progress(
+                &label(run, k, lengths[i]),
+                done as f64 / total.max(1) as f64,
+            );
+            pass(scene, run, reference, spec, cancel)?;
+            done += 1;
+        }
+    }
+    Ok(())
+}
+
+/// After the equal-samples passes (or, without them, [`PROBE_PASSES`] small complete sets
+/// that time each method): every method renders one more complete stratified set sized
+/// from its time per camera sample so far to end near `budget` seconds ([`plan_set`]).
 #[allow(
     clippy::too_many_arguments,
     reason = "the state of one comparison, passed through"
@@ -541,33 +597,49 @@ fn equal_time_passes(
     progress: CompareProgress<'_>,
     cancel: &AtomicBool,
 ) -> Result<(), String> {
-    let n = runs.len();
-    // Each method takes passes while that brings its time closer to the budget.
-    for round in 0..100_000u32 {
-        let mut any = false;
-        for i in round_order(n, spec.spp + round) {
-            let run = &mut runs[i];
-            let t = run.acc.seconds;
-            if t + 0.5 * run.last_pass < b {
-                progress(
-                    &format!(
-                        "{name}: {} pass {} (equal time, {:.1}s of {:.1}s)",
-                        run.label(),
-                        run.acc.passes + 1,
-                        t,
-                        b
-                    ),
-                    (t / b).min(1.0),
-                );
-                pass(scene, run, reference, spec, cancel)?;
-                any = true;
-            }
+    if runs.iter().any(|r| r.acc.spp == 0) {
+        for run in runs.iter_mut().filter(|r| r.acc.spp == 0) {
+            run.queue.extend((0..PROBE_PASSES).map(|k| Pass {
+                first: 0,
+                spp: run.pass_spp,
+                count: run.pass_spp,
+                stream: SAMPLES_STREAM + 1 + u64::from(k),
+                aov: false,
+            }));
         }
-        if !any || round == 99_999 {
-            break;
-        }
+        render_queues(
+            scene,
+            runs,
+            reference,
+            spec,
+            spec.spp,
+            &|run, k, of| format!("{name}: {} timing pass {k}/{of} (equal time)", run.label()),
+            progress,
+            cancel,
+        )?;
     }
-    Ok(())
+    for run in runs.iter_mut() {
+        let per_spp = run.acc.seconds / run.acc.spp.max(1) as f64;
+        let parts = plan_set(b - run.acc.seconds, per_spp, run.pass_spp);
+        run.queue
+            .extend(set_passes(parts, run.pass_spp, TIME_STREAM));
+    }
+    render_queues(
+        scene,
+        runs,
+        reference,
+        spec,
+        spec.spp + 1,
+        &|run, k, of| {
+            format!(
+                "{name}: {} pass {k}/{of} (equal time, {:.1}s of {b:.1}s)",
+                run.label(),
+                run.acc.seconds
+            )
+        },
+        progress,
+        cancel,
+    )
 }
 
 /// One warning per scene, for the error the reference's noise affects most (when it
@@ -620,39 +692,25 @@ mod tests {
         }
     }
 
-    /// Any prefix of a method's passes is a union of complete stratified sets, except
-    /// while the equal-samples set itself is being rendered; no two passes share samples.
+    /// A set's passes cover it exactly once; a planned set fills the time left to the
+    /// nearest whole pass.
     #[test]
-    fn equal_time_passes_are_complete_sets_of_their_own() {
-        for equal_samples in [true, false] {
-            let (set, pass_spp) = (4, 8);
-            let passes: Vec<Pass> = (0..12)
-                .map(|k| pass_layout(k, set, pass_spp, equal_samples))
-                .collect();
-            let mut used = std::collections::HashSet::new();
-            for p in &passes {
-                assert_eq!(p.spp, pass_spp);
-                assert!(p.first + p.spp <= p.count);
-                for i in p.first..p.first + p.spp {
-                    assert!(used.insert((p.stream, i)), "sample reused: {p:?}");
-                }
-            }
-            for end in 1..=passes.len() {
-                let mut covered: std::collections::HashMap<u64, (u32, u32)> =
-                    std::collections::HashMap::new();
-                for p in &passes[..end] {
-                    let e = covered.entry(p.stream).or_insert((0, p.count));
-                    e.0 += p.spp;
-                }
-                let partial = covered.values().filter(|(got, count)| got != count).count();
-                let in_first_set = equal_samples && end < set as usize;
-                assert_eq!(
-                    partial,
-                    usize::from(in_first_set),
-                    "after {end} passes (equal samples {equal_samples})"
-                );
+    fn sets_are_covered_exactly_and_planned_to_the_budget() {
+        let passes: Vec<Pass> = set_passes(5, 3, 7).collect();
+        let mut seen = vec![0; 15];
+        for p in &passes {
+            assert_eq!((p.count, p.stream, p.spp), (15, 7, 3));
+            for i in p.first..p.first + p.spp {
+                seen[i as usize] += 1;
             }
         }
+        assert!(seen.iter().all(|&c| c == 1), "{seen:?}");
+        // 10 s left at 0.1 s per camera sample, passes of 4: 100 samples = 25 passes.
+        assert_eq!(plan_set(10.0, 0.1, 4), 25);
+        assert_eq!(plan_set(10.0, 0.1, 3), 33);
+        assert_eq!(plan_set(0.1, 0.1, 4), 0);
+        assert_eq!(plan_set(-1.0, 0.1, 4), 0);
+        assert_eq!(plan_set(1.0, 0.0, 4), 0);
     }
 
     #[test]

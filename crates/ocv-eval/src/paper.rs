@@ -258,7 +258,8 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
         let time = crate::compare::paired_time_ratio(o, m).unwrap_or(f64::NAN);
         let vs_plain = match (&o.time, c.plain().and_then(|d| d.time.as_ref())) {
             (Some(eo), Some(ed)) => {
-                let r = eo.errors.perceptual / ed.errors.perceptual;
+                // Normalised to direct's time (the planned sets end near the budget).
+                let r = crate::compare::vs_plain(eo, ed, true).0;
                 format!(
                     "{r:.3} ({})",
                     if r < 1.0 { "OCV ahead" } else { "direct ahead" }
@@ -268,7 +269,7 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
         };
         let eq_time = match (&o.time, &m.time) {
             (Some(eo), Some(em)) => {
-                let r = eo.errors.perceptual / em.errors.perceptual;
+                let r = crate::compare::vs_plain(eo, em, true).0;
                 format!(
                     "{r:.3} ({})",
                     if r < 1.0 { "OCV ahead" } else { "MIS ahead" }

@@ -3,12 +3,18 @@
 //! reference; each configuration's error, efficiency `1/(E²·t)`, error ratio to plain
 //! `direct` and measured bias, and the best configuration per estimator.
 //!
-//! Configurations render in small passes (about [`PASS_SHADING_SAMPLES`] shading samples
-//! per pixel, at least one camera sample), so a budget is met to within one pass and the
-//! bias z-scores come from many independent passes; each pass is one complete stratified
-//! set of the scene's sampler ([`SET_PASSES`]), so no configuration is judged on a set
-//! its budget cut short (a partial set is unbiased but noisier than a complete one). A configuration the estimator refuses (e.g. cross-fitted OCV with fewer than 2
-//! samples per component) is listed with the reason.
+//! Every configuration first renders two small complete sets that time it
+//! ([`crate::compare::PROBE_PASSES`]), then one complete stratified set of the scene's
+//! sampler sized to end near the budget, in passes of about [`PASS_SHADING_SAMPLES`]
+//! shading samples per pixel (at least one camera sample) interleaved with the other
+//! configurations'. A render is so as stratified as one render of its samples would be:
+//! neither cut part-way through a set nor split into many small sets, both of which cost
+//! a configuration luck-dependent or systematic error (see [`crate::compare`]). Ratios
+//! to plain `direct` are normalised to its time. The bias z-scores come from the spread
+//! between the passes, which are parts of one set and so vary more than independent
+//! renders of their size would: z is conservative (a large |z| is a real bias). A
+//! configuration the estimator refuses (e.g. cross-fitted OCV with fewer than 2 samples
+//! per component) is listed with the reason.
 
 use std::fmt::Write as _;
 use std::sync::atomic::AtomicBool;
@@ -26,13 +32,6 @@ use crate::report::tables::{fmt_bias, fmt_sig};
 /// Shading samples per pixel of one pass (for configurations whose camera sample takes
 /// fewer; one camera sample otherwise).
 pub const PASS_SHADING_SAMPLES: u32 = 8;
-
-/// Passes per stratified set (per random stream): 1, every pass its own set. A render that
-/// ends part-way through a stratified set is worse than one that ends on a complete set
-/// (measured: `direct` on checkers, 2 complete 128-sample sets 0.137, plus half a third
-/// set 0.187), so with longer sets equal-time errors would depend on where each
-/// configuration's budget cut its last set.
-pub const SET_PASSES: u32 = 1;
 
 /// The default samples per estimate: 1, 2, 4, …, 64.
 pub const DEFAULT_SPES: [u32; 7] = [1, 2, 4, 8, 16, 32, 64];
@@ -125,10 +124,9 @@ pub fn sweep(
         base: spec.base.clone(),
         methods: ok,
         // One pass of a method: PASS_SHADING_SAMPLES / its shading samples per camera
-        // sample camera samples (at least 1); SET_PASSES passes make one stratified set
-        // (as one render of that many samples would be), then a new stream starts.
+        // sample camera samples (at least 1).
         spe: Some(PASS_SHADING_SAMPLES),
-        spp: SET_PASSES,
+        spp: 1,
         equal_samples: false,
         equal_time: true,
         budget_factor: 1.0,
@@ -197,7 +195,7 @@ impl Sweep {
     }
 
     /// The summary: the best configuration per estimator with its error ratios to plain
-    /// `direct` and its bias, then the refused configurations.
+    /// `direct` (normalised to its time) and its bias, then the refused configurations.
     pub fn summary_markdown(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(
@@ -208,8 +206,8 @@ impl Sweep {
         let plain = self.comparison.plain().and_then(|p| p.time.as_ref());
         let mut line = |label: &str, spe: String, m: &MethodResult| {
             let Some(o) = &m.time else { return };
-            let ratio =
-                |a: f64, b: Option<f64>| b.map_or_else(|| "—".into(), |b| format!("{:.3}", a / b));
+            let ratios = plain.map(|p| crate::compare::vs_plain(o, p, true));
+            let ratio = |r: Option<f64>| r.map_or_else(|| "—".into(), |r| format!("{r:.3}"));
             let _ = writeln!(
                 s,
                 "| {label} | {spe} | {} | {:.2} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
@@ -218,8 +216,8 @@ impl Sweep {
                 o.errors.perceptual,
                 fmt_sig(o.errors.rel_mse),
                 fmt_sig(efficiency(m)),
-                ratio(o.errors.perceptual, plain.map(|p| p.errors.perceptual)),
-                ratio(o.errors.rel_mse, plain.map(|p| p.errors.rel_mse)),
+                ratio(ratios.map(|r| r.0)),
+                ratio(ratios.map(|r| r.1)),
                 fmt_bias(&o.bias.image),
                 fmt_bias(&o.bias.worst_cell()),
                 o.bias.passes

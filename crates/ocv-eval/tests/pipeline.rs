@@ -230,14 +230,39 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     let rows = c.rows();
     assert_eq!(rows.len(), 8);
     assert!(rows[4..].iter().all(|r| r.mode == "equal time"));
-    // Every row carries its error ratio to plain direct in the same mode.
+    // Every row carries its error ratio to plain direct in the same mode; at equal time
+    // normalised to direct's time.
     for r in &rows {
-        let (e, _) = r.vs_plain.unwrap();
+        let (e, rel) = r.vs_plain.unwrap();
         let p = rows
             .iter()
             .find(|q| q.method == "direct" && q.mode == r.mode)
             .unwrap();
-        assert!((e - r.errors.perceptual / p.errors.perceptual).abs() < 1e-12);
+        let t = if r.mode == "equal time" {
+            r.seconds / p.seconds
+        } else {
+            1.0
+        };
+        assert!((e - r.errors.perceptual / p.errors.perceptual * t.sqrt()).abs() < 1e-12);
+        assert!((rel - r.errors.rel_mse / p.errors.rel_mse * t).abs() < 1e-12 * rel.abs().max(1.0));
+    }
+    // Equal time: the equal-samples set, then one more complete set planned to fill the
+    // budget (3× the first method's equal-samples time), so the time lands near it.
+    let budget = c.budget.unwrap();
+    for m in &c.methods {
+        let t = m.time.as_ref().unwrap();
+        println!(
+            "{}: {:.3} s of {budget:.3} s, {} spp",
+            m.label(),
+            t.acc.seconds,
+            t.acc.spp
+        );
+        assert!(
+            t.acc.seconds < 2.0 * budget,
+            "{}: {} s",
+            m.label(),
+            t.acc.seconds
+        );
     }
     // The scene still describes its own integrator (ocv): the comparison built its own.
     match Integrator::from_scene(&scene).unwrap() {

@@ -21,7 +21,14 @@ use ocv_render::render::render;
 
 /// Unbiased estimators: their images must match the closed forms within noise.
 /// (`light` here: light sampling alone, `mis` with `bsdf_weight` 0.)
-const UNBIASED: [&str; 6] = ["single", "light", "mis", "power", "ocv-unbiased", "ocv-carry"];
+const UNBIASED: [&str; 6] = [
+    "single",
+    "light",
+    "mis",
+    "power",
+    "ocv-unbiased",
+    "ocv-carry",
+];
 /// Correlated sampling with an exact control integral: consistent (its weight is fitted).
 const CS: &str = "cs";
 /// Consistent estimators (bias O(1/SPE)): their bias must fall with SPE.
@@ -411,7 +418,10 @@ fn pixel_pooled_ocv_applies_its_slopes_in_the_render_loop() {
         "SE of the mean: mis {:.3e}, ocv-carry {:.3e}, ocv-pixel {:.3e}; means {:.6} {:.6} {:.6} (expected {want:.6})",
         mis_se[0], carry_se[0], pixel_se[0], mis[0], carry[0], pixel[0]
     );
-    assert!(pixel != mis, "ocv-pixel rendered balance MIS: slopes not applied");
+    assert!(
+        pixel != mis,
+        "ocv-pixel rendered balance MIS: slopes not applied"
+    );
     assert!(
         pixel_se[0] < 0.8 * mis_se[0],
         "ocv-pixel {:.3e} vs mis {:.3e}",
