@@ -23,6 +23,7 @@ impl Accumulator for Balance {
         pooled: false,
         random_draws: true,
         deferred: false,
+        adapts: false,
         fit: None,
         kind: |_| EstimatorKind::Balance,
     };

@@ -36,6 +36,10 @@ pub struct EstimatorInfo {
     /// estimate's [`Estimator::controls`](crate::Estimator::controls) with the pool's final
     /// [`Estimator::pool_slopes`](crate::Estimator::pool_slopes).
     pub deferred: bool,
+    /// The renderer should adapt the mixture weights per pixel with an
+    /// [`AlphaLearner`](crate::adaptive::AlphaLearner) (`mis-adapt`, `ocv-adapt`): the
+    /// estimate itself is that of the estimator it wraps.
+    pub adapts: bool,
     /// The coefficients [`Estimator::fit`](crate::Estimator::fit) reports, if any.
     pub fit: Option<FitNames>,
     /// The kind, from the options every estimator may read.
@@ -134,6 +138,10 @@ pub enum EstimatorKind {
     OcvPooled(OcvOptions),
     /// OCV with its own slopes shrunk towards the carried ones ([`pooled`](crate::pooled)).
     OcvShrunk(OcvOptions),
+    /// Balance MIS with adaptive weights ([`adaptive`](crate::adaptive)).
+    BalanceAdaptive,
+    /// Carried-coefficient OCV with adaptive weights ([`adaptive`](crate::adaptive)).
+    OcvAdaptive(OcvOptions),
     /// OCV with slopes fitted on the whole pool, applied once it is complete
     /// ([`pooled`](crate::pooled)).
     OcvPixel(OcvOptions),

@@ -63,6 +63,7 @@ impl Accumulator for Correlated {
         pooled: false,
         random_draws: false,
         deferred: false,
+        adapts: false,
         fit: None,
         kind: |o| EstimatorKind::Correlated {
             technique: o.technique,

@@ -119,6 +119,7 @@ impl Accumulator for CrossFit {
         pooled: false,
         random_draws: false,
         deferred: false,
+        adapts: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: false,

@@ -98,6 +98,7 @@ impl Accumulator for Ocv {
         pooled: false,
         random_draws: true,
         deferred: false,
+        adapts: false,
         fit: Some(FitNames {
             prefix: "ocv",
             intercept: true,

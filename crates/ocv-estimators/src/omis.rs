@@ -55,6 +55,7 @@ impl Accumulator for OptimalMis {
         pooled: false,
         random_draws: false,
         deferred: false,
+        adapts: false,
         fit: Some(FitNames {
             prefix: "omis",
             intercept: false,

@@ -356,6 +356,7 @@ pooled_accumulator!(
         pooled: true,
         random_draws: true,
         deferred: false,
+        adapts: false,
         fit: FIT,
         kind: |o| EstimatorKind::OcvCarried(o.ocv),
     }
@@ -375,6 +376,7 @@ pooled_accumulator!(
         pooled: true,
         random_draws: true,
         deferred: false,
+        adapts: false,
         fit: FIT,
         kind: |o| EstimatorKind::OcvPooled(o.ocv),
     }
@@ -394,6 +396,7 @@ pooled_accumulator!(
         pooled: true,
         random_draws: true,
         deferred: false,
+        adapts: false,
         fit: FIT,
         kind: |o| EstimatorKind::OcvShrunk(o.ocv),
     }
@@ -413,6 +416,7 @@ pooled_accumulator!(
         pooled: true,
         random_draws: true,
         deferred: true,
+        adapts: false,
         fit: None,
         kind: |o| EstimatorKind::OcvPixel(o.ocv),
     }

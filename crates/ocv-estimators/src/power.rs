@@ -36,6 +36,7 @@ impl Accumulator for Power {
         pooled: false,
         random_draws: false,
         deferred: false,
+        adapts: false,
         fit: None,
         kind: |_| EstimatorKind::Power,
     };

@@ -3,6 +3,7 @@
 //! [`EstimatorKind`], and one line in the `registry!` list below; the per-sample dispatch,
 //! the name lookup and the list every tool shows ([`ESTIMATORS`]) follow from that line.
 
+use crate::adaptive::{AdaptiveBalance, AdaptiveCarried};
 use crate::balance::Balance;
 use crate::core::{Accumulator, EstimatorInfo, EstimatorKind, Fit};
 use crate::correlated::Correlated;
@@ -109,6 +110,8 @@ registry! {
     OcvPooled => PoolWithOwn,
     OcvShrunk => Shrunk,
     OcvPixel => PixelPooled,
+    BalanceAdaptive => AdaptiveBalance,
+    OcvAdaptive => AdaptiveCarried,
     OptimalMis => OptimalMis,
     Correlated => Correlated,
 }

@@ -34,6 +34,7 @@ impl Accumulator for SingleTechnique {
         pooled: false,
         random_draws: false,
         deferred: false,
+        adapts: false,
         fit: None,
         kind: |o| EstimatorKind::Single {
             technique: o.technique,
