@@ -21,13 +21,15 @@ use ocv_render::render::render;
 
 /// Unbiased estimators: their images must match the closed forms within noise.
 /// (`light` here: light sampling alone, `mis` with `bsdf_weight` 0.)
-const UNBIASED: [&str; 6] = [
+const UNBIASED: [&str; 8] = [
     "single",
     "light",
     "mis",
     "power",
     "ocv-unbiased",
     "ocv-carry",
+    "mis-adapt",
+    "ocv-adapt",
 ];
 /// Correlated sampling with an exact control integral: consistent (its weight is fitted).
 const CS: &str = "cs";
@@ -428,4 +430,78 @@ fn pixel_pooled_ocv_applies_its_slopes_in_the_render_loop() {
         pixel_se[0],
         mis_se[0]
     );
+}
+
+/// The estimators that carry state from one camera sample of a pixel to the next
+/// (pools, learned weights, deferred slopes) render the same bits on 1 and 3 threads.
+#[test]
+fn per_pixel_state_does_not_depend_on_the_thread_count() {
+    let rect = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+           <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
+           <shape type="sphere"><point name="center" x="-1" y="1" z="1.5"/><float name="radius" value="0.1"/>
+           <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>"#;
+    for e in ["ocv-carry", "ocv-pixel", "mis-adapt", "ocv-adapt"] {
+        let xml = plane_scene(rect, &dms(e, 8), 8).replace(r#"value="0.2""#, r#"value="40""#);
+        let scene = common::scene(&xml);
+        let image = |threads| {
+            render(
+                &scene,
+                &Integrator::from_scene(&scene).unwrap(),
+                threads,
+                0,
+                &|_, _| {},
+            )
+            .unwrap()
+            .0
+        };
+        let (a, b) = (image(1), image(3));
+        assert!(
+            a.data
+                .iter()
+                .zip(&b.data)
+                .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits)),
+            "{e}: the image depends on the thread count"
+        );
+    }
+}
+
+/// Adaptive weights learn where the light comes from: with a light below the plane and a
+/// boxed-in light (both contributing nothing), `mis-adapt` moves weight off them (the
+/// `alpha_*` AOVs), down towards the defensive floor, and its pixels are less noisy than
+/// balance MIS's with the fixed weights.
+#[test]
+fn adaptive_weights_move_off_lights_that_contribute_nothing() {
+    use ocv_render::render::render_with_variance;
+    let lights = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+               <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
+        <shape type="disk"><transform name="to_world"><scale value="0.5"/><translate z="-1"/></transform>
+            <emitter type="area"><rgb name="radiance" value="5"/></emitter></shape>
+        <shape type="sphere"><point name="center" x="-2" y="1" z="1"/><float name="radius" value="0.1"/>
+            <emitter type="area"><rgb name="radiance" value="50"/></emitter></shape>
+        <shape type="cube"><transform name="to_world"><scale value="0.3"/><translate x="-2" y="1" z="1"/></transform></shape>"#;
+    let run = |e: &str| {
+        let scene = common::scene(&plane_scene(lights, &dms(e, 16), 32));
+        let integrator = Integrator::from_scene(&scene).unwrap();
+        let r = render_with_variance(&scene, &integrator, 2, 0, &|_, _| {}).unwrap();
+        (stats(&r.image), r.aovs)
+    };
+    let ((mis, mis_se), _) = run("mis");
+    let ((ad, ad_se), aovs) = run("mis-adapt");
+    let names: Vec<&str> = aovs.iter().map(|(n, _)| n.as_str()).collect();
+    let alphas: Vec<f64> = aovs
+        .iter()
+        .map(|(_, v)| v.iter().sum::<f64>() / v.len() as f64)
+        .collect();
+    println!(
+        "AOVs {names:?}, mean learned α {alphas:?}; SE mis {:.3e} mis-adapt {:.3e}; means {:.6} {:.6}",
+        mis_se[0], ad_se[0], mis[0], ad[0]
+    );
+    assert_eq!(
+        names,
+        ["alpha_bsdf", "alpha_light0", "alpha_light1", "alpha_light2"]
+    );
+    // The plan's weights: BSDF 0.5, each light 1/6; the two dark lights lose weight.
+    let dark = alphas[1..].iter().filter(|a| **a < 0.12).count();
+    assert!(dark >= 2, "{alphas:?}");
+    assert!(ad_se[0] < 0.9 * mis_se[0], "{} vs {}", ad_se[0], mis_se[0]);
 }

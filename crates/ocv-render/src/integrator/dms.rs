@@ -51,6 +51,7 @@
 
 use std::cell::RefCell;
 
+use ocv_estimators::adaptive::AlphaLearner;
 use ocv_estimators::{
     Draws, Estimator, EstimatorInfo, EstimatorKind, EstimatorOptions, MixtureLayout, OcvOptions,
     Pool, Sample,
@@ -105,7 +106,9 @@ pub struct Plan {
     /// Unique per prepared plan: the per-thread estimator is rebuilt when it changes (a
     /// plan re-prepared in place, e.g. with another estimator, may keep its address).
     pub id: u64,
-    /// One pool per pixel for the pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`).
+    /// Per pixel, the pool of the pooled estimators (`ocv-carry`, `ocv-pool`,
+    /// `ocv-shrink`, `ocv-pixel`) and the weight learner of the adaptive ones
+    /// (`mis-adapt`, `ocv-adapt`).
     pub pools: Option<PixelPools>,
 }
 
@@ -115,14 +118,28 @@ pub struct Plan {
 /// thread rendering that pixel, in sample order, so images do not depend on the thread
 /// count.
 #[derive(Clone)]
-pub struct PixelPools(std::sync::Arc<Vec<std::sync::Mutex<Pool>>>);
+pub struct PixelPools(std::sync::Arc<Vec<std::sync::Mutex<PixelState>>>);
+
+/// What one pixel carries from one camera sample to the next.
+#[derive(Debug, Clone, Default)]
+pub struct PixelState {
+    /// The pooled estimators' regression.
+    pub pool: Pool,
+    /// The adaptive estimators' weights.
+    pub alpha: Option<AlphaLearner>,
+}
 
 impl PixelPools {
-    /// Empty pools for `pixels` pixels.
-    pub fn new(pixels: usize) -> Self {
+    /// Empty pools for `pixels` pixels; with `base` weights, a weight learner each.
+    pub fn new(pixels: usize, base: Option<&[f64]>) -> Self {
         Self(std::sync::Arc::new(
             (0..pixels)
-                .map(|_| std::sync::Mutex::new(Pool::default()))
+                .map(|_| {
+                    std::sync::Mutex::new(PixelState {
+                        pool: Pool::default(),
+                        alpha: base.map(AlphaLearner::new),
+                    })
+                })
                 .collect(),
         ))
     }
@@ -225,10 +242,11 @@ impl IntegratorPlugin for DmsSettings {
 
     fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
         self.prepare_for(&scene.geometry, &scene.emitters)?;
-        if self.estimator.pooled {
+        if self.estimator.pooled || self.estimator.adapts {
             if let Some(plan) = &mut self.plan {
                 let pixels = scene.film.width as usize * scene.film.height as usize;
-                plan.pools = Some(PixelPools::new(pixels));
+                let base = self.estimator.adapts.then(|| plan.layout.alphas().to_vec());
+                plan.pools = Some(PixelPools::new(pixels, base.as_deref()));
             }
         }
         Ok(())
@@ -269,13 +287,13 @@ impl IntegratorPlugin for DmsSettings {
         let Some(pool) = plan.pools.as_ref().and_then(|p| p.0.get(pixel as usize)) else {
             return;
         };
-        with_estimator(plan, |est| {
-            let mut pool = pool.lock().unwrap_or_else(|e| e.into_inner());
-            est.swap_pool(&mut pool);
+        with_estimator(plan, None, |est| {
+            let mut state = pool.lock().unwrap_or_else(|e| e.into_inner());
+            est.swap_pool(&mut state.pool);
             for (o, b) in out.iter_mut().zip(est.pool_slopes()) {
                 *o = *b;
             }
-            est.swap_pool(&mut pool);
+            est.swap_pool(&mut state.pool);
         });
     }
 }
@@ -369,8 +387,14 @@ impl DmsSettings {
 /// Most components a plan can have (the densities of one sample live on the stack).
 pub const MAX_COMPONENTS: usize = 64;
 
+/// Most layouts a thread keeps an estimator for (adaptive weights change the layout from
+/// one estimate to the next).
+const LAYOUT_CACHE: usize = 64;
+
 thread_local! {
-    static ESTIMATOR: RefCell<Option<(u64, Estimator)>> = const { RefCell::new(None) };
+    /// This thread's estimators for one plan: the plan's layout first, then the layouts
+    /// adaptive weights asked for.
+    static ESTIMATOR: RefCell<Option<(u64, Vec<Estimator>)>> = const { RefCell::new(None) };
 }
 
 /// Radiance arriving at `p` along the direction `d` (first hit: an emitter seen from its
@@ -403,8 +427,11 @@ impl DmsSettings {
                 format!("light{}", j - 1)
             }
         };
+        let alphas = (0..plan.layout.components())
+            .filter(|_| self.estimator.adapts)
+            .map(|j| format!("alpha_{}", name(j)));
         let Some(fit) = self.estimator.fit else {
-            return Vec::new();
+            return alphas.collect();
         };
         let active: Vec<usize> = plan.layout.active().collect();
         let coefficients = if fit.last {
@@ -422,6 +449,7 @@ impl DmsSettings {
                     .iter()
                     .map(|&j| format!("{}_{}_{}", fit.prefix, fit.symbol, name(j))),
             )
+            .chain(alphas)
             .collect()
     }
 }
@@ -443,18 +471,37 @@ fn write_fit(est: &Estimator, aov: &mut [f64]) {
     }
 }
 
-/// Runs `f` with this thread's estimator for `plan` (built on first use, rebuilt when
-/// the plan changes); `None` when the plan's estimator cannot be built.
-fn with_estimator<R>(plan: &Plan, f: impl FnOnce(&mut Estimator) -> R) -> Option<R> {
+/// Runs `f` with this thread's estimator for `plan` and `layout` (the plan's when
+/// `None`; built on first use, rebuilt when the plan changes); `None` when it cannot be
+/// built.
+fn with_estimator<R>(
+    plan: &Plan,
+    layout: Option<&MixtureLayout>,
+    f: impl FnOnce(&mut Estimator) -> R,
+) -> Option<R> {
     ESTIMATOR.with(|cell| {
         let mut cell = cell.borrow_mut();
         if cell.as_ref().is_none_or(|(k, _)| *k != plan.id) {
             *cell = Estimator::new(plan.kind, &plan.layout)
                 .ok()
-                .map(|e| (plan.id, e));
+                .map(|e| (plan.id, vec![e]));
         }
-        let (_, est) = cell.as_mut()?;
-        Some(f(est))
+        let (_, cache) = cell.as_mut()?;
+        let layout = layout.unwrap_or(&plan.layout);
+        let i = match cache
+            .iter()
+            .position(|e| e.layout().counts() == layout.counts())
+        {
+            Some(i) => i,
+            None => {
+                if cache.len() >= LAYOUT_CACHE {
+                    cache.truncate(1);
+                }
+                cache.push(Estimator::new(plan.kind, layout).ok()?);
+                cache.len() - 1
+            }
+        };
+        Some(f(&mut cache[i]))
     })
 }
 
@@ -509,19 +556,31 @@ fn li_with(
     }
 
     let m = plan.layout.components();
-    let estimate = with_estimator(plan, |est| {
-        // Pooled estimators: this pixel's pool for this estimate (none prepared: an empty
-        // pool every time, so the result never depends on which thread ran before).
-        let pixel_pool = plan
-            .pools
-            .as_ref()
-            .and_then(|p| p.0.get(sampler.pixel() as usize));
-        let mut pool_guard = pixel_pool.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
-        match pool_guard.as_deref_mut() {
-            Some(pool) => est.swap_pool(pool),
+    // This pixel's state: the pooled estimators' pool, the adaptive ones' learner (none
+    // prepared: an empty pool every time and the plan's weights, so the result never
+    // depends on which thread ran before).
+    let pixel_state = plan
+        .pools
+        .as_ref()
+        .and_then(|p| p.0.get(sampler.pixel() as usize));
+    let mut state = pixel_state.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
+    // Adaptive weights: the layout the pixel's earlier samples ask for.
+    let adapted = state
+        .as_deref()
+        .and_then(|st| st.alpha.as_ref())
+        .and_then(|learner| {
+            let mut w = [0.0; MAX_COMPONENTS];
+            learner.weights(&mut w[..m]);
+            MixtureLayout::new(&w[..m], plan.layout.samples()).ok()
+        });
+    let layout = adapted.as_ref().unwrap_or(&plan.layout);
+    let estimate = with_estimator(plan, adapted.as_ref(), |est| {
+        match state.as_deref_mut() {
+            Some(st) => est.swap_pool(&mut st.pool),
             None if s.estimator.pooled => est.reset_pool(),
             None => {}
         }
+        let mut learner = state.as_deref_mut().and_then(|st| st.alpha.take());
         // Correlated sampling: the correlated function's integral at this shading point.
         let control = s.estimator.needs_control;
         let rho = if control {
@@ -535,9 +594,9 @@ fn li_with(
             );
         }
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        for i in 0..plan.layout.samples() {
+        for i in 0..layout.samples() {
             // A random layout picks the component with one more number.
-            let t = plan.layout.technique(i, || sampler.next_1d());
+            let t = layout.technique(i, || sampler.next_1d());
             // Always three numbers per sample: common random numbers across estimators.
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
@@ -554,6 +613,9 @@ fn li_with(
                 // A failed draw: a null sample of its technique.
                 pdfs[..m].fill(0.0);
                 est.add(&Sample::new([0.0; 3], t, &pdfs[..m]));
+                if let Some(l) = learner.as_mut() {
+                    l.add([0.0; 3], &pdfs[..m], layout.alphas());
+                }
                 continue;
             };
             let wi = si.frame.to_local(d);
@@ -573,6 +635,9 @@ fn li_with(
                 Color::ZERO
             };
             est.add(&Sample::new(f.to_array(), t, &pdfs[..m]).with_control(g.to_array()));
+            if let Some(l) = learner.as_mut() {
+                l.add(f.to_array(), &pdfs[..m], layout.alphas());
+            }
         }
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
         if value.is_some() {
@@ -580,11 +645,22 @@ fn li_with(
                 *o = *c;
             }
         }
-        if let Some(pool) = pool_guard.as_deref_mut() {
-            est.swap_pool(pool);
+        if let Some(st) = state.as_deref_mut() {
+            est.swap_pool(&mut st.pool);
+            if let Some(mut l) = learner {
+                l.end_estimate();
+                st.alpha = Some(l);
+            }
         }
         if !aov.is_empty() {
             write_fit(est, aov);
+            if s.estimator.adapts {
+                // The weights this estimate used, after the fitted coefficients.
+                let skip = aov.len().saturating_sub(m);
+                for (o, a) in aov[skip..].iter_mut().zip(layout.alphas()) {
+                    *o = *a;
+                }
+            }
         }
         value
     });
