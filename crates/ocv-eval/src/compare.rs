@@ -309,7 +309,7 @@ pub const PROBE_PASSES: u32 = 2;
 /// Random stream of a method's equal-samples set; its probe sets take the next
 /// [`PROBE_PASSES`], its equal-time set [`TIME_STREAM`].
 const SAMPLES_STREAM: u64 = 0;
-/// Random stream of a method's equal-time set.
+/// Random stream of a method's first equal-time set (the next ones follow).
 const TIME_STREAM: u64 = 1 + PROBE_PASSES as u64;
 
 /// The `parts` passes of `part_spp` camera samples that make one stratified set of
@@ -582,7 +582,9 @@ fn render_queues(
 
 /// After the equal-samples passes (or, without them, [`PROBE_PASSES`] small complete sets
 /// that time each method): every method renders one more complete stratified set sized
-/// from its time per camera sample so far to end near `budget` seconds ([`plan_set`]).
+/// from its time per camera sample so far to end near `budget` seconds ([`plan_set`]),
+/// and, while that fell short by a pass or more, up to [`TIME_SETS`] − 1 further sets for
+/// the time still left.
 #[allow(
     clippy::too_many_arguments,
     reason = "the state of one comparison, passed through"
@@ -618,29 +620,47 @@ fn equal_time_passes(
             cancel,
         )?;
     }
-    for run in runs.iter_mut() {
-        let per_spp = run.acc.seconds / run.acc.spp.max(1) as f64;
-        let parts = plan_set(b - run.acc.seconds, per_spp, run.pass_spp);
-        run.queue
-            .extend(set_passes(parts, run.pass_spp, TIME_STREAM));
+    // A planned set may end short of the budget (timing noise, per-pass overheads that
+    // small timing passes overstate): up to TIME_SETS sets, each planned for the time
+    // still left, each complete.
+    for set in 0..TIME_SETS {
+        let mut any = false;
+        for run in runs.iter_mut() {
+            let per_spp = run.acc.seconds / run.acc.spp.max(1) as f64;
+            let parts = plan_set(b - run.acc.seconds, per_spp, run.pass_spp);
+            any |= parts > 0;
+            run.queue.extend(set_passes(
+                parts,
+                run.pass_spp,
+                TIME_STREAM + u64::from(set),
+            ));
+        }
+        if !any {
+            break;
+        }
+        render_queues(
+            scene,
+            runs,
+            reference,
+            spec,
+            spec.spp + 1 + set,
+            &|run, k, of| {
+                format!(
+                    "{name}: {} pass {k}/{of} (equal time, {:.1}s of {b:.1}s)",
+                    run.label(),
+                    run.acc.seconds
+                )
+            },
+            progress,
+            cancel,
+        )?;
     }
-    render_queues(
-        scene,
-        runs,
-        reference,
-        spec,
-        spec.spp + 1,
-        &|run, k, of| {
-            format!(
-                "{name}: {} pass {k}/{of} (equal time, {:.1}s of {b:.1}s)",
-                run.label(),
-                run.acc.seconds
-            )
-        },
-        progress,
-        cancel,
-    )
+    Ok(())
 }
+
+/// Complete sets at most a method renders at equal time after its equal-samples or
+/// timing sets (each planned for the time still left).
+const TIME_SETS: u32 = 3;
 
 /// One warning per scene, for the error the reference's noise affects most (when it
 /// would raise the uncorrected error by more than 1%).

@@ -16,7 +16,8 @@ pub fn fmt_sig(v: f64) -> String {
     let a = v.abs();
     if a == 0.0 {
         "0".into()
-    } else if !(1e-3..1000.0).contains(&a) {
+    } else if !(0.1..1000.0).contains(&a) {
+        // Small values (relMSE is often 1e-5 … 1e-2) keep four significant digits.
         format!("{v:.3e}")
     } else if a >= 10.0 {
         format!("{v:.1}")

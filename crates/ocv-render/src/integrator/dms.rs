@@ -6,7 +6,7 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`, `omis`, `cs` | `ocv-carry` |
+//! | `estimator` | any name of the estimator registry (`ocv_estimators::ESTIMATORS`, listed by `ocv render --help`): `single`, `mis`, `power`, `ocv` (the paper's, fitted per estimate), `ocv-unbiased`, `ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`, `mis-adapt`, `ocv-adapt`, `omis`, `cs` | `ocv-carry` |
 //! | `spe` | integer: samples per estimate | 64 |
 //! | `bsdf_weight` | float: mixture weight α of the BSDF component (lights share the rest equally) | 0.5 |
 //! | `light_weights` | string `"w0, w1, ..."`: relative shares of the light components (after grouping; `ocv info` lists them) | equal |
@@ -33,7 +33,14 @@
 //!   [`IntegratorPlugin::li_deferred`]) until the pixel's samples of the pass are in, and
 //!   is then completed with the slopes of the pixel's whole pool
 //!   ([`IntegratorPlugin::pixel_slopes`]). Called alone, [`li`] gives its balance-MIS part.
-//! - Pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`) keep one pool per pixel for the whole
+//! - Adaptive estimators (`mis-adapt`, `ocv-adapt`; `EstimatorInfo::adapts`): every pixel
+//!   keeps an `ocv_estimators::adaptive::AlphaLearner` started at the weights above
+//!   (`bsdf_weight`, `light_weights`); before each estimate it gives the weights its
+//!   earlier samples ask for, which become the estimate's sample counts (one at least per
+//!   component, so they need SPE ≥ components). Each estimate stays exactly unbiased (its
+//!   counts depend on earlier samples only). With `--aov` the weights each estimate used
+//!   are written as `alpha_bsdf`, `alpha_light0`, … (the pixel's filter-weighted mean).
+//! - Pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`, `ocv-adapt`) keep one pool per pixel for the whole
 //!   life of the prepared integrator: the slopes a pixel's estimates fit carry from one
 //!   camera sample to the next and from one pass to the next.
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
