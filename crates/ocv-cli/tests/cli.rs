@@ -235,7 +235,7 @@ fn an_interrupted_render_keeps_what_it_has() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("long.exr");
     let scene = repo().join("scenes/crosscheck/materials.xml");
-    let child = Command::new(env!("CARGO_BIN_EXE_ocv"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ocv"))
         .args([
             "render",
             scene.to_str().unwrap(),
@@ -251,16 +251,42 @@ fn an_interrupted_render_keeps_what_it_has() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Interrupt once rendering has started (a fixed sleep raced the scene loading on a
+    // loaded machine): read stderr on a thread until the progress line appears.
+    let mut pipe = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let reader = std::thread::spawn(move || {
+        use std::io::Read;
+        let mut all = Vec::new();
+        let mut buf = [0u8; 4096];
+        while let Ok(n) = pipe.read(&mut buf) {
+            if n == 0 {
+                break;
+            }
+            all.extend_from_slice(&buf[..n]);
+            let _ = tx.send(String::from_utf8_lossy(&all).into_owned());
+        }
+        String::from_utf8_lossy(&all).into_owned()
+    });
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    loop {
+        let seen = rx
+            .recv_timeout(std::time::Duration::from_secs(1))
+            .unwrap_or_default();
+        if seen.contains("rendering") || std::time::Instant::now() > deadline {
+            break;
+        }
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
-    let result = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&result.stderr);
+    let status = child.wait().unwrap();
+    let stderr = reader.join().unwrap();
     assert!(
-        !result.status.success(),
+        !status.success(),
         "an interrupted render must not report success"
     );
     assert!(stderr.contains("interrupted after"), "{stderr}");
