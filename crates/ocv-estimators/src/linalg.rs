@@ -361,8 +361,8 @@ impl NormalEquations {
         }
         match intercept {
             Intercept::Free => {
-                self.centred_system(lambda, scratch, rhs, &mut out.reference);
-                out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
+                // The centred system with no prior: `solve_toward` with q = 0.
+                self.solve_toward(lambda, 0.0, &[], scratch, rhs, out);
                 out.intercept = self.residual_mean(&out.beta);
             }
             Intercept::Penalised => {

@@ -342,6 +342,23 @@ macro_rules! pooled_accumulator {
     };
 }
 
+/// What the pooled estimators' registry entries share (each sets its name, summary,
+/// bias and kind).
+const POOLED: EstimatorInfo = EstimatorInfo {
+    name: "",
+    summary: "",
+    unbiased: false,
+    min_per_component: 1,
+    draws: Draws::Mixture,
+    needs_control: false,
+    pooled: true,
+    random_draws: true,
+    deferred: false,
+    adapts: false,
+    fit: FIT,
+    kind: |o| EstimatorKind::OcvCarried(o.ocv),
+};
+
 pooled_accumulator!(
     Carried,
     OcvCarried,
@@ -350,15 +367,8 @@ pooled_accumulator!(
         name: "ocv-carry",
         summary: "OCV with slopes carried from earlier estimates of the pixel (unbiased, any SPE)",
         unbiased: true,
-        min_per_component: 1,
-        draws: Draws::Mixture,
-        needs_control: false,
-        pooled: true,
-        random_draws: true,
-        deferred: false,
-        adapts: false,
-        fit: FIT,
         kind: |o| EstimatorKind::OcvCarried(o.ocv),
+        ..POOLED
     }
 );
 
@@ -370,15 +380,8 @@ pooled_accumulator!(
         name: "ocv-pool",
         summary: "OCV with slopes pooled over the pixel's estimates, its own included (biased, falling with the pool)",
         unbiased: false,
-        min_per_component: 1,
-        draws: Draws::Mixture,
-        needs_control: false,
-        pooled: true,
-        random_draws: true,
-        deferred: false,
-        adapts: false,
-        fit: FIT,
         kind: |o| EstimatorKind::OcvPooled(o.ocv),
+        ..POOLED
     }
 );
 
@@ -390,15 +393,8 @@ pooled_accumulator!(
         name: "ocv-shrink",
         summary: "OCV with its own slopes shrunk towards the pixel's carried ones, data-chosen weight (biased, less than ocv)",
         unbiased: false,
-        min_per_component: 1,
-        draws: Draws::Mixture,
-        needs_control: false,
-        pooled: true,
-        random_draws: true,
-        deferred: false,
-        adapts: false,
-        fit: FIT,
         kind: |o| EstimatorKind::OcvShrunk(o.ocv),
+        ..POOLED
     }
 );
 
@@ -410,14 +406,9 @@ pooled_accumulator!(
         name: "ocv-pixel",
         summary: "OCV with one slope vector per pixel, fitted on all its samples and applied to every estimate afterwards (two-pass; biased, O(1/samples per pixel))",
         unbiased: false,
-        min_per_component: 1,
-        draws: Draws::Mixture,
-        needs_control: false,
-        pooled: true,
-        random_draws: true,
         deferred: true,
-        adapts: false,
         fit: None,
         kind: |o| EstimatorKind::OcvPixel(o.ocv),
+        ..POOLED
     }
 );
