@@ -24,7 +24,7 @@ use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
 use crate::bias::Bias;
-use crate::method::{shading_samples, Method};
+use crate::method::Method;
 use crate::metrics::{errors, Errors, Reference};
 
 /// What to compare.
@@ -260,7 +260,7 @@ impl Run {
         (w, h): (usize, usize),
     ) -> Result<Self, String> {
         let integrator = method.build(scene, &spec.base, spe)?;
-        let shading = shading_samples(&integrator);
+        let shading = integrator.shading_samples();
         let spe_of = match &integrator {
             Integrator::Dms(s) => Some(s.spe),
             _ => None,

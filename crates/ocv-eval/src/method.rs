@@ -202,16 +202,6 @@ fn node_with(scene: &Scene, kind: &str, params: &[(String, String)], hide_emitte
     node
 }
 
-/// Shading samples per camera sample of `integrator`: the SPE of `dms`, emitter plus BSDF
-/// samples of `direct` (at least 1).
-pub fn shading_samples(integrator: &Integrator) -> u32 {
-    match integrator {
-        Integrator::Dms(s) => s.spe,
-        Integrator::Direct(d) => d.emitter_samples + d.bsdf_samples,
-    }
-    .max(1)
-}
-
 /// Builds every method's integrator for `scene` once, so a bad setting is reported
 /// before any rendering.
 pub fn check_all(

@@ -62,11 +62,29 @@ fn stats(images: &[Image]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     (mean, var)
 }
 
-/// Our integrator for a comparison: Mitsuba's `direct`, or `dms` with an estimator.
+/// Our integrator for a comparison: Mitsuba's `direct` or `path` (with `max_depth`), or
+/// `dms` with an estimator (direct lighting, or at every path vertex: `DmsPath`).
 #[derive(Clone, Copy)]
 enum Ours {
     Direct,
     Dms(&'static str, u32),
+    Path(i32),
+    DmsPath(&'static str, u32, i32),
+}
+
+impl Ours {
+    /// Mitsuba's integrator for the comparison and its parameters.
+    fn peer(self) -> (&'static str, Vec<String>) {
+        match self {
+            Self::Direct => ("direct", Vec::new()),
+            Self::Dms(..) => ("direct", vec!["hide_emitters=true".into()]),
+            Self::Path(d) => ("path", vec![format!("max_depth={d}")]),
+            Self::DmsPath(_, _, d) => (
+                "path",
+                vec![format!("max_depth={d}"), "hide_emitters=true".into()],
+            ),
+        }
+    }
 }
 
 fn compare(
@@ -79,21 +97,20 @@ fn compare(
 ) -> Result<(), String> {
     let seeds: Vec<String> = (0..K).map(|k| k.to_string()).collect();
     let out = tmp.join(format!("{label}.exr"));
-    let status = Command::new(py)
-        .arg(repo().join("tools/mitsuba_render.py"))
-        .arg(scene)
-        // Comparisons of `dms` hide directly seen emitters on both sides: their pixel
-        // coverage noise would drown the lighting estimates being compared.
-        .args(if matches!(ours_as, Ours::Dms(..)) {
-            &["--param", "hide_emitters=true"][..]
-        } else {
-            &[][..]
-        })
+    let (peer, peer_params) = ours_as.peer();
+    let mut cmd = Command::new(py);
+    cmd.arg(repo().join("tools/mitsuba_render.py")).arg(scene);
+    // Comparisons of `dms` hide directly seen emitters on both sides: their pixel
+    // coverage noise would drown the lighting estimates being compared.
+    for p in &peer_params {
+        cmd.args(["--param", p]);
+    }
+    let status = cmd
         .args([
             "-o",
             out.to_str().unwrap_or("out.exr"),
             "--integrator",
-            "direct",
+            peer,
             "--spp",
             &spp.to_string(),
             "--width",
@@ -115,20 +132,29 @@ fn compare(
         .map(|k| Image::read_exr(&tmp.join(format!("{label}_{k}.exr"))))
         .collect::<Result<_, _>>()?;
 
+    let dms = |estimator: &str, spe: u32, depth: Option<i32>| {
+        let mut p = vec![
+            ("estimator".to_string(), estimator.to_string()),
+            ("spe".into(), spe.to_string()),
+            ("hide_emitters".into(), "true".into()),
+        ];
+        if let Some(d) = depth {
+            p.push(("max_depth".into(), d.to_string()));
+        }
+        // Similar work per pixel: one estimate of SPE samples per camera sample.
+        ((2 * spp / spe).max(4), ("dms".to_string(), p))
+    };
     let (ours_spp, integrator) = match ours_as {
         Ours::Direct => (spp, ("direct".to_string(), Vec::new())),
-        // Similar work per pixel: one estimate of SPE samples per camera sample.
-        Ours::Dms(estimator, spe) => (
-            (2 * spp / spe).max(4),
+        Ours::Dms(estimator, spe) => dms(estimator, spe, None),
+        Ours::Path(d) => (
+            spp,
             (
-                "dms".to_string(),
-                vec![
-                    ("estimator".into(), estimator.to_string()),
-                    ("spe".into(), spe.to_string()),
-                    ("hide_emitters".into(), "true".into()),
-                ],
+                "path".to_string(),
+                vec![("max_depth".into(), d.to_string())],
             ),
         ),
+        Ours::DmsPath(estimator, spe, d) => dms(estimator, spe, Some(d)),
     };
     let opts = LoadOptions {
         integrator: Some(integrator),
@@ -263,6 +289,58 @@ fn agrees_with_mitsuba_direct() {
     let failures: Vec<String> = scenes
         .iter()
         .filter_map(|(label, path, spp)| compare(label, path, *spp, Ours::Direct, &py, &tmp).err())
+        .collect();
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `path` (and `dms` at every vertex) against Mitsuba's `path`: the shared Cornell box
+/// and the cross-check scenes with glossy, Dirac and thin-glass surfaces.
+#[test]
+fn agrees_with_mitsuba_path() {
+    let Some(py) = python() else {
+        assert!(
+            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
+            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
+        );
+        println!("skipped: no Mitsuba 3 Python");
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-path-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let glass = repo().join("scenes/crosscheck/glass.xml");
+    let materials = repo().join("scenes/crosscheck/materials.xml");
+    let mut cases: Vec<(String, PathBuf, u32, Ours)> = vec![
+        ("glass-path".into(), glass.clone(), 64, Ours::Path(-1)),
+        (
+            "materials-path".into(),
+            materials.clone(),
+            128,
+            Ours::Path(-1),
+        ),
+        ("materials-path3".into(), materials, 128, Ours::Path(3)),
+        (
+            "glass-dmspath".into(),
+            glass,
+            64,
+            Ours::DmsPath("ocv-carry", 8, -1),
+        ),
+    ];
+    let cbox = repo().join("../shared/data/scenes/cornell-box/scene.xml");
+    if cbox.exists() {
+        cases.push(("cbox-path".into(), cbox.clone(), 128, Ours::Path(-1)));
+        cases.push((
+            "cbox-dmspath".into(),
+            cbox,
+            128,
+            Ours::DmsPath("ocv-carry", 8, -1),
+        ));
+    } else {
+        println!("note: ../shared/data is absent; the Cornell box is not compared");
+    }
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
         .collect();
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));

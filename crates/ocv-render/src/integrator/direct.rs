@@ -5,7 +5,7 @@
 //! | `emitter_samples` | integer | 1 (or `shading_samples`) |
 //! | `bsdf_samples` | integer | 1 (or `shading_samples`) |
 //! | `shading_samples` | integer | sets both |
-//! | `hide_emitters` | boolean | false |
+//! | `hide_emitters` | boolean: camera rays pass through area emitters and see no environment (Mitsuba ≥ 3.6) | false |
 //!
 //! At the first hit: `emitter_samples` emitter samples (one emitter chosen uniformly per
 //! sample, visibility tested) and `bsdf_samples` BSDF samples, combined with the power
@@ -16,6 +16,7 @@
 //! <integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>
 //! ```
 
+use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace};
 use super::IntegratorPlugin;
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
@@ -35,6 +36,10 @@ pub struct DirectSettings {
 
 impl IntegratorPlugin for DirectSettings {
     const NAME: &'static str = "direct";
+
+    fn shading_samples(&self) -> u32 {
+        self.emitter_samples + self.bsdf_samples
+    }
 
     fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
         let shading = p.int("shading_samples", 1, 0, 1 << 16)? as u32;
@@ -61,15 +66,6 @@ impl Default for DirectSettings {
     }
 }
 
-fn power_heuristic(a: f64, b: f64) -> f64 {
-    let w = a * a / (a * a + b * b);
-    if w.is_finite() {
-        w
-    } else {
-        0.0
-    }
-}
-
 /// Radiance along `ray`.
 pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler) -> Color {
     let (si, mut result) = match super::camera_hit(scene, ray, s.hide_emitters) {
@@ -88,32 +84,20 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
     let bsdf = &scene.bsdfs[info.bsdf];
     let uv = si.sp.uv;
     let wo = si.frame.to_local(-ray.d);
-    let n_emitters = scene.emitters.len();
 
-    if n_emitters > 0 {
-        let select_pdf = 1.0 / n_emitters as f64;
+    if !scene.emitters.is_empty() {
         for _ in 0..s.emitter_samples {
-            // Mitsuba draws one 2-D sample and reuses it for selection and position.
-            let mut u = sampler.next_2d();
-            let idx = ((u[0] * n_emitters as f64) as usize).min(n_emitters - 1);
-            u[0] = (u[0] * n_emitters as f64 - idx as f64).clamp(0.0, 1.0 - f64::EPSILON);
-            let emitter = &scene.emitters[idx];
-            let Some(ds) = emitter.sample_direction(&scene.geometry, si.sp.p, u) else {
+            let Some(es) = sample_emitter(scene, &si, sampler.next_2d()) else {
                 continue;
             };
-            if ds.weight.is_black() || !scene.unoccluded(si.sp.p, si.sp.ng, &ds) {
-                continue;
-            }
-            let pdf = ds.pdf * select_pdf;
-            let value = ds.weight / select_pdf;
-            let wi = si.frame.to_local(ds.d);
+            let wi = si.frame.to_local(es.d);
             let f = bsdf.eval(uv, wo, wi);
-            let mis = if ds.delta {
+            let mis = if es.delta {
                 1.0
             } else {
-                power_heuristic(pdf * frac_lum, bsdf.pdf(uv, wo, wi) * frac_bsdf)
+                power_heuristic(es.pdf * frac_lum, bsdf.pdf(uv, wo, wi) * frac_bsdf)
             };
-            result += f * value * (mis / f64::from(s.emitter_samples));
+            result += f * es.value * (mis / f64::from(s.emitter_samples));
         }
     }
 
@@ -124,27 +108,14 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
             continue;
         };
         let d = si.frame.to_world(bs.wi);
-        let ray2 = Scene::spawn_ray(si.sp.p, si.sp.ng, d);
-        let (emitter, hit) = match scene.intersect(&ray2) {
-            Some(h) => match scene.shapes[h.shape].emitter {
-                Some(e) => (e, Some(h)),
-                None => continue,
-            },
-            None => match scene.environment {
-                Some(e) => (e, None),
-                None => continue,
-            },
-        };
-        let em = &scene.emitters[emitter];
-        let le = em.eval(hit.as_ref().map(|h| &h.sp), d);
-        if le.is_black() {
+        let reached = trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d));
+        let Some((emitter, le)) = reached.emission else {
             continue;
-        }
+        };
         let emitter_pdf = if bs.delta {
             0.0
         } else {
-            em.pdf_direction(&scene.geometry, si.sp.p, d, hit.as_ref().map(|h| &h.sp))
-                / n_emitters as f64
+            emitter_pdf(scene, si.sp.p, d, emitter, reached.hit.as_ref())
         };
         let mis = power_heuristic(bs.pdf * frac_bsdf, emitter_pdf * frac_lum);
         result += bs.weight * le * (mis / f64::from(s.bsdf_samples));

@@ -14,7 +14,9 @@
 //! | `penalise_intercept` | boolean: the paper's literal λI over all coefficients (eq. 11), estimate `b_0 + Σ b_j` (eq. 10) | false |
 //! | `penalised_cv` | boolean: with `penalise_intercept`, the other literal reading: eq. 11's β in the control-variate estimate (eq. 7) | false |
 //! | `max_components` | integer: BSDF + light components at most | 8 |
-//! | `hide_emitters` | boolean | false |
+//! | `hide_emitters` | boolean: camera rays pass through area emitters (as Mitsuba's) | false |
+//! | `max_depth` | integer: longest path in vertices, as `path`'s; 2 = direct lighting (the paper's), −1 = unbounded global illumination | 2 |
+//! | `rr_depth` | integer: depth from which Russian roulette may end a path (as `path`'s) | 5 |
 //!
 //! - The integrand is one function of direction whichever component drew it: the radiance
 //!   of the *first* surface hit along `w` if it is an emitter seen from its front (another
@@ -43,6 +45,16 @@
 //! - Pooled estimators (`ocv-carry`, `ocv-pool`, `ocv-shrink`, `ocv-pixel`, `ocv-adapt`) keep one pool per pixel for the whole
 //!   life of the prepared integrator: the slopes a pixel's estimates fit carry from one
 //!   camera sample to the next and from one pass to the next.
+//! - Global illumination (`max_depth` above 2 or −1): the mixture estimate is made at
+//!   *every* vertex of a path with a non-Dirac BSDF, with the same estimator; one more
+//!   BSDF sample continues the path, with `path`'s Russian roulette. What that sample
+//!   reaches directly through a non-Dirac lobe is already in the vertex's estimate and is
+//!   not added again; through a Dirac lobe (mirror, glass, plastic coating) it is. At the
+//!   last vertex before `max_depth` Dirac lobes are followed once with their full weight,
+//!   as at depth 2. Deeper vertices use a second per-pixel pool (`PixelState::indirect`;
+//!   their integrands differ from the camera hits'), the plan's fixed weights (adaptive
+//!   weights are learned at camera hits only), and a deferred estimator (`ocv-pixel`)
+//!   its balance part there; AOVs describe the camera hit.
 //! - Special cases outside the mixture: Dirac BSDF lobes (mirrors, plastic coatings) are
 //!   followed once with their full weight; point lights are added by one shadow ray each;
 //!   a BSDF's draw of a Dirac lobe counts as a null sample of the BSDF component.
@@ -64,7 +76,9 @@ use ocv_estimators::{
     Pool, Sample,
 };
 
+use super::emitter_sampling::trace;
 use super::lights::{Group, LightComponents};
+use super::path::{last_vertex, russian_roulette};
 use super::IntegratorPlugin;
 use crate::emitter::Emitter;
 use crate::math::{Color, Ray, Vec3};
@@ -95,6 +109,11 @@ pub struct DmsSettings {
     pub max_components: usize,
     /// Hide directly seen emitters.
     pub hide_emitters: bool,
+    /// Longest path in vertices (`None`: unbounded); 2, the default, is the paper's
+    /// direct lighting.
+    pub max_depth: Option<u32>,
+    /// Depth from which Russian roulette applies (paths longer than 2).
+    pub rr_depth: u32,
     /// What `prepare` derived from the scene.
     pub plan: Option<Plan>,
 }
@@ -134,6 +153,20 @@ pub struct PixelState {
     pub pool: Pool,
     /// The adaptive estimators' weights.
     pub alpha: Option<AlphaLearner>,
+    /// The pooled estimators' regression at the deeper vertices of paths (`max_depth`
+    /// above 2): their integrands differ from the camera hits', so they do not share a fit.
+    pub indirect: Pool,
+}
+
+impl PixelState {
+    /// The pool of the camera hits (`first`) or of the deeper vertices.
+    fn pool_at(&mut self, first: bool) -> &mut Pool {
+        if first {
+            &mut self.pool
+        } else {
+            &mut self.indirect
+        }
+    }
 }
 
 impl PixelPools {
@@ -145,6 +178,7 @@ impl PixelPools {
                     std::sync::Mutex::new(PixelState {
                         pool: Pool::default(),
                         alpha: base.map(AlphaLearner::new),
+                        indirect: Pool::default(),
                     })
                 })
                 .collect(),
@@ -177,6 +211,10 @@ impl PartialEq for PixelPools {
 
 impl IntegratorPlugin for DmsSettings {
     const NAME: &'static str = "dms";
+
+    fn shading_samples(&self) -> u32 {
+        self.spe
+    }
 
     fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
         let estimator = match p.string("estimator")? {
@@ -231,6 +269,7 @@ impl IntegratorPlugin for DmsSettings {
                 Some(ws)
             }
         };
+        let (max_depth, rr_depth) = super::path::depth_props(p, 2)?;
         Ok(Self {
             estimator,
             spe: p.int("spe", 64, 1, 1 << 16)? as u32,
@@ -243,6 +282,8 @@ impl IntegratorPlugin for DmsSettings {
             },
             max_components: p.int("max_components", 8, 2, MAX_COMPONENTS as i64)? as usize,
             hide_emitters: p.bool("hide_emitters", false)?,
+            max_depth,
+            rr_depth,
             plan: None,
         })
     }
@@ -537,22 +578,109 @@ fn li_with(
     let Some(plan) = &s.plan else {
         return Color::ZERO;
     };
-    let (si, mut result) = match super::camera_hit(scene, ray, s.hide_emitters) {
+    if s.max_depth == Some(0) {
+        return Color::ZERO;
+    }
+    let (mut si, mut result) = match super::camera_hit(scene, ray, s.hide_emitters) {
         Ok(hit) => hit,
         Err(background) => return background,
     };
-    let info = &scene.shapes[si.shape];
-    let bsdf = &scene.bsdfs[info.bsdf];
-    let uv = si.sp.uv;
-    let wo = si.frame.to_local(-ray.d);
-
-    // Dirac lobes: followed once with their full weight.
-    bsdf.delta_lobes(uv, wo, &mut |wi, w| {
-        result += w * incident(scene, &si, si.frame.to_world(wi));
-    });
-    if bsdf.is_delta() {
-        return result;
+    // This pixel's state: the pooled estimators' pool, the adaptive ones' learner (none
+    // prepared: an empty pool every time and the plan's weights, so the result never
+    // depends on which thread ran before).
+    let pixel_state = plan
+        .pools
+        .as_ref()
+        .and_then(|p| p.0.get(sampler.pixel() as usize));
+    let mut state = pixel_state.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
+    let mut wo_world = -ray.d;
+    let mut throughput = Color::splat(1.0);
+    let mut depth = 0;
+    while !last_vertex(s.max_depth, depth) {
+        let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
+        let uv = si.sp.uv;
+        let wo = si.frame.to_local(wo_world);
+        // The next vertex only adds what it emits: Dirac lobes are followed once with
+        // their full weight (the mixture cannot hold them).
+        let ends = last_vertex(s.max_depth, depth + 1);
+        if ends {
+            bsdf.delta_lobes(uv, wo, &mut |wi, w| {
+                result += throughput * w * incident(scene, &si, si.frame.to_world(wi));
+            });
+        }
+        if !bsdf.is_delta() {
+            let first = depth == 0;
+            let direct = shade(
+                s,
+                plan,
+                scene,
+                &si,
+                wo,
+                sampler,
+                state.as_deref_mut(),
+                first,
+                if first { &mut *aov } else { &mut [] },
+                if first { &mut *controls } else { &mut [] },
+            );
+            result += throughput * direct;
+        }
+        if ends {
+            break;
+        }
+        // Global illumination: one BSDF sample continues the path. Light it reaches
+        // directly through a non-Dirac lobe is already in the mixture estimate above;
+        // through a Dirac lobe it is not, and is added.
+        let u1 = sampler.next_1d();
+        let u2 = sampler.next_2d();
+        let Some(bs) = bsdf.sample(uv, wo, u1, u2) else {
+            break;
+        };
+        throughput *= bs.weight;
+        let d = si.frame.to_world(bs.wi);
+        let reached = trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d));
+        if bs.delta {
+            if let Some((_, le)) = reached.emission {
+                result += throughput * le;
+            }
+        }
+        let Some(next) = reached.hit else {
+            break;
+        };
+        si = next;
+        wo_world = -d;
+        depth += 1;
+        match russian_roulette(throughput, depth, s.rr_depth, sampler.next_1d()) {
+            Some(q) => throughput /= q,
+            None => break,
+        }
     }
+    result
+}
+
+/// Direct lighting at the non-Dirac shading point `si` seen from `wo` (local): point
+/// lights by one shadow ray each, plus one estimate of `spe` mixture samples. The camera
+/// ray's hit (`first`) uses the pixel's state (pool, learned weights) and writes the AOVs
+/// and deferred controls; deeper vertices of a path use the pixel's second pool
+/// ([`PixelState::indirect`]) and the plan's weights.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one call site; the shading point's context, not a concept to bundle"
+)]
+fn shade(
+    s: &DmsSettings,
+    plan: &Plan,
+    scene: &Scene,
+    si: &Interaction,
+    wo: Vec3,
+    sampler: &mut PixelSampler,
+    mut state: Option<&mut PixelState>,
+    first: bool,
+    aov: &mut [f64],
+    controls: &mut [f64],
+) -> Color {
+    let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
+    let uv = si.sp.uv;
+    let mut result = Color::ZERO;
     // Point lights: one shadow ray each.
     for &l in &plan.point_lights {
         if let Some(ds) = scene.emitters[l].sample_direction(&scene.geometry, si.sp.p, [0.5, 0.5]) {
@@ -563,17 +691,10 @@ fn li_with(
     }
 
     let m = plan.layout.components();
-    // This pixel's state: the pooled estimators' pool, the adaptive ones' learner (none
-    // prepared: an empty pool every time and the plan's weights, so the result never
-    // depends on which thread ran before).
-    let pixel_state = plan
-        .pools
-        .as_ref()
-        .and_then(|p| p.0.get(sampler.pixel() as usize));
-    let mut state = pixel_state.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
     // Adaptive weights: the layout the pixel's earlier samples ask for.
     let adapted = state
         .as_deref()
+        .filter(|_| first)
         .and_then(|st| st.alpha.as_ref())
         .and_then(|learner| {
             let mut w = [0.0; MAX_COMPONENTS];
@@ -583,11 +704,14 @@ fn li_with(
     let layout = adapted.as_ref().unwrap_or(&plan.layout);
     let estimate = with_estimator(plan, adapted.as_ref(), |est| {
         match state.as_deref_mut() {
-            Some(st) => est.swap_pool(&mut st.pool),
+            Some(st) => est.swap_pool(st.pool_at(first)),
             None if s.estimator.pooled => est.reset_pool(),
             None => {}
         }
-        let mut learner = state.as_deref_mut().and_then(|st| st.alpha.take());
+        let mut learner = state
+            .as_deref_mut()
+            .filter(|_| first)
+            .and_then(|st| st.alpha.take());
         // Correlated sampling: the correlated function's integral at this shading point.
         let control = s.estimator.needs_control;
         let rho = if control {
@@ -630,7 +754,7 @@ fn li_with(
             let f = if fb.is_black() {
                 Color::ZERO
             } else {
-                fb * incident(scene, &si, d)
+                fb * incident(scene, si, d)
             };
             pdfs[0] = bsdf.pdf(uv, wo, wi);
             for (c, g) in plan.groups.iter().enumerate() {
@@ -652,8 +776,8 @@ fn li_with(
                 *o = *c;
             }
         }
-        if let Some(st) = state.as_deref_mut() {
-            est.swap_pool(&mut st.pool);
+        if let Some(st) = state {
+            est.swap_pool(st.pool_at(first));
             if let Some(mut l) = learner {
                 l.end_estimate();
                 st.alpha = Some(l);

@@ -11,7 +11,9 @@
 pub mod control;
 pub mod direct;
 pub mod dms;
+pub mod emitter_sampling;
 pub mod lights;
+pub mod path;
 
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
@@ -21,26 +23,45 @@ use crate::scene::{Interaction, Scene, SceneError, SceneResult};
 
 pub use direct::DirectSettings;
 pub use dms::DmsSettings;
+pub use path::PathSettings;
 
 /// The first hit of a camera ray and the emitted radiance seen there (unless emitters are
 /// hidden); `Err` with the environment's radiance (or black) when the ray leaves the scene.
+/// With `hide_emitters` the ray passes through area emitters, as Mitsuba's
+/// `skip_area_emitters` (Mitsuba ≥ 3.6), and the environment is black.
 pub fn camera_hit(
     scene: &Scene,
     ray: &Ray,
     hide_emitters: bool,
 ) -> Result<(Interaction, Color), Color> {
-    let Some(si) = scene.intersect(ray) else {
+    let Some(mut si) = scene.intersect(ray) else {
         return Err(match (scene.environment, hide_emitters) {
             (Some(e), false) => scene.emitters[e].eval(None, ray.d),
             _ => Color::ZERO,
         });
     };
-    let emitted = match (scene.shapes[si.shape].emitter, hide_emitters) {
-        (Some(e), false) => scene.emitters[e].eval(Some(&si.sp), ray.d),
-        _ => Color::ZERO,
+    if hide_emitters {
+        // Bounded: a ray through many stacked emitters gives up as if it had left.
+        for _ in 0..MAX_SKIPPED_EMITTERS {
+            if scene.shapes[si.shape].emitter.is_none() {
+                return Ok((si, Color::ZERO));
+            }
+            match scene.intersect(&Scene::spawn_ray(si.sp.p, si.sp.ng, ray.d)) {
+                Some(next) => si = next,
+                None => return Err(Color::ZERO),
+            }
+        }
+        return Err(Color::ZERO);
+    }
+    let emitted = match scene.shapes[si.shape].emitter {
+        Some(e) => scene.emitters[e].eval(Some(&si.sp), ray.d),
+        None => Color::ZERO,
     };
     Ok((si, emitted))
 }
+
+/// Most area emitters a camera ray passes through with `hide_emitters`.
+const MAX_SKIPPED_EMITTERS: usize = 256;
 
 /// What every integrator plugin provides.
 pub trait IntegratorPlugin: Sized {
@@ -59,6 +80,9 @@ pub trait IntegratorPlugin: Sized {
     fn aov_names(&self) -> Vec<String> {
         Vec::new()
     }
+    /// Shading samples per camera sample at the first hit (SPE of `dms`, emitter plus
+    /// BSDF samples of `direct` and `path`): what equal-sample comparisons count.
+    fn shading_samples(&self) -> u32;
     /// Deferred per-pixel corrections (pixel-pooled estimators, `ocv-pixel`): how many
     /// control values [`li_deferred`](Self::li_deferred) writes per sample (0: none).
     fn deferred_controls(&self) -> usize {
@@ -151,6 +175,13 @@ macro_rules! integrators {
                 }
             }
 
+            /// Shading samples per camera sample at the first hit (at least 1).
+            pub fn shading_samples(&self) -> u32 {
+                match self {
+                    $(Self::$variant(s) => s.shading_samples().max(1),)*
+                }
+            }
+
             /// Plugin name.
             pub fn name(&self) -> &'static str {
                 match self {
@@ -179,6 +210,8 @@ integrators! {
     Direct(DirectSettings),
     /// The paper's deterministic-mixture integrator with any estimator.
     Dms(DmsSettings),
+    /// Mitsuba's `path` (global illumination).
+    Path(PathSettings),
 }
 
 impl Integrator {

@@ -1,0 +1,89 @@
+//! Mitsuba 3's light sampling for `direct` and `path`: one emitter chosen uniformly per
+//! emitter sample (`Scene::sample_emitter_direction`), its density including the choice
+//! (`Scene::pdf_emitter_direction`), the emitter a BSDF-sampled ray reaches, and the power
+//! heuristic that combines the two. (`dms` samples lights as mixture components instead,
+//! see [`super::lights`].)
+
+use crate::math::{Color, Ray, Vec3};
+use crate::scene::{Interaction, Scene};
+
+/// The power heuristic (β = 2) of density `a` against `b`; non-finite weights become 0,
+/// as in Mitsuba's `mis_weight`.
+#[inline]
+pub fn power_heuristic(a: f64, b: f64) -> f64 {
+    let w = a * a / (a * a + b * b);
+    if w.is_finite() {
+        w
+    } else {
+        0.0
+    }
+}
+
+/// An unoccluded emitter sample.
+#[derive(Debug, Clone, Copy)]
+pub struct EmitterSample {
+    /// Unit direction towards the emitter (world).
+    pub d: Vec3,
+    /// Incident radiance divided by the density, the emitter's choice included.
+    pub value: Color,
+    /// Solid-angle density, the emitter's choice included (meaningless when `delta`).
+    pub pdf: f64,
+    /// A point light (no density to combine).
+    pub delta: bool,
+}
+
+/// One emitter sample from the shading point `si`: an emitter chosen uniformly by `u[0]`
+/// (the rescaled `u[0]` and `u[1]` then place the point on it, as Mitsuba reuses the one
+/// 2-D sample), visibility tested. `None` when the scene has no emitter, the draw fails or
+/// the emitter is occluded.
+pub fn sample_emitter(scene: &Scene, si: &Interaction, mut u: [f64; 2]) -> Option<EmitterSample> {
+    let n = scene.emitters.len();
+    if n == 0 {
+        return None;
+    }
+    let idx = ((u[0] * n as f64) as usize).min(n - 1);
+    u[0] = (u[0] * n as f64 - idx as f64).clamp(0.0, 1.0 - f64::EPSILON);
+    let ds = scene.emitters[idx].sample_direction(&scene.geometry, si.sp.p, u)?;
+    if ds.weight.is_black() || !scene.unoccluded(si.sp.p, si.sp.ng, &ds) {
+        return None;
+    }
+    let select = 1.0 / n as f64;
+    Some(EmitterSample {
+        d: ds.d,
+        value: ds.weight / select,
+        pdf: ds.pdf * select,
+        delta: ds.delta,
+    })
+}
+
+/// What a ray leaving a surface sees first: the next surface (if any) and the radiance
+/// emitted towards the ray's origin there (an area light seen from its front, or the
+/// environment when the ray leaves the scene), with the emitter's index.
+pub struct RayHit {
+    /// The next surface, `None` when the ray leaves the scene.
+    pub hit: Option<Interaction>,
+    /// The emitter reached and its radiance along the ray (`None`: no emitter, or black).
+    pub emission: Option<(usize, Color)>,
+}
+
+/// Traces `ray` and reports what it reaches ([`RayHit`]).
+pub fn trace(scene: &Scene, ray: &Ray) -> RayHit {
+    let hit = scene.intersect(ray);
+    let emitter = match &hit {
+        Some(h) => scene.shapes[h.shape].emitter,
+        None => scene.environment,
+    };
+    let emission = emitter.and_then(|e| {
+        let le = scene.emitters[e].eval(hit.as_ref().map(|h| &h.sp), ray.d);
+        (!le.is_black()).then_some((e, le))
+    });
+    RayHit { hit, emission }
+}
+
+/// Mitsuba's `pdf_emitter_direction`: the density with which [`sample_emitter`] from `p`
+/// produces direction `d` reaching emitter `e` (at `q` on an area light; `None` for the
+/// environment), the uniform choice of the emitter included.
+pub fn emitter_pdf(scene: &Scene, p: Vec3, d: Vec3, e: usize, q: Option<&Interaction>) -> f64 {
+    scene.emitters[e].pdf_direction(&scene.geometry, p, d, q.map(|h| &h.sp))
+        / scene.emitters.len() as f64
+}

@@ -1,0 +1,254 @@
+//! Global illumination: `path` and `dms` with `max_depth` against closed forms and
+//! against each other, with noise-aware tolerances.
+//!
+//! - White furnace: a camera inside a closed, uniformly emitting diffuse sphere of albedo
+//!   ρ sees `Le Σ_{i<k} ρ^i` with paths of at most k vertices (`max_depth` k) and
+//!   `Le / (1 − ρ)` unbounded; every pixel has the same expectation, so the mean over the
+//!   pixels and its standard error test it.
+//! - `dms` at every vertex (any estimator) converges to `path` on a scene with glossy,
+//!   Dirac and diffuse surfaces: the image means of K independent renders each, Welch's t.
+//! - The same bits for any thread count.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test code: a failure is a test failure"
+)]
+
+mod common;
+
+use std::path::Path;
+
+use ocv_render::image::Image;
+use ocv_render::integrator::Integrator;
+use ocv_render::render::render;
+use ocv_render::scene::{load_file, LoadOptions, Scene};
+
+fn furnace(rho: f64, le: [f64; 3], spp: u32) -> Scene {
+    common::scene(&format!(
+        r#"<scene version="3.0.0">
+        <sensor type="perspective"><float name="fov" value="90"/>
+            <transform name="to_world"><lookat origin="0.3,0.2,0" target="1,0.5,0.2" up="0,1,0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="24"/><integer name="height" value="24"/><rfilter type="box"/></film>
+            <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler></sensor>
+        <shape type="sphere"><float name="radius" value="3"/><boolean name="flip_normals" value="true"/>
+            <bsdf type="diffuse"><float name="reflectance" value="{rho}"/></bsdf>
+            <emitter type="area"><rgb name="radiance" value="{}, {}, {}"/></emitter></shape>
+        </scene>"#,
+        le[0], le[1], le[2]
+    ))
+}
+
+fn params(list: &[(&str, &str)]) -> Vec<(String, String)> {
+    list.iter()
+        .map(|(k, v)| ((*k).to_string(), (*v).to_string()))
+        .collect()
+}
+
+fn mean_and_se(img: &Image) -> ([f64; 3], [f64; 3]) {
+    let n = img.data.len() as f64;
+    let mean = [0, 1, 2].map(|c| img.data.iter().map(|p| p[c]).sum::<f64>() / n);
+    let se = [0, 1, 2].map(|c| {
+        let v = img
+            .data
+            .iter()
+            .map(|p| (p[c] - mean[c]).powi(2))
+            .sum::<f64>()
+            / (n - 1.0);
+        (v / n).sqrt()
+    });
+    (mean, se)
+}
+
+/// (label, integrator, parameters, expected radiance over `Le`).
+type Case = (String, &'static str, Vec<(String, String)>, f64);
+
+#[test]
+fn white_furnace_at_every_depth() {
+    let (rho, le) = (0.6, [1.0, 2.0, 0.5]);
+    let scene = furnace(rho, le, 16);
+    let depths: [(i64, f64); 5] = [
+        (1, 1.0),
+        (2, 1.0 + rho),
+        (3, 1.0 + rho + rho * rho),
+        (7, (1.0 - rho.powi(7)) / (1.0 - rho)),
+        (-1, 1.0 / (1.0 - rho)),
+    ];
+    let mut cases: Vec<Case> = Vec::new();
+    for (k, factor) in depths {
+        let k = k.to_string();
+        cases.push((
+            format!("path max_depth {k}"),
+            "path",
+            params(&[("max_depth", &k), ("rr_depth", "2")]),
+            factor,
+        ));
+        for estimator in ["mis", "ocv-carry", "ocv", "ocv-pixel", "ocv-adapt"] {
+            cases.push((
+                format!("dms {estimator} max_depth {k}"),
+                "dms",
+                params(&[
+                    ("estimator", estimator),
+                    ("spe", "4"),
+                    ("max_depth", &k),
+                    ("rr_depth", "2"),
+                ]),
+                factor,
+            ));
+        }
+    }
+    for (label, kind, p, factor) in cases {
+        let integrator = Integrator::build(&scene, kind, &p).unwrap();
+        let (img, stats) = render(&scene, &integrator, 2, 0, &|_, _| {}).unwrap();
+        assert_eq!(stats.invalid, 0, "{label}");
+        let (mean, se) = mean_and_se(&img);
+        let want = le.map(|l| l * factor);
+        println!("{label}: {mean:.4?} ± {se:.4?}, expected {want:.4?}");
+        for c in 0..3 {
+            // 4 standard errors, plus 1e-6 relative for the ray-offset epsilons (depths
+            // whose estimate has zero variance here).
+            let tol = 4.0 * se[c] + 1e-6 * want[c];
+            assert!(
+                (mean[c] - want[c]).abs() <= tol,
+                "{label}: channel {c}: {} vs {} (tolerance {tol})",
+                mean[c],
+                want[c]
+            );
+        }
+    }
+}
+
+/// `max_depth` 0 renders black, and negative values below −1 are refused with the file's
+/// location.
+#[test]
+fn depth_limits() {
+    let scene = furnace(0.5, [1.0; 3], 1);
+    for kind in ["path", "dms"] {
+        let i = Integrator::build(&scene, kind, &params(&[("max_depth", "0")])).unwrap();
+        let (img, _) = render(&scene, &i, 1, 0, &|_, _| {}).unwrap();
+        assert!(img.data.iter().all(|p| *p == [0.0; 3]), "{kind}");
+        let e = Integrator::build(&scene, kind, &params(&[("max_depth", "-2")])).unwrap_err();
+        assert!(e.to_string().contains("max_depth"), "{kind}: {e}");
+        let e = Integrator::build(&scene, kind, &params(&[("rr_depth", "0")])).unwrap_err();
+        assert!(e.to_string().contains("rr_depth"), "{kind}: {e}");
+    }
+}
+
+fn crosscheck(name: &str, spp: u32) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes/crosscheck")
+        .join(name);
+    load_file(
+        &path,
+        &LoadOptions {
+            spp: Some(spp),
+            width: Some(24),
+            height: Some(24),
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+fn image_means(scene: &Scene, integrator: &Integrator, k: u64) -> Vec<[f64; 3]> {
+    (0..k)
+        .map(|seed| {
+            render(scene, integrator, 2, seed, &|_, _| {})
+                .unwrap()
+                .0
+                .mean()
+        })
+        .collect()
+}
+
+/// `dms` with `max_depth` −1 estimates the same global illumination as `path`, for every
+/// kind of estimator, on a scene of rough and smooth conductors, plastics, thin glass and
+/// diffuse walls (`scenes/crosscheck/glass.xml`): the image means of 8 renders each agree
+/// within 4 standard errors of their paired difference, which resolves 2% of the image
+/// mean (0.5% on the glass scene).
+#[test]
+fn dms_at_every_vertex_agrees_with_path() {
+    const K: u64 = 8;
+    for (scene_name, spp) in [("glass.xml", 16), ("materials.xml", 192)] {
+        let scene = crosscheck(scene_name, spp);
+        let reference = image_means(
+            &scene,
+            &Integrator::build(&scene, "path", &params(&[("max_depth", "-1")])).unwrap(),
+            K,
+        );
+        for estimator in ["mis", "ocv-carry", "ocv-pixel", "ocv-adapt"] {
+            let integrator = Integrator::build(
+                &scene,
+                "dms",
+                &params(&[("estimator", estimator), ("spe", "8"), ("max_depth", "-1")]),
+            )
+            .unwrap();
+            let ours = image_means(&scene, &integrator, K);
+            // Paired by seed: both see the same camera samples (common random numbers),
+            // so the difference is free of the pixel-coverage noise they share.
+            for c in 0..3 {
+                let d: Vec<f64> = ours
+                    .iter()
+                    .zip(&reference)
+                    .map(|(a, b)| a[c] - b[c])
+                    .collect();
+                let m = d.iter().sum::<f64>() / K as f64;
+                let var = d.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (K - 1) as f64;
+                let se = (var / K as f64).sqrt();
+                let level = reference.iter().map(|x| x[c]).sum::<f64>() / K as f64;
+                let t = m / se;
+                println!(
+                    "{scene_name} {estimator} channel {c}: dms − path {m:.2e} of {level:.5} (t {t:.2}, se {:.3}%)",
+                    100.0 * se / level
+                );
+                // Resolving 2% at 4 standard errors (the glass scene resolves 0.5%).
+                assert!(se < 0.005 * level, "{scene_name}: too noisy to resolve 2%");
+                assert!(
+                    t.abs() < 4.0,
+                    "{scene_name} {estimator} channel {c}: t = {t}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn same_bits_for_any_thread_count() {
+    let scene = crosscheck("glass.xml", 4);
+    for (kind, p) in [
+        ("path", params(&[])),
+        (
+            "dms",
+            params(&[
+                ("estimator", "ocv-carry"),
+                ("spe", "4"),
+                ("max_depth", "-1"),
+            ]),
+        ),
+    ] {
+        let integrator = Integrator::build(&scene, kind, &p).unwrap();
+        let images: Vec<Image> = [1, 2, 3]
+            .iter()
+            .map(|&threads| {
+                // Pooled estimators carry state between renders: a fresh one per render.
+                let integrator = Integrator::build(&scene, kind, &p).unwrap();
+                render(&scene, &integrator, threads, 0, &|_, _| {})
+                    .unwrap()
+                    .0
+            })
+            .collect();
+        for im in &images[1..] {
+            assert!(
+                images[0]
+                    .data
+                    .iter()
+                    .zip(&im.data)
+                    .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits)),
+                "{kind}: the image depends on the thread count"
+            );
+        }
+        let other = render(&scene, &integrator, 2, 1, &|_, _| {}).unwrap().0;
+        assert!(other.data != images[0].data, "{kind}: seeds must matter");
+    }
+}
