@@ -25,7 +25,8 @@ pub struct CompareArgs {
     /// Methods to compare, comma-separated: an estimator (the dms integrator with it) or
     /// an integrator, each optionally with @key=value settings, e.g.
     /// `direct,mis@spe=64,ocv@spe=8@spp=32` (see the README). The first one's time sets
-    /// the equal-time budget; plain `direct` is added when missing.
+    /// the equal-time budget; the plain baseline is added when missing (`direct`; `path` when
+    /// the `dms` settings render global illumination, `--param max_depth=-1`).
     #[arg(long, alias = "estimators", default_value = "mis,ocv")]
     pub methods: String,
     /// Equal samples only, or also equal time.
@@ -81,10 +82,13 @@ pub struct Args {
 /// Compares.
 pub fn run(args: &Args) -> Result<(), String> {
     args.compare.check()?;
-    let methods = ocv_eval::method::parse_methods(&args.compare.methods, true)?;
     let path = &args.scene.scene;
     let name = scene_name(path);
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
+    let methods = ocv_eval::method::parse_methods(
+        &args.compare.methods,
+        Some(ocv_eval::method::plain_name(&base)),
+    )?;
     let spe = args.scene.spe.unwrap_or(base.spe);
     let spp = args.scene.spp.unwrap_or(scene.sampler.sample_count);
     ocv_eval::method::check_all(&methods, &scene, &base, spe)?;

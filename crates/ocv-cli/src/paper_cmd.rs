@@ -83,7 +83,7 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
     let methods = if args.methods.trim().is_empty() {
         Vec::new()
     } else {
-        ocv_eval::method::parse_methods(&args.methods, false)?
+        ocv_eval::method::parse_methods(&args.methods, None)?
     };
     let opts = PaperOptions {
         methods,

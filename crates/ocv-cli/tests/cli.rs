@@ -191,8 +191,8 @@ fn bad_render_flags_fail_cleanly() {
         (&["render", "/nonexistent.xml"], "cannot read scene file"),
         (&["render", s, "--rfilter", "mitchell"], "--rfilter"),
         (
-            &["render", s, "--integrator", "path"],
-            "unknown integrator type \"path\"",
+            &["render", s, "--integrator", "bdpt"],
+            "unknown integrator type \"bdpt\"",
         ),
         (
             &[

@@ -45,8 +45,19 @@ pub struct Method {
     pub params: Vec<(String, String)>,
 }
 
-/// The name of the plain baseline every comparison includes.
+/// The name of the plain baseline every direct-lighting comparison includes.
 pub const PLAIN: &str = "direct";
+
+/// The plain baseline users would otherwise run for what `base` renders: `direct` for
+/// direct lighting (`max_depth` 2, the paper's), `path` (with `base`'s depths) for
+/// global illumination.
+pub fn plain_name(base: &DmsSettings) -> &'static str {
+    if base.max_depth == Some(2) {
+        PLAIN
+    } else {
+        ocv_render::integrator::PathSettings::NAME
+    }
+}
 
 impl Method {
     /// Parses `NAME[@KEY=VALUE]...`.
@@ -119,9 +130,11 @@ impl Method {
         }
     }
 
-    /// Whether this is the plain baseline: `direct` with its defaults.
+    /// Whether this is a plain baseline: `direct` or `path` with its defaults (`path`
+    /// takes the comparison's depths).
     pub fn is_plain(&self) -> bool {
-        self.kind == Kind::Plugin(PLAIN) && self.params.is_empty()
+        matches!(self.kind, Kind::Plugin(k) if k == PLAIN || k == ocv_render::integrator::PathSettings::NAME)
+            && self.params.is_empty()
     }
 
     /// A file-name-safe form of the label (`ocv@spe=8` → `ocv_spe8`).
@@ -168,7 +181,20 @@ impl Method {
                 Integrator::from_node(&node, scene).map_err(|e| fail(e.to_string()))
             }
             Kind::Plugin(kind) => {
-                let node = node_with(scene, kind, &self.params, base.hide_emitters);
+                let mut params = self.params.clone();
+                // `path` renders what the comparison's `dms` renders: the same depths.
+                if kind == ocv_render::integrator::PathSettings::NAME {
+                    let depth = base.max_depth.map_or(-1, i64::from);
+                    for (k, v) in [
+                        ("max_depth", depth.to_string()),
+                        ("rr_depth", base.rr_depth.to_string()),
+                    ] {
+                        if !params.iter().any(|(p, _)| p == k) {
+                            params.push((k.to_string(), v));
+                        }
+                    }
+                }
+                let node = node_with(scene, kind, &params, base.hide_emitters);
                 Integrator::from_node(&node, scene).map_err(|e| fail(e.to_string()))
             }
         }
@@ -216,9 +242,9 @@ pub fn check_all(
     Ok(())
 }
 
-/// Parses a comma-separated list of methods; with `plain`, adds the plain baseline
-/// (`direct`) at the end when the list has none.
-pub fn parse_methods(list: &str, plain: bool) -> Result<Vec<Method>, String> {
+/// Parses a comma-separated list of methods; with `plain` (a baseline's name, see
+/// [`plain_name`]), adds that baseline at the end when the list has no plain one.
+pub fn parse_methods(list: &str, plain: Option<&str>) -> Result<Vec<Method>, String> {
     let mut out: Vec<Method> = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let m = Method::parse(item)?;
@@ -233,8 +259,10 @@ pub fn parse_methods(list: &str, plain: bool) -> Result<Vec<Method>, String> {
     if out.is_empty() {
         return Err("no methods given; e.g. --methods direct,mis,ocv@spe=8".into());
     }
-    if plain && !out.iter().any(Method::is_plain) {
-        out.push(Method::parse(PLAIN)?);
+    if let Some(name) = plain {
+        if !out.iter().any(Method::is_plain) {
+            out.push(Method::parse(name)?);
+        }
     }
     Ok(out)
 }
@@ -270,18 +298,18 @@ mod tests {
             let e = Method::parse(text).unwrap_err();
             assert!(e.contains(says), "{text}: {e}");
         }
-        assert!(parse_methods("ocv,ocv", false)
+        assert!(parse_methods("ocv,ocv", None)
             .unwrap_err()
             .contains("twice"));
-        assert!(parse_methods(" , ", false).is_err());
+        assert!(parse_methods(" , ", None).is_err());
     }
 
     #[test]
     fn the_plain_baseline_is_added_once() {
-        let m = parse_methods("mis,ocv@spe=8", true).unwrap();
+        let m = parse_methods("mis,ocv@spe=8", Some(PLAIN)).unwrap();
         assert_eq!(m.len(), 3);
         assert!(m[2].is_plain());
-        assert_eq!(parse_methods("direct,ocv", true).unwrap().len(), 2);
-        assert_eq!(parse_methods("mis", false).unwrap().len(), 1);
+        assert_eq!(parse_methods("direct,ocv", Some(PLAIN)).unwrap().len(), 2);
+        assert_eq!(parse_methods("mis", None).unwrap().len(), 1);
     }
 }

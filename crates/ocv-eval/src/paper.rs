@@ -133,7 +133,7 @@ pub struct PaperOptions {
 impl PaperOptions {
     /// The methods of every scene: `mis`, `ocv`, the extra ones, plain `direct`.
     pub fn all_methods(&self) -> Result<Vec<crate::method::Method>, String> {
-        let mut m = crate::method::parse_methods("mis,ocv", false)?;
+        let mut m = crate::method::parse_methods("mis,ocv", None)?;
         for x in &self.methods {
             if !m.iter().any(|o| o.label == x.label) {
                 m.push(x.clone());

@@ -71,10 +71,14 @@ pub fn key(scene: &Scene, base: &DmsSettings, spec: &ReferenceSpec) -> u64 {
         spec.passes
     );
     h = fnv1a(h, settings.as_bytes());
-    let d = format!(
+    let mut d = format!(
         "{}|{:?}|{}|{}",
         base.bsdf_weight, base.light_weights, base.max_components, base.hide_emitters
     );
+    // Global illumination (direct-lighting references keep their keys).
+    if base.max_depth != Some(2) {
+        d.push_str(&format!("|depth {:?} {}", base.max_depth, base.rr_depth));
+    }
     fnv1a(h, d.as_bytes())
 }
 

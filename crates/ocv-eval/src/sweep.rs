@@ -24,7 +24,7 @@ use ocv_render::integrator::DmsSettings;
 use ocv_render::scene::Scene;
 
 use crate::compare::{compare, CompareProgress, CompareSpec, MethodResult, SceneComparison};
-use crate::method::{Method, PLAIN};
+use crate::method::{plain_name, Method};
 use crate::metrics::Reference;
 use crate::plot::{Plot, Series, PALETTE};
 use crate::report::tables::{fmt_bias, fmt_sig};
@@ -73,9 +73,14 @@ pub struct Sweep {
     pub estimators: Vec<&'static EstimatorInfo>,
 }
 
-/// The methods of a sweep: plain `direct`, then every estimator at every SPE.
-pub fn methods(estimators: &[&EstimatorInfo], spes: &[u32]) -> Result<Vec<Method>, String> {
-    let mut out = vec![Method::parse(PLAIN)?];
+/// The methods of a sweep: the plain baseline `plain` (see
+/// [`crate::method::plain_name`]), then every estimator at every SPE.
+pub fn methods(
+    estimators: &[&EstimatorInfo],
+    spes: &[u32],
+    plain: &str,
+) -> Result<Vec<Method>, String> {
+    let mut out = vec![Method::parse(plain)?];
     for e in estimators {
         for s in spes {
             out.push(Method::parse(&format!("{}@spe={s}", e.name))?);
@@ -105,7 +110,7 @@ pub fn sweep(
     }
     let mut ok = Vec::new();
     let mut refused = Vec::new();
-    for m in methods(&spec.estimators, &spec.spes)? {
+    for m in methods(&spec.estimators, &spec.spes, plain_name(&spec.base))? {
         match m.build(scene, &spec.base, PASS_SHADING_SAMPLES) {
             Ok(_) => ok.push(m),
             Err(why) => refused.push(Refused {
@@ -118,7 +123,7 @@ pub fn sweep(
         return Err(refused
             .first()
             .map(|r| r.why.clone())
-            .unwrap_or_else(|| "plain direct cannot render this scene".into()));
+            .unwrap_or_else(|| "the plain baseline cannot render this scene".into()));
     }
     let cspec = CompareSpec {
         base: spec.base.clone(),
@@ -200,7 +205,7 @@ impl Sweep {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "| Estimator | Best SPE | SPP reached | Time (s) | Perceptual error | relMSE | Efficiency 1/(E²t) | Error / direct | relMSE / direct | Bias, image (z) | Bias, worst of 4×4 cells (z) | Passes |"
+            "| Estimator | Best SPE | SPP reached | Time (s) | Perceptual error | relMSE | Efficiency 1/(E²t) | Error / plain | relMSE / plain | Bias, image (z) | Bias, worst of 4×4 cells (z) | Passes |"
         );
         s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         let plain = self.comparison.plain().and_then(|p| p.time.as_ref());
@@ -224,7 +229,7 @@ impl Sweep {
             );
         };
         if let Some(p) = self.comparison.plain() {
-            line("direct (plain)", "—".into(), p);
+            line(&format!("{} (plain)", p.label()), "—".into(), p);
         }
         for e in &self.estimators {
             if let Some(b) = self.best(e) {
@@ -275,7 +280,7 @@ impl Sweep {
             if let (Some(p), true) = (self.comparison.plain(), lo <= hi) {
                 let v = value(p);
                 series.push(Series {
-                    label: "direct (plain)".into(),
+                    label: format!("{} (plain)", p.label()),
                     colour: [110, 110, 110],
                     points: vec![(f64::from(lo), v), (f64::from(hi.max(lo + 1)), v)],
                 });
@@ -303,7 +308,7 @@ mod tests {
             ocv_estimators::registry::find("mis").unwrap(),
             ocv_estimators::registry::find("ocv").unwrap(),
         ];
-        let m = methods(&e, &[1, 8]).unwrap();
+        let m = methods(&e, &[1, 8], crate::method::PLAIN).unwrap();
         let labels: Vec<&str> = m.iter().map(|m| m.label.as_str()).collect();
         assert_eq!(
             labels,

@@ -175,7 +175,7 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     });
     let spec = CompareSpec {
         base: base.clone(),
-        methods: parse_methods("mis,ocv,single", true).unwrap(),
+        methods: parse_methods("mis,ocv,single", Some("direct")).unwrap(),
         spe: Some(64),
         spp: 4,
         equal_samples: true,
@@ -289,7 +289,7 @@ fn equal_samples_passes_are_one_render_of_all_samples() {
     .unwrap();
     let spec = CompareSpec {
         base: base.clone(),
-        methods: parse_methods("ocv", false).unwrap(),
+        methods: parse_methods("ocv", None).unwrap(),
         spe: None,
         spp,
         equal_samples: true,
@@ -332,7 +332,7 @@ fn a_report_folder_has_every_file_it_links() {
     .unwrap();
     let spec = CompareSpec {
         base: base.clone(),
-        methods: parse_methods("mis,ocv@spe=4", true).unwrap(),
+        methods: parse_methods("mis,ocv@spe=4", Some("direct")).unwrap(),
         spe: Some(16),
         spp: 2,
         equal_samples: true,

@@ -49,7 +49,7 @@ pub fn fmt_bias(b: &crate::bias::RegionBias) -> String {
 /// The rows as a Markdown table.
 pub fn markdown(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| Scene | Method | Mode | SPE | SPP | Time (s) | Perceptual error | relMSE | Error / direct | relMSE / direct | Efficiency 1/(E²t) | Bias, image (z) | Bias, worst of 4×4 cells (z) | Passes |\n\
+        "| Scene | Method | Mode | SPE | SPP | Time (s) | Perceptual error | relMSE | Error / plain | relMSE / plain | Efficiency 1/(E²t) | Bias, image (z) | Bias, worst of 4×4 cells (z) | Passes |\n\
          |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
