@@ -39,6 +39,19 @@ impl MixtureLayout {
     /// # Ok::<(), ocv_estimators::LayoutError>(())
     /// ```
     pub fn new(weights: &[f64], samples: usize) -> Result<Self, LayoutError> {
+        let mut counts = vec![0; weights.len()];
+        Self::counts_into(weights, samples, &mut counts)?;
+        Ok(Self::from_valid_counts(counts))
+    }
+
+    /// The sample counts [`new`](Self::new) gives these weights, written into `counts`
+    /// (one per weight) without allocating: what a caller choosing weights per estimate
+    /// looks its estimator up by. `counts` must hold at least one entry per weight.
+    pub fn counts_into(
+        weights: &[f64],
+        samples: usize,
+        counts: &mut [usize],
+    ) -> Result<(), LayoutError> {
         if weights.is_empty() {
             return Err(LayoutError::NoComponents);
         }
@@ -57,25 +70,21 @@ impl MixtureLayout {
         if samples < needed {
             return Err(LayoutError::TooFewSamples { samples, needed });
         }
-        let quota: Vec<f64> = weights.iter().map(|w| w / total * samples as f64).collect();
-        let mut counts: Vec<usize> = quota
-            .iter()
-            .zip(weights)
-            .map(|(q, w)| {
-                let c = q.floor() as usize;
-                if *w > 0.0 {
-                    c.max(1)
-                } else {
-                    0
-                }
-            })
-            .collect();
+        let quota = |j: usize| weights[j] / total * samples as f64;
+        let counts = &mut counts[..weights.len()];
+        for (j, (c, w)) in counts.iter_mut().zip(weights).enumerate() {
+            *c = if *w > 0.0 {
+                (quota(j).floor() as usize).max(1)
+            } else {
+                0
+            };
+        }
         let mut assigned: usize = counts.iter().sum();
         // Too few: give one more to the largest remainders.
         while assigned < samples {
             let j = argbest(
-                &counts,
-                |j| quota[j] - counts[j] as f64,
+                counts,
+                |j| quota(j) - counts[j] as f64,
                 |j| weights[j] > 0.0,
             );
             counts[j] += 1;
@@ -83,11 +92,11 @@ impl MixtureLayout {
         }
         // Too many (the minimum of one pushed some up): take from the most over-served.
         while assigned > samples {
-            let j = argbest(&counts, |j| counts[j] as f64 - quota[j], |j| counts[j] > 1);
+            let j = argbest(counts, |j| counts[j] as f64 - quota(j), |j| counts[j] > 1);
             counts[j] -= 1;
             assigned -= 1;
         }
-        Ok(Self::from_valid_counts(counts))
+        Ok(())
     }
 
     /// `samples` samples each drawn from component `j` with probability `α_j` (the

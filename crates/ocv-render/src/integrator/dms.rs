@@ -519,12 +519,13 @@ fn write_fit(est: &Estimator, aov: &mut [f64]) {
     }
 }
 
-/// Runs `f` with this thread's estimator for `plan` and `layout` (the plan's when
-/// `None`; built on first use, rebuilt when the plan changes); `None` when it cannot be
-/// built.
+/// Runs `f` with this thread's estimator for `plan` and the sample counts `counts` (the
+/// plan's layout when `None`; built on first use, rebuilt when the plan changes; looked
+/// up by counts, so choosing weights per estimate allocates only for counts not seen
+/// lately); `None` when it cannot be built.
 fn with_estimator<R>(
     plan: &Plan,
-    layout: Option<&MixtureLayout>,
+    counts: Option<&[usize]>,
     f: impl FnOnce(&mut Estimator) -> R,
 ) -> Option<R> {
     ESTIMATOR.with(|cell| {
@@ -535,17 +536,15 @@ fn with_estimator<R>(
                 .map(|e| (plan.id, vec![e]));
         }
         let (_, cache) = cell.as_mut()?;
-        let layout = layout.unwrap_or(&plan.layout);
-        let i = match cache
-            .iter()
-            .position(|e| e.layout().counts() == layout.counts())
-        {
+        let counts = counts.unwrap_or(plan.layout.counts());
+        let i = match cache.iter().position(|e| e.layout().counts() == counts) {
             Some(i) => i,
             None => {
                 if cache.len() >= LAYOUT_CACHE {
                     cache.truncate(1);
                 }
-                cache.push(Estimator::new(plan.kind, layout).ok()?);
+                let layout = MixtureLayout::from_counts(counts).ok()?;
+                cache.push(Estimator::new(plan.kind, &layout).ok()?);
                 cache.len() - 1
             }
         };
@@ -691,18 +690,18 @@ fn shade(
     }
 
     let m = plan.layout.components();
-    // Adaptive weights: the layout the pixel's earlier samples ask for.
+    // Adaptive weights: the sample counts the pixel's earlier samples ask for.
+    let mut counts = [0usize; MAX_COMPONENTS];
     let adapted = state
         .as_deref()
         .filter(|_| first)
         .and_then(|st| st.alpha.as_ref())
-        .and_then(|learner| {
+        .is_some_and(|learner| {
             let mut w = [0.0; MAX_COMPONENTS];
             learner.weights(&mut w[..m]);
-            MixtureLayout::new(&w[..m], plan.layout.samples()).ok()
+            MixtureLayout::counts_into(&w[..m], plan.layout.samples(), &mut counts[..m]).is_ok()
         });
-    let layout = adapted.as_ref().unwrap_or(&plan.layout);
-    let estimate = with_estimator(plan, adapted.as_ref(), |est| {
+    let estimate = with_estimator(plan, adapted.then_some(&counts[..m]), |est| {
         match state.as_deref_mut() {
             Some(st) => est.swap_pool(st.pool_at(first)),
             None if s.estimator.pooled => est.reset_pool(),
@@ -725,9 +724,9 @@ fn shade(
             );
         }
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        for i in 0..layout.samples() {
+        for i in 0..est.layout().samples() {
             // A random layout picks the component with one more number.
-            let t = layout.technique(i, || sampler.next_1d());
+            let t = est.layout().technique(i, || sampler.next_1d());
             // Always three numbers per sample: common random numbers across estimators.
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
@@ -745,7 +744,7 @@ fn shade(
                 pdfs[..m].fill(0.0);
                 est.add(&Sample::new([0.0; 3], t, &pdfs[..m]));
                 if let Some(l) = learner.as_mut() {
-                    l.add([0.0; 3], &pdfs[..m], layout.alphas());
+                    l.add([0.0; 3], &pdfs[..m], est.layout().alphas());
                 }
                 continue;
             };
@@ -767,7 +766,7 @@ fn shade(
             };
             est.add(&Sample::new(f.to_array(), t, &pdfs[..m]).with_control(g.to_array()));
             if let Some(l) = learner.as_mut() {
-                l.add(f.to_array(), &pdfs[..m], layout.alphas());
+                l.add(f.to_array(), &pdfs[..m], est.layout().alphas());
             }
         }
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
@@ -788,7 +787,7 @@ fn shade(
             if s.estimator.adapts {
                 // The weights this estimate used, after the fitted coefficients.
                 let skip = aov.len().saturating_sub(m);
-                for (o, a) in aov[skip..].iter_mut().zip(layout.alphas()) {
+                for (o, a) in aov[skip..].iter_mut().zip(est.layout().alphas()) {
                     *o = *a;
                 }
             }
