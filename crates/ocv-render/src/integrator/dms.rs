@@ -46,10 +46,13 @@
 //!   life of the prepared integrator: the slopes a pixel's estimates fit carry from one
 //!   camera sample to the next and from one pass to the next.
 //! - Global illumination (`max_depth` above 2 or −1): the mixture estimate is made at
-//!   *every* vertex of a path with a non-Dirac BSDF, with the same estimator; one more
-//!   BSDF sample continues the path, with `path`'s Russian roulette. What that sample
-//!   reaches directly through a non-Dirac lobe is already in the vertex's estimate and is
-//!   not added again; through a Dirac lobe (mirror, glass, plastic coating) it is. At the
+//!   *every* vertex of a path with a non-Dirac BSDF, with the same estimator; the
+//!   estimate's first BSDF-component draw (its ray traced once) continues the path, with
+//!   `path`'s Russian roulette (a draw of its own when no BSDF slot was drawn). Sharing
+//!   the sample correlates a vertex's direct estimate with its continuation, which leaves
+//!   both expectations, and so the sum, unbiased. What the continuation reaches directly
+//!   through a non-Dirac lobe is already in the vertex's estimate and is not added again;
+//!   through a Dirac lobe (mirror, glass, plastic coating) it is. At the
 //!   last vertex before `max_depth` Dirac lobes are followed once with their full weight,
 //!   as at depth 2. Deeper vertices use a second per-pixel pool (`PixelState::indirect`;
 //!   their integrands differ from the camera hits'), the plan's fixed weights (adaptive
@@ -607,6 +610,7 @@ fn li_with(
                 result += throughput * w * incident(scene, &si, si.frame.to_world(wi));
             });
         }
+        let mut continuation = None;
         if !bsdf.is_delta() {
             let first = depth == 0;
             let direct = shade(
@@ -620,23 +624,35 @@ fn li_with(
                 first,
                 if first { &mut *aov } else { &mut [] },
                 if first { &mut *controls } else { &mut [] },
+                (!ends).then_some(&mut continuation),
             );
             result += throughput * direct;
         }
         if ends {
             break;
         }
-        // Global illumination: one BSDF sample continues the path. Light it reaches
-        // directly through a non-Dirac lobe is already in the mixture estimate above;
-        // through a Dirac lobe it is not, and is added.
-        let u1 = sampler.next_1d();
-        let u2 = sampler.next_2d();
-        let Some(bs) = bsdf.sample(uv, wo, u1, u2) else {
+        // Global illumination: one BSDF sample continues the path — the estimate's first
+        // BSDF draw, whose ray is already traced, else (no BSDF slot drawn, Dirac BSDF) a
+        // draw of its own. Light it reaches directly through a non-Dirac lobe is already
+        // in the mixture estimate above; through a Dirac lobe it is not, and is added.
+        let continuation = match continuation {
+            Some(c) => Some(c),
+            None => {
+                let u1 = sampler.next_1d();
+                let u2 = sampler.next_2d();
+                bsdf.sample(uv, wo, u1, u2).map(|bs| Continuation {
+                    bs,
+                    d: si.frame.to_world(bs.wi),
+                    reached: None,
+                })
+            }
+        };
+        let Some(Continuation { bs, d, reached }) = continuation else {
             break;
         };
         throughput *= bs.weight;
-        let d = si.frame.to_world(bs.wi);
-        let reached = trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d));
+        let reached =
+            reached.unwrap_or_else(|| trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d)));
         if bs.delta {
             if let Some((_, le)) = reached.emission {
                 result += throughput * le;
@@ -656,11 +672,21 @@ fn li_with(
     result
 }
 
+/// The BSDF sample that continues a path from a vertex, and what its ray reached when the
+/// estimate already traced it.
+struct Continuation {
+    bs: crate::bsdf::BsdfSample,
+    d: Vec3,
+    reached: Option<super::emitter_sampling::RayHit>,
+}
+
 /// Direct lighting at the non-Dirac shading point `si` seen from `wo` (local): point
 /// lights by one shadow ray each, plus one estimate of `spe` mixture samples. The camera
 /// ray's hit (`first`) uses the pixel's state (pool, learned weights) and writes the AOVs
 /// and deferred controls; deeper vertices of a path use the pixel's second pool
-/// ([`PixelState::indirect`]) and the plan's weights.
+/// ([`PixelState::indirect`]) and the plan's weights. With `continuation`, the first
+/// BSDF-component draw is kept there (with its traced ray when non-Dirac) to continue the
+/// path.
 #[allow(
     clippy::too_many_arguments,
     reason = "one call site; the shading point's context, not a concept to bundle"
@@ -676,6 +702,7 @@ fn shade(
     first: bool,
     aov: &mut [f64],
     controls: &mut [f64],
+    mut continuation: Option<&mut Option<Continuation>>,
 ) -> Color {
     let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
     let uv = si.sp.uv;
@@ -730,10 +757,21 @@ fn shade(
             // Always three numbers per sample: common random numbers across estimators.
             let u1 = sampler.next_1d();
             let u2 = sampler.next_2d();
+            // The first BSDF draw continues the path (when asked): traced here once.
+            let mut keep = false;
             let dir = if t == 0 {
-                bsdf.sample(uv, wo, u1, u2)
-                    .filter(|b| !b.delta)
-                    .map(|b| si.frame.to_world(b.wi))
+                let b = bsdf.sample(uv, wo, u1, u2);
+                if let (Some(c), Some(b)) = (continuation.as_deref_mut(), b) {
+                    if c.is_none() {
+                        *c = Some(Continuation {
+                            bs: b,
+                            d: si.frame.to_world(b.wi),
+                            reached: None,
+                        });
+                        keep = !b.delta;
+                    }
+                }
+                b.filter(|b| !b.delta).map(|b| si.frame.to_world(b.wi))
             } else {
                 plan.groups[t - 1]
                     .sample_direction(scene, si.sp.p, u1, u2)
@@ -752,6 +790,11 @@ fn shade(
             let fb = bsdf.eval(uv, wo, wi);
             let f = if fb.is_black() {
                 Color::ZERO
+            } else if let (true, Some(Some(c))) = (keep, continuation.as_deref_mut()) {
+                let reached = trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d));
+                let le = reached.emission.map_or(Color::ZERO, |(_, le)| le);
+                c.reached = Some(reached);
+                fb * le
             } else {
                 fb * incident(scene, si, d)
             };
