@@ -635,8 +635,9 @@ fn li_with(
         // BSDF draw, whose ray is already traced, else (no BSDF slot drawn, Dirac BSDF) a
         // draw of its own. Light it reaches directly through a non-Dirac lobe is already
         // in the mixture estimate above; through a Dirac lobe it is not, and is added.
+        // `Some(None)`: the estimate's first BSDF draw failed, and the path ends.
         let continuation = match continuation {
-            Some(c) => Some(c),
+            Some(c) => c,
             None => {
                 let u1 = sampler.next_1d();
                 let u2 = sampler.next_2d();
@@ -686,7 +687,7 @@ struct Continuation {
 /// and deferred controls; deeper vertices of a path use the pixel's second pool
 /// ([`PixelState::indirect`]) and the plan's weights. With `continuation`, the first
 /// BSDF-component draw is kept there (with its traced ray when non-Dirac) to continue the
-/// path.
+/// path (`Some(None)` when that draw failed; left `None` when no BSDF slot was drawn).
 #[allow(
     clippy::too_many_arguments,
     reason = "one call site; the shading point's context, not a concept to bundle"
@@ -702,7 +703,7 @@ fn shade(
     first: bool,
     aov: &mut [f64],
     controls: &mut [f64],
-    mut continuation: Option<&mut Option<Continuation>>,
+    mut continuation: Option<&mut Option<Option<Continuation>>>,
 ) -> Color {
     let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
     let uv = si.sp.uv;
@@ -761,14 +762,16 @@ fn shade(
             let mut keep = false;
             let dir = if t == 0 {
                 let b = bsdf.sample(uv, wo, u1, u2);
-                if let (Some(c), Some(b)) = (continuation.as_deref_mut(), b) {
+                // Only the first BSDF slot, failed or not: taking the first draw that
+                // succeeds would continue paths more often than one draw does (bias).
+                if let Some(c) = continuation.as_deref_mut() {
                     if c.is_none() {
-                        *c = Some(Continuation {
+                        *c = Some(b.map(|b| Continuation {
                             bs: b,
                             d: si.frame.to_world(b.wi),
                             reached: None,
-                        });
-                        keep = !b.delta;
+                        }));
+                        keep = b.is_some_and(|b| !b.delta);
                     }
                 }
                 b.filter(|b| !b.delta).map(|b| si.frame.to_world(b.wi))
@@ -790,7 +793,7 @@ fn shade(
             let fb = bsdf.eval(uv, wo, wi);
             let f = if fb.is_black() {
                 Color::ZERO
-            } else if let (true, Some(Some(c))) = (keep, continuation.as_deref_mut()) {
+            } else if let (true, Some(Some(Some(c)))) = (keep, continuation.as_deref_mut()) {
                 let reached = trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d));
                 let le = reached.emission.map_or(Color::ZERO, |(_, le)| le);
                 c.reached = Some(reached);
