@@ -53,7 +53,7 @@ fn cases() -> Vec<Case> {
         ("singular transform", vec![("main.xml", wrap("  <shape type=\"cube\"><transform name=\"to_world\"><scale x=\"0\"/></transform></shape>"))], "singular transform", "2:49"),
         ("bad matrix", vec![("main.xml", wrap("  <shape type=\"cube\"><transform name=\"to_world\"><matrix value=\"1 0 0\"/></transform></shape>"))], "needs 16 (or 9) values", "2:64"),
         ("unknown transform op", vec![("main.xml", wrap("  <shape type=\"cube\"><transform name=\"to_world\"><shear/></transform></shape>"))], "unknown transform operation <shear>", "2:49"),
-        ("unknown integrator", vec![("main.xml", wrap("  <integrator type=\"path\"/>"))], "unknown integrator type \"path\"", "2:21"),
+        ("unknown integrator", vec![("main.xml", wrap("  <integrator type=\"bdpt\"/>"))], "unknown integrator type \"bdpt\"", "2:21"),
         ("unknown element", vec![("main.xml", wrap("  <medium type=\"homogeneous\"/>"))], "unsupported element <medium>", "2:3"),
         ("area emitter alone", vec![("main.xml", wrap("  <emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter>"))], "must be nested in a <shape>", "2:3"),
         ("emitter without radiance", vec![("main.xml", wrap("  <shape type=\"cube\"><emitter type=\"area\"/></shape>"))], "needs a \"radiance\"", "2:22"),
