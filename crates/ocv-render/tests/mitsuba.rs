@@ -42,6 +42,20 @@ fn python() -> Option<PathBuf> {
     p.exists().then_some(p)
 }
 
+/// The peer's Python, or `None` (the test is skipped) when there is none; with
+/// `OCV_REQUIRE_MITSUBA` set (CI) a missing peer fails the test instead.
+fn peer_or_skip() -> Option<PathBuf> {
+    let py = python();
+    if py.is_none() {
+        assert!(
+            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
+            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
+        );
+        println!("skipped: no Mitsuba 3 Python (.venv-peer/bin/python or $OCV_PEER_PYTHON)");
+    }
+    py
+}
+
 fn stats(images: &[Image]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let n = images[0].data.len();
     let k = images.len() as f64;
@@ -259,12 +273,7 @@ fn compare(
 
 #[test]
 fn agrees_with_mitsuba_direct() {
-    let Some(py) = python() else {
-        assert!(
-            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
-            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
-        );
-        println!("skipped: no Mitsuba 3 Python (.venv-peer/bin/python or $OCV_PEER_PYTHON)");
+    let Some(py) = peer_or_skip() else {
         return;
     };
     let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-{}", std::process::id()));
@@ -298,12 +307,7 @@ fn agrees_with_mitsuba_direct() {
 /// and the cross-check scenes with glossy, Dirac and thin-glass surfaces.
 #[test]
 fn agrees_with_mitsuba_path() {
-    let Some(py) = python() else {
-        assert!(
-            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
-            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
-        );
-        println!("skipped: no Mitsuba 3 Python");
+    let Some(py) = peer_or_skip() else {
         return;
     };
     let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-path-{}", std::process::id()));
@@ -348,12 +352,7 @@ fn agrees_with_mitsuba_path() {
 
 #[test]
 fn dms_estimators_converge_to_mitsuba_direct() {
-    let Some(py) = python() else {
-        assert!(
-            std::env::var("OCV_REQUIRE_MITSUBA").is_err(),
-            "OCV_REQUIRE_MITSUBA is set but no Mitsuba Python was found"
-        );
-        println!("skipped: no Mitsuba 3 Python");
+    let Some(py) = peer_or_skip() else {
         return;
     };
     let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-dms-{}", std::process::id()));

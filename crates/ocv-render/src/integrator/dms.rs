@@ -81,7 +81,7 @@ use ocv_estimators::{
 
 use super::emitter_sampling::trace;
 use super::lights::{Group, LightComponents};
-use super::path::{last_vertex, russian_roulette};
+use super::path::{advance, last_vertex};
 use super::IntegratorPlugin;
 use crate::emitter::Emitter;
 use crate::math::{Color, Ray, Vec3};
@@ -451,16 +451,9 @@ thread_local! {
 /// Radiance arriving at `p` along the direction `d` (first hit: an emitter seen from its
 /// front, or the environment), zero if something else is hit first.
 fn incident(scene: &Scene, si: &Interaction, d: Vec3) -> Color {
-    let ray = Scene::spawn_ray(si.sp.p, si.sp.ng, d);
-    match scene.intersect(&ray) {
-        Some(h) => match scene.shapes[h.shape].emitter {
-            Some(e) => scene.emitters[e].eval(Some(&h.sp), d),
-            None => Color::ZERO,
-        },
-        None => scene
-            .environment
-            .map_or(Color::ZERO, |e| scene.emitters[e].eval(None, d)),
-    }
+    trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d))
+        .emission
+        .map_or(Color::ZERO, |(_, le)| le)
 }
 
 impl DmsSettings {
@@ -659,14 +652,15 @@ fn li_with(
                 result += throughput * le;
             }
         }
-        let Some(next) = reached.hit else {
-            break;
-        };
-        si = next;
-        wo_world = -d;
-        depth += 1;
-        match russian_roulette(throughput, depth, s.rr_depth, sampler.next_1d()) {
-            Some(q) => throughput /= q,
+        match advance(
+            reached.hit,
+            d,
+            &mut throughput,
+            &mut depth,
+            s.rr_depth,
+            sampler,
+        ) {
+            Some((next, back)) => (si, wo_world) = (next, back),
             None => break,
         }
     }

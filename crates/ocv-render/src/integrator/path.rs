@@ -26,10 +26,10 @@
 
 use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace};
 use super::IntegratorPlugin;
-use crate::math::{Color, Ray};
+use crate::math::{Color, Ray, Vec3};
 use crate::sampler::PixelSampler;
 use crate::scene::props::Props;
-use crate::scene::{Scene, SceneResult};
+use crate::scene::{Interaction, Scene, SceneResult};
 
 /// Settings of `path`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -85,6 +85,26 @@ pub(crate) fn russian_roulette(
     }
     let q = t.min(0.95);
     (u < q).then_some(q)
+}
+
+/// Moves a path to the next vertex after the sample towards `d` (unit, world) reached
+/// `hit`: the new vertex and the direction back along the ray, with the depth counted and
+/// Russian roulette applied to `throughput` (one number of `sampler`); `None` when the path
+/// leaves the scene or ends.
+#[inline]
+pub(crate) fn advance(
+    hit: Option<Interaction>,
+    d: Vec3,
+    throughput: &mut Color,
+    depth: &mut u32,
+    rr_depth: u32,
+    sampler: &mut PixelSampler,
+) -> Option<(Interaction, Vec3)> {
+    let next = hit?;
+    *depth += 1;
+    let q = russian_roulette(*throughput, *depth, rr_depth, sampler.next_1d())?;
+    *throughput /= q;
+    Some((next, -d))
 }
 
 impl IntegratorPlugin for PathSettings {
@@ -160,14 +180,15 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
             };
             result += throughput * le * mis;
         }
-        let Some(next) = reached.hit else {
-            break;
-        };
-        si = next;
-        wo_world = -d;
-        depth += 1;
-        match russian_roulette(throughput, depth, s.rr_depth, sampler.next_1d()) {
-            Some(q) => throughput /= q,
+        match advance(
+            reached.hit,
+            d,
+            &mut throughput,
+            &mut depth,
+            s.rr_depth,
+            sampler,
+        ) {
+            Some((next, back)) => (si, wo_world) = (next, back),
             None => break,
         }
     }
