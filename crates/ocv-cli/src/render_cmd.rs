@@ -129,6 +129,9 @@ pub fn run(args: &Args) -> Result<(), String> {
             args.threads
         }
     );
+    if let Some(report) = integrator.report() {
+        eprintln!("{report}");
+    }
     if stats.tiles_done < stats.tiles_total {
         return Err("the render was interrupted; the files hold the finished tiles".into());
     }

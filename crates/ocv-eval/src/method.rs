@@ -9,7 +9,7 @@
 //!   the same number of *shading* samples per pixel as the others: `SPP × SPE / S`, with
 //!   `S` its shading samples per camera sample (`dms`: its SPE; `direct`: emitter plus
 //!   BSDF samples, 2 by default), so `direct` at SPE 64 × 4 spp renders 128 spp.
-//! - `@spe=N` sets a `dms` method's samples per estimate; every other `@key=value` is a
+//! - `@spe=N` sets a `dms` (or `irrcache`) method's samples per estimate; every other `@key=value` is a
 //!   parameter of the integrator, typed and checked by its plugin
 //!   (`direct@emitter_samples=2`, `mis@bsdf_weight=0.3`).
 //!
@@ -98,10 +98,10 @@ impl Method {
             };
             match k {
                 "spp" => m.spp = Some(count("spp")?),
-                "spe" if matches!(kind, Kind::Dms(_)) => m.spe = Some(count("spe")?),
+                "spe" if takes_spe(kind) => m.spe = Some(count("spe")?),
                 "spe" => {
                     return Err(format!(
-                        "method \"{text}\": spe is a setting of dms estimators, not of {name}"
+                        "method \"{text}\": spe is a setting of dms estimators and irrcache, not of {name}"
                     ))
                 }
                 "estimator" if matches!(kind, Kind::Dms(_)) => {
@@ -182,8 +182,15 @@ impl Method {
             }
             Kind::Plugin(kind) => {
                 let mut params = self.params.clone();
-                // `path` renders what the comparison's `dms` renders: the same depths.
-                if kind == ocv_render::integrator::PathSettings::NAME {
+                // `irrcache` takes the comparison's SPE, as the `dms` methods do.
+                if takes_spe(self.kind) {
+                    params.push(("spe".to_string(), spe.to_string()));
+                }
+                // `path` and `irrcache` render what the comparison's `dms` renders: the
+                // same depths.
+                if kind == ocv_render::integrator::PathSettings::NAME
+                    || kind == ocv_render::integrator::IrrcacheSettings::NAME
+                {
                     let depth = base.max_depth.map_or(-1, i64::from);
                     for (k, v) in [
                         ("max_depth", depth.to_string()),
@@ -198,6 +205,15 @@ impl Method {
                 Integrator::from_node(&node, scene).map_err(|e| fail(e.to_string()))
             }
         }
+    }
+}
+
+/// Whether methods of `kind` take `@spe=N` (and the comparison's SPE): `dms` estimators
+/// and `irrcache`, whose records' source estimates are `dms` estimates.
+fn takes_spe(kind: Kind) -> bool {
+    match kind {
+        Kind::Dms(_) => true,
+        Kind::Plugin(k) => k == ocv_render::integrator::IrrcacheSettings::NAME,
     }
 }
 

@@ -159,6 +159,7 @@ pub fn render_pass(
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
     let blocks: Vec<Option<(Block, RenderStats)>> = pool.install(|| {
+        integrator.begin_pass(scene, pass.stream, cancel);
         tiles
             .par_iter()
             .map(|&(tx, ty)| {

@@ -220,75 +220,7 @@ impl IntegratorPlugin for DmsSettings {
     }
 
     fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
-        let estimator = match p.string("estimator")? {
-            None => ocv_estimators::registry::find(DEFAULT_ESTIMATOR).ok_or_else(|| {
-                SceneError::at(
-                    &p.node().loc,
-                    format!("the estimator registry has no \"{DEFAULT_ESTIMATOR}\""),
-                )
-            })?,
-            Some((name, node)) => ocv_estimators::registry::find(&name).ok_or_else(|| {
-                SceneError::at(
-                    node.attr("value").map_or(&node.loc, |a| &a.loc),
-                    format!("unknown estimator \"{name}\""),
-                )
-                .hint(format!(
-                    "choose one of: {} (light sampling alone: mis with bsdf_weight 0)",
-                    ocv_estimators::registry::names()
-                ))
-            })?,
-        };
-        let bsdf_weight = p.float("bsdf_weight", 0.5)?;
-        if !(0.0..=1.0).contains(&bsdf_weight) {
-            return Err(SceneError::at(
-                &p.node().loc,
-                format!("bsdf_weight must be in [0, 1], got {bsdf_weight}"),
-            ));
-        }
-        let lambda = p.float("lambda", 1.0)?;
-        if lambda < 0.0 {
-            return Err(SceneError::at(
-                &p.node().loc,
-                format!("lambda must be >= 0, got {lambda}"),
-            ));
-        }
-        let light_weights = match p.string("light_weights")? {
-            None => None,
-            Some((text, node)) => {
-                let loc = node.attr("value").map_or(&node.loc, |a| &a.loc);
-                let ws = text
-                    .split(|c: char| c == ',' || c.is_whitespace())
-                    .filter(|t| !t.is_empty())
-                    .map(|t| t.parse::<f64>().ok().filter(|w| w.is_finite() && *w >= 0.0))
-                    .collect::<Option<Vec<f64>>>()
-                    .ok_or_else(|| {
-                        SceneError::at(
-                            loc,
-                            format!(
-                                "light_weights \"{text}\" must be numbers >= 0, e.g. \"1, 2, 1\""
-                            ),
-                        )
-                    })?;
-                Some(ws)
-            }
-        };
-        let (max_depth, rr_depth) = super::path::depth_props(p, 2)?;
-        Ok(Self {
-            estimator,
-            spe: p.int("spe", 64, 1, 1 << 16)? as u32,
-            bsdf_weight,
-            light_weights,
-            ocv: OcvOptions {
-                lambda,
-                penalise_intercept: p.bool("penalise_intercept", false)?,
-                penalised_cv: p.bool("penalised_cv", false)?,
-            },
-            max_components: p.int("max_components", 8, 2, MAX_COMPONENTS as i64)? as usize,
-            hide_emitters: p.bool("hide_emitters", false)?,
-            max_depth,
-            rr_depth,
-            plan: None,
-        })
+        Self::read(p, DEFAULT_ESTIMATOR, 2)
     }
 
     fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
@@ -353,6 +285,85 @@ impl IntegratorPlugin for DmsSettings {
 static PLAN_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl DmsSettings {
+    /// Reads `dms`'s parameters, the estimator defaulting to `default_estimator` and
+    /// `max_depth` to `default_max_depth` (`dms`: [`DEFAULT_ESTIMATOR`] and 2;
+    /// integrators built on it, e.g. `irrcache`, choose their own).
+    pub(crate) fn read(
+        p: &mut Props<'_>,
+        default_estimator: &str,
+        default_max_depth: i64,
+    ) -> SceneResult<Self> {
+        let estimator = match p.string("estimator")? {
+            None => ocv_estimators::registry::find(default_estimator).ok_or_else(|| {
+                SceneError::at(
+                    &p.node().loc,
+                    format!("the estimator registry has no \"{default_estimator}\""),
+                )
+            })?,
+            Some((name, node)) => ocv_estimators::registry::find(&name).ok_or_else(|| {
+                SceneError::at(
+                    node.attr("value").map_or(&node.loc, |a| &a.loc),
+                    format!("unknown estimator \"{name}\""),
+                )
+                .hint(format!(
+                    "choose one of: {} (light sampling alone: mis with bsdf_weight 0)",
+                    ocv_estimators::registry::names()
+                ))
+            })?,
+        };
+        let bsdf_weight = p.float("bsdf_weight", 0.5)?;
+        if !(0.0..=1.0).contains(&bsdf_weight) {
+            return Err(SceneError::at(
+                &p.node().loc,
+                format!("bsdf_weight must be in [0, 1], got {bsdf_weight}"),
+            ));
+        }
+        let lambda = p.float("lambda", 1.0)?;
+        if lambda < 0.0 {
+            return Err(SceneError::at(
+                &p.node().loc,
+                format!("lambda must be >= 0, got {lambda}"),
+            ));
+        }
+        let light_weights = match p.string("light_weights")? {
+            None => None,
+            Some((text, node)) => {
+                let loc = node.attr("value").map_or(&node.loc, |a| &a.loc);
+                let ws = text
+                    .split(|c: char| c == ',' || c.is_whitespace())
+                    .filter(|t| !t.is_empty())
+                    .map(|t| t.parse::<f64>().ok().filter(|w| w.is_finite() && *w >= 0.0))
+                    .collect::<Option<Vec<f64>>>()
+                    .ok_or_else(|| {
+                        SceneError::at(
+                            loc,
+                            format!(
+                                "light_weights \"{text}\" must be numbers >= 0, e.g. \"1, 2, 1\""
+                            ),
+                        )
+                    })?;
+                Some(ws)
+            }
+        };
+        let (max_depth, rr_depth) = super::path::depth_props(p, default_max_depth)?;
+        Ok(Self {
+            estimator,
+            spe: p.int("spe", 64, 1, 1 << 16)? as u32,
+            bsdf_weight,
+            light_weights,
+            ocv: OcvOptions {
+                lambda,
+                penalise_intercept: p.bool("penalise_intercept", false)?,
+                penalised_cv: p.bool("penalised_cv", false)?,
+            },
+            max_components: p.int("max_components", 8, 2, MAX_COMPONENTS as i64)? as usize,
+            hide_emitters: p.bool("hide_emitters", false)?,
+            max_depth,
+            rr_depth,
+            plan: None,
+        })
+    }
+
     /// Derives the light components and the layout from the scene's emitters.
     pub fn prepare_for(
         &mut self,
@@ -576,21 +587,61 @@ fn li_with(
     if s.max_depth == Some(0) {
         return Color::ZERO;
     }
-    let (mut si, mut result) = match super::camera_hit(scene, ray, s.hide_emitters) {
+    let (si, emitted) = match super::camera_hit(scene, ray, s.hide_emitters) {
         Ok(hit) => hit,
         Err(background) => return background,
     };
-    // This pixel's state: the pooled estimators' pool, the adaptive ones' learner (none
-    // prepared: an empty pool every time and the plan's weights, so the result never
-    // depends on which thread ran before).
-    let pixel_state = plan
-        .pools
+    let mut state = pixel_state(plan, sampler.pixel());
+    emitted
+        + radiance_from(
+            s,
+            plan,
+            scene,
+            si,
+            -ray.d,
+            0,
+            sampler,
+            state.as_deref_mut(),
+            aov,
+            controls,
+        )
+}
+
+/// This pixel's state: the pooled estimators' pool, the adaptive ones' learner (`None`
+/// when none is prepared: an empty pool every time and the plan's weights, so the result
+/// never depends on which thread ran before).
+pub(crate) fn pixel_state(
+    plan: &Plan,
+    pixel: u64,
+) -> Option<std::sync::MutexGuard<'_, PixelState>> {
+    plan.pools
         .as_ref()
-        .and_then(|p| p.0.get(sampler.pixel() as usize));
-    let mut state = pixel_state.map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
-    let mut wo_world = -ray.d;
+        .and_then(|p| p.0.get(pixel as usize))
+        .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
+/// The radiance a path leaving the vertex `si` towards `wo_world` (world, unit) carries,
+/// without what `si` emits: the mixture estimate at every vertex from `si` (at `depth`; 0
+/// is the camera ray's hit, which uses the pixel's first pool and writes `aov` and
+/// `controls`) on, up to `max_depth`.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a path's context: the settings, the vertex and the pixel's state"
+)]
+pub(crate) fn radiance_from(
+    s: &DmsSettings,
+    plan: &Plan,
+    scene: &Scene,
+    mut si: Interaction,
+    mut wo_world: Vec3,
+    mut depth: u32,
+    sampler: &mut PixelSampler,
+    mut state: Option<&mut PixelState>,
+    aov: &mut [f64],
+    controls: &mut [f64],
+) -> Color {
+    let mut result = Color::ZERO;
     let mut throughput = Color::splat(1.0);
-    let mut depth = 0;
     while !last_vertex(s.max_depth, depth) {
         let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
         let uv = si.sp.uv;
@@ -610,6 +661,7 @@ fn li_with(
                 s,
                 plan,
                 scene,
+                bsdf,
                 &si,
                 wo,
                 sampler,
@@ -669,13 +721,15 @@ fn li_with(
 
 /// The BSDF sample that continues a path from a vertex, and what its ray reached when the
 /// estimate already traced it.
-struct Continuation {
+pub(crate) struct Continuation {
     bs: crate::bsdf::BsdfSample,
     d: Vec3,
     reached: Option<super::emitter_sampling::RayHit>,
 }
 
-/// Direct lighting at the non-Dirac shading point `si` seen from `wo` (local): point
+/// Direct lighting at the non-Dirac shading point `si` with `bsdf` (the surface's, or
+/// another one standing in for it, e.g. `irrcache`'s white Lambertian) seen from `wo`
+/// (local): point
 /// lights by one shadow ray each, plus one estimate of `spe` mixture samples. The camera
 /// ray's hit (`first`) uses the pixel's state (pool, learned weights) and writes the AOVs
 /// and deferred controls; deeper vertices of a path use the pixel's second pool
@@ -686,10 +740,11 @@ struct Continuation {
     clippy::too_many_arguments,
     reason = "one call site; the shading point's context, not a concept to bundle"
 )]
-fn shade(
+pub(crate) fn shade(
     s: &DmsSettings,
     plan: &Plan,
     scene: &Scene,
+    bsdf: &crate::bsdf::Bsdf,
     si: &Interaction,
     wo: Vec3,
     sampler: &mut PixelSampler,
@@ -699,7 +754,6 @@ fn shade(
     controls: &mut [f64],
     mut continuation: Option<&mut Option<Option<Continuation>>>,
 ) -> Color {
-    let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
     let uv = si.sp.uv;
     let mut result = Color::ZERO;
     // Point lights: one shadow ray each.

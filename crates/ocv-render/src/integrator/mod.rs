@@ -12,8 +12,11 @@ pub mod control;
 pub mod direct;
 pub mod dms;
 pub mod emitter_sampling;
+pub mod irrcache;
 pub mod lights;
 pub mod path;
+
+use std::sync::atomic::AtomicBool;
 
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
@@ -23,6 +26,7 @@ use crate::scene::{Interaction, Scene, SceneError, SceneResult};
 
 pub use direct::DirectSettings;
 pub use dms::DmsSettings;
+pub use irrcache::IrrcacheSettings;
 pub use path::PathSettings;
 
 /// The first hit of a camera ray and the emitted radiance seen there (unless emitters are
@@ -105,6 +109,14 @@ pub trait IntegratorPlugin: Sized {
     /// The slopes of pixel `pixel`'s deferred controls (RGB, `deferred_controls()` of
     /// them), after its samples of a pass.
     fn pixel_slopes(&self, _pixel: u64, _out: &mut [[f64; 3]]) {}
+    /// Called by the render loop before the samples of a pass of random stream `stream`,
+    /// on the pass's worker threads (e.g. `irrcache` fills its cache there, once per
+    /// stream); it should stop early when `cancel` is set.
+    fn begin_pass(&self, _scene: &Scene, _stream: u64, _cancel: &AtomicBool) {}
+    /// A line on what it did, printed after a render (e.g. `irrcache`'s statistics).
+    fn report(&self) -> Option<String> {
+        None
+    }
 }
 
 macro_rules! integrators {
@@ -168,6 +180,20 @@ macro_rules! integrators {
                 }
             }
 
+            /// See [`IntegratorPlugin::begin_pass`].
+            pub fn begin_pass(&self, scene: &Scene, stream: u64, cancel: &AtomicBool) {
+                match self {
+                    $(Self::$variant(s) => s.begin_pass(scene, stream, cancel),)*
+                }
+            }
+
+            /// See [`IntegratorPlugin::report`].
+            pub fn report(&self) -> Option<String> {
+                match self {
+                    $(Self::$variant(s) => s.report(),)*
+                }
+            }
+
             /// Names of the auxiliary per-pixel outputs of [`li_aov`](Self::li_aov).
             pub fn aov_names(&self) -> Vec<String> {
                 match self {
@@ -212,6 +238,8 @@ integrators! {
     Dms(DmsSettings),
     /// Mitsuba's `path` (global illumination).
     Path(PathSettings),
+    /// Irradiance caching with the paper's estimators.
+    Irrcache(IrrcacheSettings),
 }
 
 impl Integrator {
