@@ -67,8 +67,8 @@ pub const TABLE1: [PaperScene; 3] = [
     },
 ];
 
-/// Table 1's irradiance-caching row, which needs an integrator ocv does not have yet.
-pub const BOX_ROW: &str = "| Box (irradiance cache) | 18 | 9 | 196.5 / 207 | 4.9 / 4.0 | 0.82 | 1.053 | not reproduced: needs irradiance caching (a later issue) | | | | |";
+/// Table 1's irradiance-caching row, which `ocv paper` does not render yet (`ocv compare` with `irrcache` measures it).
+pub const BOX_ROW: &str = "| Box (irradiance cache) | 18 | 9 | 196.5 / 207 | 4.9 / 4.0 | 0.82 | 1.053 | not in `ocv paper` yet: `irrcache` exists; measure it with `ocv compare` (README, Irradiance caching) | | | | |";
 
 /// The paper's time overhead target of ours: OCV at most 3% slower than MIS.
 pub const TIME_TARGET: f64 = 1.03;

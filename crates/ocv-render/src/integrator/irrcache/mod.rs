@@ -469,14 +469,15 @@ impl IrrcacheSettings {
         let extent = (a * harmonic).clamp(self.min_pixel_spacing * fp, self.max_pixel_spacing * fp);
         let (mut rot, mut trans) = ([Vec3::ZERO; 3], [Vec3::ZERO; 3]);
         if self.gradients {
-            let (r, t) = record::gradients(strata, &rays);
+            let (r, t) = record::gradients(strata, &rays, self.min_pixel_spacing * fp);
             rot = r.map(|g| si.frame.to_world(g));
             trans = t.map(|g| si.frame.to_world(g));
         }
+        let e = sources + indirect / count;
         Record {
             p: si.sp.p,
             n: si.frame.n,
-            e: sources + indirect / count,
+            e,
             r: extent / a,
             rot,
             trans,

@@ -108,8 +108,11 @@ pub struct Ray {
 
 /// Ward & Heckbert's (1992) rotational and translational gradients of the irradiance
 /// over π, per channel and in the record's local frame, from the `m × n` rays of
-/// `strata` (`rays[j * n + k]`, the irradiance estimate being `π/(mn) Σ L`).
-pub fn gradients(strata: Strata, rays: &[Ray]) -> ([Vec3; 3], [Vec3; 3]) {
+/// `strata` (`rays[j * n + k]`, the irradiance estimate being `π/(mn) Σ L`). Hit
+/// distances below `min_dist` count as `min_dist`: the 1 / r of the translational
+/// gradient lets one ray grazing nearby geometry dominate (measured: gradients of 10^12 in
+/// the Cornell box without it).
+pub fn gradients(strata: Strata, rays: &[Ray], min_dist: f64) -> ([Vec3; 3], [Vec3; 3]) {
     let (m, n) = (strata.m, strata.n);
     let at = |j: usize, k: usize| &rays[j * n + k];
     let mut rot = [Vec3::ZERO; 3];
@@ -125,7 +128,10 @@ pub fn gradients(strata: Strata, rays: &[Ray]) -> ([Vec3; 3], [Vec3; 3]) {
         let kp = (k + n - 1) % n;
         for j in 0..m {
             let r = at(j, k);
-            let tan = (1.0 - r.w.z * r.w.z).max(0.0).sqrt() / r.w.z.max(1e-9);
+            // tan θ at the stratum's centre (sin²θ = (j + ½) / m), as Ward & Heckbert:
+            // the jittered sample's tan θ has no bound at the horizon.
+            let s2 = (j as f64 + 0.5) / m as f64;
+            let tan = (s2 / (1.0 - s2)).sqrt();
             for c in 0..3 {
                 // Rotational, for E(n) = E_i + (n_i × n)·∇_r: turning n about a tangent
                 // axis v changes cos θ by (v × n)·ω, so ∇_r = (π / mn) Σ_k v_k Σ_j tan θ_jk
@@ -141,7 +147,7 @@ pub fn gradients(strata: Strata, rays: &[Ray]) -> ([Vec3; 3], [Vec3; 3]) {
             // plane under a rectangle light.)
             let cm = cos_minus(j);
             let (sm, sp) = (sin_at(j), sin_at(j + 1));
-            let dist = r.dist.min(at(j, kp).dist);
+            let dist = r.dist.min(at(j, kp).dist).max(min_dist);
             if dist.is_finite() && n > 1 {
                 let f = (sp - sm) / dist;
                 for c in 0..3 {
@@ -150,7 +156,7 @@ pub fn gradients(strata: Strata, rays: &[Ray]) -> ([Vec3; 3], [Vec3; 3]) {
             }
             // θ-direction term: across the boundary with stratum j − 1.
             if j > 0 {
-                let dist = r.dist.min(at(j - 1, k).dist);
+                let dist = r.dist.min(at(j - 1, k).dist).max(min_dist);
                 if dist.is_finite() {
                     let f = 2.0 * PI / n as f64 * sm * cm * cm / dist;
                     for c in 0..3 {
