@@ -50,7 +50,7 @@ pub mod octree;
 pub mod record;
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, RwLock};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -98,7 +98,8 @@ pub struct CacheSlot(Arc<SlotInner>);
 
 #[derive(Default)]
 struct SlotInner {
-    cache: Mutex<Option<(u64, Arc<Cache>)>>,
+    /// Read by every camera sample (a read lock), written once per fill.
+    cache: RwLock<Option<(u64, Arc<Cache>)>>,
     lookups: AtomicU64,
     hits: AtomicU64,
     fill_nanos: AtomicU64,
@@ -287,7 +288,12 @@ impl IntegratorPlugin for IrrcacheSettings {
     }
 
     fn begin_pass(&self, scene: &Scene, stream: u64, cancel: &AtomicBool) {
-        let mut slot = self.cache.0.cache.lock().unwrap_or_else(|e| e.into_inner());
+        let mut slot = self
+            .cache
+            .0
+            .cache
+            .write()
+            .unwrap_or_else(|e| e.into_inner());
         if slot.as_ref().is_some_and(|(s, _)| *s == stream) {
             return;
         }
@@ -320,7 +326,7 @@ impl IrrcacheSettings {
         let inner = &self.cache.0;
         let records = inner
             .cache
-            .lock()
+            .read()
             .unwrap_or_else(|e| e.into_inner())
             .as_ref()
             .map_or(0, |(_, c)| c.records.len());
@@ -335,7 +341,7 @@ impl IrrcacheSettings {
 
     /// The cache of the latest render (none before the first).
     pub fn current_cache(&self) -> Option<Arc<Cache>> {
-        let slot = self.cache.0.cache.lock().unwrap_or_else(|e| e.into_inner());
+        let slot = self.cache.0.cache.read().unwrap_or_else(|e| e.into_inner());
         slot.as_ref().map(|(_, c)| Arc::clone(c))
     }
 
@@ -529,7 +535,7 @@ impl IrrcacheSettings {
         inner.lookups.fetch_add(1, Ordering::Relaxed);
         let cache = inner
             .cache
-            .lock()
+            .read()
             .unwrap_or_else(|e| e.into_inner())
             .as_ref()
             .map(|(_, c)| Arc::clone(c));
