@@ -1,4 +1,4 @@
-//! `ocv paper`: the paper's Table 1 (direct-lighting rows) on the built-in scenes, with
+//! `ocv paper`: the paper's Table 1 (direct-lighting rows and the Box row) on the built-in scenes, with
 //! cached references, printed next to the paper's numbers and written as a report.
 
 use std::fmt::Write as _;
@@ -22,7 +22,7 @@ pub struct Args {
     /// Report folder.
     #[arg(long, default_value = "report")]
     out: PathBuf,
-    /// Only these scenes (comma-separated: checkers, buddha, room).
+    /// Only these scenes (comma-separated: checkers, buddha, room, cbox).
     #[arg(long)]
     only: Option<String>,
     /// Folder of the built-in scenes [default: the source tree's scenes/builtin].
@@ -125,13 +125,15 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
     let mut intro = String::new();
     let _ = write!(
         intro,
-        "Fan et al. 2006, Table 1 (direct lighting), on ocv's built-in scenes, {} preset. \
+        "Fan et al. 2006, Table 1, on ocv's built-in scenes, {} preset: three direct-lighting \
+         rows (`dms`), and the Box with irradiance caching (`irrcache`, global illumination, \
+         against a `dms` reference of unbounded paths). \
          Errors: noise-corrected perceptual RMS error (eq. 12), luminance scale {} cd/m² per unit, \
          so absolute errors are not comparable with the paper's; ratios are. \
          Times are measured here, interleaving the methods pass by pass. Plain `direct` \
          (one light and one BSDF sample per camera sample, power heuristic, as many shading \
-         samples per pixel) is the baseline users run today: every row gives its error over \
-         `direct`'s, and its measured bias.\n\n{summary}",
+         samples per pixel; for the Box, Mitsuba 3's `path`) is the baseline users run today: \
+         every row gives its error over the baseline's, and its measured bias.\n\n{summary}",
         preset.name, args.scale
     );
     let comparisons: Vec<_> = results.into_iter().map(|(_, c)| c).collect();

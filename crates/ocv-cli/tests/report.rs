@@ -193,7 +193,7 @@ fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
         "paper",
         "--quick",
         "--only",
-        "room",
+        "room,cbox",
         "--cache",
         dir.join("cache").to_str().unwrap(),
         "--out",
@@ -205,7 +205,27 @@ fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
         stdout.contains("| Room (room) | 18 | 5 | 37.4 / 43.2 | 0.75 / 0.68 | 0.907 |"),
         "{stdout}"
     );
-    assert!(stdout.contains("Box (irradiance cache)"), "{stdout}");
+    // The Box row: irrcache with MIS and OCV against path, our cells filled in.
+    let boxrow = stdout
+        .lines()
+        .find(|l| l.starts_with("| Box, irradiance cache (cbox) | 18 | 9 | 196.5 / 207 | 4.90 / 4.00 | 0.816 | 1.053 | "))
+        .unwrap_or_else(|| panic!("no Box row: {stdout}"));
+    assert!(!boxrow.contains("not run"), "{boxrow}");
+    assert!(
+        boxrow.contains("path ahead") || boxrow.contains("OCV ahead"),
+        "{boxrow}"
+    );
+    for m in [
+        "irrcache@estimator=mis",
+        "irrcache@estimator=ocv",
+        "| path |",
+    ] {
+        assert!(
+            stdout.contains(&format!("| cbox | {}", m.trim_start_matches("| "))),
+            "{m}: {stdout}"
+        );
+    }
+    assert!(stdout.contains("| Checks (checkers) | 64 | 4 | 172.8 / 180.8 | 0.60 / 0.48 | 0.800 | 1.046 | not run |"), "{stdout}");
     let md = std::fs::read_to_string(out.join("results.md")).unwrap();
     assert!(md.contains("Paper OCV/MIS error"));
     check_in_browser(&out.join("index.html"));

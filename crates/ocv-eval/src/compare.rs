@@ -263,6 +263,7 @@ impl Run {
         let shading = integrator.shading_samples();
         let spe_of = match &integrator {
             Integrator::Dms(s) => Some(s.spe),
+            Integrator::Irrcache(s) => Some(s.dms.spe),
             _ => None,
         };
         // Equal shading samples per pixel unless the method sets its spp.

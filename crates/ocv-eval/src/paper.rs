@@ -1,4 +1,5 @@
-//! The paper's Table 1 (Fan et al. 2006, direct-lighting rows) on the built-in scenes:
+//! The paper's Table 1 (Fan et al. 2006) on the built-in scenes: the three
+//! direct-lighting rows and the Box row (irradiance caching with global illumination);
 //! presets, the published numbers, the driver that renders references and comparisons
 //! for every scene, and the side-by-side summary.
 
@@ -12,7 +13,7 @@ use ocv_render::scene::{load_file, LoadOptions};
 use crate::compare::{compare, CompareSpec, SceneComparison};
 use crate::reference::{ensure, ReferenceSpec};
 
-/// One direct-lighting row pair of Table 1 and our scene for it.
+/// One row pair of Table 1 (MIS and OCV) and our scene for it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperScene {
     /// Our scene name (file `<name>.xml` in the built-in scene folder).
@@ -31,10 +32,19 @@ pub struct PaperScene {
     pub ocv: (f64, f64),
     /// Our target for the OCV/MIS error ratio at equal samples (the paper's ratio).
     pub target: f64,
+    /// The methods of the row's MIS and OCV (`ocv compare --methods` syntax).
+    pub methods: [&'static str; 2],
+    /// Samples per estimate of the reference's MIS: the row's SPE for direct lighting;
+    /// 2 for the Box, whose error is in the paths after the first vertex (7.4× less time
+    /// per reference sample than SPE 18, measured at 64²).
+    pub ref_spe: u32,
+    /// Global illumination (the comparison's `dms` with `max_depth` −1, the baseline
+    /// `path`) instead of direct lighting (the baseline `direct`).
+    pub gi: bool,
 }
 
-/// Table 1's direct-lighting scenes.
-pub const TABLE1: [PaperScene; 3] = [
+/// Table 1's scenes: three with direct lighting, then the Box with irradiance caching.
+pub const TABLE1: [PaperScene; 4] = [
     PaperScene {
         name: "checkers",
         paper_name: "Checks",
@@ -44,6 +54,9 @@ pub const TABLE1: [PaperScene; 3] = [
         mis: (172.8, 0.60),
         ocv: (180.8, 0.48),
         target: 0.80,
+        methods: DIRECT_METHODS,
+        ref_spe: 64,
+        gi: false,
     },
     PaperScene {
         name: "buddha",
@@ -54,6 +67,9 @@ pub const TABLE1: [PaperScene; 3] = [
         mis: (98.3, 0.72),
         ocv: (105.6, 0.46),
         target: 0.64,
+        methods: DIRECT_METHODS,
+        ref_spe: 64,
+        gi: false,
     },
     PaperScene {
         name: "room",
@@ -64,11 +80,27 @@ pub const TABLE1: [PaperScene; 3] = [
         mis: (37.4, 0.75),
         ocv: (43.2, 0.68),
         target: 0.91,
+        methods: DIRECT_METHODS,
+        ref_spe: 18,
+        gi: false,
+    },
+    PaperScene {
+        name: "cbox",
+        paper_name: "Box, irradiance cache",
+        spe: 18,
+        spp: 9,
+        size: (256, 256),
+        mis: (196.5, 4.9),
+        ocv: (207.0, 4.0),
+        target: 0.82,
+        methods: ["irrcache@estimator=mis", "irrcache@estimator=ocv"],
+        ref_spe: 2,
+        gi: true,
     },
 ];
 
-/// Table 1's irradiance-caching row, which `ocv paper` does not render yet (`ocv compare` with `irrcache` measures it).
-pub const BOX_ROW: &str = "| Box (irradiance cache) | 18 | 9 | 196.5 / 207 | 4.9 / 4.0 | 0.82 | 1.053 | not in `ocv paper` yet: `irrcache` exists; measure it with `ocv compare` (README, Irradiance caching) | | | | |";
+/// The direct-lighting rows' methods: `dms` with balance MIS and with OCV.
+const DIRECT_METHODS: [&str; 2] = ["mis", "ocv"];
 
 /// The paper's time overhead target of ours: OCV at most 3% slower than MIS.
 pub const TIME_TARGET: f64 = 1.03;
@@ -79,9 +111,9 @@ pub struct Preset {
     /// Name.
     pub name: &'static str,
     /// Image size per scene, in [`TABLE1`] order.
-    pub sizes: [(u32, u32); 3],
+    pub sizes: [(u32, u32); 4],
     /// Reference samples per pixel per scene.
-    pub ref_spp: [u32; 3],
+    pub ref_spp: [u32; 4],
     /// Reference passes.
     pub ref_passes: u32,
     /// Equal-time budget as a multiple of MIS's equal-samples time.
@@ -89,21 +121,23 @@ pub struct Preset {
 }
 
 /// A few minutes on two cores: reduced resolutions, references at 32× the samples of
-/// the measured images.
+/// the measured images (the Box, whose `dms` reference traces whole paths, at 64² and
+/// 256 spp, 28×).
 pub const QUICK: Preset = Preset {
     name: "quick",
-    sizes: [(200, 200), (128, 256), (224, 168)],
-    ref_spp: [128, 128, 160],
+    sizes: [(200, 200), (128, 256), (224, 168), (64, 64)],
+    ref_spp: [128, 128, 160, 2048],
     ref_passes: 16,
     budget_factor: 2.0,
 };
 
-/// The paper's resolutions, references at 64× the samples of the measured images (about
-/// an hour on two cores the first time; the references are cached).
+/// The paper's resolutions, references at 64× the samples of the measured images (the
+/// Box, whose resolution the paper does not give, at 256² and 32×; about two hours on
+/// two cores the first time; the references are cached).
 pub const FULL: Preset = Preset {
     name: "full",
-    sizes: [(500, 500), (256, 512), (448, 336)],
-    ref_spp: [256, 256, 320],
+    sizes: [(500, 500), (256, 512), (448, 336), (256, 256)],
+    ref_spp: [256, 256, 320, 4096],
     ref_passes: 16,
     budget_factor: 2.0,
 };
@@ -111,7 +145,7 @@ pub const FULL: Preset = Preset {
 /// What [`run`] needs.
 #[derive(Debug, Clone)]
 pub struct PaperOptions {
-    /// Folder with `checkers.xml`, `buddha.xml`, `room.xml`.
+    /// Folder with `checkers.xml`, `buddha.xml`, `room.xml`, `cbox.xml`.
     pub scenes: PathBuf,
     /// A mesh for the buddha scene's statue (`None`: its procedural statue).
     pub statue: Option<PathBuf>,
@@ -125,22 +159,28 @@ pub struct PaperOptions {
     pub scale: f64,
     /// Worker threads (0: all cores).
     pub threads: usize,
-    /// Methods compared besides Table 1's `mis` and `ocv` (which come first, MIS setting
-    /// the equal-time budget); plain `direct` is added when missing.
+    /// Methods compared besides the row's MIS and OCV (which come first, MIS setting
+    /// the equal-time budget); the plain baseline (`direct`, or `path` for the Box) is
+    /// added when missing.
     pub methods: Vec<crate::method::Method>,
 }
 
 impl PaperOptions {
-    /// The methods of every scene: `mis`, `ocv`, the extra ones, plain `direct`.
-    pub fn all_methods(&self) -> Result<Vec<crate::method::Method>, String> {
-        let mut m = crate::method::parse_methods("mis,ocv", None)?;
+    /// The methods of scene `p`: its MIS and OCV, the extra ones, the plain baseline.
+    pub fn all_methods(&self, p: &PaperScene) -> Result<Vec<crate::method::Method>, String> {
+        let mut m = crate::method::parse_methods(&p.methods.join(","), None)?;
         for x in &self.methods {
             if !m.iter().any(|o| o.label == x.label) {
                 m.push(x.clone());
             }
         }
         if !m.iter().any(crate::method::Method::is_plain) {
-            m.push(crate::method::Method::parse(crate::method::PLAIN)?);
+            let plain = if p.gi {
+                <ocv_render::integrator::PathSettings as ocv_render::integrator::IntegratorPlugin>::NAME
+            } else {
+                crate::method::PLAIN
+            };
+            m.push(crate::method::Method::parse(plain)?);
         }
         Ok(m)
     }
@@ -150,7 +190,8 @@ impl PaperOptions {
 pub type PaperProgress<'a> = &'a (dyn Fn(&str, f64) + Sync);
 
 /// Renders references (cached) and compares MIS with OCV at equal samples and equal time
-/// on every selected scene.
+/// on every selected scene. The Box's reference and comparison `dms` trace unbounded
+/// paths (`max_depth` −1), so its `irrcache` and `path` methods render what they do.
 pub fn run(
     o: &PaperOptions,
     progress: PaperProgress<'_>,
@@ -159,7 +200,8 @@ pub fn run(
     for name in &o.only {
         if !TABLE1.iter().any(|p| p.name == name) {
             return Err(format!(
-                "unknown scene {name:?}; Table 1's scenes here are checkers, buddha, room"
+                "unknown scene {name:?}; Table 1's scenes here are {}",
+                TABLE1.map(|p| p.name).join(", ")
             ));
         }
     }
@@ -185,13 +227,16 @@ pub fn run(
             ..LoadOptions::default()
         };
         let scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
-        let base = crate::variant::base_dms(&scene)?;
-        let methods = o.all_methods()?;
+        let mut base = crate::variant::base_dms(&scene)?;
+        if p.gi {
+            base.max_depth = None;
+        }
+        let methods = o.all_methods(p)?;
         crate::method::check_all(&methods, &scene, &base, p.spe)?;
         let spec = ReferenceSpec {
             spp: o.preset.ref_spp[i],
             passes: o.preset.ref_passes,
-            spe: p.spe,
+            spe: p.ref_spe,
         };
         let (reference, info) = ensure(
             &scene,
@@ -236,50 +281,19 @@ fn verdict(ok: bool) -> &'static str {
     }
 }
 
-/// The side-by-side table: the paper's ratios next to ours, with the targets.
+/// The side-by-side table: the paper's ratios next to ours, with the targets. Scenes of
+/// [`TABLE1`] that were not run get the paper's numbers and "not run".
 pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Preset) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time per pass, median of pairs (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time | Ours OCV / plain direct error, equal time |",
+        "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time per pass, median of pairs (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time | Ours OCV / plain baseline error, equal time (`direct`; `path` for the Box) |",
         preset.name
     );
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for (p, c) in results {
-        let (Some(m), Some(o)) = (c.method("mis"), c.method("ocv")) else {
-            continue;
-        };
-        let (Some(os), Some(ms)) = (&o.samples, &m.samples) else {
-            continue;
-        };
-        let err = os.errors.perceptual / ms.errors.perceptual;
-        // Median of the paired per-pass time ratios over every pass both rendered (equal
-        // samples and equal time): robust to the load spikes of a shared machine.
-        let time = crate::compare::paired_time_ratio(o, m).unwrap_or(f64::NAN);
-        let vs_plain = match (&o.time, c.plain().and_then(|d| d.time.as_ref())) {
-            (Some(eo), Some(ed)) => {
-                // Normalised to direct's time (the planned sets end near the budget).
-                let r = crate::compare::vs_plain(eo, ed, true).0;
-                format!(
-                    "{r:.3} ({})",
-                    if r < 1.0 { "OCV ahead" } else { "direct ahead" }
-                )
-            }
-            _ => "—".into(),
-        };
-        let eq_time = match (&o.time, &m.time) {
-            (Some(eo), Some(em)) => {
-                let r = crate::compare::vs_plain(eo, em, true).0;
-                format!(
-                    "{r:.3} ({})",
-                    if r < 1.0 { "OCV ahead" } else { "MIS ahead" }
-                )
-            }
-            _ => "—".into(),
-        };
-        let _ = writeln!(
-            s,
-            "| {} ({}) | {} | {} | {} / {} | {:.2} / {:.2} | {:.3} | {:.3} | {:.3} ({}) | {:.2} | {:.3} ({}) | {} | {} |",
+    for p in &TABLE1 {
+        let paper = format!(
+            "| {} ({}) | {} | {} | {} / {} | {:.2} / {:.2} | {:.3} | {:.3} |",
             p.paper_name,
             p.name,
             p.spe,
@@ -290,18 +304,63 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
             p.ocv.1,
             p.ocv.1 / p.mis.1,
             p.ocv.0 / p.mis.0,
-            err,
-            verdict(err <= p.target),
-            p.target,
-            time,
-            verdict(time <= TIME_TARGET),
-            eq_time,
-            vs_plain
         );
+        let ours = results
+            .iter()
+            .find(|(q, _)| q.name == p.name)
+            .and_then(|(_, c)| ours_cells(p, c));
+        match ours {
+            Some(cells) => {
+                let _ = writeln!(s, "{paper} {cells}");
+            }
+            None => {
+                let _ = writeln!(s, "{paper} not run | {:.2} | | | |", p.target);
+            }
+        }
     }
-    s.push_str(BOX_ROW);
-    s.push('\n');
     s
+}
+
+/// Our cells of `p`'s row, from its comparison (`None` when MIS or OCV is missing).
+fn ours_cells(p: &PaperScene, c: &SceneComparison) -> Option<String> {
+    let (m, o) = (c.method(p.methods[0])?, c.method(p.methods[1])?);
+    let (os, ms) = (o.samples.as_ref()?, m.samples.as_ref()?);
+    let err = os.errors.perceptual / ms.errors.perceptual;
+    // Median of the paired per-pass time ratios over every pass both rendered (equal
+    // samples and equal time): robust to the load spikes of a shared machine.
+    let time = crate::compare::paired_time_ratio(o, m).unwrap_or(f64::NAN);
+    let plain = c.plain().map_or("plain", |d| d.label());
+    let vs_plain = match (&o.time, c.plain().and_then(|d| d.time.as_ref())) {
+        (Some(eo), Some(ed)) => {
+            // Normalised to the baseline's time (the planned sets end near the budget).
+            let r = crate::compare::vs_plain(eo, ed, true).0;
+            format!(
+                "{r:.3} ({})",
+                if r < 1.0 {
+                    "OCV ahead".to_string()
+                } else {
+                    format!("{plain} ahead")
+                }
+            )
+        }
+        _ => "—".into(),
+    };
+    let eq_time = match (&o.time, &m.time) {
+        (Some(eo), Some(em)) => {
+            let r = crate::compare::vs_plain(eo, em, true).0;
+            format!(
+                "{r:.3} ({})",
+                if r < 1.0 { "OCV ahead" } else { "MIS ahead" }
+            )
+        }
+        _ => "—".into(),
+    };
+    Some(format!(
+        "{err:.3} ({}) | {:.2} | {time:.3} ({}) | {eq_time} | {vs_plain} |",
+        verdict(err <= p.target),
+        p.target,
+        verdict(time <= TIME_TARGET),
+    ))
 }
 
 /// Where the built-in scenes are: `scenes/builtin` of the source tree this binary was
