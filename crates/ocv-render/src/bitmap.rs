@@ -93,8 +93,10 @@ pub fn from_props(p: &mut Props<'_>) -> SceneResult<Texture> {
     let path = fnode.loc.dir().join(&file);
     let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
     let (w, h, data) = Bitmap::read(&path, raw).map_err(|e| {
-        SceneError::at(loc, e)
-            .hint("image paths are relative to the scene file; PNG and EXR are supported")
+        SceneError::at(loc, e).hint(format!(
+            "{}; PNG and EXR are supported",
+            crate::scene::RESOURCE_HINT
+        ))
     })?;
     if w == 0 || h == 0 {
         return Err(SceneError::at(loc, format!("{} is empty", path.display())));

@@ -7,6 +7,7 @@
 //! | `fov_axis` | `x`, `y`, `diagonal`, `smaller`, `larger` | `x` |
 //! | `to_world` | transform | identity |
 //! | `near_clip`, `far_clip` | float | 0.01, 10000 |
+//! | `focus_distance` | float, accepted and ignored (a pinhole is in focus everywhere; Mitsuba's projective cameras read it) | — |
 
 use crate::math::{Ray, Transform, Vec3};
 

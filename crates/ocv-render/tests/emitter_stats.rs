@@ -59,6 +59,14 @@ fn cases() -> Vec<(&'static str, String, Vec3)> {
             Vec3::ZERO,
         ),
         (
+            "envmap (sky with a sun, rotated)",
+            light_scene(&format!(
+                r#"<emitter type="envmap"><string name="filename" value="{}/../../scenes/crosscheck/sky.exr"/><transform name="to_world"><rotate x="1" angle="70"/><rotate y="1" angle="20"/></transform></emitter>"#,
+                env!("CARGO_MANIFEST_DIR")
+            )),
+            Vec3::new(0.3, -0.2, 0.5),
+        ),
+        (
             "cube (two crossings)",
             light_scene(&format!(
                 r#"<shape type="cube"><transform name="to_world"><scale value="0.7"/><rotate x="1" y="1" angle="30"/><translate z="1.5"/></transform>{emit}</shape>"#

@@ -383,3 +383,50 @@ fn dms_estimators_converge_to_mitsuba_direct() {
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The plugins and file rules public scenes need (issue 15): `envmap` (with `dms`'s
+/// estimators: the environment as a mixture component), smooth `dielectric`,
+/// `directional` and `spot` lights, and Mitsuba's file resolution with fragments, each
+/// with `direct`, `path` and `dms` against Mitsuba's `direct` and `path`.
+#[test]
+fn agrees_with_mitsuba_on_real_scene_plugins() {
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-wild-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let dielectric = repo().join("scenes/crosscheck/dielectric.xml");
+    let delta = repo().join("scenes/crosscheck/delta-lights.xml");
+    let fragments = repo().join("scenes/crosscheck/fragments/scene.xml");
+    let envmap = repo().join("scenes/crosscheck/envmap.xml");
+    let cases: Vec<(&str, &PathBuf, u32, Ours)> = vec![
+        ("envmap-direct", &envmap, 64, Ours::Direct),
+        ("envmap-path", &envmap, 64, Ours::Path(-1)),
+        ("envmap-mis", &envmap, 64, Ours::Dms("mis", 16)),
+        (
+            "envmap-ocv-unbiased",
+            &envmap,
+            64,
+            Ours::Dms("ocv-unbiased", 16),
+        ),
+        ("envmap-ocv-carry", &envmap, 64, Ours::Dms("ocv-carry", 8)),
+        ("dielectric-direct", &dielectric, 64, Ours::Direct),
+        ("dielectric-path", &dielectric, 256, Ours::Path(-1)),
+        (
+            "dielectric-dmspath",
+            &dielectric,
+            256,
+            Ours::DmsPath("ocv-carry", 8, -1),
+        ),
+        ("delta-lights-direct", &delta, 64, Ours::Direct),
+        ("delta-lights-path", &delta, 64, Ours::Path(-1)),
+        ("delta-lights-ocv", &delta, 64, Ours::Dms("ocv", 16)),
+        ("fragments-path", &fragments, 64, Ours::Path(-1)),
+    ];
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
+        .collect();
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -63,6 +63,17 @@ fn cases() -> Vec<Case> {
         ("bad integer", vec![("main.xml", wrap("  <integrator type=\"direct\"><integer name=\"emitter_samples\" value=\"-3\"/></integrator>"))], "out of range", "2:68"),
         ("unexpected attribute", vec![("main.xml", wrap("  <shape type=\"cube\" colour=\"red\"/>"))], "unexpected attribute \"colour\"", "2:30"),
         ("stray text", vec![("main.xml", wrap("  hello"))], "unexpected text", "1:"),
+        ("missing search folder", vec![("main.xml", wrap("  <path value=\"no-such-folder\"/>"))], "no folder \"no-such-folder\" to search", "2:16"),
+        ("mesh named by a fragment, missing", vec![("main.xml", wrap("  <include filename=\"sub/frag.xml\"/>")), ("sub/frag.xml", wrap("  <shape type=\"obj\"><string name=\"filename\" value=\"gone.obj\"/></shape>"))], "cannot read mesh", "2:52"),
+        ("directional with two directions", vec![("main.xml", wrap("  <emitter type=\"directional\"><vector name=\"direction\" x=\"0\" y=\"-1\" z=\"0\"/><transform name=\"to_world\"><rotate x=\"1\" angle=\"90\"/></transform></emitter>"))], "not both", "2:3"),
+        ("directional of zero length", vec![("main.xml", wrap("  <emitter type=\"directional\"><vector name=\"direction\" x=\"0\" y=\"0\" z=\"0\"/></emitter>"))], "zero or non-finite length", "2:3"),
+        ("spot beyond 90 degrees", vec![("main.xml", wrap("  <emitter type=\"spot\"><float name=\"cutoff_angle\" value=\"120\"/></emitter>"))], "cutoff_angle must lie in (0, 90)", "2:3"),
+        ("spot beam wider than cutoff", vec![("main.xml", wrap("  <emitter type=\"spot\"><float name=\"cutoff_angle\" value=\"20\"/><float name=\"beam_width\" value=\"30\"/></emitter>"))], "beam_width must lie in", "2:3"),
+        ("bad focus distance", vec![("main.xml", wrap("  <sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/><float name=\"focus_distance\" value=\"-1\"/></sensor>"))], "focus_distance must be a positive", "2:3"),
+        ("envmap without a file", vec![("main.xml", wrap("  <emitter type=\"envmap\"/>"))], "needs a \"filename\"", "2:3"),
+        ("envmap file missing", vec![("main.xml", wrap("  <emitter type=\"envmap\"><string name=\"filename\" value=\"sky.exr\"/></emitter>"))], "sky.exr", "2:57"),
+        ("envmap scaled", vec![("main.xml", wrap(&format!("  <emitter type=\"envmap\"><string name=\"filename\" value=\"{}/../../scenes/crosscheck/sky.exr\"/><transform name=\"to_world\"><scale value=\"2\"/></transform></emitter>", env!("CARGO_MANIFEST_DIR"))))], "must be a rotation", "2:3"),
+        ("envmap negative scale", vec![("main.xml", wrap(&format!("  <emitter type=\"envmap\"><string name=\"filename\" value=\"{}/../../scenes/crosscheck/sky.exr\"/><float name=\"scale\" value=\"-1\"/></emitter>", env!("CARGO_MANIFEST_DIR"))))], "scale must be a finite number", "2:3"),
         ("preset material", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Unobtainium\"/></bsdf></shape>"))], "unknown conductor material \"Unobtainium\"", "2:"),
     ]
 }
@@ -75,7 +86,9 @@ fn broken_scenes_give_located_errors() {
         let d = base.join(format!("case{i}"));
         std::fs::create_dir_all(&d).unwrap();
         for (name, text) in &files {
-            std::fs::write(d.join(name), text).unwrap();
+            let f = d.join(name);
+            std::fs::create_dir_all(f.parent().unwrap()).unwrap();
+            std::fs::write(f, text).unwrap();
         }
         let main = d.join("main.xml");
         let msg = match load_file(&main, &LoadOptions::default()) {
@@ -110,4 +123,66 @@ fn missing_scene_file_is_an_error() {
     .err()
     .map(|e| e.to_string());
     assert!(e.is_some_and(|m| m.contains("cannot read scene file")));
+}
+
+/// Mitsuba 3's file resolution (checked against Mitsuba 3 itself, see
+/// `ocv_render::scene::resolve`): a fragment's mesh is found relative to the *main* file's
+/// folder before its own; `<path>` folders come first; a fragment's include is found
+/// relative to the fragment; a name found only beside the fragment still loads.
+#[test]
+fn files_are_found_as_mitsuba_finds_them() {
+    let d = dir().join("resolution");
+    let _ = std::fs::remove_dir_all(&d);
+    let tri = |size: f64| format!("v 0 0 0\nv {size} 0 0\nv 0 {size} 0\nf 1 2 3\n");
+    let files: Vec<(&str, String)> = vec![
+        ("main.xml", wrap("  <path value=\"extra\"/>\n  <include filename=\"sub/frag.xml\"/>")),
+        // meshes/a.obj exists beside the main file and beside the fragment: the main
+        // file's (area 0.5) wins, as in Mitsuba.
+        ("meshes/a.obj", tri(1.0)),
+        ("sub/meshes/a.obj", tri(2.0)),
+        // b.obj is in the <path> folder and beside the main file: the <path> one (area 4.5).
+        ("extra/b.obj", tri(3.0)),
+        ("b.obj", tri(1.0)),
+        // c.obj exists only beside the inner fragment (Mitsuba would fail; ocv falls back).
+        ("sub/inner/c.obj", tri(4.0)),
+        (
+            "sub/frag.xml",
+            wrap("  <shape type=\"obj\" id=\"a\"><string name=\"filename\" value=\"meshes/a.obj\"/></shape>\n  <shape type=\"obj\" id=\"b\"><string name=\"filename\" value=\"b.obj\"/></shape>\n  <include filename=\"inner/frag.xml\"/>"),
+        ),
+        (
+            "sub/inner/frag.xml",
+            wrap("  <shape type=\"obj\" id=\"c\"><string name=\"filename\" value=\"c.obj\"/><ref id=\"lamp\"/></shape>"),
+        ),
+    ];
+    for (name, text) in &files {
+        let f = d.join(name);
+        std::fs::create_dir_all(f.parent().unwrap()).unwrap();
+        std::fs::write(f, text).unwrap();
+    }
+    // The emitter is declared at the top level after the shape that references it.
+    let main = d.join("main.xml");
+    let text = std::fs::read_to_string(&main).unwrap().replace(
+        "</scene>",
+        "  <emitter type=\"area\" id=\"lamp\"><rgb name=\"radiance\" value=\"1\"/></emitter>\n</scene>",
+    );
+    std::fs::write(&main, text).unwrap();
+    let scene = load_file(&main, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let area = |id: &str| {
+        let i = scene
+            .shapes
+            .iter()
+            .position(|s| s.id.as_deref() == Some(id))
+            .unwrap();
+        scene.geometry[i].area()
+    };
+    assert!((area("a") - 0.5).abs() < 1e-12, "a: {}", area("a"));
+    assert!((area("b") - 4.5).abs() < 1e-12, "b: {}", area("b"));
+    assert!((area("c") - 8.0).abs() < 1e-12, "c: {}", area("c"));
+    assert_eq!(scene.emitters.len(), 1);
+    let c = scene
+        .shapes
+        .iter()
+        .position(|s| s.id.as_deref() == Some("c"));
+    assert_eq!(scene.shapes[c.unwrap()].emitter, Some(0));
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -172,4 +172,6 @@ bsdfs! {
     RoughPlastic(roughplastic::RoughPlastic),
     /// Thin dielectric sheet (Dirac reflection and straight transmission).
     ThinDielectric(thindielectric::ThinDielectric),
+    /// Smooth dielectric interface (Dirac reflection and refraction).
+    Dielectric(dielectric::Dielectric),
 }

@@ -1,4 +1,5 @@
-//! Emitters: `area` (on any shape, one-sided), `point`, `constant` (environment).
+//! Emitters: `area` (on any shape, one-sided), `point`, `spot`, `directional`, and the
+//! environments `constant` and `envmap`.
 //!
 //! Every emitter samples a direction from a reference point and gives the exact
 //! solid-angle density of that sampling for a direction that reaches it, so that the
@@ -6,26 +7,37 @@
 
 pub mod area;
 pub mod constant;
+pub mod directional;
+pub mod envmap;
 pub mod point;
+pub mod spot;
 
 use crate::math::{Color, Vec3};
+use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
 use crate::shape::{Geometry, SurfacePoint};
 
 pub use area::AreaLight;
 pub use constant::ConstantLight;
+pub use directional::DirectionalLight;
+pub use envmap::EnvmapLight;
 pub use point::PointLight;
+pub use spot::SpotLight;
 
-/// Builds an emitter that stands on its own (not on a shape) from its parameters.
-pub type EmitterFn = fn(&mut Props<'_>) -> SceneResult<Emitter>;
+/// Builds an emitter that stands on its own (not on a shape) from its parameters (nested
+/// textures come from the loader).
+pub type EmitterFn = for<'a> fn(&mut Loader<'a>, &mut Props<'a>) -> SceneResult<Emitter>;
 
 /// The registry of emitters declared at the top level: one line per plugin (name, the
 /// `from_props` in its file). `area` emitters are built by their shape
 /// ([`AreaLight::from_props`]).
 pub const TOP_EMITTERS: &[(&str, EmitterFn)] = &[
-    ("point", point::from_props),
-    ("constant", constant::from_props),
+    ("point", |_, p| point::from_props(p)),
+    ("spot", spot::from_props),
+    ("directional", |_, p| directional::from_props(p)),
+    ("constant", |_, p| constant::from_props(p)),
+    ("envmap", |_, p| envmap::from_props(p)),
 ];
 
 /// Every emitter's plugin name.
@@ -51,7 +63,7 @@ pub struct DirectionSample {
     /// Emitted radiance (intensity / dist² for point lights) divided by `pdf`, ignoring
     /// occlusion; zero when the point is seen from the back.
     pub weight: Color,
-    /// A point light: no density, cannot be hit.
+    /// A Dirac emitter (point, spot, directional): no density, cannot be hit.
     pub delta: bool,
 }
 
@@ -62,14 +74,20 @@ pub enum Emitter {
     Area(AreaLight),
     /// Point light.
     Point(PointLight),
+    /// Spot light.
+    Spot(SpotLight),
+    /// Directional light.
+    Directional(DirectionalLight),
     /// Uniform environment.
     Constant(ConstantLight),
+    /// Image-based environment.
+    Envmap(EnvmapLight),
 }
 
 impl Emitter {
     /// An environment (seen by rays that leave the scene; one per scene).
     pub fn is_environment(&self) -> bool {
-        matches!(self, Self::Constant(_))
+        matches!(self, Self::Constant(_) | Self::Envmap(_))
     }
 
     /// Samples a direction from `p`.
@@ -82,7 +100,10 @@ impl Emitter {
         match self {
             Self::Area(e) => e.sample_direction(&shapes[e.shape], p, u),
             Self::Point(e) => e.sample_direction(p),
+            Self::Spot(e) => e.sample_direction(p),
+            Self::Directional(e) => Some(e.sample_direction()),
             Self::Constant(e) => e.sample_direction(u),
+            Self::Envmap(e) => e.sample_direction(u),
         }
     }
 
@@ -97,8 +118,9 @@ impl Emitter {
     ) -> f64 {
         match self {
             Self::Area(e) => q.map_or(0.0, |q| e.pdf_direction(&shapes[e.shape], p, q)),
-            Self::Point(_) => 0.0,
+            Self::Point(_) | Self::Spot(_) | Self::Directional(_) => 0.0,
             Self::Constant(_) => constant::pdf(d),
+            Self::Envmap(e) => e.pdf(d),
         }
     }
 
@@ -107,14 +129,16 @@ impl Emitter {
     pub fn eval(&self, q: Option<&SurfacePoint>, d: Vec3) -> Color {
         match self {
             Self::Area(e) => q.map_or(Color::ZERO, |q| e.eval(q, d)),
-            Self::Point(_) => Color::ZERO,
+            Self::Point(_) | Self::Spot(_) | Self::Directional(_) => Color::ZERO,
             Self::Constant(e) => e.radiance,
+            Self::Envmap(e) => e.radiance(d),
         }
     }
 
-    /// True for emitters that cannot be hit by a ray (point lights).
+    /// True for emitters that cannot be hit by a ray (point, spot and directional
+    /// lights).
     pub fn is_delta(&self) -> bool {
-        matches!(self, Self::Point(_))
+        matches!(self, Self::Point(_) | Self::Spot(_) | Self::Directional(_))
     }
 
     /// Short name (Mitsuba plugin name).
@@ -122,7 +146,10 @@ impl Emitter {
         match self {
             Self::Area(_) => "area",
             Self::Point(_) => "point",
+            Self::Spot(_) => "spot",
+            Self::Directional(_) => "directional",
             Self::Constant(_) => "constant",
+            Self::Envmap(_) => "envmap",
         }
     }
 }

@@ -6,7 +6,10 @@
 //! polygon against the tangent plane. Triangles (meshes, rectangles, cubes) are exact;
 //! disks and spheres seen from outside (their silhouette circle) are 1024-gons, an error of
 //! about 6·10⁻⁶ relative in `G`. A constant environment contributes `π L` over the
-//! hemisphere; spheres seen from inside and point lights contribute nothing.
+//! hemisphere; an `envmap` contributes as a constant environment of its mean radiance
+//! (`g` need not equal the integrand, only have the integral it is given, so the control
+//! stays exact and the estimate unbiased; it only correlates less); spheres seen from
+//! inside and Dirac lights contribute nothing.
 
 use std::f64::consts::PI;
 
@@ -70,7 +73,8 @@ pub fn light_integral(scene: &Scene, p: Vec3, n: Vec3) -> Color {
     for e in &scene.emitters {
         match e {
             Emitter::Constant(c) => total += c.radiance * PI,
-            Emitter::Point(_) => {}
+            Emitter::Envmap(m) => total += m.mean * PI,
+            Emitter::Point(_) | Emitter::Spot(_) | Emitter::Directional(_) => {}
             Emitter::Area(a) => {
                 let omega = match &scene.geometry[a.shape] {
                     Geometry::Mesh(m) => {
@@ -133,7 +137,8 @@ pub fn light_value(scene: &Scene, p: Vec3, n: Vec3, d: Vec3) -> Color {
     for e in &scene.emitters {
         match e {
             Emitter::Constant(c) => total += c.radiance,
-            Emitter::Point(_) => {}
+            Emitter::Envmap(m) => total += m.mean,
+            Emitter::Point(_) | Emitter::Spot(_) | Emitter::Directional(_) => {}
             Emitter::Area(a) => {
                 let g = &scene.geometry[a.shape];
                 if let Geometry::Sphere(s) = g {

@@ -45,7 +45,7 @@ impl LightComponents {
         // Environments form their own group; area lights are grouped when there are many.
         let (envs, areas): (Vec<_>, Vec<_>) = others
             .into_iter()
-            .partition(|(i, _)| matches!(emitters[*i], Emitter::Constant(_)));
+            .partition(|(i, _)| emitters[*i].is_environment());
         let mut group_ids: Vec<Vec<usize>> = envs.into_iter().map(|(i, _)| vec![i]).collect();
         let room = max_groups.saturating_sub(group_ids.len()).max(1);
         if !areas.is_empty() {

@@ -1,7 +1,8 @@
 //! A stable content hash of a resolved scene description (FNV-1a, 64 bits): element tags,
 //! attributes in order, children, and the bytes of every file a `filename` property names
-//! (meshes, bitmaps). Locations are left out, so reformatting comments does not change
-//! it, but any change of a value or of a referenced file does.
+//! (meshes, bitmaps) with its file name, not its folder. Locations are left out, so
+//! reformatting comments or moving the scene does not change it, but any change of a
+//! value or of a referenced file does.
 
 use super::xml::Node;
 
@@ -31,11 +32,23 @@ fn field(h: &mut u64, s: &str) {
 
 fn walk(n: &Node, h: &mut u64) {
     field(h, &n.tag);
+    let file = n.tag == "string" && n.attr("name").is_some_and(|a| a.value == "filename");
     for a in &n.attrs {
         field(h, &a.name);
-        field(h, &a.value);
+        // A file's resolved (absolute) name depends on where the scene sits; its bytes
+        // and its own name are what matter.
+        if file && a.name == "value" {
+            field(
+                h,
+                &std::path::Path::new(&a.value)
+                    .file_name()
+                    .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+            );
+        } else {
+            field(h, &a.value);
+        }
     }
-    if n.tag == "string" && n.attr("name").is_some_and(|a| a.value == "filename") {
+    if file {
         if let Some(v) = n.attr("value") {
             // An unreadable file is an error later, when the loader reads it.
             let bytes = std::fs::read(n.loc.dir().join(&v.value)).unwrap_or_default();

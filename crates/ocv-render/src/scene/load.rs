@@ -371,13 +371,18 @@ impl<'a> Loader<'a> {
 
     fn top_emitter(&mut self, n: &'a Node) -> SceneResult<()> {
         let kind = known_type(n, &emitter_types())?;
+        // An area emitter with an id is instantiated by the shapes that reference it
+        // (Mitsuba 3's `<ref id="..."/>` inside a shape).
+        if kind == "area" && n.attr("id").is_some() {
+            return Ok(());
+        }
         let mut p = Props::new(n)?;
         let e = match TOP_EMITTERS.iter().find(|(name, _)| *name == kind) {
-            Some((_, make)) => make(&mut p)?,
+            Some((_, make)) => make(self, &mut p)?,
             None => {
                 return Err(
                     SceneError::at(&n.loc, "an area emitter must be nested in a <shape>")
-                        .hint("move it inside the shape that emits"),
+                        .hint("move it inside the shape that emits, or give it an id and reference it from the shape with <ref id=\"...\"/>"),
                 );
             }
         };
@@ -458,6 +463,14 @@ fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec
         Some(tn) => return Err(SceneError::at(&tn.loc, "to_world must be a <transform>")),
         None => Transform::IDENTITY,
     };
+    // Mitsuba 3's projective cameras all read it; a pinhole is in focus at every depth.
+    let focus = p.float("focus_distance", 1.0)?;
+    if !(focus > 0.0 && focus.is_finite()) {
+        return Err(SceneError::at(
+            &n.loc,
+            format!("focus_distance must be a positive distance, got {focus}"),
+        ));
+    }
     let near = p.float("near_clip", 0.01)?;
     let far = p.float("far_clip", 10000.0)?;
     if !(near > 0.0 && far > near) {

@@ -24,6 +24,9 @@ use crate::shape::{Geometry, SurfacePoint};
 pub use load::{load_file, load_str, AccelKind, LoadOptions};
 pub use source::{SceneError, SceneResult};
 
+/// How resource files (meshes, images) are found, for error hints.
+pub const RESOURCE_HINT: &str = "relative file names are looked up as Mitsuba 3 does: in the <path> folders of the main scene file, the main scene file's folder (also for files named in included fragments), the working directory, then the folder of the file naming it";
+
 /// What a shape is made of and whether it emits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShapeInfo {
@@ -144,8 +147,9 @@ impl Scene {
     /// the density every sample of a mixture needs for every light (`PAPER.md` §4).
     pub fn emitter_pdf(&self, e: usize, p: Vec3, d: Vec3) -> f64 {
         match &self.emitters[e] {
-            Emitter::Point(_) => 0.0,
+            Emitter::Point(_) | Emitter::Spot(_) | Emitter::Directional(_) => 0.0,
             Emitter::Constant(_) => crate::emitter::constant::pdf(d),
+            Emitter::Envmap(m) => m.pdf(d),
             Emitter::Area(a) => {
                 let g = &self.geometry[a.shape];
                 if let Geometry::Sphere(s) = g {

@@ -1,10 +1,24 @@
-//! Stage 2 of loading: defaults, `$name` substitution, includes and id/ref checks.
+//! Stage 2 of loading: defaults, `$name` substitution, includes, file names and id/ref
+//! checks.
 //!
-//! The output is the same node tree with `<default>` and `<include>` gone, every attribute
-//! value substituted, and every `<ref id>` known to point at an object with that id.
+//! The output is the same node tree with `<default>`, `<include>` and `<path>` gone, every
+//! attribute value substituted, every resource file name (`<string name="filename">`)
+//! made absolute as Mitsuba 3's file resolver finds it, and every `<ref id>` known to
+//! point at an object with that id.
+//!
+//! File names follow Mitsuba 3's `FileResolver` (checked against Mitsuba 3.x on nested
+//! fragments): the search path holds the main scene file's folder and the working
+//! directory; a `<path value="..."/>` in the main file puts a folder (relative ones are
+//! found through the search path) in front. An `<include>` is found through the search
+//! path with the including file's folder in front; while the included file is read its
+//! own folder (and its own `<path>` tags) are in front for the includes *it* makes, but
+//! not for its meshes and textures: those are found, as Mitsuba finds them when it
+//! instantiates the objects after parsing, through the main file's search path. Where
+//! Mitsuba would fail, a name relative to the file that holds it is tried last (what
+//! `ocv` did before).
 
 use std::collections::{HashMap, HashSet};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::source::{SceneError, SceneResult};
 use super::xml::{parse_file, Node};
@@ -36,15 +50,62 @@ pub fn resolve(root: Node, overrides: &Params) -> SceneResult<Node> {
         children: Vec::new(),
         ..root.clone()
     };
+    // Absolute, so that the names made from them do not depend on the file they sit in.
+    let main_dir = root.loc.dir();
+    let main_dir = std::path::absolute(main_dir).unwrap_or_else(|_| main_dir.to_path_buf());
+    let mut search = vec![main_dir];
+    if let Ok(cwd) = std::env::current_dir() {
+        search.push(cwd);
+    }
     resolve_children(
         root.children,
         &mut params,
         overrides,
         &mut stack,
         &mut out.children,
+        &mut search,
     )?;
+    for c in &mut out.children {
+        resolve_filenames(c, &search);
+    }
     check_ids(&out)?;
     Ok(out)
+}
+
+/// The first existing `search[i]/name` (`name` itself when absolute).
+fn find_in(search: &[PathBuf], name: &str) -> Option<PathBuf> {
+    let p = Path::new(name);
+    if p.is_absolute() {
+        return p.exists().then(|| p.to_path_buf());
+    }
+    search.iter().map(|d| d.join(p)).find(|c| c.exists())
+}
+
+/// Every `<string name="filename">` below `n` made absolute through `search` (Mitsuba's
+/// rule), else relative to the file that holds it; a name found nowhere is left
+/// relative to the main file's folder, where the error about it then points.
+fn resolve_filenames(n: &mut Node, search: &[PathBuf]) {
+    if n.tag == "string" && n.attr("name").is_some_and(|a| a.value == "filename") {
+        let dir = n.loc.dir().to_path_buf();
+        if let Some(v) = n.attrs.iter_mut().find(|a| a.name == "value") {
+            let found = find_in(search, &v.value)
+                .or_else(|| find_in(std::slice::from_ref(&dir), &v.value))
+                .unwrap_or_else(|| search[0].join(&v.value));
+            v.value = found.display().to_string();
+        }
+    }
+    for c in &mut n.children {
+        resolve_filenames(c, search);
+    }
+}
+
+/// The folders searched, for messages.
+fn searched(search: &[PathBuf]) -> String {
+    search
+        .iter()
+        .map(|d| d.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn canonical(n: &Node) -> PathBuf {
@@ -57,9 +118,23 @@ fn resolve_children(
     overrides: &Params,
     stack: &mut Vec<PathBuf>,
     out: &mut Vec<Node>,
+    search: &mut Vec<PathBuf>,
 ) -> SceneResult<()> {
     for child in children {
         match child.tag.as_str() {
+            "path" => {
+                child.only_attrs(&["value"])?;
+                let attr = child.required("value")?;
+                let name = substitute(&attr.value, params, &attr.loc)?;
+                let dir = find_in(search, &name)
+                    .filter(|d| d.is_dir())
+                    .ok_or_else(|| {
+                        SceneError::at(&attr.loc, format!("no folder \"{name}\" to search")).hint(
+                            format!("a relative <path> is looked up in {}", searched(search)),
+                        )
+                    })?;
+                search.insert(0, std::path::absolute(&dir).unwrap_or(dir));
+            }
             "default" => {
                 child.only_attrs(&["name", "value"])?;
                 let name = child.required("name")?;
@@ -73,10 +148,18 @@ fn resolve_children(
                 child.only_attrs(&["filename"])?;
                 let attr = child.required("filename")?;
                 let name = substitute(&attr.value, params, &attr.loc)?;
-                let path = child.loc.dir().join(&name);
+                let path = find_in(search, &name).ok_or_else(|| {
+                    SceneError::at(
+                        &attr.loc,
+                        format!("cannot include \"{name}\": no such file"),
+                    )
+                    .hint(format!(
+                        "include paths are looked up (as by Mitsuba 3) in {}",
+                        searched(search)
+                    ))
+                })?;
                 let canon = std::fs::canonicalize(&path).map_err(|e| {
                     SceneError::at(&attr.loc, format!("cannot include {}: {e}", path.display()))
-                        .hint("include paths are relative to the including file")
                 })?;
                 if stack.contains(&canon) {
                     return Err(SceneError::at(
@@ -96,7 +179,14 @@ fn resolve_children(
                     ));
                 }
                 stack.push(canon);
-                resolve_children(included.children, params, overrides, stack, out)?;
+                // The included file's folder leads its own includes' search.
+                let mut inner = search.clone();
+                let dir = included.loc.dir();
+                inner.insert(
+                    0,
+                    std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf()),
+                );
+                resolve_children(included.children, params, overrides, stack, out, &mut inner)?;
                 stack.pop();
             }
             _ => out.push(substitute_node(child, params)?),
@@ -109,7 +199,7 @@ fn substitute_node(mut n: Node, params: &Params) -> SceneResult<Node> {
     for a in &mut n.attrs {
         a.value = substitute(&a.value, params, &a.loc)?;
     }
-    if n.tag == "default" || n.tag == "include" {
+    if n.tag == "default" || n.tag == "include" || n.tag == "path" {
         return Err(SceneError::at(
             &n.loc,
             format!("<{}> is only allowed directly inside <scene>", n.tag),

@@ -11,7 +11,7 @@ use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::{sample_discrete, square_to_triangle};
 use crate::scene::props::Props;
 use crate::scene::source::Loc;
-use crate::scene::{SceneError, SceneResult};
+use crate::scene::{SceneError, SceneResult, RESOURCE_HINT};
 
 /// A triangle mesh.
 #[derive(Debug, Clone)]
@@ -236,8 +236,7 @@ pub(crate) fn read_file<'a>(
     let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
     let path = fnode.loc.dir().join(file);
     let bytes = std::fs::read(&path).map_err(|e| {
-        SceneError::at(loc, format!("cannot read mesh {}: {e}", path.display()))
-            .hint("mesh paths are relative to the scene file")
+        SceneError::at(loc, format!("cannot read mesh {}: {e}", path.display())).hint(RESOURCE_HINT)
     })?;
     Ok((bytes, path.display().to_string(), loc))
 }
