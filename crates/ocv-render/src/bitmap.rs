@@ -1,12 +1,12 @@
-//! `bitmap` textures: PNG (8/16-bit, grey/RGB with or without alpha, palettes) and
-//! OpenEXR images, looked up as Mitsuba 3 does.
+//! `bitmap` textures: PNG (8/16-bit, grey/RGB with or without alpha, palettes), JPEG,
+//! Radiance `.hdr` and OpenEXR images, looked up as Mitsuba 3 does.
 //!
 //! | parameter | type | default |
 //! |---|---|---|
 //! | `filename` | string | required |
 //! | `filter_type` | `bilinear` / `nearest` | `bilinear` |
 //! | `wrap_mode` | `repeat` / `mirror` / `clamp` | `repeat` |
-//! | `raw` | boolean (PNG: skip the sRGB → linear conversion) | false |
+//! | `raw` | boolean (PNG, JPEG: skip the sRGB → linear conversion) | false |
 //! | `to_uv` | transform | identity |
 //!
 //! uv (0, 0) is the top-left corner of the image (the first row of the file), pixel
@@ -131,7 +131,8 @@ impl Bitmap {
         }
     }
 
-    /// Reads a PNG or EXR file into linear RGB (`raw`: PNG values are used as they are).
+    /// Reads a PNG, JPEG, HDR or EXR file into linear RGB (`raw`: PNG and JPEG values are
+    /// used as they are).
     pub fn read(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
         let ext = path
             .extension()
@@ -147,8 +148,9 @@ impl Bitmap {
                 ))
             }
             Some("png") => read_png(path, raw),
+            Some("jpg" | "jpeg" | "hdr") => read_with_image(path, raw),
             _ => Err(format!(
-                "{}: unsupported image format (use .png or .exr)",
+                "{}: unsupported image format (use .png, .jpg, .hdr or .exr)",
                 path.display()
             )),
         }
@@ -205,6 +207,42 @@ impl Bitmap {
     pub fn max(&self) -> Color {
         self.max
     }
+}
+
+/// JPEG (8-bit sRGB, linearised unless `raw`) and Radiance RGBE `.hdr` (linear), decoded
+/// by the `image` crate.
+fn read_with_image(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
+    let img = image::ImageReader::open(path)
+        .map_err(|e| format!("cannot open {}: {e}", path.display()))?
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .decode()
+        .map_err(|e| format!("cannot decode {}: {e}", path.display()))?;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let float = matches!(
+        img,
+        image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
+    );
+    let data = if float {
+        img.to_rgb32f()
+            .pixels()
+            .map(|p| Color::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+            .collect()
+    } else {
+        let lin = |v: u8| {
+            let x = f64::from(v) / 255.0;
+            if raw {
+                x
+            } else {
+                srgb_to_linear(x)
+            }
+        };
+        img.to_rgb8()
+            .pixels()
+            .map(|p| Color::new(lin(p[0]), lin(p[1]), lin(p[2])))
+            .collect()
+    };
+    Ok((w, h, data))
 }
 
 fn read_png(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
@@ -269,6 +307,55 @@ mod tests {
     }
 
     #[test]
+    fn reads_radiance_hdr_and_jpeg() {
+        #![allow(clippy::unwrap_used, reason = "test code")]
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let dir = std::env::temp_dir().join(format!(
+            "ocv-bitmap-hdr-jpeg-{}-{nanos}",
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        // HDR: linear values survive to RGBE precision (an 8-bit mantissa per channel
+        // under the pixel's largest channel's exponent).
+        let hdr = dir.join("a.hdr");
+        let px = [
+            image::Rgb([0.25f32, 4.0, 100.0]),
+            image::Rgb([1.0, 0.5, 0.0]),
+        ];
+        let f = std::fs::File::create(&hdr).unwrap();
+        image::codecs::hdr::HdrEncoder::new(f)
+            .encode(&px, 2, 1)
+            .unwrap();
+        let (w, h, data) = Bitmap::read(&hdr, false).unwrap();
+        assert_eq!((w, h), (2, 1));
+        for (got, want) in data.iter().zip(&px) {
+            let top = want.0.iter().fold(0.0f32, |a, &b| a.max(b));
+            for c in 0..3 {
+                let (g, x) = (got.to_array()[c], f64::from(want[c]));
+                assert!((g - x).abs() <= f64::from(top) / 128.0, "{g} vs {x}");
+            }
+        }
+        // JPEG: a flat grey of 8-bit value 128 is sRGB-decoded (0.2158), or not with raw.
+        let jpg = dir.join("a.jpg");
+        let img = image::RgbImage::from_pixel(16, 16, image::Rgb([128, 128, 128]));
+        img.save(&jpg).unwrap();
+        let (_, _, data) = Bitmap::read(&jpg, false).unwrap();
+        assert!(
+            (data[0].r - srgb_to_linear(128.0 / 255.0)).abs() < 0.01,
+            "{}",
+            data[0].r
+        );
+        let (_, _, raw) = Bitmap::read(&jpg, true).unwrap();
+        assert!((raw[0].r - 128.0 / 255.0).abs() < 0.01, "{}", raw[0].r);
+        // A corrupt file is an error.
+        std::fs::write(dir.join("b.jpg"), b"not a jpeg").unwrap();
+        assert!(Bitmap::read(&dir.join("b.jpg"), false).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
     fn lookups_match_mitsuba() {
         // Values measured with Mitsuba 3.9's bitmap plugin on the same 2×2 image.
         let n = two_by_two(FilterType::Nearest);
@@ -305,7 +392,13 @@ mod tests {
 
     #[test]
     fn damaged_files_are_errors() {
-        let dir = std::env::temp_dir().join(format!("ocv-bitmap-{}", std::process::id()));
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let dir = std::env::temp_dir().join(format!(
+            "ocv-bitmap-hdr-jpeg-{}-{nanos}",
+            std::process::id()
+        ));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("bad.png");
         std::fs::write(&p, b"\x89PNG\r\n\x1a\nnot really").unwrap();

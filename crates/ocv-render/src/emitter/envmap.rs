@@ -4,7 +4,7 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `filename` | string: an EXR (linear) or PNG (sRGB, linearised) lat-long image | required |
+//! | `filename` | string: an EXR or Radiance HDR (linear), or PNG or JPEG (sRGB, linearised) lat-long image | required |
 //! | `scale` | float: multiplies the radiance | 1 |
 //! | `to_world` | transform: the map's orientation, a rotation (its +y is the image's top) | identity |
 //!
@@ -60,7 +60,9 @@ pub fn from_props(p: &mut Props<'_>) -> SceneResult<Emitter> {
     let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc).clone();
     let path = fnode.loc.dir().join(file);
     let (width, height, data) = Bitmap::read(&path, false).map_err(|e| {
-        SceneError::at(&loc, e).hint(format!("{RESOURCE_HINT}; an envmap is an EXR or PNG image"))
+        SceneError::at(&loc, e).hint(format!(
+            "{RESOURCE_HINT}; an envmap is an EXR, HDR, PNG or JPEG image"
+        ))
     })?;
     if width < 1 || height < 2 {
         return Err(SceneError::at(

@@ -235,7 +235,8 @@ impl<'a> Props<'a> {
         self.node.children.iter().any(|c| name_of(c) == Some(name))
     }
 
-    /// Nested objects with tag `tag` (e.g. `bsdf`) or `<ref>`s without a name, in order.
+    /// Nested objects with one of the tags (e.g. `bsdf`), or `<ref>`s without a name or
+    /// named by one of the tags (`<ref name="bsdf" id="..."/>`), in order.
     /// `<ref>`s are returned too; the caller resolves them.
     pub fn objects(&mut self, tags: &[&str]) -> Vec<&'a Node> {
         let node = self.node;
@@ -243,7 +244,8 @@ impl<'a> Props<'a> {
         for (i, c) in node.children.iter().enumerate() {
             if !self.used[i]
                 && !PROPERTY_TAGS.contains(&c.tag.as_str())
-                && (tags.contains(&c.tag.as_str()) || (c.tag == "ref" && name_of(c).is_none()))
+                && (tags.contains(&c.tag.as_str())
+                    || (c.tag == "ref" && name_of(c).is_none_or(|n| tags.contains(&n))))
             {
                 self.used[i] = true;
                 out.push(c);

@@ -8,6 +8,7 @@ pub mod mesh;
 pub mod obj;
 pub mod ply;
 pub mod primitives;
+pub mod serialized;
 pub mod sphere;
 
 use crate::math::{Ray, Transform, Vec3};
@@ -35,6 +36,7 @@ pub type ShapeFn = fn(&mut Props<'_>, &ShapeCommon) -> SceneResult<Geometry>;
 pub const SHAPES: &[(&str, ShapeFn)] = &[
     ("obj", obj::from_props),
     ("ply", ply::from_props),
+    ("serialized", serialized::from_props),
     ("rectangle", primitives::rectangle_from_props),
     ("cube", primitives::cube_from_props),
     ("sphere", sphere::from_props),
