@@ -1,9 +1,10 @@
-<!-- Cross-check scene 5: smooth glass (dielectric, Mitsuba 3's plugin). A solid glass
+<!-- Cross-check scene 5: glass (dielectric and roughdielectric, Mitsuba 3's plugins). A solid glass
      sphere (bk7 by name), a glass cube with a numeric IOR and a tint, and a one-sided
      water surface (ext_ior by name) over a checkered floor, lit by an area light and a
      point light: refraction with total internal reflection inside the sphere and the
      cube, reflections of the light in every interface, and the interfaces block shadow
-     rays (as in Mitsuba's direct and path). Rendered by Mitsuba 3 and ocv with `direct`,
+     rays (as in Mitsuba's direct and path); a frosted GGX sphere and a rough Beckmann
+     pane that lights are sampled through. Rendered by Mitsuba 3 and ocv with `direct`,
      `path` and `dms`; see crates/ocv-render/tests/mitsuba.rs. -->
 <scene version="3.0.0">
     <default name="spp" value="16"/>
@@ -45,6 +46,21 @@
         <bsdf type="dielectric">
             <string name="int_ior" value="water"/>
             <string name="ext_ior" value="air"/>
+        </bsdf>
+    </shape>
+    <!-- Rough glass (roughdielectric): a frosted GGX sphere and a Beckmann pane. -->
+    <shape type="sphere">
+        <point name="center" x="0.05" y="0.3" z="1.0"/><float name="radius" value="0.3"/>
+        <bsdf type="roughdielectric">
+            <string name="distribution" value="ggx"/><float name="alpha" value="0.25"/>
+            <string name="int_ior" value="bk7"/>
+        </bsdf>
+    </shape>
+    <shape type="rectangle">
+        <transform name="to_world"><scale x="0.4" y="0.35" z="1"/><rotate y="1" angle="-25"/><translate x="-0.2" y="0.9" z="-0.4"/></transform>
+        <bsdf type="roughdielectric">
+            <float name="alpha" value="0.1"/><float name="int_ior" value="1.33"/>
+            <rgb name="specular_transmittance" value="0.8, 0.9, 1.0"/>
         </bsdf>
     </shape>
     <shape type="rectangle">

@@ -14,7 +14,9 @@ mod common;
 use ocv_estimators::testbed::Rng;
 use ocv_render::bsdf::conductor::Ior;
 use ocv_render::bsdf::microfacet::{Kind, Microfacet};
-use ocv_render::bsdf::{Blend, Bsdf, Diffuse, Plastic, RoughConductor, RoughPlastic, TwoSided};
+use ocv_render::bsdf::{
+    Blend, Bsdf, Diffuse, Plastic, RoughConductor, RoughDielectric, RoughPlastic, TwoSided,
+};
 use ocv_render::math::{Color, Vec3};
 use ocv_render::texture::Texture;
 
@@ -35,7 +37,22 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
     let diffuse = Bsdf::Diffuse(Diffuse {
         reflectance: Texture::Constant(Color::ONE),
     });
+    let glass = |kind: Kind, alpha: f64| {
+        Bsdf::RoughDielectric(RoughDielectric {
+            distribution: Microfacet {
+                kind,
+                alpha_u: alpha,
+                alpha_v: alpha,
+                sample_visible: true,
+            },
+            eta: 1.5,
+            specular_reflectance: Texture::Constant(Color::ONE),
+            specular_transmittance: Texture::Constant(Color::ONE),
+        })
+    };
     vec![
+        ("roughdielectric ggx 0.3", glass(Kind::Ggx, 0.3)),
+        ("roughdielectric beckmann 0.15", glass(Kind::Beckmann, 0.15)),
         ("diffuse", diffuse.clone()),
         (
             "twosided diffuse",
@@ -209,7 +226,19 @@ fn white_furnace() {
             let mean = sum / n as f64;
             let se = ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt();
             println!("{name:28} wo.z {:+.2}: albedo {mean:.4} ± {se:.4}", wo.z);
-            assert!(mean <= 1.0 + 4.0 * se + 1e-12, "{name}: albedo {mean} > 1");
+            // A dielectric's radiance-mode albedo is ≤ 1 from outside and ≤ η² (1.5²) from
+            // inside, where refraction concentrates radiance (Mitsuba's radiance scale).
+            let dielectric = name.starts_with("roughdielectric");
+            let bound = if dielectric && wo.z < 0.0 { 2.25 } else { 1.0 };
+            assert!(
+                mean <= bound + 4.0 * se + 1e-12,
+                "{name}: albedo {mean} > {bound}"
+            );
+            if dielectric && wo.z > 0.0 {
+                // From outside: about F + (1 − F)/η² (transmitted radiance is divided by
+                // η² = 2.25), less what shadowing and masking lose.
+                assert!(mean > 0.4, "{name}: albedo {mean} from wo.z {}", wo.z);
+            }
             let lambertian = name == "diffuse" || name == "twosided diffuse";
             if lambertian && (wo.z > 0.0 || name.contains("twosided")) {
                 assert!(
@@ -217,7 +246,7 @@ fn white_furnace() {
                     "{name}: white Lambertian albedo {mean}"
                 );
             }
-            if wo.z < 0.0 && !name.contains("twosided") {
+            if wo.z < 0.0 && !name.contains("twosided") && !dielectric {
                 assert_eq!(mean, 0.0, "{name}: one-sided BSDF reflects from below");
             }
         }

@@ -410,7 +410,7 @@ fn agrees_with_mitsuba_on_real_scene_plugins() {
             Ours::Dms("ocv-unbiased", 16),
         ),
         ("envmap-ocv-carry", &envmap, 64, Ours::Dms("ocv-carry", 8)),
-        ("dielectric-direct", &dielectric, 64, Ours::Direct),
+        ("dielectric-direct", &dielectric, 256, Ours::Direct),
         ("dielectric-path", &dielectric, 256, Ours::Path(-1)),
         (
             "dielectric-dmspath",

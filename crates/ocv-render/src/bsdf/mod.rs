@@ -174,4 +174,6 @@ bsdfs! {
     ThinDielectric(thindielectric::ThinDielectric),
     /// Smooth dielectric interface (Dirac reflection and refraction).
     Dielectric(dielectric::Dielectric),
+    /// Rough dielectric interface (microfacet reflection and refraction).
+    RoughDielectric(roughdielectric::RoughDielectric),
 }

@@ -1,0 +1,170 @@
+//! `roughdielectric`: a rough interface between two dielectrics (Mitsuba 3's
+//! `roughdielectric`; Walter et al. 2007): frosted glass, rough water.
+//!
+//! | parameter | type | default |
+//! |---|---|---|
+//! | `distribution` | `beckmann` / `ggx` | `beckmann` |
+//! | `alpha`, or `alpha_u` and `alpha_v` | float: roughness | 0.1 |
+//! | `sample_visible` | boolean: sample visible normals | true |
+//! | `int_ior`, `ext_ior` | float or name (`"bk7"`, `"water"`, ...) | `bk7`, `air` |
+//! | `specular_reflectance`, `specular_transmittance` | rgb, float or texture | 1 |
+//!
+//! Values follow Mitsuba 3 in radiance mode. With `wo` towards the viewer, `wi` the other
+//! direction, `η` = `int_ior / ext_ior` seen from `wo`'s side (inverted inside), the
+//! generalised half vector `m = ±normalise(wo + wi · (1 or η))` (1 for reflection),
+//! Fresnel `F` at `wo·m`, `D` and Smith `G` of the distribution:
+//! reflection `F D G / (4 |cos θ_o|)`, refraction
+//! `|(1 − F) D G (wo·m)(wi·m) / (cos θ_o (wo·m + η wi·m)²)|` (Mitsuba's `η² / η²`
+//! radiance scale cancels), each times its tint; back-facing microfacets give 0.
+//! Sampling draws a normal from the visible distribution seen from `wo` (flipped to the
+//! upper side), reflects with probability `F` and refracts otherwise; the density is
+//! that of the normal times the half-vector Jacobian and the lobe's probability. (Mitsuba
+//! widens α by `1.2 − 0.2 √|cos θ|` when `sample_visible` is false; here visible normals
+//! are always drawn, an equally unbiased choice with its own noise.)
+//!
+//! ```xml
+//! <bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha" value="0.2"/></bsdf>
+//! ```
+
+use super::microfacet::Microfacet;
+use super::{fresnel, BsdfPlugin, BsdfSample};
+use crate::math::{Color, Vec3};
+use crate::scene::load::Loader;
+use crate::scene::props::Props;
+use crate::scene::SceneResult;
+use crate::texture::Texture;
+
+/// Rough dielectric interface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughDielectric {
+    /// Microfacet distribution (its normals are always sampled visible).
+    pub distribution: Microfacet,
+    /// Relative index of refraction `int_ior / ext_ior`.
+    pub eta: f64,
+    /// Tint of the reflected light.
+    pub specular_reflectance: Texture,
+    /// Tint of the refracted light.
+    pub specular_transmittance: Texture,
+}
+
+/// What `eval` and `pdf` share: the half vector and the index ratio seen from `wo`.
+struct Half {
+    m: Vec3,
+    reflect: bool,
+    eta: f64,
+}
+
+impl RoughDielectric {
+    fn half(&self, wo: Vec3, wi: Vec3) -> Option<Half> {
+        let (ci, co) = (wo.z, wi.z);
+        if ci == 0.0 || co == 0.0 {
+            return None;
+        }
+        let reflect = ci * co > 0.0;
+        let eta = if ci > 0.0 { self.eta } else { 1.0 / self.eta };
+        let m = (wo + wi * if reflect { 1.0 } else { eta }).normalize();
+        if !m.is_finite() || m.length_squared() == 0.0 {
+            return None;
+        }
+        let m = if m.z < 0.0 { -m } else { m };
+        // No back-facing microfacets from either side.
+        if wo.dot(m) * ci <= 0.0 || wi.dot(m) * co <= 0.0 {
+            return None;
+        }
+        Some(Half { m, reflect, eta })
+    }
+}
+
+impl BsdfPlugin for RoughDielectric {
+    const NAME: &'static str = "roughdielectric";
+
+    fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
+        let mut distribution = Microfacet::from_props(p, true)?;
+        distribution.sample_visible = true;
+        let int_ior = fresnel::ior_value(p, "int_ior", 1.5046)?;
+        let ext_ior = fresnel::ior_value(p, "ext_ior", 1.000_277)?;
+        Ok(Self {
+            distribution,
+            eta: int_ior / ext_ior,
+            specular_reflectance: l.texture(p, "specular_reflectance", Color::ONE)?,
+            specular_transmittance: l.texture(p, "specular_transmittance", Color::ONE)?,
+        })
+    }
+
+    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+        let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
+            return Color::ZERO;
+        };
+        let d = self.distribution.d(m);
+        if d == 0.0 {
+            return Color::ZERO;
+        }
+        let f = fresnel::dielectric(wo.dot(m), self.eta);
+        let g = self.distribution.g(wo, wi, m);
+        if reflect {
+            self.specular_reflectance.eval(uv) * (f * d * g / (4.0 * wo.z.abs()))
+        } else {
+            let (om, im) = (wo.dot(m), wi.dot(m));
+            let denom = om + eta * im;
+            let v = ((1.0 - f) * d * g * om * im / (wo.z * denom * denom)).abs();
+            if v.is_finite() {
+                self.specular_transmittance.eval(uv) * v
+            } else {
+                Color::ZERO
+            }
+        }
+    }
+
+    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+        let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
+            return 0.0;
+        };
+        let (om, im) = (wo.dot(m), wi.dot(m));
+        let jacobian = if reflect {
+            1.0 / (4.0 * im)
+        } else {
+            let denom = om + eta * im;
+            eta * eta * im / (denom * denom)
+        };
+        let up = if wo.z < 0.0 { -wo } else { wo };
+        let f = fresnel::dielectric(om, self.eta);
+        let lobe = if reflect { f } else { 1.0 - f };
+        let p = (self.distribution.normal_pdf(up, m) * lobe * jacobian).abs();
+        if p.is_finite() {
+            p
+        } else {
+            0.0
+        }
+    }
+
+    fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let up = if wo.z < 0.0 { -wo } else { wo };
+        let m = self.distribution.sample_normal(up, u2);
+        let cos = wo.dot(m);
+        let f = fresnel::dielectric(cos, self.eta);
+        let reflect = u1 < f;
+        let wi = if reflect {
+            m * (2.0 * cos) - wo
+        } else {
+            // Refraction about m (the facet normal on wo's side is n).
+            let eta_t = if cos > 0.0 { self.eta } else { 1.0 / self.eta };
+            let n = if cos > 0.0 { m } else { -m };
+            let c = cos.abs();
+            let sin2_t = (1.0 - c * c) / (eta_t * eta_t);
+            if sin2_t >= 1.0 {
+                return None;
+            }
+            -wo / eta_t + n * (c / eta_t - (1.0 - sin2_t).sqrt())
+        };
+        // A reflection that leaves through the surface, or a refraction that stays on
+        // wo's side, is a failed draw (as in Mitsuba): the density of each side is then
+        // the one lobe's, which is what `pdf` reports.
+        if (wi.z * wo.z > 0.0) != reflect {
+            return None;
+        }
+        super::smooth_sample(wi, self.pdf(uv, wo, wi), self.eval(uv, wo, wi))
+    }
+}
