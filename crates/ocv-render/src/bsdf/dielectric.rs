@@ -23,7 +23,8 @@
 //! <bsdf type="dielectric"><string name="int_ior" value="water"/></bsdf>
 //! ```
 
-use super::{fresnel, BsdfPlugin, BsdfSample};
+use super::fresnel::{self, mirror};
+use super::{BsdfPlugin, BsdfSample};
 use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
@@ -60,20 +61,16 @@ pub fn refract(wo: Vec3, eta: f64) -> Option<(Vec3, f64)> {
     Some((wi, inv * inv))
 }
 
-fn mirror(wo: Vec3) -> Vec3 {
-    Vec3::new(-wo.x, -wo.y, wo.z)
-}
-
 impl BsdfPlugin for Dielectric {
     const NAME: &'static str = "dielectric";
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
-        let int_ior = fresnel::ior_value(p, "int_ior", 1.5046)?;
-        let ext_ior = fresnel::ior_value(p, "ext_ior", 1.000_277)?;
+        let eta = fresnel::relative_ior(p)?;
+        let (specular_reflectance, specular_transmittance) = fresnel::specular_tints(l, p)?;
         Ok(Self {
-            eta: int_ior / ext_ior,
-            specular_reflectance: l.texture(p, "specular_reflectance", Color::ONE)?,
-            specular_transmittance: l.texture(p, "specular_transmittance", Color::ONE)?,
+            eta,
+            specular_reflectance,
+            specular_transmittance,
         })
     }
 

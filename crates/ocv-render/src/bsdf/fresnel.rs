@@ -1,8 +1,10 @@
 //! Fresnel reflectance of conductors (complex index of refraction `eta + i k`).
 
-use crate::math::Color;
+use crate::math::{Color, Vec3};
+use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
+use crate::texture::Texture;
 
 /// Unpolarised reflectance of a conductor at incidence cosine `cos_i` (≥ 0), per channel
 /// (the exact formula, as in Mitsuba 3's `fresnel_conductor`).
@@ -123,6 +125,28 @@ pub(crate) fn ior_value(p: &mut Props<'_>, name: &str, default: f64) -> SceneRes
         ));
     }
     Ok(value)
+}
+
+/// `int_ior / ext_ior` with Mitsuba's dielectric defaults (`bk7` inside, `air` outside),
+/// each a number or a material name: what every dielectric plugin reads.
+pub(crate) fn relative_ior(p: &mut Props<'_>) -> SceneResult<f64> {
+    Ok(ior_value(p, "int_ior", 1.5046)? / ior_value(p, "ext_ior", 1.000_277)?)
+}
+
+/// The dielectric plugins' `specular_reflectance` and `specular_transmittance` (both 1).
+pub(crate) fn specular_tints<'a>(
+    l: &mut Loader<'a>,
+    p: &mut Props<'a>,
+) -> SceneResult<(Texture, Texture)> {
+    Ok((
+        l.texture(p, "specular_reflectance", Color::ONE)?,
+        l.texture(p, "specular_transmittance", Color::ONE)?,
+    ))
+}
+
+/// The mirror direction of `wo` about the shading normal (local frame).
+pub(crate) fn mirror(wo: Vec3) -> Vec3 {
+    Vec3::new(-wo.x, -wo.y, wo.z)
 }
 
 #[cfg(test)]

@@ -81,13 +81,13 @@ impl BsdfPlugin for RoughDielectric {
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
         let mut distribution = Microfacet::from_props(p, true)?;
         distribution.sample_visible = true;
-        let int_ior = fresnel::ior_value(p, "int_ior", 1.5046)?;
-        let ext_ior = fresnel::ior_value(p, "ext_ior", 1.000_277)?;
+        let eta = fresnel::relative_ior(p)?;
+        let (specular_reflectance, specular_transmittance) = fresnel::specular_tints(l, p)?;
         Ok(Self {
             distribution,
-            eta: int_ior / ext_ior,
-            specular_reflectance: l.texture(p, "specular_reflectance", Color::ONE)?,
-            specular_transmittance: l.texture(p, "specular_transmittance", Color::ONE)?,
+            eta,
+            specular_reflectance,
+            specular_transmittance,
         })
     }
 
