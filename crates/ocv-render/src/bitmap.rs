@@ -198,6 +198,38 @@ impl Bitmap {
         }
     }
 
+    /// The gradient `(∂/∂u, ∂/∂v)` of the luminance of [`Self::eval`] (zero almost
+    /// everywhere when nearest-filtered). As Mitsuba's `eval_1_grad`, from the four texels
+    /// of the bilinear lookup; the chain rule through `to_uv` is exact (Mitsuba scales by
+    /// the resolution after the transform, which differs for rotated uv on a non-square
+    /// image).
+    pub fn eval_grad(&self, uv: [f64; 2]) -> [f64; 2] {
+        if self.filter == FilterType::Nearest {
+            return [0.0; 2];
+        }
+        let p = self.to_uv.point(Vec3::new(uv[0], uv[1], 0.0));
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return [0.0; 2];
+        }
+        let (x, y) = (
+            p.x * self.width as f64 - 0.5,
+            p.y * self.height as f64 - 0.5,
+        );
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let f00 = self.texel(x0, y0).luminance();
+        let f10 = self.texel(x0 + 1, y0).luminance();
+        let f01 = self.texel(x0, y0 + 1).luminance();
+        let f11 = self.texel(x0 + 1, y0 + 1).luminance();
+        // Per pixel of x and y, then per unit of the transformed (x, y), then of (u, v).
+        let dfx = ((1.0 - fy) * (f10 - f00) + fy * (f11 - f01)) * self.width as f64;
+        let dfy = ((1.0 - fx) * (f01 - f00) + fx * (f11 - f10)) * self.height as f64;
+        let du = self.to_uv.vector(Vec3::new(1.0, 0.0, 0.0));
+        let dv = self.to_uv.vector(Vec3::new(0.0, 1.0, 0.0));
+        [dfx * du.x + dfy * du.y, dfx * dv.x + dfy * dv.y]
+    }
+
     /// Mean over the pixels.
     pub fn mean(&self) -> Color {
         self.mean

@@ -102,6 +102,17 @@ impl Texture {
         }
     }
 
+    /// The gradient `(∂/∂u, ∂/∂v)` of the scalar value (the luminance) at `uv`, what
+    /// `bumpmap` reads (Mitsuba's `eval_1_grad`): zero for constants and for the piecewise
+    /// constant checkerboard and nearest-filtered images, the derivative of the bilinear
+    /// interpolation for filtered images.
+    pub fn eval_grad(&self, uv: [f64; 2]) -> [f64; 2] {
+        match self {
+            Self::Constant(_) | Self::Checkerboard { .. } => [0.0; 2],
+            Self::Bitmap(b) => b.eval_grad(uv),
+        }
+    }
+
     /// Largest value over the texture (for bounds and sampling weights).
     pub fn max_value(&self) -> Color {
         match self {

@@ -12,12 +12,14 @@
 mod common;
 
 use ocv_estimators::testbed::Rng;
+use ocv_render::bitmap::{Bitmap, FilterType, WrapMode};
 use ocv_render::bsdf::conductor::Ior;
 use ocv_render::bsdf::microfacet::{Kind, Microfacet};
 use ocv_render::bsdf::{
-    Blend, Bsdf, Diffuse, Plastic, RoughConductor, RoughDielectric, RoughPlastic, TwoSided,
+    Blend, Bsdf, BumpMap, Diffuse, NormalMap, Plastic, RoughConductor, RoughDielectric,
+    RoughPlastic, ShadingPoint, TwoSided,
 };
-use ocv_render::math::{Color, Vec3};
+use ocv_render::math::{Color, Transform, Vec3};
 use ocv_render::texture::Texture;
 
 fn rough(kind: Kind, au: f64, av: f64, visible: bool) -> Bsdf {
@@ -50,7 +52,62 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
             specular_transmittance: Texture::Constant(Color::ONE),
         })
     };
+    // A normal map tilted 30° (constant), and a height ramp whose slope tilts the normal
+    // by about 35°: the perturbed frames must keep every property.
+    let tilted = |nested: Bsdf| {
+        let n = Vec3::new(0.4, -0.3, 0.75f64.sqrt()).normalize();
+        Bsdf::NormalMap(NormalMap {
+            normalmap: Texture::Constant(Color::new(
+                (n.x + 1.0) / 2.0,
+                (n.y + 1.0) / 2.0,
+                (n.z + 1.0) / 2.0,
+            )),
+            nested: Box::new(nested),
+            flip_invalid_normals: true,
+            use_shadowing_function: true,
+        })
+    };
+    let ramp = Texture::Bitmap(Box::new(Bitmap::new(
+        4,
+        4,
+        (0..16)
+            .map(|i| Color::splat(0.7 * (((i % 4) + (i / 4)) as f64) / 4.0))
+            .collect(),
+        FilterType::Bilinear,
+        WrapMode::Clamp,
+        Transform::IDENTITY,
+    )));
+    let bumped = |nested: Bsdf| {
+        Bsdf::BumpMap(BumpMap {
+            height: ramp.clone(),
+            scale: 1.0,
+            nested: Box::new(nested),
+            flip_invalid_normals: true,
+            use_shadowing_function: true,
+        })
+    };
     vec![
+        ("normalmap diffuse", tilted(diffuse.clone())),
+        (
+            "normalmap ggx 0.3",
+            tilted(rough(Kind::Ggx, 0.3, 0.3, true)),
+        ),
+        ("bumpmap diffuse", bumped(diffuse.clone())),
+        (
+            "bumpmap roughplastic",
+            bumped(Bsdf::RoughPlastic(RoughPlastic::new(
+                Microfacet {
+                    kind: Kind::Beckmann,
+                    alpha_u: 0.2,
+                    alpha_v: 0.2,
+                    sample_visible: true,
+                },
+                Texture::Constant(Color::new(0.8, 0.5, 0.2)),
+                Texture::Constant(Color::ONE),
+                1.49,
+                false,
+            ))),
+        ),
         ("roughdielectric ggx 0.3", glass(Kind::Ggx, 0.3)),
         ("roughdielectric beckmann 0.15", glass(Kind::Beckmann, 0.15)),
         ("diffuse", diffuse.clone()),
@@ -153,11 +210,11 @@ fn sampling_matches_pdf_chi_square() {
                 10,
                 // Dirac lobes have no density: their draws count as "failed" for the test.
                 |u, u1| {
-                    bsdf.sample([0.5, 0.5], wo, u1, u)
+                    bsdf.sample(&ShadingPoint::flat([0.5, 0.5]), wo, u1, u)
                         .filter(|s| !s.delta)
                         .map(|s| s.wi)
                 },
-                |wi| bsdf.pdf([0.5, 0.5], wo, wi),
+                |wi| bsdf.pdf(&ShadingPoint::flat([0.5, 0.5]), wo, wi),
             );
             println!(
                 "{name:28} wo {k}: chi2 {:9.1} dof {:3} p {:.3e} ∫pdf {:.4} failed {}",
@@ -181,19 +238,20 @@ fn sampled_pdf_and_weight_agree_with_pdf_and_eval() {
             let mut rng = Rng::new(5, 0);
             for _ in 0..20_000 {
                 let u = [rng.uniform(), rng.uniform()];
-                let Some(s) = bsdf.sample([0.5, 0.5], wo, rng.uniform(), u) else {
+                let Some(s) = bsdf.sample(&ShadingPoint::flat([0.5, 0.5]), wo, rng.uniform(), u)
+                else {
                     continue;
                 };
                 if s.delta {
                     continue;
                 }
-                let pdf = bsdf.pdf([0.5, 0.5], wo, s.wi);
+                let pdf = bsdf.pdf(&ShadingPoint::flat([0.5, 0.5]), wo, s.wi);
                 assert!(
                     (s.pdf - pdf).abs() <= 1e-9 * pdf.max(1.0),
                     "{name}: sampled pdf {} vs pdf() {pdf}",
                     s.pdf
                 );
-                let w = bsdf.eval([0.5, 0.5], wo, s.wi) / pdf;
+                let w = bsdf.eval(&ShadingPoint::flat([0.5, 0.5]), wo, s.wi) / pdf;
                 for c in 0..3 {
                     assert!(
                         (s.weight[c] - w[c]).abs() <= 1e-9 * w[c].abs().max(1.0),
@@ -218,7 +276,7 @@ fn white_furnace() {
             for _ in 0..n {
                 let u = [rng.uniform(), rng.uniform()];
                 let w = bsdf
-                    .sample([0.5, 0.5], wo, rng.uniform(), u)
+                    .sample(&ShadingPoint::flat([0.5, 0.5]), wo, rng.uniform(), u)
                     .map_or(0.0, |s| s.weight.r);
                 sum += w;
                 sum2 += w * w;

@@ -430,3 +430,29 @@ fn agrees_with_mitsuba_on_real_scene_plugins() {
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// `bumpmap` and `normalmap` (issue 15) on floors, spheres, a mesh with texture
+/// coordinates and vertex normals, and a mirror (Dirac lobes through the perturbed frame),
+/// with `direct`, `path` and `dms` against Mitsuba's `direct` and `path`. Without
+/// Mitsuba's shadowing term the image is 1.4% brighter (cells up to 5%), which this test
+/// sees.
+#[test]
+fn agrees_with_mitsuba_on_bump_and_normal_maps() {
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-bumps-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let bumps = repo().join("scenes/crosscheck/bumps.xml");
+    let cases: Vec<(&str, &PathBuf, u32, Ours)> = vec![
+        ("bumps-direct", &bumps, 64, Ours::Direct),
+        ("bumps-path", &bumps, 64, Ours::Path(-1)),
+        ("bumps-ocv-carry", &bumps, 64, Ours::Dms("ocv-carry", 8)),
+    ];
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
+        .collect();
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -12,7 +12,7 @@
 use super::{Bsdf, BsdfSample};
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
@@ -70,24 +70,22 @@ impl BsdfPlugin for Blend {
         })
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
-        let w = self.w(uv);
-        self.b0.eval(uv, wo, wi) * (1.0 - w) + self.b1.eval(uv, wo, wi) * w
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
+        let w = self.w(at.uv);
+        self.b0.eval(at, wo, wi) * (1.0 - w) + self.b1.eval(at, wo, wi) * w
     }
 
-    fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
-        let w = self.w(uv);
-        self.b0.pdf(uv, wo, wi) * (1.0 - w) + self.b1.pdf(uv, wo, wi) * w
+    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
+        let w = self.w(at.uv);
+        self.b0.pdf(at, wo, wi) * (1.0 - w) + self.b1.pdf(at, wo, wi) * w
     }
 
-    fn sample(
-        &self,
-        uv: [f64; 2],
+    fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
         u1: f64,
         u2: [f64; 2],
     ) -> Option<BsdfSample> {
-        let w = self.w(uv);
+        let w = self.w(at.uv);
         let (first, u1) = if u1 < w {
             (false, u1 / w)
         } else {
@@ -98,7 +96,7 @@ impl BsdfPlugin for Blend {
         } else {
             (&self.b1, w)
         };
-        let s = chosen.sample(uv, wo, u1.min(1.0 - f64::EPSILON), u2)?;
+        let s = chosen.sample(at, wo, u1.min(1.0 - f64::EPSILON), u2)?;
         if s.delta {
             return Some(BsdfSample {
                 weight: s.weight,
@@ -106,21 +104,21 @@ impl BsdfPlugin for Blend {
                 ..s
             });
         }
-        super::smooth_sample(s.wi, self.pdf(uv, wo, s.wi), self.eval(uv, wo, s.wi))
+        super::smooth_sample(s.wi, self.pdf(at, wo, s.wi), self.eval(at, wo, s.wi))
     }
 
-    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
-        let w = self.weight_at(uv);
-        self.b0.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * (1.0 - w)));
-        self.b1.delta_lobes(uv, wo, &mut |wi, c| f(wi, c * w));
+    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+        let w = self.weight_at(at.uv);
+        self.b0.delta_lobes(at, wo, &mut |wi, c| f(wi, c * (1.0 - w)));
+        self.b1.delta_lobes(at, wo, &mut |wi, c| f(wi, c * w));
     }
 
     fn is_delta(&self) -> bool {
         self.b0.is_delta() && self.b1.is_delta()
     }
 
-    fn diffuse_reflectance(&self, uv: [f64; 2], wo: Vec3) -> Color {
-        let w = self.weight_at(uv);
-        self.b0.diffuse_reflectance(uv, wo) * (1.0 - w) + self.b1.diffuse_reflectance(uv, wo) * w
+    fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+        let w = self.weight_at(at.uv);
+        self.b0.diffuse_reflectance(at, wo) * (1.0 - w) + self.b1.diffuse_reflectance(at, wo) * w
     }
 }

@@ -14,7 +14,7 @@ use super::fresnel;
 use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
@@ -95,30 +95,30 @@ impl BsdfPlugin for Conductor {
         })
     }
 
-    fn eval(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> Color {
+    fn eval(&self, _at: &ShadingPoint, _wo: Vec3, _wi: Vec3) -> Color {
         Color::ZERO
     }
 
-    fn pdf(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, _wo: Vec3, _wi: Vec3) -> f64 {
         0.0
     }
 
-    fn sample(&self, uv: [f64; 2], wo: Vec3, _u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, _u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
         Some(BsdfSample {
             wi: Vec3::new(-wo.x, -wo.y, wo.z),
-            weight: self.ior.fresnel(wo.z) * self.specular_reflectance.eval(uv),
+            weight: self.ior.fresnel(wo.z) * self.specular_reflectance.eval(at.uv),
             pdf: 1.0,
             delta: true,
         })
     }
 
-    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
         if wo.z > 0.0 {
             let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
-            f(mirror, self.ior.fresnel(wo.z) * self.specular_reflectance.eval(uv));
+            f(mirror, self.ior.fresnel(wo.z) * self.specular_reflectance.eval(at.uv));
         }
     }
 

@@ -24,7 +24,7 @@
 //! ```
 
 use super::fresnel::{self, mirror};
-use super::{BsdfPlugin, BsdfSample};
+use super::{BsdfPlugin, BsdfSample, ShadingPoint};
 use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
@@ -74,15 +74,15 @@ impl BsdfPlugin for Dielectric {
         })
     }
 
-    fn eval(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> Color {
+    fn eval(&self, _at: &ShadingPoint, _wo: Vec3, _wi: Vec3) -> Color {
         Color::ZERO
     }
 
-    fn pdf(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, _wo: Vec3, _wi: Vec3) -> f64 {
         0.0
     }
 
-    fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
         if wo.z == 0.0 {
             return None;
         }
@@ -90,30 +90,30 @@ impl BsdfPlugin for Dielectric {
         match refract(wo, self.eta) {
             Some((wi, scale)) if u1 >= r => Some(BsdfSample {
                 wi,
-                weight: self.specular_transmittance.eval(uv) * scale,
+                weight: self.specular_transmittance.eval(at.uv) * scale,
                 pdf: 1.0 - r,
                 delta: true,
             }),
             _ => Some(BsdfSample {
                 wi: mirror(wo),
-                weight: self.specular_reflectance.eval(uv),
+                weight: self.specular_reflectance.eval(at.uv),
                 pdf: r,
                 delta: true,
             }),
         }
     }
 
-    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
         if wo.z == 0.0 {
             return;
         }
         let r = fresnel::dielectric(wo.z, self.eta);
         if r > 0.0 {
-            f(mirror(wo), self.specular_reflectance.eval(uv) * r);
+            f(mirror(wo), self.specular_reflectance.eval(at.uv) * r);
         }
         if let Some((wi, scale)) = refract(wo, self.eta) {
             if r < 1.0 {
-                f(wi, self.specular_transmittance.eval(uv) * ((1.0 - r) * scale));
+                f(wi, self.specular_transmittance.eval(at.uv) * ((1.0 - r) * scale));
             }
         }
     }
@@ -140,7 +140,7 @@ mod tests {
 
     fn lobes(b: &Bsdf, wo: Vec3) -> Vec<(Vec3, f64)> {
         let mut out = Vec::new();
-        b.delta_lobes([0.5; 2], wo, &mut |wi, w| out.push((wi, w.to_array()[0])));
+        b.delta_lobes(&ShadingPoint::flat([0.5; 2]), wo, &mut |wi, w| out.push((wi, w.to_array()[0])));
         out
     }
 
@@ -185,7 +185,7 @@ mod tests {
         let l = lobes(&glass(eta), wo);
         assert_eq!(l.len(), 1);
         assert!((l[0].1 - 1.0).abs() < 1e-12);
-        let s = glass(eta).sample([0.5; 2], wo, 0.99, [0.5; 2]).unwrap();
+        let s = glass(eta).sample(&ShadingPoint::flat([0.5; 2]), wo, 0.99, [0.5; 2]).unwrap();
         assert_eq!(s.wi, Vec3::new(-wo.x, -wo.y, wo.z));
         assert!(s.delta);
     }
@@ -200,7 +200,7 @@ mod tests {
             let mut sum = vec![0.0; l.len()];
             for i in 0..n {
                 let u1 = (i as f64 + 0.5) / n as f64;
-                let s = b.sample([0.5; 2], wo, u1, [0.5; 2]).unwrap();
+                let s = b.sample(&ShadingPoint::flat([0.5; 2]), wo, u1, [0.5; 2]).unwrap();
                 assert!(s.delta && s.pdf > 0.0);
                 let k = l.iter().position(|(wi, _)| *wi == s.wi).unwrap();
                 sum[k] += s.weight.to_array()[0] / n as f64;

@@ -14,7 +14,7 @@ use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
@@ -35,21 +35,21 @@ impl BsdfPlugin for Diffuse {
         })
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
-        self.reflectance.eval(uv) * (FRAC_1_PI * wi.z)
+        self.reflectance.eval(at.uv) * (FRAC_1_PI * wi.z)
     }
 
-    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 {
             return 0.0;
         }
         cosine_hemisphere_pdf(wi)
     }
 
-    fn sample(&self, uv: [f64; 2], wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
@@ -57,13 +57,13 @@ impl BsdfPlugin for Diffuse {
         let pdf = cosine_hemisphere_pdf(wi);
         (pdf > 0.0).then(|| BsdfSample {
             wi,
-            weight: self.reflectance.eval(uv),
+            weight: self.reflectance.eval(at.uv),
             pdf,
             delta: false,
         })
     }
 
-    fn diffuse_reflectance(&self, uv: [f64; 2], _wo: Vec3) -> Color {
-        self.reflectance.eval(uv)
+    fn diffuse_reflectance(&self, at: &ShadingPoint, _wo: Vec3) -> Color {
+        self.reflectance.eval(at.uv)
     }
 }

@@ -6,12 +6,42 @@
 
 pub mod fresnel;
 pub mod microfacet;
+pub mod perturb;
 pub mod presets;
 
 use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
+
+/// Where a BSDF is evaluated: the texture coordinates and the surface's differential
+/// geometry, in the local shading frame (z = shading normal, x along `dp/du` projected,
+/// as Mitsuba's `sh_frame`). Textures read `uv`; bump and normal maps (`bumpmap`,
+/// `normalmap`) also read the derivatives and the geometric normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShadingPoint {
+    /// Texture coordinates.
+    pub uv: [f64; 2],
+    /// `dp/du` in the local frame (not normalised: bump maps need its length).
+    pub dpdu: Vec3,
+    /// `dp/dv` in the local frame.
+    pub dpdv: Vec3,
+    /// The geometric normal in the local frame (unit).
+    pub ng: Vec3,
+}
+
+impl ShadingPoint {
+    /// A flat point at `uv` whose frame is the (u, v) parameterisation itself (`dp/du` = x,
+    /// `dp/dv` = y, no shading-normal tilt): what a test of a BSDF alone uses.
+    pub fn flat(uv: [f64; 2]) -> Self {
+        Self {
+            uv,
+            dpdu: Vec3::new(1.0, 0.0, 0.0),
+            dpdv: Vec3::new(0.0, 1.0, 0.0),
+            ng: Vec3::new(0.0, 0.0, 1.0),
+        }
+    }
+}
 
 /// A sampled direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,20 +78,20 @@ pub trait BsdfPlugin: Sized {
     /// Reads the plugin's parameters; nested textures and BSDFs come from `l`.
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self>;
     /// `f(wo, wi) · |cos θ_wi|` (zero for Dirac lobes).
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color;
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color;
     /// Density of `sample` producing `wi` (zero for Dirac lobes).
-    fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64;
+    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64;
     /// Draws `wi` given `wo`; `None` when the draw fails.
-    fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample>;
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample>;
     /// Calls `f(wi, weight)` for every Dirac lobe at `wo` (see [`Bsdf::delta_lobes`]).
-    fn delta_lobes(&self, _uv: [f64; 2], _wo: Vec3, _f: &mut dyn FnMut(Vec3, Color)) {}
+    fn delta_lobes(&self, _at: &ShadingPoint, _wo: Vec3, _f: &mut dyn FnMut(Vec3, Color)) {}
     /// Every lobe is a Dirac delta.
     fn is_delta(&self) -> bool {
         false
     }
     /// The albedo of its diffuse part (Mitsuba's `eval_diffuse_reflectance`; zero when it
     /// has none): what correlated sampling's control function uses.
-    fn diffuse_reflectance(&self, _uv: [f64; 2], _wo: Vec3) -> Color {
+    fn diffuse_reflectance(&self, _at: &ShadingPoint, _wo: Vec3) -> Color {
         Color::ZERO
     }
 }
@@ -82,29 +112,27 @@ macro_rules! bsdfs {
 
         impl Bsdf {
             /// `f(wo, wi) · |cos θ_wi|` (zero for Dirac lobes).
-            pub fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+            pub fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
                 match self {
-                    $(Self::$variant(b) => b.eval(uv, wo, wi),)*
+                    $(Self::$variant(b) => b.eval(at, wo, wi),)*
                 }
             }
 
             /// Density of `sample` producing `wi` (zero for Dirac lobes).
-            pub fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+            pub fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
                 match self {
-                    $(Self::$variant(b) => b.pdf(uv, wo, wi),)*
+                    $(Self::$variant(b) => b.pdf(at, wo, wi),)*
                 }
             }
 
             /// Draws `wi` given `wo`; `None` when the draw fails (e.g. below the horizon).
-            pub fn sample(
-                &self,
-                uv: [f64; 2],
+            pub fn sample(&self, at: &ShadingPoint,
                 wo: Vec3,
                 u1: f64,
                 u2: [f64; 2],
             ) -> Option<BsdfSample> {
                 match self {
-                    $(Self::$variant(b) => b.sample(uv, wo, u1, u2),)*
+                    $(Self::$variant(b) => b.sample(at, wo, u1, u2),)*
                 }
             }
 
@@ -112,9 +140,9 @@ macro_rules! bsdfs {
             /// weight (`∫` of the lobe, e.g. Fresnel × tint for a mirror) — the part of the
             /// BSDF that a mixture of densities cannot represent and an integrator handles
             /// by tracing `wi`.
-            pub fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+            pub fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
                 match self {
-                    $(Self::$variant(b) => b.delta_lobes(uv, wo, f),)*
+                    $(Self::$variant(b) => b.delta_lobes(at, wo, f),)*
                 }
             }
 
@@ -125,10 +153,10 @@ macro_rules! bsdfs {
                 }
             }
 
-            /// The albedo of the diffuse part at `uv` seen from `wo` (zero if none).
-            pub fn diffuse_reflectance(&self, uv: [f64; 2], wo: Vec3) -> Color {
+            /// The albedo of the diffuse part at `at` seen from `wo` (zero if none).
+            pub fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
                 match self {
-                    $(Self::$variant(b) => b.diffuse_reflectance(uv, wo),)*
+                    $(Self::$variant(b) => b.diffuse_reflectance(at, wo),)*
                 }
             }
 
@@ -176,4 +204,8 @@ bsdfs! {
     Dielectric(dielectric::Dielectric),
     /// Rough dielectric interface (microfacet reflection and refraction).
     RoughDielectric(roughdielectric::RoughDielectric),
+    /// A nested BSDF under a normal map.
+    NormalMap(normalmap::NormalMap),
+    /// A nested BSDF under a bump map.
+    BumpMap(bumpmap::BumpMap),
 }

@@ -24,7 +24,7 @@ use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
@@ -102,23 +102,21 @@ impl BsdfPlugin for Plastic {
         Ok(Self::new(c.diffuse, c.specular, c.eta, c.nonlinear))
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
-        self.diffuse(uv, fresnel::dielectric(wo.z, self.eta), wi.z)
+        self.diffuse(at.uv, fresnel::dielectric(wo.z, self.eta), wi.z)
     }
 
-    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
         (1.0 - self.prob_specular(fresnel::dielectric(wo.z, self.eta))) * cosine_hemisphere_pdf(wi)
     }
 
-    fn sample(
-        &self,
-        uv: [f64; 2],
+    fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
         u1: f64,
         u2: [f64; 2],
@@ -131,7 +129,7 @@ impl BsdfPlugin for Plastic {
         if u1 < ps {
             return Some(BsdfSample {
                 wi: Vec3::new(-wo.x, -wo.y, wo.z),
-                weight: self.specular_reflectance.eval(uv) * (f_o / ps),
+                weight: self.specular_reflectance.eval(at.uv) * (f_o / ps),
                 pdf: ps,
                 delta: true,
             });
@@ -140,19 +138,19 @@ impl BsdfPlugin for Plastic {
         super::smooth_sample(
             wi,
             (1.0 - ps) * cosine_hemisphere_pdf(wi),
-            self.diffuse(uv, f_o, wi.z),
+            self.diffuse(at.uv, f_o, wi.z),
         )
     }
 
-    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
         if wo.z > 0.0 {
             let mirror = Vec3::new(-wo.x, -wo.y, wo.z);
-            f(mirror, self.specular_reflectance.eval(uv) * self.fresnel_o(wo.z));
+            f(mirror, self.specular_reflectance.eval(at.uv) * self.fresnel_o(wo.z));
         }
     }
 
-    fn diffuse_reflectance(&self, uv: [f64; 2], _wo: Vec3) -> Color {
-        self.diffuse_reflectance.eval(uv)
+    fn diffuse_reflectance(&self, at: &ShadingPoint, _wo: Vec3) -> Color {
+        self.diffuse_reflectance.eval(at.uv)
     }
 }
 

@@ -20,7 +20,7 @@ use super::microfacet::Microfacet;
 use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
@@ -48,7 +48,7 @@ impl BsdfPlugin for RoughConductor {
         })
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
@@ -58,11 +58,11 @@ impl BsdfPlugin for RoughConductor {
             return Color::ZERO;
         }
         let g = self.distribution.g(wo, wi, m);
-        let f = self.ior.fresnel(wo.dot(m)) * self.specular_reflectance.eval(uv);
+        let f = self.ior.fresnel(wo.dot(m)) * self.specular_reflectance.eval(at.uv);
         f * (d * g / (4.0 * wo.z))
     }
 
-    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
@@ -75,7 +75,7 @@ impl BsdfPlugin for RoughConductor {
         }
     }
 
-    fn sample(&self, uv: [f64; 2], wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
@@ -84,6 +84,6 @@ impl BsdfPlugin for RoughConductor {
         if wi.z <= 0.0 || wo.dot(m) <= 0.0 {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(uv, wo, wi), self.eval(uv, wo, wi))
+        super::smooth_sample(wi, self.pdf(at, wo, wi), self.eval(at, wo, wi))
     }
 }

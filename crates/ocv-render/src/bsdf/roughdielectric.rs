@@ -27,7 +27,7 @@
 //! ```
 
 use super::microfacet::Microfacet;
-use super::{fresnel, BsdfPlugin, BsdfSample};
+use super::{fresnel, BsdfPlugin, BsdfSample, ShadingPoint};
 use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
@@ -91,7 +91,7 @@ impl BsdfPlugin for RoughDielectric {
         })
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
             return Color::ZERO;
         };
@@ -102,20 +102,20 @@ impl BsdfPlugin for RoughDielectric {
         let f = fresnel::dielectric(wo.dot(m), self.eta);
         let g = self.distribution.g(wo, wi, m);
         if reflect {
-            self.specular_reflectance.eval(uv) * (f * d * g / (4.0 * wo.z.abs()))
+            self.specular_reflectance.eval(at.uv) * (f * d * g / (4.0 * wo.z.abs()))
         } else {
             let (om, im) = (wo.dot(m), wi.dot(m));
             let denom = om + eta * im;
             let v = ((1.0 - f) * d * g * om * im / (wo.z * denom * denom)).abs();
             if v.is_finite() {
-                self.specular_transmittance.eval(uv) * v
+                self.specular_transmittance.eval(at.uv) * v
             } else {
                 Color::ZERO
             }
         }
     }
 
-    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
             return 0.0;
         };
@@ -137,7 +137,7 @@ impl BsdfPlugin for RoughDielectric {
         }
     }
 
-    fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
         if wo.z == 0.0 {
             return None;
         }
@@ -165,6 +165,6 @@ impl BsdfPlugin for RoughDielectric {
         if (wi.z * wo.z > 0.0) != reflect {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(uv, wo, wi), self.eval(uv, wo, wi))
+        super::smooth_sample(wi, self.pdf(at, wo, wi), self.eval(at, wo, wi))
     }
 }

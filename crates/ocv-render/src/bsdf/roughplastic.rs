@@ -31,7 +31,7 @@ use crate::math::{Color, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;
 use super::plastic::Coating;
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
@@ -174,7 +174,7 @@ impl BsdfPlugin for RoughPlastic {
         ))
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Color::ZERO;
         }
@@ -185,12 +185,12 @@ impl BsdfPlugin for RoughPlastic {
         };
         let d = dist.d(m);
         let spec = if d > 0.0 {
-            self.specular_reflectance.eval(uv)
+            self.specular_reflectance.eval(at.uv)
                 * (fresnel::dielectric(wo.dot(m), self.eta) * d * dist.g(wo, wi, m) / (4.0 * wo.z))
         } else {
             Color::ZERO
         };
-        let r = self.diffuse_reflectance.eval(uv);
+        let r = self.diffuse_reflectance.eval(at.uv);
         let r = if self.nonlinear {
             r.map(|v| v / (1.0 - v * self.internal_reflectance))
         } else {
@@ -199,7 +199,7 @@ impl BsdfPlugin for RoughPlastic {
         spec + r * (FRAC_1_PI * wi.z * self.t(wo.z) * self.t(wi.z) / (self.eta * self.eta))
     }
 
-    fn pdf(&self, _uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
@@ -215,9 +215,7 @@ impl BsdfPlugin for RoughPlastic {
         }
     }
 
-    fn sample(
-        &self,
-        uv: [f64; 2],
+    fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
         u1: f64,
         u2: [f64; 2],
@@ -234,10 +232,10 @@ impl BsdfPlugin for RoughPlastic {
         if wi.z <= 0.0 {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(uv, wo, wi), self.eval(uv, wo, wi))
+        super::smooth_sample(wi, self.pdf(at, wo, wi), self.eval(at, wo, wi))
     }
 
-    fn diffuse_reflectance(&self, uv: [f64; 2], _wo: Vec3) -> Color {
-        self.diffuse_reflectance.eval(uv)
+    fn diffuse_reflectance(&self, at: &ShadingPoint, _wo: Vec3) -> Color {
+        self.diffuse_reflectance.eval(at.uv)
     }
 }

@@ -20,7 +20,7 @@
 //! ```
 
 use super::fresnel::{self, mirror};
-use super::{BsdfPlugin, BsdfSample};
+use super::{BsdfPlugin, BsdfSample, ShadingPoint};
 use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
@@ -63,15 +63,15 @@ impl BsdfPlugin for ThinDielectric {
         })
     }
 
-    fn eval(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> Color {
+    fn eval(&self, _at: &ShadingPoint, _wo: Vec3, _wi: Vec3) -> Color {
         Color::ZERO
     }
 
-    fn pdf(&self, _uv: [f64; 2], _wo: Vec3, _wi: Vec3) -> f64 {
+    fn pdf(&self, _at: &ShadingPoint, _wo: Vec3, _wi: Vec3) -> f64 {
         0.0
     }
 
-    fn sample(&self, uv: [f64; 2], wo: Vec3, u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
+    fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, _u2: [f64; 2]) -> Option<BsdfSample> {
         if wo.z == 0.0 {
             return None;
         }
@@ -79,30 +79,30 @@ impl BsdfPlugin for ThinDielectric {
         Some(if u1 < r {
             BsdfSample {
                 wi: mirror(wo),
-                weight: self.specular_reflectance.eval(uv),
+                weight: self.specular_reflectance.eval(at.uv),
                 pdf: r,
                 delta: true,
             }
         } else {
             BsdfSample {
                 wi: -wo,
-                weight: self.specular_transmittance.eval(uv),
+                weight: self.specular_transmittance.eval(at.uv),
                 pdf: 1.0 - r,
                 delta: true,
             }
         })
     }
 
-    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
         if wo.z == 0.0 {
             return;
         }
         let r = self.reflectance(wo.z);
         if r > 0.0 {
-            f(mirror(wo), self.specular_reflectance.eval(uv) * r);
+            f(mirror(wo), self.specular_reflectance.eval(at.uv) * r);
         }
         if r < 1.0 {
-            f(-wo, self.specular_transmittance.eval(uv) * (1.0 - r));
+            f(-wo, self.specular_transmittance.eval(at.uv) * (1.0 - r));
         }
     }
 
@@ -133,7 +133,7 @@ mod tests {
         let want = 2.0 * r / (1.0 + r);
         let b = pane(eta);
         let mut lobes = Vec::new();
-        b.delta_lobes([0.5; 2], Vec3::new(0.0, 0.0, 1.0), &mut |wi, w| lobes.push((wi, w)));
+        b.delta_lobes(&ShadingPoint::flat([0.5; 2]), Vec3::new(0.0, 0.0, 1.0), &mut |wi, w| lobes.push((wi, w)));
         assert_eq!(lobes.len(), 2);
         assert!((lobes[0].1.to_array()[0] - want).abs() < 1e-12);
         assert_eq!(lobes[0].0, Vec3::new(0.0, 0.0, 1.0));
@@ -141,7 +141,7 @@ mod tests {
         // Transmission tinted 0.5: R' + 0.5 (1 − R').
         assert!((lobes[1].1.to_array()[0] - 0.5 * (1.0 - want)).abs() < 1e-12);
         assert!(b.is_delta());
-        assert_eq!(b.eval([0.5; 2], Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, 1.0)), Color::ZERO);
+        assert_eq!(b.eval(&ShadingPoint::flat([0.5; 2]), Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, 1.0)), Color::ZERO);
     }
 
     #[test]
@@ -150,14 +150,14 @@ mod tests {
         for z in [0.9, 0.3, -0.3, -0.9] {
             let wo = Vec3::new((1.0f64 - z * z).sqrt(), 0.0, z);
             let mut lobes = Vec::new();
-            b.delta_lobes([0.5; 2], wo, &mut |wi, w| lobes.push((wi, w)));
+            b.delta_lobes(&ShadingPoint::flat([0.5; 2]), wo, &mut |wi, w| lobes.push((wi, w)));
             // E[weight] of one sample per lobe direction, over a fine u1 grid, equals
             // the lobe's full weight (sample and delta_lobes describe the same BSDF).
             let n = 100_000;
             let mut sum = [Color::ZERO, Color::ZERO];
             for i in 0..n {
                 let u1 = (i as f64 + 0.5) / n as f64;
-                let s = b.sample([0.5; 2], wo, u1, [0.5; 2]).unwrap();
+                let s = b.sample(&ShadingPoint::flat([0.5; 2]), wo, u1, [0.5; 2]).unwrap();
                 assert!(s.delta);
                 let k = usize::from(s.wi != lobes[0].0);
                 assert_eq!(s.wi, lobes[k].0);

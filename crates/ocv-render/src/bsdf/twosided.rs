@@ -9,7 +9,7 @@
 
 use super::{Bsdf, BsdfSample};
 use crate::math::{Color, Vec3};
-use super::BsdfPlugin;
+use super::{BsdfPlugin, ShadingPoint};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
@@ -52,45 +52,43 @@ impl BsdfPlugin for TwoSided {
         }
     }
 
-    fn eval(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> Color {
+    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         if wo.z >= 0.0 {
-            self.front.eval(uv, wo, wi)
+            self.front.eval(at, wo, wi)
         } else {
-            self.back.eval(uv, flip(wo), flip(wi))
+            self.back.eval(at, flip(wo), flip(wi))
         }
     }
 
-    fn pdf(&self, uv: [f64; 2], wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         if wo.z >= 0.0 {
-            self.front.pdf(uv, wo, wi)
+            self.front.pdf(at, wo, wi)
         } else {
-            self.back.pdf(uv, flip(wo), flip(wi))
+            self.back.pdf(at, flip(wo), flip(wi))
         }
     }
 
-    fn sample(
-        &self,
-        uv: [f64; 2],
+    fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
         u1: f64,
         u2: [f64; 2],
     ) -> Option<BsdfSample> {
         if wo.z >= 0.0 {
-            self.front.sample(uv, wo, u1, u2)
+            self.front.sample(at, wo, u1, u2)
         } else {
-            self.back.sample(uv, flip(wo), u1, u2).map(|s| BsdfSample {
+            self.back.sample(at, flip(wo), u1, u2).map(|s| BsdfSample {
                 wi: flip(s.wi),
                 ..s
             })
         }
     }
 
-    fn delta_lobes(&self, uv: [f64; 2], wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
         if wo.z >= 0.0 {
-            self.front.delta_lobes(uv, wo, f)
+            self.front.delta_lobes(at, wo, f)
         } else {
             self.back
-                .delta_lobes(uv, flip(wo), &mut |wi, w| f(flip(wi), w))
+                .delta_lobes(at, flip(wo), &mut |wi, w| f(flip(wi), w))
         }
     }
 
@@ -98,11 +96,11 @@ impl BsdfPlugin for TwoSided {
         self.front.is_delta() && self.back.is_delta()
     }
 
-    fn diffuse_reflectance(&self, uv: [f64; 2], wo: Vec3) -> Color {
+    fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
         if wo.z >= 0.0 {
-            self.front.diffuse_reflectance(uv, wo)
+            self.front.diffuse_reflectance(at, wo)
         } else {
-            self.back.diffuse_reflectance(uv, flip(wo))
+            self.back.diffuse_reflectance(at, flip(wo))
         }
     }
 }

@@ -82,7 +82,7 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
         f64::from(s.emitter_samples) / total,
     );
     let bsdf = &scene.bsdfs[info.bsdf];
-    let uv = si.sp.uv;
+    let at = si.shading_point();
     let wo = si.frame.to_local(-ray.d);
 
     if !scene.emitters.is_empty() {
@@ -91,11 +91,11 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
                 continue;
             };
             let wi = si.frame.to_local(es.d);
-            let f = bsdf.eval(uv, wo, wi);
+            let f = bsdf.eval(&at, wo, wi);
             let mis = if es.delta {
                 1.0
             } else {
-                power_heuristic(es.pdf * frac_lum, bsdf.pdf(uv, wo, wi) * frac_bsdf)
+                power_heuristic(es.pdf * frac_lum, bsdf.pdf(&at, wo, wi) * frac_bsdf)
             };
             result += f * es.value * (mis / f64::from(s.emitter_samples));
         }
@@ -104,7 +104,7 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
     for _ in 0..s.bsdf_samples {
         let u1 = sampler.next_1d();
         let u2 = sampler.next_2d();
-        let Some(bs) = bsdf.sample(uv, wo, u1, u2) else {
+        let Some(bs) = bsdf.sample(&at, wo, u1, u2) else {
             continue;
         };
         let d = si.frame.to_world(bs.wi);

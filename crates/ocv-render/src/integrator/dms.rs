@@ -644,13 +644,13 @@ pub(crate) fn radiance_from(
     let mut throughput = Color::splat(1.0);
     while !last_vertex(s.max_depth, depth) {
         let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
-        let uv = si.sp.uv;
+        let at = si.shading_point();
         let wo = si.frame.to_local(wo_world);
         // The next vertex only adds what it emits: Dirac lobes are followed once with
         // their full weight (the mixture cannot hold them).
         let ends = last_vertex(s.max_depth, depth + 1);
         if ends {
-            bsdf.delta_lobes(uv, wo, &mut |wi, w| {
+            bsdf.delta_lobes(&at, wo, &mut |wi, w| {
                 result += throughput * w * incident(scene, &si, si.frame.to_world(wi));
             });
         }
@@ -686,7 +686,7 @@ pub(crate) fn radiance_from(
             None => {
                 let u1 = sampler.next_1d();
                 let u2 = sampler.next_2d();
-                bsdf.sample(uv, wo, u1, u2).map(|bs| Continuation {
+                bsdf.sample(&at, wo, u1, u2).map(|bs| Continuation {
                     bs,
                     d: si.frame.to_world(bs.wi),
                     reached: None,
@@ -754,13 +754,13 @@ pub(crate) fn shade(
     controls: &mut [f64],
     mut continuation: Option<&mut Option<Option<Continuation>>>,
 ) -> Color {
-    let uv = si.sp.uv;
+    let at = si.shading_point();
     let mut result = Color::ZERO;
     // Point lights: one shadow ray each.
     for &l in &plan.point_lights {
         if let Some(ds) = scene.emitters[l].sample_direction(&scene.geometry, si.sp.p, [0.5, 0.5]) {
             if scene.unoccluded(si.sp.p, si.sp.ng, &ds) {
-                result += bsdf.eval(uv, wo, si.frame.to_local(ds.d)) * ds.weight;
+                result += bsdf.eval(&at, wo, si.frame.to_local(ds.d)) * ds.weight;
             }
         }
     }
@@ -790,7 +790,7 @@ pub(crate) fn shade(
         // Correlated sampling: the correlated function's integral at this shading point.
         let control = s.estimator.needs_control;
         let rho = if control {
-            bsdf.diffuse_reflectance(uv, wo) * std::f64::consts::FRAC_1_PI
+            bsdf.diffuse_reflectance(&at, wo) * std::f64::consts::FRAC_1_PI
         } else {
             Color::ZERO
         };
@@ -809,7 +809,7 @@ pub(crate) fn shade(
             // The first BSDF draw continues the path (when asked): traced here once.
             let mut keep = false;
             let dir = if t == 0 {
-                let b = bsdf.sample(uv, wo, u1, u2);
+                let b = bsdf.sample(&at, wo, u1, u2);
                 // Only the first BSDF slot, failed or not: taking the first draw that
                 // succeeds would continue paths more often than one draw does (bias).
                 if let Some(c) = continuation.as_deref_mut() {
@@ -838,7 +838,7 @@ pub(crate) fn shade(
                 continue;
             };
             let wi = si.frame.to_local(d);
-            let fb = bsdf.eval(uv, wo, wi);
+            let fb = bsdf.eval(&at, wo, wi);
             let f = if fb.is_black() {
                 Color::ZERO
             } else if let (true, Some(Some(Some(c)))) = (keep, continuation.as_deref_mut()) {
@@ -849,7 +849,7 @@ pub(crate) fn shade(
             } else {
                 fb * incident(scene, si, d)
             };
-            pdfs[0] = bsdf.pdf(uv, wo, wi);
+            pdfs[0] = bsdf.pdf(&at, wo, wi);
             for (c, g) in plan.groups.iter().enumerate() {
                 pdfs[1 + c] = g.pdf(scene, si.sp.p, d);
             }

@@ -143,18 +143,18 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
     let mut depth = 0;
     while !last_vertex(s.max_depth, depth) {
         let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
-        let uv = si.sp.uv;
+        let at = si.shading_point();
         let wo = si.frame.to_local(wo_world);
 
         if !bsdf.is_delta() {
             if let Some(es) = sample_emitter(scene, &si, sampler.next_2d()) {
                 let wi = si.frame.to_local(es.d);
-                let f = bsdf.eval(uv, wo, wi);
+                let f = bsdf.eval(&at, wo, wi);
                 if !f.is_black() {
                     let mis = if es.delta {
                         1.0
                     } else {
-                        power_heuristic(es.pdf, bsdf.pdf(uv, wo, wi))
+                        power_heuristic(es.pdf, bsdf.pdf(&at, wo, wi))
                     };
                     result += throughput * f * es.value * mis;
                 }
@@ -163,7 +163,7 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
 
         let u1 = sampler.next_1d();
         let u2 = sampler.next_2d();
-        let Some(bs) = bsdf.sample(uv, wo, u1, u2) else {
+        let Some(bs) = bsdf.sample(&at, wo, u1, u2) else {
             break;
         };
         throughput *= bs.weight;

@@ -354,19 +354,22 @@ impl<'a> Loader<'a> {
             return Ok(Texture::Constant(default));
         };
         match n.tag.as_str() {
-            "texture" | "ref" => {
-                let t = self.deref(n, "texture")?;
-                let kind = known_type(t, &texture_types())?;
-                let mut tp = Props::new(t)?;
-                let tex = match TEXTURES.iter().find(|(name, _)| *name == kind) {
-                    Some((_, make)) => make(&mut tp)?,
-                    None => unreachable_type(t)?,
-                };
-                tp.finish()?;
-                Ok(tex)
-            }
+            "texture" | "ref" => self.texture_node(n),
             _ => Ok(Texture::Constant(super::props::color_of(n, name)?)),
         }
+    }
+
+    /// A `<texture>` element (or a `<ref>` to one).
+    pub fn texture_node(&mut self, n: &'a Node) -> SceneResult<Texture> {
+        let t = self.deref(n, "texture")?;
+        let kind = known_type(t, &texture_types())?;
+        let mut tp = Props::new(t)?;
+        let tex = match TEXTURES.iter().find(|(name, _)| *name == kind) {
+            Some((_, make)) => make(&mut tp)?,
+            None => unreachable_type(t)?,
+        };
+        tp.finish()?;
+        Ok(tex)
     }
 
     fn top_emitter(&mut self, n: &'a Node) -> SceneResult<()> {

@@ -87,6 +87,20 @@ pub struct Interaction {
     pub frame: Frame,
 }
 
+impl Interaction {
+    /// The hit as a BSDF sees it: texture coordinates and differential geometry in the
+    /// shading frame.
+    #[inline]
+    pub fn shading_point(&self) -> crate::bsdf::ShadingPoint {
+        crate::bsdf::ShadingPoint {
+            uv: self.sp.uv,
+            dpdu: self.frame.to_local(self.sp.dpdu),
+            dpdv: self.frame.to_local(self.sp.dpdv),
+            ng: self.frame.to_local(self.sp.ng),
+        }
+    }
+}
+
 /// Relative offset of spawned rays from their surface.
 const RAY_EPSILON: f64 = 1e-7;
 

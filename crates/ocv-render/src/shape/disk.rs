@@ -78,6 +78,9 @@ impl Disk {
             ns: self.normal,
             uv: [r, (phi / (2.0 * PI)).rem_euclid(1.0)],
             dpdu: self.to_world.vector(Vec3::new(phi.cos(), phi.sin(), 0.0)),
+            dpdv: self
+                .to_world
+                .vector(Vec3::new(-phi.sin(), phi.cos(), 0.0) * (2.0 * PI * r)),
         }
     }
 

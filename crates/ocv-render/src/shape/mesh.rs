@@ -156,7 +156,10 @@ impl Mesh {
             ng = -ng;
             ns = -ns;
         }
-        let (uv, dpdu) = match &self.uvs {
+        // Without texture coordinates the parameterisation is barycentric; with them,
+        // (u, v) of the triangle (a degenerate one falls back to a basis around `ng`), as
+        // Mitsuba's mesh.
+        let (uv, dpdu, dpdv) = match &self.uvs {
             Some(t) => {
                 let (t0, t1, t2) = (t[idx[0]], t[idx[1]], t[idx[2]]);
                 let uv = [
@@ -167,14 +170,16 @@ impl Mesh {
                 let (du02, dv02) = (t0[0] - t2[0], t0[1] - t2[1]);
                 let (du12, dv12) = (t1[0] - t2[0], t1[1] - t2[1]);
                 let det = du02 * dv12 - dv02 * du12;
-                let dpdu = if det.abs() > 1e-12 {
-                    ((a - c) * dv12 - (bb - c) * dv02) / det
+                let dpdu = ((a - c) * dv12 - (bb - c) * dv02) / det;
+                let dpdv = ((bb - c) * du02 - (a - c) * du12) / det;
+                if det != 0.0 && dpdu.is_finite() && dpdv.is_finite() {
+                    (uv, dpdu, dpdv)
                 } else {
-                    bb - a
-                };
-                (uv, dpdu)
+                    let f = crate::math::Frame::from_normal(ng);
+                    (uv, f.s, f.t)
+                }
             }
-            None => ([b[1], b[2]], bb - a),
+            None => ([b[1], b[2]], bb - a, c - a),
         };
         SurfacePoint {
             p,
@@ -182,6 +187,7 @@ impl Mesh {
             ns,
             uv,
             dpdu,
+            dpdv,
         }
     }
 

@@ -61,6 +61,8 @@ pub struct SurfacePoint {
     pub uv: [f64; 2],
     /// Position derivative along u (orients anisotropic BSDFs, as Mitsuba's shading frame).
     pub dpdu: Vec3,
+    /// Position derivative along v (with `dpdu`, what bump maps perturb).
+    pub dpdv: Vec3,
 }
 
 /// The geometry of one shape, in world space.

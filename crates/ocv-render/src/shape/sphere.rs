@@ -87,9 +87,17 @@ impl Sphere {
             (phi / (2.0 * PI)).rem_euclid(1.0),
             local.z.clamp(-1.0, 1.0).acos() / PI,
         ];
+        // Mitsuba's parameterisation: u = φ / 2π, v = θ / π.
         let dpdu = self
             .orientation
-            .vector(Vec3::new(-phi.sin(), phi.cos(), 0.0));
+            .vector(Vec3::new(-local.y, local.x, 0.0) * (2.0 * PI * self.radius));
+        let rd = (local.x * local.x + local.y * local.y).sqrt();
+        let dpdv = if rd > 0.0 {
+            Vec3::new(local.z * local.x / rd, local.z * local.y / rd, -rd)
+        } else {
+            Vec3::new(1.0, 0.0, 0.0)
+        };
+        let dpdv = self.orientation.vector(dpdv * (PI * self.radius));
         if self.flip {
             n = -n;
         }
@@ -99,6 +107,7 @@ impl Sphere {
             ns: n,
             uv,
             dpdu,
+            dpdv,
         }
     }
 
