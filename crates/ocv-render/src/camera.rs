@@ -3,7 +3,8 @@
 //!
 //! | parameter | type | default |
 //! |---|---|---|
-//! | `fov` | float (degrees) | required |
+//! | `fov` | float (degrees) | — (or `focal_length`) |
+//! | `focal_length` | string `<x>mm` of a 36 × 24 mm film, along the diagonal; used when `fov` is absent | `50mm` |
 //! | `fov_axis` | `x`, `y`, `diagonal`, `smaller`, `larger` | `x` |
 //! | `to_world` | transform | identity |
 //! | `near_clip`, `far_clip` | float | 0.01, 10000 |

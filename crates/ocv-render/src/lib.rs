@@ -19,4 +19,5 @@ pub mod sampler;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
+pub mod spectrum;
 pub mod texture;

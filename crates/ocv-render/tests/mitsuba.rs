@@ -456,3 +456,83 @@ fn agrees_with_mitsuba_on_bump_and_normal_maps() {
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Wavelength:value and uniform spectra (issue 15): our conversion to RGB equals Mitsuba 3's
+/// `spectrum_list_to_srgb` for reflectances, unbounded values and emission, and a scene
+/// made of spectra renders as Mitsuba renders it.
+#[test]
+fn agrees_with_mitsuba_on_spectra() {
+    use ocv_render::spectrum::{list_to_srgb, Use};
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let spectra: [&[(f64, f64)]; 3] = [
+        &[(400.0, 0.78), (500.0, 0.78), (600.0, 0.78), (700.0, 0.78)],
+        &[
+            (400.0, 0.04),
+            (550.0, 0.063),
+            (600.0, 0.287),
+            (650.0, 0.61),
+            (700.0, 0.642),
+        ],
+        &[(400.0, 0.0), (500.0, 8.0), (600.0, 15.6), (700.0, 18.4)],
+    ];
+    // (bounded, d65) as Mitsuba's parser passes them for each use.
+    let uses = [
+        (Use::Reflectance, true, true),
+        (Use::Unbounded, false, true),
+        (Use::Emission, false, false),
+    ];
+    let mut script = String::from(
+        "import mitsuba as mi\nmi.set_variant('scalar_rgb')\nmi.set_log_level(mi.LogLevel.Error)\n",
+    );
+    for s in &spectra {
+        let (w, v): (Vec<f64>, Vec<f64>) = s.iter().copied().unzip();
+        for (_, bounded, d65) in uses {
+            let b = |x: bool| if x { "True" } else { "False" };
+            script += &format!(
+                "c = mi.spectrum_list_to_srgb({w:?}, {v:?}, {}, {})\nprint(c[0], c[1], c[2])\n",
+                b(bounded),
+                b(d65)
+            );
+        }
+    }
+    let out = Command::new(&py).args(["-c", &script]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let theirs: Vec<Vec<f64>> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .collect();
+    let mut i = 0;
+    for s in &spectra {
+        for (u, _, _) in uses {
+            let ours = list_to_srgb(s, u).to_array();
+            for c in 0..3 {
+                // Mitsuba integrates in single precision.
+                assert!(
+                    (ours[c] - theirs[i][c]).abs() <= 2e-5 * theirs[i][c].abs().max(1.0),
+                    "{s:?} as {u:?}: ours {ours:?}, Mitsuba {:?}",
+                    theirs[i]
+                );
+            }
+            i += 1;
+        }
+    }
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-spectra-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let scene = repo().join("scenes/crosscheck/spectra.xml");
+    let cases: Vec<(&str, &PathBuf, u32, Ours)> = vec![
+        ("spectra-direct", &scene, 64, Ours::Direct),
+        ("spectra-path", &scene, 64, Ours::Path(-1)),
+    ];
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
+        .collect();
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -252,3 +252,61 @@ fn same_bits_for_any_thread_count() {
         assert!(other.data != images[0].data, "{kind}: seeds must matter");
     }
 }
+
+/// Mitsuba's `moment` wrapping `path`: the same image bit for bit (it only delegates), and
+/// AOVs `m2_*` whose excess over the squared mean, divided by the samples, is the film's
+/// variance of the pixel mean (box filter: the same sums).
+#[test]
+fn moment_gives_the_nested_image_and_its_second_moment() {
+    let scene = common::scene(
+        r#"<scene version="3.0.0">
+        <integrator type="moment"><integrator type="path"><integer name="max_depth" value="3"/></integrator></integrator>
+        <sensor type="perspective"><float name="fov" value="60"/>
+            <transform name="to_world"><lookat origin="0,1,3" target="0,0.3,0" up="0,1,0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="12"/><integer name="height" value="12"/><rfilter type="box"/></film>
+            <sampler type="independent"><integer name="sample_count" value="64"/></sampler></sensor>
+        <shape type="rectangle"><transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/></transform>
+            <bsdf type="diffuse"/></shape>
+        <shape type="sphere"><point name="center" x="0" y="0.5" z="0"/><float name="radius" value="0.4"/>
+            <bsdf type="roughconductor"/></shape>
+        <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="90"/><translate y="2"/></transform>
+            <emitter type="area"><rgb name="radiance" value="4, 4, 4"/></emitter></shape>
+        </scene>"#,
+    );
+    let moment = Integrator::from_scene(&scene).unwrap();
+    assert_eq!(moment.name(), "moment");
+    let path = Integrator::build(&scene, "path", &[("max_depth".into(), "3".into())]).unwrap();
+    let m = ocv_render::render::render_with_variance(&scene, &moment, 2, 0, &|_, _| {}).unwrap();
+    let p = ocv_render::render::render_with_variance(&scene, &path, 2, 0, &|_, _| {}).unwrap();
+    assert_eq!(
+        m.image.data, p.image.data,
+        "moment changed the nested image"
+    );
+    let names: Vec<&str> = m.aovs.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["m2_r", "m2_g", "m2_b"]);
+    let n = 64.0;
+    let (mut ratio_sum, mut count) = (0.0, 0);
+    for (i, px) in m.image.data.iter().enumerate() {
+        for c in 0..3 {
+            let m2 = m.aovs[c].1[i];
+            let excess = m2 - px[c] * px[c];
+            assert!(
+                excess >= -1e-9 * m2.max(1.0),
+                "pixel {i}: m2 {m2} below mean² {}",
+                px[c] * px[c]
+            );
+            let var = m.variance.data[i][c];
+            if var > 1e-12 {
+                // Sample variance with n − 1 against the biased n: the ratio is (n − 1)/n.
+                ratio_sum += excess / n / var;
+                count += 1;
+            }
+        }
+    }
+    let ratio = ratio_sum / f64::from(count);
+    assert!(count > 100, "only {count} pixels with variance");
+    assert!(
+        (ratio - (n - 1.0) / n).abs() < 0.02,
+        "(m2 − mean²)/n over the film's variance: {ratio}"
+    );
+}

@@ -37,8 +37,8 @@ impl Ior {
     /// `eta` and `k`, or a `material` preset name (`none`: a perfect mirror).
     pub fn from_props(p: &mut Props<'_>) -> SceneResult<Self> {
         let material = p.string("material")?;
-        let eta = p.color_opt("eta")?;
-        let k = p.color_opt("k")?;
+        let eta = p.unbounded_opt("eta")?;
+        let k = p.unbounded_opt("k")?;
         match (eta, k, material) {
             (Some(eta), Some(k), _) => Ok(Ior::Complex { eta, k }),
             (Some(_), None, _) | (None, Some(_), _) => Err(SceneError::at(

@@ -33,7 +33,7 @@ impl AreaLight {
     /// `area` on shape `shape`: `radiance` (required).
     pub fn from_props(p: &mut Props<'_>, shape: usize) -> SceneResult<Self> {
         let radiance = p
-            .color_opt("radiance")?
+            .emission_opt("radiance")?
             .ok_or_else(|| SceneError::at(&p.node().loc, "an area emitter needs a \"radiance\""))?;
         Ok(Self { shape, radiance })
     }

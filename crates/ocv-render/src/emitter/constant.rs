@@ -29,7 +29,7 @@ pub struct ConstantLight {
 /// `constant`: `radiance` (1).
 pub fn from_props(p: &mut Props<'_>) -> SceneResult<Emitter> {
     Ok(Emitter::Constant(ConstantLight {
-        radiance: p.color("radiance", Color::ONE)?,
+        radiance: p.emission("radiance", Color::ONE)?,
     }))
 }
 

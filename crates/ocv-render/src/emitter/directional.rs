@@ -52,7 +52,7 @@ pub fn from_props(p: &mut Props<'_>) -> SceneResult<Emitter> {
     }
     Ok(Emitter::Directional(DirectionalLight {
         direction: direction / len,
-        irradiance: p.color("irradiance", Color::ONE)?,
+        irradiance: p.emission("irradiance", Color::ONE)?,
     }))
 }
 

@@ -33,7 +33,7 @@ pub fn from_props(p: &mut Props<'_>) -> SceneResult<Emitter> {
         .unwrap_or_else(|| to_world.point(Vec3::ZERO));
     Ok(Emitter::Point(PointLight {
         position,
-        intensity: p.color("intensity", Color::ONE)?,
+        intensity: p.emission("intensity", Color::ONE)?,
     }))
 }
 

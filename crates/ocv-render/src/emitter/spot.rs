@@ -82,7 +82,7 @@ pub fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Emit
             Vec3::new(x.y, y.y, z.y),
             Vec3::new(x.z, y.z, z.z),
         ],
-        intensity: p.color("intensity", Color::ONE)?,
+        intensity: p.emission("intensity", Color::ONE)?,
         cutoff: cutoff_deg.to_radians(),
         beam: beam_deg.to_radians(),
         texture,

@@ -14,6 +14,7 @@ pub mod dms;
 pub mod emitter_sampling;
 pub mod irrcache;
 pub mod lights;
+pub mod moment;
 pub mod path;
 
 use std::sync::atomic::AtomicBool;
@@ -27,6 +28,7 @@ use crate::scene::{Interaction, Scene, SceneError, SceneResult};
 pub use direct::DirectSettings;
 pub use dms::DmsSettings;
 pub use irrcache::IrrcacheSettings;
+pub use moment::MomentSettings;
 pub use path::PathSettings;
 
 /// The first hit of a camera ray and the emitted radiance seen there (unless emitters are
@@ -240,6 +242,8 @@ integrators! {
     Path(PathSettings),
     /// Irradiance caching with the paper's estimators.
     Irrcache(IrrcacheSettings),
+    /// Mitsuba's `moment`: a nested integrator and its second moment.
+    Moment(MomentSettings),
 }
 
 impl Integrator {
@@ -252,9 +256,24 @@ impl Integrator {
     /// The integrator `<integrator>` element `n` describes, prepared for `scene`; errors
     /// point into the file.
     pub fn from_node(n: &Node, scene: &Scene) -> SceneResult<Self> {
+        let mut integrator = Self::from_node_unprepared(n)?;
+        integrator
+            .prepare(scene)
+            .map_err(|e| SceneError::at(&n.loc, e))?;
+        Ok(integrator)
+    }
+
+    /// Prepares an integrator read by [`from_node_unprepared`](Self::from_node_unprepared)
+    /// (a nested one) for `scene`.
+    pub fn prepare_for(&mut self, scene: &Scene) -> Result<(), String> {
+        self.prepare(scene)
+    }
+
+    /// The integrator `<integrator>` element `n` describes, not yet prepared for a scene.
+    pub fn from_node_unprepared(n: &Node) -> SceneResult<Self> {
         let t = n.required("type")?;
         let mut p = Props::new(n)?;
-        let mut integrator = Self::parse(&t.value, &mut p)?.ok_or_else(|| {
+        let integrator = Self::parse(&t.value, &mut p)?.ok_or_else(|| {
             SceneError::at(&t.loc, format!("unknown integrator type \"{}\"", t.value)).hint(
                 format!(
                     "supported integrators: {}; override the scene's with --integrator TYPE",
@@ -263,9 +282,6 @@ impl Integrator {
             )
         })?;
         p.finish()?;
-        integrator
-            .prepare(scene)
-            .map_err(|e| SceneError::at(&n.loc, e))?;
         Ok(integrator)
     }
 

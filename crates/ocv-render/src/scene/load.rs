@@ -355,7 +355,11 @@ impl<'a> Loader<'a> {
         };
         match n.tag.as_str() {
             "texture" | "ref" => self.texture_node(n),
-            _ => Ok(Texture::Constant(super::props::color_of(n, name)?)),
+            _ => Ok(Texture::Constant(super::props::color_of(
+                n,
+                name,
+                crate::spectrum::Use::Reflectance,
+            )?)),
         }
     }
 
@@ -434,22 +438,39 @@ fn default_sensor(opts: &LoadOptions) -> (Perspective, FilmSpec, SamplerSpec) {
     )
 }
 
-fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec, SamplerSpec)> {
-    let t = n.required("type")?;
-    if t.value != "perspective" {
-        return Err(
-            SceneError::at(&t.loc, format!("unknown sensor type \"{}\"", t.value))
-                .hint("supported sensor types: perspective"),
-        );
-    }
-    let mut p = Props::new(n)?;
-    let fov = p.float_required("fov")?;
-    if !(fov > 0.0 && fov < 180.0) {
+/// The field of view as Mitsuba 3's `parse_fov` reads it: `fov` along `fov_axis`, or else
+/// a `focal_length` ("50mm" by default) of a 36 × 24 mm film, along the diagonal.
+fn fov_of(p: &mut Props<'_>) -> SceneResult<(f64, FovAxis)> {
+    let n = p.node();
+    if p.has("fov") && p.has("focal_length") {
         return Err(SceneError::at(
             &n.loc,
-            format!("fov must be in (0, 180) degrees, got {fov}"),
+            "give either a field of view (\"fov\") or a focal length (\"focal_length\"), not both",
         ));
     }
+    if !p.has("fov") {
+        let (f, loc) = match p.string("focal_length")? {
+            Some((s, fnode)) => (s, fnode.loc.clone()),
+            None => ("50mm".to_string(), n.loc.clone()),
+        };
+        let mm: f64 = f
+            .strip_suffix("mm")
+            .unwrap_or(&f)
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| *v > 0.0 && v.is_finite())
+            .ok_or_else(|| {
+                SceneError::at(&loc, format!("cannot read the focal length \"{f}\""))
+                    .hint("write it as <x>mm, e.g. <string name=\"focal_length\" value=\"35mm\"/>")
+            })?;
+        let fov = 2.0
+            * ((36.0f64 * 36.0 + 24.0 * 24.0).sqrt() / (2.0 * mm))
+                .atan()
+                .to_degrees();
+        return Ok((fov, FovAxis::Diagonal));
+    }
+    let fov = p.float_required("fov")?;
     let axis = match p.choice(
         "fov_axis",
         "x",
@@ -461,6 +482,25 @@ fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec
         "larger" => FovAxis::Larger,
         _ => FovAxis::X,
     };
+    Ok((fov, axis))
+}
+
+fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec, SamplerSpec)> {
+    let t = n.required("type")?;
+    if t.value != "perspective" {
+        return Err(
+            SceneError::at(&t.loc, format!("unknown sensor type \"{}\"", t.value))
+                .hint("supported sensor types: perspective"),
+        );
+    }
+    let mut p = Props::new(n)?;
+    let (fov, axis) = fov_of(&mut p)?;
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(SceneError::at(
+            &n.loc,
+            format!("fov must be in (0, 180) degrees, got {fov}"),
+        ));
+    }
     let to_world = match p.get("to_world") {
         Some(tn) if tn.tag == "transform" => transform_of(tn)?,
         Some(tn) => return Err(SceneError::at(&tn.loc, "to_world must be a <transform>")),

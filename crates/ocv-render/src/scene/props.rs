@@ -4,6 +4,7 @@
 use super::source::{SceneError, SceneResult};
 use super::xml::Node;
 use crate::math::{Color, Transform, Vec3};
+use crate::spectrum::Use;
 
 /// Tags of property elements (as opposed to nested objects).
 pub const PROPERTY_TAGS: &[&str] = &[
@@ -189,20 +190,38 @@ impl<'a> Props<'a> {
         })
     }
 
-    /// A colour: `<rgb value="r, g, b">` (or one value), `<spectrum value="v">` (a single
-    /// uniform value) or `<float>`.
+    /// A reflectance-like colour: `<rgb value="r, g, b">` (or one value), `<spectrum
+    /// value="v">` (uniform) or `value="λ:v, ..."` (converted as Mitsuba's RGB variants do,
+    /// [`crate::spectrum`]), or `<float>`.
     pub fn color(&mut self, name: &str, default: Color) -> SceneResult<Color> {
-        match self.typed(name, &["rgb", "spectrum", "float", "integer", "cli"])? {
-            None => Ok(default),
-            Some(n) => color_of(n, name),
-        }
+        Ok(self.color_as(name, Use::Reflectance)?.unwrap_or(default))
     }
 
-    /// A colour that may be absent.
+    /// A reflectance-like colour that may be absent.
     pub fn color_opt(&mut self, name: &str) -> SceneResult<Option<Color>> {
+        self.color_as(name, Use::Reflectance)
+    }
+
+    /// An emitted quantity (radiance, intensity, irradiance): spectra are converted without
+    /// the D65 weighting and unclipped above.
+    pub fn emission(&mut self, name: &str, default: Color) -> SceneResult<Color> {
+        Ok(self.color_as(name, Use::Emission)?.unwrap_or(default))
+    }
+
+    /// An emitted quantity that may be absent.
+    pub fn emission_opt(&mut self, name: &str) -> SceneResult<Option<Color>> {
+        self.color_as(name, Use::Emission)
+    }
+
+    /// An unbounded material value (a conductor's `eta`, `k`) that may be absent.
+    pub fn unbounded_opt(&mut self, name: &str) -> SceneResult<Option<Color>> {
+        self.color_as(name, Use::Unbounded)
+    }
+
+    fn color_as(&mut self, name: &str, u: Use) -> SceneResult<Option<Color>> {
         match self.typed(name, &["rgb", "spectrum", "float", "integer", "cli"])? {
             None => Ok(None),
-            Some(n) => color_of(n, name).map(Some),
+            Some(n) => color_of(n, name, u).map(Some),
         }
     }
 
@@ -276,18 +295,21 @@ impl<'a> Props<'a> {
     }
 }
 
-/// A colour from a property node.
-pub fn color_of(n: &Node, name: &str) -> SceneResult<Color> {
+/// A colour from a property node, a spectrum converted for use `u`.
+pub fn color_of(n: &Node, name: &str, u: Use) -> SceneResult<Color> {
     if n.tag != "cli" {
         n.only_attrs(&["name", "value"])?;
     }
     let s = &n.required("value")?.value;
     if n.tag == "spectrum" && s.contains(':') {
-        return Err(SceneError::at(value_loc(n), "spectra given as wavelength:value pairs are not supported")
-            .hint("give a single uniform value, e.g. <spectrum name=\"...\" value=\"0.5\"/>, or use <rgb>"));
+        return Ok(crate::spectrum::list_to_srgb(
+            &spectrum_pairs(s, n, name)?,
+            u,
+        ));
     }
     let v = numbers(s, n, name)?;
     match v.as_slice() {
+        [x] if n.tag == "spectrum" => Ok(crate::spectrum::uniform(*x, u)),
         [x] => Ok(Color::splat(*x)),
         [r, g, b] if n.tag != "spectrum" => Ok(Color::new(*r, *g, *b)),
         _ => Err(SceneError::at(
@@ -295,6 +317,38 @@ pub fn color_of(n: &Node, name: &str) -> SceneResult<Color> {
             format!("{name} needs 1 or 3 values, got {}", v.len()),
         )),
     }
+}
+
+/// `λ:v, λ:v, ...` (nm, increasing; at least two pairs).
+fn spectrum_pairs(s: &str, n: &Node, name: &str) -> SceneResult<Vec<(f64, f64)>> {
+    let hint = "write wavelength:value pairs in nm with increasing wavelengths, e.g. value=\"400:0.1, 500:0.4, 700:0.6\"";
+    let mut pairs: Vec<(f64, f64)> = Vec::new();
+    for t in s.split(',').map(str::trim).filter(|t| !t.is_empty()) {
+        let Some((w, v)) = t.split_once(':') else {
+            return Err(SceneError::at(
+                value_loc(n),
+                format!("{name}: \"{t}\" is not a wavelength:value pair"),
+            )
+            .hint(hint));
+        };
+        let (w, v) = (parse_f64(w.trim(), n, name)?, parse_f64(v.trim(), n, name)?);
+        if pairs.last().is_some_and(|p| p.0 >= w) {
+            return Err(SceneError::at(
+                value_loc(n),
+                format!("{name}: wavelength {w} does not increase"),
+            )
+            .hint(hint));
+        }
+        pairs.push((w, v));
+    }
+    if pairs.len() < 2 {
+        return Err(SceneError::at(
+            value_loc(n),
+            format!("{name}: a spectrum needs at least two wavelength:value pairs"),
+        )
+        .hint(hint));
+    }
+    Ok(pairs)
 }
 
 fn vec3_of(n: &Node, name: &str) -> SceneResult<Vec3> {
