@@ -393,8 +393,6 @@ fn agrees_with_mitsuba_on_real_scene_plugins() {
     let Some(py) = peer_or_skip() else {
         return;
     };
-    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-wild-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
     let dielectric = repo().join("scenes/crosscheck/dielectric.xml");
     let delta = repo().join("scenes/crosscheck/delta-lights.xml");
     let fragments = repo().join("scenes/crosscheck/fragments/scene.xml");
@@ -423,12 +421,7 @@ fn agrees_with_mitsuba_on_real_scene_plugins() {
         ("delta-lights-ocv", &delta, 64, Ours::Dms("ocv", 16)),
         ("fragments-path", &fragments, 64, Ours::Path(-1)),
     ];
-    let failures: Vec<String> = cases
-        .iter()
-        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
-        .collect();
-    let _ = std::fs::remove_dir_all(&tmp);
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    compare_all("wild", &cases, &py);
 }
 
 /// `bumpmap` and `normalmap` (issue 15) on floors, spheres, a mesh with texture
@@ -441,20 +434,48 @@ fn agrees_with_mitsuba_on_bump_and_normal_maps() {
     let Some(py) = peer_or_skip() else {
         return;
     };
-    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-bumps-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
     let bumps = repo().join("scenes/crosscheck/bumps.xml");
-    let cases: Vec<(&str, &PathBuf, u32, Ours)> = vec![
-        ("bumps-direct", &bumps, 64, Ours::Direct),
-        ("bumps-path", &bumps, 64, Ours::Path(-1)),
-        ("bumps-ocv-carry", &bumps, 64, Ours::Dms("ocv-carry", 8)),
-    ];
+    compare_all(
+        "bumps",
+        &[
+            ("bumps-direct", &bumps, 64, Ours::Direct),
+            ("bumps-path", &bumps, 64, Ours::Path(-1)),
+            ("bumps-ocv-carry", &bumps, 64, Ours::Dms("ocv-carry", 8)),
+        ],
+        &py,
+    );
+}
+
+/// Every case compared (in a temporary folder named after `tag`); one failure message per
+/// case that disagrees.
+fn compare_all(tag: &str, cases: &[(&str, &PathBuf, u32, Ours)], py: &Path) {
+    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
     let failures: Vec<String> = cases
         .iter()
-        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
+        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, py, &tmp).err())
         .collect();
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `shapegroup` and `instance` (issue 15): a group of a mesh, a sphere and a rectangle placed
+/// four times with rotations, a uniform scale and translations (a non-uniform one would make
+/// Mitsuba's sphere an ellipsoid, which is refused: see `scene_errors`).
+#[test]
+fn agrees_with_mitsuba_on_instances() {
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let scene = repo().join("scenes/crosscheck/instances.xml");
+    compare_all(
+        "instances",
+        &[
+            ("instances-direct", &scene, 64, Ours::Direct),
+            ("instances-path", &scene, 64, Ours::Path(-1)),
+        ],
+        &py,
+    );
 }
 
 /// Wavelength:value and uniform spectra (issue 15): our conversion to RGB equals Mitsuba 3's
@@ -522,17 +543,13 @@ fn agrees_with_mitsuba_on_spectra() {
             i += 1;
         }
     }
-    let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-spectra-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
     let scene = repo().join("scenes/crosscheck/spectra.xml");
-    let cases: Vec<(&str, &PathBuf, u32, Ours)> = vec![
-        ("spectra-direct", &scene, 64, Ours::Direct),
-        ("spectra-path", &scene, 64, Ours::Path(-1)),
-    ];
-    let failures: Vec<String> = cases
-        .iter()
-        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, &py, &tmp).err())
-        .collect();
-    let _ = std::fs::remove_dir_all(&tmp);
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    compare_all(
+        "spectra",
+        &[
+            ("spectra-direct", &scene, 64, Ours::Direct),
+            ("spectra-path", &scene, 64, Ours::Path(-1)),
+        ],
+        &py,
+    );
 }

@@ -450,7 +450,10 @@ fn fov_of(p: &mut Props<'_>) -> SceneResult<(f64, FovAxis)> {
     }
     if !p.has("fov") {
         let (f, loc) = match p.string("focal_length")? {
-            Some((s, fnode)) => (s, fnode.loc.clone()),
+            Some((s, fnode)) => (
+                s,
+                fnode.attr("value").map_or(&fnode.loc, |a| &a.loc).clone(),
+            ),
             None => ("50mm".to_string(), n.loc.clone()),
         };
         let mm: f64 = f

@@ -4,6 +4,7 @@
 //! [`load`] (nodes → objects, with [`props`] checking every property is known and used).
 
 pub mod content;
+pub mod instance;
 pub mod load;
 pub mod props;
 pub mod resolve;

@@ -69,6 +69,7 @@ pub fn resolve(root: Node, overrides: &Params) -> SceneResult<Node> {
         resolve_filenames(c, &search);
     }
     check_ids(&out)?;
+    super::instance::expand(&mut out)?;
     Ok(out)
 }
 
