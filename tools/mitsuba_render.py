@@ -61,9 +61,17 @@ def main():
     film = sensor.find("film") if sensor is not None else None
     sampler = sensor.find("sampler") if sensor is not None else None
 
+    # Scenes of Mitsuba 0.x name properties in camelCase (Mitsuba 3 upgrades them), so an
+    # override must replace e.g. sampleCount rather than add a second sample_count.
+    legacy = root.get("version", "3").split(".")[0] in ("0", "1")
+
+    def camel(name):
+        head, *rest = name.split("_")
+        return head + "".join(w.capitalize() for w in rest)
+
     def set_prop(parent, tag, name, value):
         for e in parent.findall(tag):
-            if e.get("name") == name:
+            if e.get("name") == name or (legacy and e.get("name") == camel(name)):
                 e.set("value", str(value))
                 return
         ET.SubElement(parent, tag, {"name": name, "value": str(value)})

@@ -553,3 +553,21 @@ fn agrees_with_mitsuba_on_spectra() {
         &py,
     );
 }
+
+/// A scene in Mitsuba 0.6's dialect (issue 15), upgraded by both parsers: camelCase names,
+/// `diffuseReflectance` of `diffuse`, a texture's `uscale`/`vscale`/`uoffset`.
+#[test]
+fn agrees_with_mitsuba_on_a_version_0_6_scene() {
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let scene = repo().join("scenes/crosscheck/legacy-0.6.xml");
+    compare_all(
+        "legacy",
+        &[
+            ("legacy-direct", &scene, 64, Ours::Direct),
+            ("legacy-path", &scene, 64, Ours::Path(-1)),
+        ],
+        &py,
+    );
+}

@@ -36,6 +36,7 @@ fn cases() -> Vec<Case> {
         ("malformed XML", vec![("main.xml", "<scene version=\"3.0.0\">\n  <shape type=\"cube\">\n</scene>\n".into())], "malformed XML", "3:"),
         ("root is not scene", vec![("main.xml", "<shape type=\"cube\"/>\n".into())], "not <scene>", "1:1"),
         ("missing version", vec![("main.xml", "<scene>\n</scene>\n".into())], "needs a \"version\"", "1:1"),
+        ("garbled version", vec![("main.xml", "<scene version=\"3garbage\">\n</scene>\n".into())], "\"3garbage\" is not a version number", "1:17"),
         ("unknown shape type", vec![("main.xml", wrap("  <shape type=\"teapot\"/>"))], "unknown shape type \"teapot\"", "2:16"),
         ("unknown property", vec![("main.xml", wrap("  <shape type=\"sphere\">\n    <float name=\"radiuss\" value=\"1\"/>\n  </shape>"))], "unused property \"radiuss\"", "3:5"),
         ("bad number", vec![("main.xml", wrap("  <shape type=\"sphere\"><float name=\"radius\" value=\"abc\"/></shape>"))], "\"abc\" is not a number", "2:52"),

@@ -9,6 +9,7 @@ pub mod load;
 pub mod props;
 pub mod resolve;
 pub mod source;
+pub mod upgrade;
 pub mod xml;
 
 use std::path::PathBuf;

@@ -36,14 +36,9 @@ pub fn resolve(root: Node, overrides: &Params) -> SceneResult<Node> {
         .hint("a Mitsuba 3 scene file starts with <scene version=\"3.0.0\">"));
     }
     root.only_attrs(&["version"])?;
-    let version = root.required("version")?;
-    if !version.value.starts_with('3') && !version.value.starts_with('2') {
-        return Err(SceneError::at(
-            &version.loc,
-            format!("unsupported scene version {}", version.value),
-        )
-        .hint("this loader reads the Mitsuba 3 (and 2) format, version=\"3.0.0\""));
-    }
+    super::upgrade::parse_version(root.required("version")?)?;
+    let mut root = root;
+    super::upgrade::upgrade_file(&mut root)?;
     let mut params = overrides.clone();
     let mut stack = vec![canonical(&root)];
     let mut out = Node {
@@ -169,7 +164,8 @@ fn resolve_children(
                     )
                     .hint("remove the <include> that leads back to a file already being read"));
                 }
-                let included = parse_file(&path)?;
+                let mut included = parse_file(&path)?;
+                super::upgrade::upgrade_file(&mut included)?;
                 if included.tag != "scene" {
                     return Err(SceneError::at(
                         &included.loc,
