@@ -65,13 +65,23 @@ def main():
             try:
                 # `path` for both; a scene whose integrator or sensor sits in an included
                 # fragment (which mitsuba_render.py cannot edit) keeps its own settings.
-                override = ["--integrator", "path", "--spp", "64", "--width", "64", "--height", "64"]
-                probe = subprocess.run([sys.executable, os.path.join(HERE, "mitsuba_render.py"), f,
-                                        "-o", os.path.join(tmp, "probe.exr"), *override[:2],
-                                        "--spp", "1", "--width", "8", "--height", "8"],
-                                       capture_output=True, timeout=900)
-                if probe.returncode != 0:
-                    override = ["-D", "spp=64", "-D", "res=64"] if "fragments" in open(f).read() else []
+                # The first of these settings Mitsuba accepts (it refuses -D parameters a
+                # scene does not declare), probed at 1 spp where the override allows it.
+                candidates = [
+                    ["--integrator", "path", "--spp", "64", "--width", "64", "--height", "64"],
+                    ["-D", "spp=64", "-D", "res=64"],
+                    ["-D", "spp=64"],
+                ]
+                probes = [["--integrator", "path", "--spp", "1", "--width", "8", "--height", "8"],
+                          ["-D", "spp=1", "-D", "res=8"], ["-D", "spp=1"]]
+                override = []
+                for cand, probe_args in zip(candidates, probes):
+                    probe = subprocess.run([sys.executable, os.path.join(HERE, "mitsuba_render.py"), f,
+                                            "-o", os.path.join(tmp, "probe.exr"), *probe_args],
+                                           capture_output=True, timeout=900)
+                    if probe.returncode == 0:
+                        override = cand
+                        break
                 for s in range(args.seeds):
                     o = os.path.join(tmp, f"ocv{s}.exr")
                     subprocess.run([args.ocv, "render", f, *override, "--seed", str(s), "-q",

@@ -4,7 +4,7 @@
      point light: refraction with total internal reflection inside the sphere and the
      cube, reflections of the light in every interface, and the interfaces block shadow
      rays (as in Mitsuba's direct and path); a frosted GGX sphere and a rough Beckmann
-     pane that lights are sampled through. Rendered by Mitsuba 3 and ocv with `direct`,
+     pane with a checkered (textured) roughness that lights are sampled through. Rendered by Mitsuba 3 and ocv with `direct`,
      `path` and `dms`; see crates/ocv-render/tests/mitsuba.rs. -->
 <scene version="3.0.0">
     <default name="spp" value="16"/>
@@ -48,7 +48,8 @@
             <string name="ext_ior" value="air"/>
         </bsdf>
     </shape>
-    <!-- Rough glass (roughdielectric): a frosted GGX sphere and a Beckmann pane. -->
+    <!-- Rough glass (roughdielectric): a frosted GGX sphere and a Beckmann pane whose
+         roughness is a checkerboard texture. -->
     <shape type="sphere">
         <point name="center" x="0.05" y="0.3" z="1.0"/><float name="radius" value="0.3"/>
         <bsdf type="roughdielectric">
@@ -59,7 +60,11 @@
     <shape type="rectangle">
         <transform name="to_world"><scale x="0.4" y="0.35" z="1"/><rotate y="1" angle="-25"/><translate x="-0.2" y="0.9" z="-0.4"/></transform>
         <bsdf type="roughdielectric">
-            <float name="alpha" value="0.1"/><float name="int_ior" value="1.33"/>
+            <texture type="checkerboard" name="alpha">
+                <float name="color0" value="0.03"/><float name="color1" value="0.3"/>
+                <transform name="to_uv"><scale x="3" y="2"/></transform>
+            </texture>
+            <float name="int_ior" value="1.33"/>
             <rgb name="specular_transmittance" value="0.8, 0.9, 1.0"/>
         </bsdf>
     </shape>

@@ -1,6 +1,7 @@
 <!-- Cross-check scene 7: spectra as Mitsuba 3's RGB variants read them. Wavelength:value
      reflectances (a measured-looking red and a flat grey, D65-weighted and clipped to
-     [0, 1]), a conductor whose eta and k are spectra (unbounded), an area light with a
+     [0, 1]), a conductor whose eta and k are spectra (unbounded) and whose alpha_u is an image (textured
+     anisotropic roughness), an area light with a
      wavelength:value radiance (not D65-weighted), a point light with a uniform spectrum
      (Mitsuba's purple-ish sRGB of a flat spectrum) and a float-valued diffuse, rendered by
      Mitsuba 3 and ocv with `direct` and `path`; see crates/ocv-render/tests/mitsuba.rs. -->
@@ -34,7 +35,10 @@
         <bsdf type="roughconductor">
             <spectrum name="eta" value="300:1.8, 400:1.65, 500:0.9, 600:0.2, 700:0.16, 800:0.18"/>
             <spectrum name="k" value="300:1.92, 400:1.95, 500:1.95, 600:2.97, 700:3.8, 800:5.12"/>
-            <float name="alpha" value="0.2"/>
+            <texture type="bitmap" name="alpha_u">
+                <string name="filename" value="heights.png"/><boolean name="raw" value="true"/>
+            </texture>
+            <float name="alpha_v" value="0.15"/>
         </bsdf>
     </shape>
     <shape type="sphere">

@@ -30,6 +30,7 @@ fn rough(kind: Kind, au: f64, av: f64, visible: bool) -> Bsdf {
             alpha_v: av,
             sample_visible: visible,
         },
+        alpha_textures: None,
         ior: Ior::None,
         specular_reflectance: Texture::Constant(Color::ONE),
     })
@@ -47,6 +48,7 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
                 alpha_v: alpha,
                 sample_visible: true,
             },
+            alpha_textures: None,
             eta: 1.5,
             specular_reflectance: Texture::Constant(Color::ONE),
             specular_transmittance: Texture::Constant(Color::ONE),

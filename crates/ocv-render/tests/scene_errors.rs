@@ -66,6 +66,7 @@ fn cases() -> Vec<Case> {
         ("emitter in a shapegroup", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"cube\"><emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/></emitter></shape></shape>"))], "cannot be instanced", "2:54"),
         ("instance of a BSDF", vec![("main.xml", wrap("  <bsdf type=\"diffuse\" id=\"b\"/>\n  <shape type=\"instance\"><ref id=\"b\"/></shape>"))], "\"b\" is not a shapegroup", "3:35"),
         ("instance stretching a sphere", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"sphere\"/></shape>\n  <shape type=\"instance\"><ref id=\"g\"/><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>"))], "renders an ellipsoid there", "3:39"),
+        ("top-level sampler without id", vec![("main.xml", wrap("  <sampler type=\"independent\"/>"))], "without an id is not used", "2:3"),
         ("instance of nothing", vec![("main.xml", wrap("  <shape type=\"instance\"/>"))], "an instance needs a shapegroup", "2:3"),
         ("shapegroup in a shapegroup", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"shapegroup\"/></shape>"))], "cannot be nested in a shapegroup", "2:35"),
         ("normalmap without a map", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"normalmap\"><bsdf type=\"diffuse\"/></bsdf></shape>"))], "needs a \"normalmap\" texture", "2:22"),
@@ -126,6 +127,26 @@ fn broken_scenes_give_located_errors() {
     }
     let _ = std::fs::remove_dir_all(&base);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A sampler and a film declared at the top level with ids and referenced from the sensor
+/// (Mitsuba's documentation scenes do this) are the sensor's.
+#[test]
+fn sensors_use_referenced_samplers_and_films() {
+    let text = r#"<scene version="3.0.0">
+        <sampler type="stratified" id="s"><integer name="sample_count" value="9"/></sampler>
+        <film type="hdrfilm" id="f"><integer name="width" value="30"/><integer name="height" value="20"/></film>
+        <sensor type="perspective"><float name="fov" value="40"/><ref id="s"/><ref id="f"/></sensor>
+        <shape type="sphere"/>
+    </scene>"#;
+    let scene = ocv_render::scene::load_str(
+        std::path::Path::new("ref.xml"),
+        text,
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(scene.sampler.sample_count, 9);
+    assert_eq!((scene.film.width, scene.film.height), (30, 20));
 }
 
 #[test]

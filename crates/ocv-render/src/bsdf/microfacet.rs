@@ -11,7 +11,9 @@ use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
 use std::f64::consts::PI;
 
-use crate::math::{erf, Vec3};
+use crate::math::{erf, Color, Vec3};
+use crate::scene::load::Loader;
+use crate::texture::Texture;
 
 /// Distribution family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -264,7 +266,65 @@ fn beckmann_visible_slopes(cos_t: f64, u: [f64; 2]) -> (f64, f64) {
     (erfinv(b), sy)
 }
 
+/// Roughness given by textures (Mitsuba's `alpha`, `alpha_u`, `alpha_v` may be textures),
+/// read as scalars at each hit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlphaTextures {
+    /// Roughness along the tangent.
+    pub alpha_u: Texture,
+    /// Roughness along the bitangent.
+    pub alpha_v: Texture,
+}
+
 impl Microfacet {
+    /// This distribution at `uv`: its own alphas, or the textures' there (clamped to ≥ 1e-4
+    /// as in Mitsuba).
+    #[inline]
+    pub fn at(&self, textures: Option<&AlphaTextures>, uv: [f64; 2]) -> Self {
+        match textures {
+            None => *self,
+            Some(t) => Self {
+                alpha_u: t.alpha_u.eval_scalar(uv).max(1e-4),
+                alpha_v: t.alpha_v.eval_scalar(uv).max(1e-4),
+                ..*self
+            },
+        }
+    }
+
+    /// [`from_props`](Self::from_props) that also accepts textures for the alphas (then
+    /// returned, the distribution's own alphas being their means).
+    pub fn from_props_textured<'a>(
+        l: &mut Loader<'a>,
+        p: &mut Props<'a>,
+        anisotropic: bool,
+    ) -> SceneResult<(Self, Option<Box<AlphaTextures>>)> {
+        let names: &[&str] = if anisotropic && (p.has("alpha_u") || p.has("alpha_v")) {
+            &["alpha_u", "alpha_v"]
+        } else {
+            &["alpha"]
+        };
+        if !names.iter().any(|n| p.is_object(n)) {
+            return Ok((Self::from_props(p, anisotropic)?, None));
+        }
+        let dist = p.choice("distribution", "beckmann", &["beckmann", "ggx"])?;
+        let alpha_u = l.texture(p, names[0], Color::splat(0.1))?;
+        let alpha_v = match names.get(1) {
+            Some(n) => l.texture(p, n, Color::splat(0.1))?,
+            None => alpha_u.clone(),
+        };
+        let base = Self {
+            kind: if dist == "ggx" {
+                Kind::Ggx
+            } else {
+                Kind::Beckmann
+            },
+            alpha_u: alpha_u.mean_value().luminance().max(1e-4),
+            alpha_v: alpha_v.mean_value().luminance().max(1e-4),
+            sample_visible: p.bool("sample_visible", true)?,
+        };
+        Ok((base, Some(Box::new(AlphaTextures { alpha_u, alpha_v }))))
+    }
+
     /// A microfacet distribution: `distribution`, `alpha` (or, when `anisotropic`, `alpha_u`
     /// and `alpha_v`), `sample_visible`; alpha clamped to ≥ 1e-4 as in Mitsuba.
     pub fn from_props(p: &mut Props<'_>, anisotropic: bool) -> SceneResult<Self> {

@@ -16,7 +16,7 @@
 //! ```
 
 use super::conductor::Ior;
-use super::microfacet::Microfacet;
+use super::microfacet::{AlphaTextures, Microfacet};
 use super::BsdfSample;
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
@@ -30,19 +30,30 @@ use crate::scene::SceneResult;
 pub struct RoughConductor {
     /// Microfacet distribution.
     pub distribution: Microfacet,
+    /// Texture-valued roughness, when given (then it replaces the distribution's alphas).
+    pub alpha_textures: Option<Box<AlphaTextures>>,
     /// Index of refraction.
     pub ior: Ior,
     /// Multiplier.
     pub specular_reflectance: Texture,
 }
 
+impl RoughConductor {
+    /// The distribution at `at` (textured roughness read there).
+    #[inline]
+    fn dist(&self, at: &ShadingPoint) -> Microfacet {
+        self.distribution.at(self.alpha_textures.as_deref(), at.uv)
+    }
+}
+
 impl BsdfPlugin for RoughConductor {
     const NAME: &'static str = "roughconductor";
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
-        let distribution = Microfacet::from_props(p, true)?;
+        let (distribution, alpha_textures) = Microfacet::from_props_textured(l, p, true)?;
         Ok(Self {
             distribution,
+            alpha_textures,
             ior: Ior::from_props(p)?,
             specular_reflectance: l.texture(p, "specular_reflectance", Color::ONE)?,
         })
@@ -53,21 +64,21 @@ impl BsdfPlugin for RoughConductor {
             return Color::ZERO;
         }
         let m = (wo + wi).normalize();
-        let d = self.distribution.d(m);
+        let d = self.dist(at).d(m);
         if d == 0.0 {
             return Color::ZERO;
         }
-        let g = self.distribution.g(wo, wi, m);
+        let g = self.dist(at).g(wo, wi, m);
         let f = self.ior.fresnel(wo.dot(m)) * self.specular_reflectance.eval(at.uv);
         f * (d * g / (4.0 * wo.z))
     }
 
-    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return 0.0;
         }
         let m = (wo + wi).normalize();
-        let p = self.distribution.normal_pdf(wo, m) / (4.0 * wo.dot(m).abs());
+        let p = self.dist(at).normal_pdf(wo, m) / (4.0 * wo.dot(m).abs());
         if p.is_finite() {
             p
         } else {
@@ -79,7 +90,7 @@ impl BsdfPlugin for RoughConductor {
         if wo.z <= 0.0 {
             return None;
         }
-        let m = self.distribution.sample_normal(wo, u);
+        let m = self.dist(at).sample_normal(wo, u);
         let wi = m * (2.0 * wo.dot(m)) - wo;
         if wi.z <= 0.0 || wo.dot(m) <= 0.0 {
             return None;

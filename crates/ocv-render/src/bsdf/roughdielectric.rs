@@ -26,7 +26,7 @@
 //! <bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha" value="0.2"/></bsdf>
 //! ```
 
-use super::microfacet::Microfacet;
+use super::microfacet::{AlphaTextures, Microfacet};
 use super::{fresnel, BsdfPlugin, BsdfSample, ShadingPoint};
 use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
@@ -39,6 +39,8 @@ use crate::texture::Texture;
 pub struct RoughDielectric {
     /// Microfacet distribution (its normals are always sampled visible).
     pub distribution: Microfacet,
+    /// Texture-valued roughness, when given (then it replaces the distribution's alphas).
+    pub alpha_textures: Option<Box<AlphaTextures>>,
     /// Relative index of refraction `int_ior / ext_ior`.
     pub eta: f64,
     /// Tint of the reflected light.
@@ -75,16 +77,25 @@ impl RoughDielectric {
     }
 }
 
+impl RoughDielectric {
+    /// The distribution at `at` (textured roughness read there).
+    #[inline]
+    fn dist(&self, at: &ShadingPoint) -> Microfacet {
+        self.distribution.at(self.alpha_textures.as_deref(), at.uv)
+    }
+}
+
 impl BsdfPlugin for RoughDielectric {
     const NAME: &'static str = "roughdielectric";
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
-        let mut distribution = Microfacet::from_props(p, true)?;
+        let (mut distribution, alpha_textures) = Microfacet::from_props_textured(l, p, true)?;
         distribution.sample_visible = true;
         let eta = fresnel::relative_ior(p)?;
         let (specular_reflectance, specular_transmittance) = fresnel::specular_tints(l, p)?;
         Ok(Self {
             distribution,
+            alpha_textures,
             eta,
             specular_reflectance,
             specular_transmittance,
@@ -95,12 +106,12 @@ impl BsdfPlugin for RoughDielectric {
         let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
             return Color::ZERO;
         };
-        let d = self.distribution.d(m);
+        let d = self.dist(at).d(m);
         if d == 0.0 {
             return Color::ZERO;
         }
         let f = fresnel::dielectric(wo.dot(m), self.eta);
-        let g = self.distribution.g(wo, wi, m);
+        let g = self.dist(at).g(wo, wi, m);
         if reflect {
             self.specular_reflectance.eval(at.uv) * (f * d * g / (4.0 * wo.z.abs()))
         } else {
@@ -115,7 +126,7 @@ impl BsdfPlugin for RoughDielectric {
         }
     }
 
-    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
             return 0.0;
         };
@@ -129,7 +140,7 @@ impl BsdfPlugin for RoughDielectric {
         let up = if wo.z < 0.0 { -wo } else { wo };
         let f = fresnel::dielectric(om, self.eta);
         let lobe = if reflect { f } else { 1.0 - f };
-        let p = (self.distribution.normal_pdf(up, m) * lobe * jacobian).abs();
+        let p = (self.dist(at).normal_pdf(up, m) * lobe * jacobian).abs();
         if p.is_finite() {
             p
         } else {
@@ -142,7 +153,7 @@ impl BsdfPlugin for RoughDielectric {
             return None;
         }
         let up = if wo.z < 0.0 { -wo } else { wo };
-        let m = self.distribution.sample_normal(up, u2);
+        let m = self.dist(at).sample_normal(up, u2);
         let cos = wo.dot(m);
         let f = fresnel::dielectric(cos, self.eta);
         let reflect = u1 < f;

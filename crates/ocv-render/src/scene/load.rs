@@ -108,6 +108,15 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
             "texture" => {
                 known_type(child, &texture_types())?;
             }
+            // Referenced by id from the sensor (Mitsuba's `<ref id="..."/>` in a sensor).
+            "sampler" | "film" if child.attr("id").is_some() => {}
+            "sampler" | "film" => {
+                return Err(SceneError::at(
+                    &child.loc,
+                    format!("a top-level <{}> without an id is not used", child.tag),
+                )
+                .hint("move it into the <sensor>, or give it an id and put <ref id=\"...\"/> in the sensor"))
+            }
             other => return Err(SceneError::at(
                 &child.loc,
                 format!("unsupported element <{other}> in <scene>"),
@@ -118,7 +127,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         }
     }
     let (camera, film, mut sampler) = match sensor {
-        Some(s) => sensor_of(s, opts)?,
+        Some(s) => sensor_of(s, opts, &l)?,
         None => default_sensor(opts),
     };
     if let Some(seed) = opts.seed {
@@ -488,7 +497,11 @@ fn fov_of(p: &mut Props<'_>) -> SceneResult<(f64, FovAxis)> {
     Ok((fov, axis))
 }
 
-fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec, SamplerSpec)> {
+fn sensor_of<'a>(
+    n: &'a Node,
+    opts: &LoadOptions,
+    l: &Loader<'a>,
+) -> SceneResult<(Perspective, FilmSpec, SamplerSpec)> {
     let t = n.required("type")?;
     if t.value != "perspective" {
         return Err(
@@ -536,6 +549,15 @@ fn sensor_of(n: &Node, opts: &LoadOptions) -> SceneResult<(Perspective, FilmSpec
         seed: 0,
     };
     for obj in p.objects(&["film", "sampler"]) {
+        // A film or sampler declared at the top level with an id and referenced here.
+        let obj = match obj.tag.as_str() {
+            "ref" => {
+                let id = &obj.required("id")?.value;
+                let tag = l.ids.get(id).map_or("sampler", |t| t.tag.as_str());
+                l.deref(obj, if tag == "film" { "film" } else { "sampler" })?
+            }
+            _ => obj,
+        };
         match obj.tag.as_str() {
             "film" => film = FilmSpec::from_node(obj)?,
             "sampler" => sampler = SamplerSpec::from_node(obj)?,

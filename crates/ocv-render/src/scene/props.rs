@@ -254,6 +254,15 @@ impl<'a> Props<'a> {
         self.node.children.iter().any(|c| name_of(c) == Some(name))
     }
 
+    /// True when the property `name` is an object (a nested `<texture>` or a `<ref>`), not a
+    /// value.
+    pub fn is_object(&self, name: &str) -> bool {
+        self.node
+            .children
+            .iter()
+            .any(|c| name_of(c) == Some(name) && !PROPERTY_TAGS.contains(&c.tag.as_str()))
+    }
+
     /// Nested objects with one of the tags (e.g. `bsdf`), or `<ref>`s without a name or
     /// named by one of the tags (`<ref name="bsdf" id="..."/>`), in order.
     /// `<ref>`s are returned too; the caller resolves them.
