@@ -16,7 +16,7 @@ use ocv_render::bitmap::{Bitmap, FilterType, WrapMode};
 use ocv_render::bsdf::conductor::Ior;
 use ocv_render::bsdf::microfacet::{Kind, Microfacet};
 use ocv_render::bsdf::{
-    Blend, Bsdf, BumpMap, Diffuse, NormalMap, Plastic, RoughConductor, RoughDielectric,
+    Blend, Bsdf, BumpMap, Diffuse, Mask, NormalMap, Plastic, RoughConductor, RoughDielectric,
     RoughPlastic, ShadingPoint, TwoSided,
 };
 use ocv_render::math::{Color, Transform, Vec3};
@@ -89,6 +89,13 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
         })
     };
     vec![
+        (
+            "mask diffuse 0.3",
+            Bsdf::Mask(Mask {
+                opacity: Texture::Constant(Color::splat(0.3)),
+                nested: Box::new(diffuse.clone()),
+            }),
+        ),
         ("normalmap diffuse", tilted(diffuse.clone())),
         (
             "normalmap ggx 0.3",
@@ -306,7 +313,17 @@ fn white_furnace() {
                     "{name}: white Lambertian albedo {mean}"
                 );
             }
-            if wo.z < 0.0 && !name.contains("twosided") && !dielectric {
+            // A mask lets 1 − opacity through from either side (weight 1), on top of what
+            // its nested BSDF reflects: the white furnace is then exactly 1 from above.
+            if name.starts_with("mask") {
+                let want = if wo.z > 0.0 { 1.0 } else { 0.7 };
+                assert!(
+                    (mean - want).abs() < 4.0 * se + 1e-12,
+                    "{name}: albedo {mean}, want {want}"
+                );
+            }
+            if wo.z < 0.0 && !name.contains("twosided") && !dielectric && !name.starts_with("mask")
+            {
                 assert_eq!(mean, 0.0, "{name}: one-sided BSDF reflects from below");
             }
         }

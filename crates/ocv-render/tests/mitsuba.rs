@@ -571,3 +571,23 @@ fn agrees_with_mitsuba_on_a_version_0_6_scene() {
         &py,
     );
 }
+
+/// `mask` (issue 15): a fence of opacity 1 / 0.2 between the light and the floor, a
+/// half-transparent sphere and a masked metal pane, with Mitsuba's rules (camera and
+/// sampled rays pass through along the null lobe; shadow rays are blocked).
+#[test]
+fn agrees_with_mitsuba_on_masks() {
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let scene = repo().join("scenes/crosscheck/masks.xml");
+    compare_all(
+        "masks",
+        &[
+            ("masks-direct", &scene, 64, Ours::Direct),
+            ("masks-path", &scene, 256, Ours::Path(-1)),
+            ("masks-ocv-carry", &scene, 64, Ours::Dms("ocv-carry", 8)),
+        ],
+        &py,
+    );
+}

@@ -67,6 +67,7 @@ fn cases() -> Vec<Case> {
         ("instance of a BSDF", vec![("main.xml", wrap("  <bsdf type=\"diffuse\" id=\"b\"/>\n  <shape type=\"instance\"><ref id=\"b\"/></shape>"))], "\"b\" is not a shapegroup", "3:35"),
         ("instance stretching a sphere", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"sphere\"/></shape>\n  <shape type=\"instance\"><ref id=\"g\"/><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>"))], "renders an ellipsoid there", "3:39"),
         ("top-level sampler without id", vec![("main.xml", wrap("  <sampler type=\"independent\"/>"))], "without an id is not used", "2:3"),
+        ("mask without a BSDF", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"mask\"><float name=\"opacity\" value=\"0.5\"/></bsdf></shape>"))], "mask needs exactly one nested BSDF, got 0", "2:22"),
         ("instance of nothing", vec![("main.xml", wrap("  <shape type=\"instance\"/>"))], "an instance needs a shapegroup", "2:3"),
         ("shapegroup in a shapegroup", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"shapegroup\"/></shape>"))], "cannot be nested in a shapegroup", "2:35"),
         ("normalmap without a map", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"normalmap\"><bsdf type=\"diffuse\"/></bsdf></shape>"))], "needs a \"normalmap\" texture", "2:22"),

@@ -208,4 +208,6 @@ bsdfs! {
     NormalMap(normalmap::NormalMap),
     /// A nested BSDF under a bump map.
     BumpMap(bumpmap::BumpMap),
+    /// An opacity mask over a nested BSDF.
+    Mask(mask::Mask),
 }
