@@ -66,7 +66,11 @@ fn bvh_ray(ray: &Ray) -> BvhRay {
     } else {
         f32::INFINITY
     };
-    BvhRay::new(to_f32(ray.o), to_f32(ray.d), 0.0, t_max)
+    // Negative zeros become positive ones: obvhs's CWBVH picks the traversal octant from
+    // the sign bits, and a direction such as (−0, −0, 1) (the negation of an axis-aligned
+    // light direction) then missed everything.
+    let d = to_f32(ray.d) + glam::Vec3A::ZERO;
+    BvhRay::new(to_f32(ray.o), d, 0.0, t_max)
 }
 
 impl ObvhsBvh {

@@ -50,6 +50,20 @@ fn check_backend(
             rng.uniform() - 0.5,
         ) * 0.6;
         let mut ray = Ray::new(o, (target - o).normalize());
+        if i % 5 == 1 {
+            // Axis-aligned, the other components negative zeros (what negating an
+            // axis-aligned light direction gives): these once missed everything.
+            let k = (i / 5) % 3;
+            let (mut o, t) = (o.to_array(), target.to_array());
+            let mut d = [-0.0; 3];
+            d[k] = if t[k] > o[k] { 1.0 } else { -1.0 };
+            for j in 0..3 {
+                if j != k {
+                    o[j] = t[j];
+                }
+            }
+            ray = Ray::new(Vec3::new(o[0], o[1], o[2]), Vec3::new(d[0], d[1], d[2]));
+        }
         if i % 7 == 0 {
             ray.t_max = 1.0 + rng.uniform();
         }
