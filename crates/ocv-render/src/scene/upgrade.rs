@@ -65,6 +65,10 @@ fn rename(n: &mut Node, to: String) {
 /// Upgrades one plugin element and, recursively, what it holds.
 fn upgrade_node(n: &mut Node) {
     for c in &mut n.children {
+        // A `<default>` names a scene parameter that `$name` refers to, not a property.
+        if c.tag == "default" {
+            continue;
+        }
         if let Some(name) = name_of(c) {
             let snake = camel_to_snake(name);
             if snake != name {
@@ -137,6 +141,32 @@ pub fn upgrade_file(root: &mut Node) -> SceneResult<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
+
+    #[test]
+    fn properties_are_renamed_but_parameters_are_not() {
+        let text = r#"<scene version="0.6.0">
+            <default name="sampleCount" value="8"/>
+            <sensor type="perspective"><float name="fov" value="40"/>
+                <sampler type="independent"><integer name="sampleCount" value="$sampleCount"/></sampler>
+            </sensor>
+            <shape type="sphere"><bsdf type="diffuse"><rgb name="diffuseReflectance" value="0.3"/></bsdf></shape>
+        </scene>"#;
+        let s = crate::scene::load_str(
+            std::path::Path::new("legacy.xml"),
+            text,
+            &crate::scene::LoadOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(s.sampler.sample_count, 8);
+        assert_eq!(
+            s.bsdfs[0].diffuse_reflectance(
+                &crate::bsdf::ShadingPoint::flat([0.0; 2]),
+                Vec3::new(0.0, 0.0, 1.0)
+            ),
+            crate::math::Color::splat(0.3)
+        );
+    }
 
     #[test]
     fn names_go_from_camel_case_to_snake_case_as_in_mitsuba() {
