@@ -89,6 +89,9 @@ pub fn from_props(p: &mut Props<'_>) -> SceneResult<Texture> {
         _ => WrapMode::Repeat,
     };
     let raw = p.bool("raw", false)?;
+    // Mitsuba's storage precision: "auto" and "variant" keep full precision, as ocv always
+    // does; the reduced ones would round the values, which ocv does not imitate.
+    p.choice("format", "auto", &["auto", "variant"])?;
     let to_uv = p.transform("to_uv")?;
     let path = fnode.loc.dir().join(&file);
     let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);

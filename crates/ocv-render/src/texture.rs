@@ -1,4 +1,6 @@
-//! Textures: a constant colour or Mitsuba's `checkerboard` (`color0`, `color1`, `to_uv`).
+//! Textures: a constant colour, Mitsuba's `rawconstant` (`value`: a float or a vector, used
+//! as it is), or Mitsuba's `checkerboard` (`color0`, `color1`, `to_uv`); images are
+//! [`crate::bitmap`].
 //!
 //! `checkerboard`, as in Mitsuba 3: each unit square of (u, v) is split into 2×2 cells;
 //! `color0` where `frac(u) > ½` equals `frac(v) > ½`, `color1` elsewhere (defaults 0.4 and
@@ -34,6 +36,7 @@ pub type TextureFn = fn(&mut Props<'_>) -> SceneResult<Texture>;
 pub const TEXTURES: &[(&str, TextureFn)] = &[
     ("checkerboard", checkerboard_from_props),
     ("bitmap", crate::bitmap::from_props),
+    ("rawconstant", rawconstant_from_props),
 ];
 
 /// Every texture's plugin name.
@@ -48,6 +51,26 @@ fn checkerboard_from_props(p: &mut Props<'_>) -> SceneResult<Texture> {
         color1: p.color("color1", Color::splat(0.2))?,
         to_uv: Box::new(p.transform("to_uv")?),
     })
+}
+
+/// `rawconstant` (Mitsuba 3): `value`, a float or a 3-vector used as it is (no colour
+/// conversion; e.g. a normal map's constant `(0.5, 0.5, 1)`).
+fn rawconstant_from_props(p: &mut Props<'_>) -> SceneResult<Texture> {
+    let is_vector = p.node().children.iter().any(|c| {
+        matches!(c.tag.as_str(), "vector" | "point")
+            && c.attr("name").is_some_and(|a| a.value == "value")
+    });
+    if is_vector {
+        let v = p.vec3("value", crate::math::Vec3::ZERO)?;
+        return Ok(Texture::Constant(Color::new(v.x, v.y, v.z)));
+    }
+    if p.has("value") {
+        return Ok(Texture::Constant(Color::splat(p.float_required("value")?)));
+    }
+    Err(crate::scene::SceneError::at(
+        &p.node().loc,
+        "rawconstant needs a \"value\" (a float or a 3-vector)",
+    ))
 }
 
 /// True in the cells of a checkerboard that show `color0`.

@@ -68,6 +68,8 @@ fn cases() -> Vec<Case> {
         ("instance stretching a sphere", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"sphere\"/></shape>\n  <shape type=\"instance\"><ref id=\"g\"/><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>"))], "renders an ellipsoid there", "3:39"),
         ("top-level sampler without id", vec![("main.xml", wrap("  <sampler type=\"independent\"/>"))], "without an id is not used", "2:3"),
         ("mask without a BSDF", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"mask\"><float name=\"opacity\" value=\"0.5\"/></bsdf></shape>"))], "mask needs exactly one nested BSDF, got 0", "2:22"),
+        ("rawconstant without a value", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"rawconstant\" name=\"reflectance\"/></bsdf></shape>"))], "rawconstant needs a \"value\"", "2:43"),
+        ("bitmap in reduced precision", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"x.png\"/><string name=\"format\" value=\"uint8\"/></texture></bsdf></shape>"))], "unknown format \"uint8\"", "2:"),
         ("instance of nothing", vec![("main.xml", wrap("  <shape type=\"instance\"/>"))], "an instance needs a shapegroup", "2:3"),
         ("shapegroup in a shapegroup", vec![("main.xml", wrap("  <shape type=\"shapegroup\" id=\"g\"><shape type=\"shapegroup\"/></shape>"))], "cannot be nested in a shapegroup", "2:35"),
         ("normalmap without a map", vec![("main.xml", wrap("  <shape type=\"cube\"><bsdf type=\"normalmap\"><bsdf type=\"diffuse\"/></bsdf></shape>"))], "needs a \"normalmap\" texture", "2:22"),
@@ -128,6 +130,31 @@ fn broken_scenes_give_located_errors() {
     }
     let _ = std::fs::remove_dir_all(&base);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `rawconstant` gives its float or vector as it is.
+#[test]
+fn rawconstant_values_are_used_as_given() {
+    let text = r#"<scene version="3.0.0">
+        <shape type="sphere"><bsdf type="diffuse"><texture type="rawconstant" name="reflectance"><vector name="value" value="0.1, 0.2, 0.3"/></texture></bsdf></shape>
+        <shape type="sphere"><bsdf type="diffuse"><texture type="rawconstant" name="reflectance"><float name="value" value="0.4"/></texture></bsdf></shape>
+    </scene>"#;
+    let scene = ocv_render::scene::load_str(
+        std::path::Path::new("raw.xml"),
+        text,
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let at = ocv_render::bsdf::ShadingPoint::flat([0.0; 2]);
+    let up = ocv_render::math::Vec3::new(0.0, 0.0, 1.0);
+    assert_eq!(
+        scene.bsdfs[0].diffuse_reflectance(&at, up).to_array(),
+        [0.1, 0.2, 0.3]
+    );
+    assert_eq!(
+        scene.bsdfs[1].diffuse_reflectance(&at, up).to_array(),
+        [0.4; 3]
+    );
 }
 
 /// A sampler and a film declared at the top level with ids and referenced from the sensor
