@@ -98,29 +98,7 @@ impl BsdfPlugin for BumpMap {
         })
     }
 
-    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
-        self.perturbed(at, wo).eval(at, wo, wi)
-    }
-
-    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
-        self.perturbed(at, wo).pdf(at, wo, wi)
-    }
-
-    fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
-        self.perturbed(at, wo).sample(at, wo, u1, u2)
-    }
-
-    fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
-        self.perturbed(at, wo).delta_lobes(at, wo, f)
-    }
-
-    fn is_delta(&self) -> bool {
-        self.nested.is_delta()
-    }
-
-    fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
-        self.nested.diffuse_reflectance(at, wo)
-    }
+    super::perturb::perturbed_bsdf_methods!();
 }
 
 #[cfg(test)]

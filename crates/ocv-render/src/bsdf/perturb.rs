@@ -58,6 +58,37 @@ pub fn flip_invalid(n: Vec3, wo: Vec3) -> Vec3 {
     }
 }
 
+/// The `BsdfPlugin` methods of a plugin with a `perturbed(at, wo) -> Perturbed` method and
+/// a `nested` BSDF: everything goes through the perturbed frame (`bumpmap`, `normalmap`).
+macro_rules! perturbed_bsdf_methods {
+    () => {
+        fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
+            self.perturbed(at, wo).eval(at, wo, wi)
+        }
+
+        fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
+            self.perturbed(at, wo).pdf(at, wo, wi)
+        }
+
+        fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
+            self.perturbed(at, wo).sample(at, wo, u1, u2)
+        }
+
+        fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
+            self.perturbed(at, wo).delta_lobes(at, wo, f)
+        }
+
+        fn is_delta(&self) -> bool {
+            self.nested.is_delta()
+        }
+
+        fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+            self.nested.diffuse_reflectance(at, wo)
+        }
+    };
+}
+pub(crate) use perturbed_bsdf_methods;
+
 /// A nested BSDF under the perturbed frame `f`.
 pub struct Perturbed<'b> {
     /// The nested BSDF.
