@@ -55,6 +55,14 @@ fn to_f32(v: Vec3) -> glam::Vec3A {
     glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
+/// A number in [0, 1) from `i` (splitmix64's finaliser).
+fn hash_unit(i: u64) -> f64 {
+    let mut z = i.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    (z ^ (z >> 31)) as f64 / 2f64.powi(64)
+}
+
 /// Rays the BVH cannot trace (non-finite origin or direction, zero direction) hit nothing.
 fn traceable(ray: &Ray) -> bool {
     ray.o.is_finite() && ray.d.is_finite() && ray.d.length_squared() > 0.0 && !ray.t_max.is_nan()
@@ -81,13 +89,22 @@ impl ObvhsBvh {
         for (s, g) in shapes.iter().enumerate() {
             for p in 0..g.primitive_count() {
                 let (lo, hi) = g.bounds(p);
-                // Pad in f32 so that rounding never cuts a primitive off.
-                let pad = |v: Vec3, sign: f64| {
-                    v + v.map(|c| c.abs() * 1e-6 * sign) + Vec3::splat(1e-7 * sign)
+                // Pad in f32 so that rounding never cuts a primitive off. Each of the six
+                // sides gets its own pad, varied a little by a hash of the primitive's
+                // index: obvhs's PLOC merges mutual nearest neighbours, and among identical
+                // boxes (many copies of one triangle) every cost ties, each node picks its
+                // right-hand neighbour, one pair merges per sweep and the build is
+                // quadratic (40k copies took 55 s). Distinct sides keep the unions of
+                // merged clusters distinct too.
+                let k = 6 * boxes.len() as u64;
+                let side = |v: Vec3, sign: f64, first: u64| {
+                    let j = |a: u64| sign * (1.0 + 10.0 * hash_unit(k + first + a));
+                    let jit = Vec3::new(j(0), j(1), j(2));
+                    v + v.map(f64::abs) * jit * 1e-6 + jit * 1e-7
                 };
                 boxes.push(PrimBox(Aabb::new(
-                    to_f32(pad(lo, -1.0)),
-                    to_f32(pad(hi, 1.0)),
+                    to_f32(side(lo, -1.0, 0)),
+                    to_f32(side(hi, 1.0, 3)),
                 )));
                 ids.push((s as u32, p as u32));
             }
@@ -107,6 +124,18 @@ impl ObvhsBvh {
             .map(|&i| ids[i as usize])
             .collect();
         Self { bvh, prims }
+    }
+
+    /// The number of CWBVH levels (0 when empty): a balanced tree over n primitives has
+    /// about log₈ n; a degenerate build shows as a deep one.
+    pub fn depth(&self) -> usize {
+        let parents = self.bvh.compute_parents();
+        let mut depth = vec![0usize; parents.len()];
+        // Children are stored after their parents, so one forward sweep suffices.
+        for i in 1..parents.len() {
+            depth[i] = depth[parents[i] as usize] + 1;
+        }
+        depth.iter().max().map_or(0, |d| d + 1)
     }
 }
 

@@ -183,3 +183,49 @@ fn embree_and_obvhs_render_the_same_bits() {
     );
     assert_eq!(differing, 0);
 }
+
+/// Many copies of one triangle (a broken export, or a hostile file): obvhs's PLOC ties on
+/// every cost among identical boxes, merged one pair per sweep and built a chain — 40k
+/// copies took 55 s. The boxes are jittered, so the tree stays shallow, and rays still
+/// find exactly what brute force finds.
+#[test]
+fn identical_triangles_build_a_shallow_bvh() {
+    use ocv_render::math::Transform;
+    use ocv_render::shape::mesh::MeshData;
+    use ocv_render::shape::{Geometry, Mesh};
+    let n = 20_000;
+    let data = MeshData {
+        positions: vec![
+            Vec3::ZERO,
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ],
+        indices: vec![[0, 1, 2]; n],
+        ..MeshData::default()
+    };
+    let shapes = vec![Geometry::Mesh(Mesh::new(
+        data,
+        &Transform::IDENTITY,
+        false,
+        false,
+    ))];
+    let bvh = ObvhsBvh::build(&shapes);
+    // log₈ 20000 ≈ 4.8; the quadratic build made a tree thousands of levels deep.
+    let depth = bvh.depth();
+    assert!(
+        depth <= 24,
+        "CWBVH depth {depth} over {n} identical triangles"
+    );
+    let ray = Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::new(0.0, 0.0, -1.0));
+    let hit = bvh.intersect(&shapes, &ray).expect("the triangle is hit");
+    assert!((hit.t - 1.0).abs() < 1e-12);
+    assert_eq!(
+        hit.t,
+        BruteForce
+            .intersect(&shapes, &ray)
+            .map(|h| h.t)
+            .unwrap_or(-1.0)
+    );
+    let miss = Ray::new(Vec3::new(0.8, 0.8, 1.0), Vec3::new(0.0, 0.0, -1.0));
+    assert!(bvh.intersect(&shapes, &miss).is_none());
+}
