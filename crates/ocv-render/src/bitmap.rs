@@ -50,8 +50,8 @@ pub struct Bitmap {
     pub width: usize,
     /// Height in pixels.
     pub height: usize,
-    /// Row-major pixels, row 0 on top.
-    pub data: Vec<Color>,
+    /// Row-major pixels, row 0 on top (shared by the copies of a texture).
+    pub data: std::sync::Arc<[Color]>,
     /// Interpolation.
     pub filter: FilterType,
     /// Wrapping.
@@ -125,7 +125,7 @@ impl Bitmap {
         Self {
             width,
             height,
-            data,
+            data: data.into(),
             filter,
             wrap,
             to_uv,
@@ -137,12 +137,30 @@ impl Bitmap {
     /// Reads a PNG, JPEG, HDR or EXR file into linear RGB (`raw`: PNG and JPEG values are
     /// used as they are).
     pub fn read(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_file() => {}
+            Ok(m) if m.is_dir() => {
+                return Err(format!("{} is a folder, not an image", path.display()))
+            }
+            Ok(_) => {
+                return Err(format!(
+                    "{} is not a regular file (a pipe or a device?)",
+                    path.display()
+                ))
+            }
+            Err(e) => return Err(format!("cannot open {}: {e}", path.display())),
+        }
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("exr") => {
+                let meta = exr::meta::MetaData::read_from_file(path, false)
+                    .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                for h in &meta.headers {
+                    check_pixels(path, h.layer_size.width(), h.layer_size.height())?;
+                }
                 let img = crate::image::Image::read_exr(path)?;
                 Ok((
                     img.width,
@@ -247,6 +265,13 @@ impl Bitmap {
 /// JPEG (8-bit sRGB, linearised unless `raw`) and Radiance RGBE `.hdr` (linear), decoded
 /// by the `image` crate.
 fn read_with_image(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
+    let (w, h) = image::ImageReader::open(path)
+        .map_err(|e| format!("cannot open {}: {e}", path.display()))?
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .into_dimensions()
+        .map_err(|e| format!("cannot decode {}: {e}", path.display()))?;
+    check_pixels(path, w as usize, h as usize)?;
     let img = image::ImageReader::open(path)
         .map_err(|e| format!("cannot open {}: {e}", path.display()))?
         .with_guessed_format()
@@ -280,6 +305,30 @@ fn read_with_image(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>),
     Ok((w, h, data))
 }
 
+/// Refuses an image whose header claims more pixels than the `image-pixels` limit, or
+/// more than the machine's free memory holds, before anything is allocated for it.
+fn check_pixels(path: &Path, w: usize, h: usize) -> Result<(), String> {
+    let pixels = (w as u64).saturating_mul(h as u64);
+    crate::scene::limits::check("image-pixels", pixels).map_err(|e| {
+        format!(
+            "{}: the image claims {w}×{h} pixels: {e} ({})",
+            path.display(),
+            e.hint()
+        )
+    })?;
+    // Linear RGB in f64 and the decoder's buffer.
+    let need = pixels.saturating_mul(std::mem::size_of::<Color>() as u64 + 8);
+    match crate::scene::limits::available_memory() {
+        Some(free) if need > free => Err(format!(
+            "{}: the image claims {w}×{h} pixels, which need about {:.1} GiB; {:.1} GiB of memory are free",
+            path.display(),
+            need as f64 / 2f64.powi(30),
+            free as f64 / 2f64.powi(30)
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn read_png(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
     let file =
         std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
@@ -288,6 +337,18 @@ fn read_png(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String
     let mut reader = decoder
         .read_info()
         .map_err(|e| format!("{}: not a valid PNG: {e}", path.display()))?;
+    let (w, h) = (reader.info().width as usize, reader.info().height as usize);
+    check_pixels(path, w, h)?;
+    // zlib expands at most about 1032:1, so a file far too small for the pixels its header
+    // claims is damaged: refused before its buffer is allocated.
+    let file_len = std::fs::metadata(path).map_or(u64::MAX, |m| m.len());
+    let least = (h as u64).saturating_mul(1 + w as u64 / 8) / 1100;
+    if file_len < least {
+        return Err(format!(
+            "{}: damaged PNG: {file_len} bytes cannot hold the {w}×{h} pixels its header claims",
+            path.display()
+        ));
+    }
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| format!("{}: the image is too large", path.display()))?;

@@ -68,6 +68,32 @@ pub struct FilmSpec {
     pub filter: Filter,
 }
 
+impl FilmSpec {
+    /// Bytes one film pixel takes while rendering, at most: the merged film and the
+    /// tiles' blocks (a [`Cell`] each), the variance and AOV planes, the image and its
+    /// EXR/PNG encodings (measured ≈ 228 bytes for `direct` at 2000×2000).
+    pub const BYTES_PER_PIXEL: u64 = 256;
+
+    /// Refuses a film over the `film-pixels` limit or larger than the machine's free
+    /// memory, before rendering (a 65536×65536 film was accepted and failed only at the
+    /// end).
+    pub fn check_size(&self) -> Result<(), String> {
+        let pixels = u64::from(self.width) * u64::from(self.height);
+        let (w, h) = (self.width, self.height);
+        crate::scene::limits::check("film-pixels", pixels)
+            .map_err(|e| format!("the film is {w}×{h} pixels: {e}; {}", e.hint()))?;
+        let need = pixels.saturating_mul(Self::BYTES_PER_PIXEL);
+        match crate::scene::limits::available_memory() {
+            Some(free) if need > free => Err(format!(
+                "a {w}×{h} film needs about {:.1} GiB to render; {:.1} GiB of memory are free",
+                need as f64 / 2f64.powi(30),
+                free as f64 / 2f64.powi(30)
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Per pixel: `Σ w L`, `Σ w`, `Σ w L²` and `Σ w²` (the last two give the variance of the
 /// pixel estimate).
 pub type Cell = [f64; 8];

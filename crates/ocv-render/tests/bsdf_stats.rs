@@ -21,6 +21,7 @@ use ocv_render::bsdf::{
 };
 use ocv_render::math::{Color, Transform, Vec3};
 use ocv_render::texture::Texture;
+use std::sync::Arc;
 
 fn rough(kind: Kind, au: f64, av: f64, visible: bool) -> Bsdf {
     Bsdf::RoughConductor(RoughConductor {
@@ -64,7 +65,7 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
                 (n.y + 1.0) / 2.0,
                 (n.z + 1.0) / 2.0,
             )),
-            nested: Box::new(nested),
+            nested: Arc::new(nested),
             flip_invalid_normals: true,
             use_shadowing_function: true,
         })
@@ -83,7 +84,7 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
         Bsdf::BumpMap(BumpMap {
             height: ramp.clone(),
             scale: 1.0,
-            nested: Box::new(nested),
+            nested: Arc::new(nested),
             flip_invalid_normals: true,
             use_shadowing_function: true,
         })
@@ -93,7 +94,7 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
             "mask diffuse 0.3",
             Bsdf::Mask(Mask {
                 opacity: Texture::Constant(Color::splat(0.3)),
-                nested: Box::new(diffuse.clone()),
+                nested: Arc::new(diffuse.clone()),
             }),
         ),
         ("normalmap diffuse", tilted(diffuse.clone())),
@@ -123,8 +124,8 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
         (
             "twosided diffuse",
             Bsdf::TwoSided(TwoSided {
-                front: Box::new(diffuse.clone()),
-                back: Box::new(diffuse),
+                front: Arc::new(diffuse.clone()),
+                back: Arc::new(diffuse),
             }),
         ),
         ("beckmann 0.3", rough(Kind::Beckmann, 0.3, 0.3, true)),
@@ -190,10 +191,10 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
             "blend diffuse/ggx",
             Bsdf::Blend(Blend {
                 weight: Texture::Constant(Color::splat(0.35)),
-                b0: Box::new(Bsdf::Diffuse(Diffuse {
+                b0: Arc::new(Bsdf::Diffuse(Diffuse {
                     reflectance: Texture::Constant(Color::ONE),
                 })),
-                b1: Box::new(rough(Kind::Ggx, 0.3, 0.3, true)),
+                b1: Arc::new(rough(Kind::Ggx, 0.3, 0.3, true)),
             }),
         ),
     ]

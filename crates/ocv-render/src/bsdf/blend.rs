@@ -9,6 +9,8 @@
 //!     <bsdf type="diffuse"/><bsdf type="roughconductor"/></bsdf>
 //! ```
 
+use std::sync::Arc;
+
 use super::{Bsdf, BsdfSample};
 use crate::math::{Color, Vec3};
 use crate::texture::Texture;
@@ -23,9 +25,9 @@ pub struct Blend {
     /// Weight of `b1` in [0, 1] (read as a scalar, see [`Texture::eval_scalar`]).
     pub weight: Texture,
     /// First BSDF.
-    pub b0: Box<Bsdf>,
+    pub b0: Arc<Bsdf>,
     /// Second BSDF.
-    pub b1: Box<Bsdf>,
+    pub b1: Arc<Bsdf>,
 }
 
 impl Blend {
@@ -65,8 +67,8 @@ impl BsdfPlugin for Blend {
         let b1 = l.nested_bsdf(children[1])?;
         Ok(Self {
             weight,
-            b0: Box::new(b0),
-            b1: Box::new(b1),
+            b0,
+            b1,
         })
     }
 

@@ -25,6 +25,8 @@
 //! </bsdf>
 //! ```
 
+use std::sync::Arc;
+
 use super::normalmap::single_nested;
 use super::perturb::{flip_invalid, frame_around, Perturbed};
 use super::{Bsdf, BsdfPlugin, BsdfSample, ShadingPoint};
@@ -42,7 +44,7 @@ pub struct BumpMap {
     /// Multiplies the height.
     pub scale: f64,
     /// The BSDF whose frame is perturbed.
-    pub nested: Box<Bsdf>,
+    pub nested: Arc<Bsdf>,
     /// Mirror normals that face away from the viewer.
     pub flip_invalid_normals: bool,
     /// Estévez et al.'s shadowing term.
@@ -131,7 +133,7 @@ mod tests {
         let b = BumpMap {
             height: ramp(k),
             scale: 1.0,
-            nested: Box::new(Bsdf::Diffuse(Diffuse {
+            nested: Arc::new(Bsdf::Diffuse(Diffuse {
                 reflectance: Texture::Constant(Color::splat(1.0)),
             })),
             flip_invalid_normals: true,

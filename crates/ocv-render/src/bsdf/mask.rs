@@ -24,6 +24,8 @@
 //! </bsdf>
 //! ```
 
+use std::sync::Arc;
+
 use super::normalmap::single_nested;
 use super::{Bsdf, BsdfPlugin, BsdfSample, ShadingPoint};
 use crate::math::{Color, Vec3};
@@ -38,7 +40,7 @@ pub struct Mask {
     /// Opacity in [0, 1].
     pub opacity: Texture,
     /// The BSDF where the surface is opaque.
-    pub nested: Box<Bsdf>,
+    pub nested: Arc<Bsdf>,
 }
 
 impl Mask {
@@ -119,7 +121,7 @@ mod tests {
     fn the_null_lobe_carries_the_transparency() {
         let m = Mask {
             opacity: Texture::Constant(Color::splat(0.3)),
-            nested: Box::new(Bsdf::Diffuse(Diffuse {
+            nested: Arc::new(Bsdf::Diffuse(Diffuse {
                 reflectance: Texture::Constant(Color::ONE),
             })),
         };

@@ -25,6 +25,8 @@
 //! </bsdf>
 //! ```
 
+use std::sync::Arc;
+
 use super::perturb::{flip_invalid, frame_around, Perturbed};
 use super::{Bsdf, BsdfPlugin, BsdfSample, ShadingPoint};
 use crate::math::{Color, Frame, Vec3};
@@ -39,7 +41,7 @@ pub struct NormalMap {
     /// The normals, encoded as `(n + 1) / 2`.
     pub normalmap: Texture,
     /// The BSDF whose frame is perturbed.
-    pub nested: Box<Bsdf>,
+    pub nested: Arc<Bsdf>,
     /// Mirror normals that face away from the viewer.
     pub flip_invalid_normals: bool,
     /// Estévez et al.'s shadowing term.
@@ -51,10 +53,10 @@ pub(super) fn single_nested<'a>(
     l: &mut Loader<'a>,
     p: &mut Props<'a>,
     plugin: &str,
-) -> SceneResult<Box<Bsdf>> {
+) -> SceneResult<Arc<Bsdf>> {
     let children = p.objects(&["bsdf"]);
     match children.as_slice() {
-        [c] => Ok(Box::new(l.nested_bsdf(c)?)),
+        [c] => l.nested_bsdf(c),
         _ => Err(SceneError::at(
             &p.node().loc,
             format!("{plugin} needs exactly one nested BSDF, got {}", children.len()),
@@ -114,7 +116,7 @@ mod tests {
     fn diffuse_under(c: Color) -> NormalMap {
         NormalMap {
             normalmap: Texture::Constant(c),
-            nested: Box::new(Bsdf::Diffuse(Diffuse {
+            nested: Arc::new(Bsdf::Diffuse(Diffuse {
                 reflectance: Texture::Constant(Color::splat(0.5)),
             })),
             flip_invalid_normals: true,

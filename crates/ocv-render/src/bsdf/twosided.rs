@@ -7,6 +7,8 @@
 //! <bsdf type="twosided"><bsdf type="diffuse"/></bsdf>
 //! ```
 
+use std::sync::Arc;
+
 use super::{Bsdf, BsdfSample};
 use crate::math::{Color, Vec3};
 use super::{BsdfPlugin, ShadingPoint};
@@ -18,9 +20,9 @@ use crate::scene::{SceneError, SceneResult};
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwoSided {
     /// BSDF of the front side.
-    pub front: Box<Bsdf>,
+    pub front: Arc<Bsdf>,
     /// BSDF of the back side.
-    pub back: Box<Bsdf>,
+    pub back: Arc<Bsdf>,
 }
 
 fn flip(v: Vec3) -> Vec3 {
@@ -32,18 +34,18 @@ impl BsdfPlugin for TwoSided {
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
         let children = p.objects(&["bsdf"]);
-        let inner: Vec<Bsdf> = children
+        let inner: Vec<Arc<Bsdf>> = children
             .iter()
             .map(|c| l.nested_bsdf(c))
             .collect::<SceneResult<_>>()?;
         match inner.len() {
             1 => Ok(Self {
-                front: Box::new(inner[0].clone()),
-                back: Box::new(inner[0].clone()),
+                front: inner[0].clone(),
+                back: inner[0].clone(),
             }),
             2 => Ok(Self {
-                front: Box::new(inner[0].clone()),
-                back: Box::new(inner[1].clone()),
+                front: inner[0].clone(),
+                back: inner[1].clone(),
             }),
             k => Err(SceneError::at(
                 &p.node().loc,

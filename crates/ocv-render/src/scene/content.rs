@@ -25,6 +25,29 @@ pub fn hash_tree(root: &Node) -> u64 {
     h
 }
 
+/// Every file the scene was read from: the scene file, the files it includes, and the
+/// meshes and images its `filename` properties name (made absolute by the resolver).
+pub fn input_files(root: &Node) -> Vec<std::path::PathBuf> {
+    fn walk(n: &Node, out: &mut Vec<std::path::PathBuf>) {
+        if !out.contains(&n.loc.source.path) {
+            out.push(n.loc.source.path.clone());
+        }
+        if n.tag == "string" && n.attr("name").is_some_and(|a| a.value == "filename") {
+            if let Some(v) = n.attr("value") {
+                out.push(n.loc.dir().join(&v.value));
+            }
+        }
+        for c in &n.children {
+            walk(c, out);
+        }
+    }
+    let mut out = Vec::new();
+    walk(root, &mut out);
+    out.sort();
+    out.dedup();
+    out
+}
+
 fn field(h: &mut u64, s: &str) {
     *h = fnv1a(*h, &(s.len() as u64).to_le_bytes());
     *h = fnv1a(*h, s.as_bytes());
@@ -50,8 +73,15 @@ fn walk(n: &Node, h: &mut u64) {
     }
     if file {
         if let Some(v) = n.attr("value") {
-            // An unreadable file is an error later, when the loader reads it.
-            let bytes = std::fs::read(n.loc.dir().join(&v.value)).unwrap_or_default();
+            // An unreadable file, or one that is not a regular file (a pipe or a device
+            // would never end), is an error later, when the loader reads it.
+            let path = n.loc.dir().join(&v.value);
+            let regular = std::fs::metadata(&path).is_ok_and(|m| m.is_file());
+            let bytes = if regular {
+                std::fs::read(&path).unwrap_or_default()
+            } else {
+                Vec::new()
+            };
             *h = fnv1a(*h, &(bytes.len() as u64).to_le_bytes());
             *h = fnv1a(*h, &bytes);
         }

@@ -7,6 +7,7 @@
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use super::props::{transform_of, Props};
 use super::resolve::{resolve, Params};
@@ -24,11 +25,19 @@ use crate::sampler::{SamplerKind, SamplerSpec};
 use crate::shape::{shape_types, Geometry, ShapeCommon, SHAPES};
 use crate::texture::{texture_types, Texture, TEXTURES};
 
+/// The largest coordinate a shape may reach (the BVH works in f32; its costs overflow
+/// near 1e19).
+pub const MAX_COORDINATE: f64 = 1e15;
+
 /// What the command line adds to or overrides in a scene.
 #[derive(Debug, Clone, Default)]
 pub struct LoadOptions {
     /// `-D name=value`.
     pub params: Params,
+    /// A parameter of `params` that no `$name` uses is an error (the command line sets
+    /// it: a `-D` there is most likely misspelt); programs that pass one set of
+    /// parameters to several scenes leave it off.
+    pub strict_params: bool,
     /// `--integrator TYPE` with `--param name=value`: replaces the scene's integrator.
     pub integrator: Option<(String, Vec<(String, String)>)>,
     /// `--spp`.
@@ -43,6 +52,8 @@ pub struct LoadOptions {
     pub filter: Option<Filter>,
     /// `--accel`: the ray-intersection backend.
     pub accel: AccelKind,
+    /// `--limit`: what the scene may make ocv read and allocate.
+    pub limits: super::limits::Limits,
 }
 
 /// Ray-intersection backends.
@@ -57,24 +68,38 @@ pub enum AccelKind {
 
 /// Loads a scene file.
 pub fn load_file(path: &Path, opts: &LoadOptions) -> SceneResult<Scene> {
-    let root = parse_file(path)?;
-    build(path, root, opts)
+    super::limits::scoped(opts.limits, || {
+        let root = parse_file(path).map_err(|e| match (&e.loc, &e.hint) {
+            (None, None) => {
+                e.hint("check the path; a relative path is relative to the current directory")
+            }
+            _ => e,
+        })?;
+        build(path, root, opts)
+    })
 }
 
 /// Loads a scene from text (`path` names it in messages and anchors relative paths).
 pub fn load_str(path: &Path, text: &str, opts: &LoadOptions) -> SceneResult<Scene> {
-    let root = parse_str(path, text.to_string())?;
-    build(path, root, opts)
+    super::limits::scoped(opts.limits, || {
+        let root = parse_str(path, text.to_string())?;
+        build(path, root, opts)
+    })
 }
 
 fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
-    let root = resolve(root, &opts.params)?;
+    let root = resolve(root, &opts.params, opts.strict_params)?;
     let content_hash = super::content::hash_tree(&root);
+    let inputs = super::content::input_files(&root);
     let mut ids = HashMap::new();
     collect_ids(&root, &mut ids);
     let mut l = Loader {
         ids,
         bsdf_by_id: HashMap::new(),
+        shared_bsdfs: HashMap::new(),
+        shared_textures: HashMap::new(),
+        building: Vec::new(),
+        material_nodes: 0,
         bsdfs: Vec::new(),
         geometry: Vec::new(),
         shapes: Vec::new(),
@@ -137,6 +162,10 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
     if let Some(f) = opts.filter {
         film.filter = f;
     }
+    film.check_size().map_err(|m| {
+        let at = sensor.map_or(&root.loc, |s| &s.loc);
+        SceneError::at(at, m).hint("lower the film's width and height (or --width, --height)")
+    })?;
     let integrator_node = match &opts.integrator {
         Some((kind, params)) => Some(synthetic_node(&root.loc, kind, params)),
         None => integrator.cloned(),
@@ -166,6 +195,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         root_loc: root.loc.clone(),
         accel,
         content_hash,
+        inputs,
     };
     // The integrator is built per render; check its description now, so a bad parameter
     // is reported at load time with its location.
@@ -201,6 +231,14 @@ fn known_type<'a>(n: &'a Node, types: &[&str]) -> SceneResult<&'a str> {
 pub struct Loader<'a> {
     ids: HashMap<String, &'a Node>,
     bsdf_by_id: HashMap<String, usize>,
+    /// BSDFs and textures with an id, made once and shared by every `<ref>` to them, with
+    /// the number of nodes each expands to.
+    shared_bsdfs: HashMap<String, (Arc<Bsdf>, u64)>,
+    shared_textures: HashMap<String, (Texture, u64)>,
+    /// The ids being made (outermost first): a `<ref>` back into them is a cycle.
+    building: Vec<&'a str>,
+    /// Nodes of the material being made, each `<ref>` counting its target's whole tree.
+    material_nodes: u64,
     bsdfs: Vec<Bsdf>,
     geometry: Vec<Geometry>,
     shapes: Vec<ShapeInfo>,
@@ -248,6 +286,25 @@ impl<'a> Loader<'a> {
                 format!("the {kind} shape has zero or non-finite area"),
             )
             .hint("check its to_world transform and its file"));
+        }
+        // The BVH works in f32: its surface-area costs overflow above ~1e18, and a
+        // coordinate beyond f32's range is infinite there (obvhs then panicked).
+        let reach = (0..geometry.primitive_count())
+            .map(|i| {
+                let (lo, hi) = geometry.bounds(i);
+                lo.map(f64::abs)
+                    .max_component()
+                    .max(hi.map(f64::abs).max_component())
+            })
+            .fold(0.0, f64::max);
+        if reach > MAX_COORDINATE {
+            return Err(SceneError::at(
+                &n.loc,
+                format!(
+                    "the {kind} shape reaches coordinate {reach:e}, beyond the {MAX_COORDINATE:e} ocv can trace"
+                ),
+            )
+            .hint("scale the scene down (its units are arbitrary), or check its to_world transform"));
         }
         let mut bsdf = None;
         let mut emitter = None;
@@ -334,7 +391,7 @@ impl<'a> Loader<'a> {
             return Ok(*i);
         }
         let b = self.nested_bsdf(n)?;
-        self.bsdfs.push(b);
+        self.bsdfs.push(Arc::unwrap_or_clone(b));
         let i = self.bsdfs.len() - 1;
         if let Some(id) = id {
             self.bsdf_by_id.insert(id, i);
@@ -342,14 +399,78 @@ impl<'a> Loader<'a> {
         Ok(i)
     }
 
-    /// A BSDF element (or a `<ref>` to one) made anew, e.g. nested in another BSDF.
-    pub fn nested_bsdf(&mut self, n: &'a Node) -> SceneResult<Bsdf> {
-        let n = self.deref(n, "bsdf")?;
-        let kind = known_type(n, BSDF_TYPES)?;
-        let mut p = Props::new(n)?;
-        let b = Bsdf::from_props(kind, self, &mut p)?.map_or_else(|| unreachable_type(n), Ok)?;
+    /// A BSDF element (or a `<ref>` to one), e.g. nested in another BSDF; one with an id
+    /// is made once and shared.
+    pub fn nested_bsdf(&mut self, n: &'a Node) -> SceneResult<Arc<Bsdf>> {
+        self.start_material();
+        let target = self.deref(n, "bsdf")?;
+        let id = target.attr("id").map(|a| a.value.as_str());
+        if let Some((b, nodes)) = id.and_then(|id| self.shared_bsdfs.get(id)).cloned() {
+            self.count_nodes(n, nodes)?;
+            return Ok(b);
+        }
+        let start = self.begin(n, target)?;
+        let kind = known_type(target, BSDF_TYPES)?;
+        let mut p = Props::new(target)?;
+        let b =
+            Bsdf::from_props(kind, self, &mut p)?.map_or_else(|| unreachable_type(target), Ok)?;
         p.finish()?;
+        let b = Arc::new(b);
+        let nodes = self.end(start);
+        if let Some(id) = id {
+            self.shared_bsdfs.insert(id.to_string(), (b.clone(), nodes));
+        }
         Ok(b)
+    }
+
+    /// Before making `target` (reached through `at`, itself or a `<ref>`): refuses a
+    /// cycle and a material over the node limit; returns the node count so far.
+    fn begin(&mut self, at: &'a Node, target: &'a Node) -> SceneResult<u64> {
+        if let Some(id) = target.attr("id") {
+            if let Some(i) = self.building.iter().position(|b| *b == id.value) {
+                let mut chain = self.building[i..].to_vec();
+                chain.push(&id.value);
+                return Err(SceneError::at(
+                    &at.loc,
+                    format!("\"{}\" contains itself: {}", id.value, chain.join(" → ")),
+                )
+                .hint("a BSDF or texture cannot reference itself, directly or through others"));
+            }
+        }
+        let start = self.material_nodes;
+        self.count_nodes(at, 1)?;
+        self.building
+            .push(target.attr("id").map_or("", |a| a.value.as_str()));
+        Ok(start)
+    }
+
+    /// A new material's count starts at zero (a nested node adds to its outer one's).
+    fn start_material(&mut self) {
+        if self.building.is_empty() {
+            self.material_nodes = 0;
+        }
+    }
+
+    /// After making what [`Self::begin`] began: the nodes it expands to.
+    fn end(&mut self, start: u64) -> u64 {
+        self.building.pop();
+        self.material_nodes - start
+    }
+
+    /// Adds `nodes` to the material being made, refusing one over the limit.
+    fn count_nodes(&mut self, at: &Node, nodes: u64) -> SceneResult<()> {
+        self.material_nodes = self.material_nodes.saturating_add(nodes);
+        super::limits::check("material-nodes", self.material_nodes).map_err(|e| {
+            SceneError::at(
+                &at.loc,
+                format!(
+                    "this material expands to more BSDFs and textures than allowed ({e}); \
+                     each <ref> counts its target's whole tree, and evaluating the material \
+                     costs as much per ray"
+                ),
+            )
+            .hint(e.hint())
+        })
     }
 
     /// A colour-valued parameter that may also be a texture (nested or by `<ref name>`).
@@ -372,9 +493,17 @@ impl<'a> Loader<'a> {
         }
     }
 
-    /// A `<texture>` element (or a `<ref>` to one).
+    /// A `<texture>` element (or a `<ref>` to one); one with an id is made once and
+    /// shared.
     pub fn texture_node(&mut self, n: &'a Node) -> SceneResult<Texture> {
+        self.start_material();
         let t = self.deref(n, "texture")?;
+        let id = t.attr("id").map(|a| a.value.as_str());
+        if let Some((tex, nodes)) = id.and_then(|id| self.shared_textures.get(id)).cloned() {
+            self.count_nodes(n, nodes)?;
+            return Ok(tex);
+        }
+        let start = self.begin(n, t)?;
         let kind = known_type(t, &texture_types())?;
         let mut tp = Props::new(t)?;
         let tex = match TEXTURES.iter().find(|(name, _)| *name == kind) {
@@ -382,6 +511,11 @@ impl<'a> Loader<'a> {
             None => unreachable_type(t)?,
         };
         tp.finish()?;
+        let nodes = self.end(start);
+        if let Some(id) = id {
+            self.shared_textures
+                .insert(id.to_string(), (tex.clone(), nodes));
+        }
         Ok(tex)
     }
 
@@ -548,6 +682,7 @@ fn sensor_of<'a>(
         sample_count: 4,
         seed: 0,
     };
+    let (mut seen_film, mut seen_sampler) = (None, None);
     for obj in p.objects(&["film", "sampler"]) {
         // A film or sampler declared at the top level with an id and referenced here.
         let obj = match obj.tag.as_str() {
@@ -558,6 +693,21 @@ fn sensor_of<'a>(
             }
             _ => obj,
         };
+        let first = match obj.tag.as_str() {
+            "film" => seen_film.replace(obj),
+            _ => seen_sampler.replace(obj),
+        };
+        if let Some(first) = first {
+            return Err(
+                SceneError::at(&obj.loc, format!("a second <{}> in the sensor", obj.tag)).hint(
+                    format!(
+                        "a sensor has one {0}; the first is at {1}; remove one",
+                        obj.tag,
+                        first.loc.position()
+                    ),
+                ),
+            );
+        }
         match obj.tag.as_str() {
             "film" => film = FilmSpec::from_node(obj)?,
             "sampler" => sampler = SamplerSpec::from_node(obj)?,

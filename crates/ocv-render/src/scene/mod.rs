@@ -5,6 +5,7 @@
 
 pub mod content;
 pub mod instance;
+pub mod limits;
 pub mod load;
 pub mod props;
 pub mod resolve;
@@ -74,6 +75,9 @@ pub struct Scene {
     /// parameters and includes applied) and the bytes of every file it names. Two loads
     /// with equal hashes read the same description (caches key on it).
     pub content_hash: u64,
+    /// Every file the scene was read from (scene, includes, meshes, images): outputs must
+    /// not overwrite them.
+    pub inputs: Vec<PathBuf>,
 }
 
 /// A ray's hit on a surface, with its shading frame.

@@ -61,6 +61,21 @@ impl<'a> Props<'a> {
     /// The properties of `node`, whose own attributes must be among `type`, `id`, `name`.
     pub fn new(node: &'a Node) -> SceneResult<Self> {
         node.only_attrs(&["type", "id", "name"])?;
+        // A value holds no elements (a <transform> holds its steps, read by transform_of).
+        for c in &node.children {
+            if c.tag != "transform" && PROPERTY_TAGS.contains(&c.tag.as_str()) {
+                if let Some(inner) = c.children.first() {
+                    return Err(SceneError::at(
+                        &inner.loc,
+                        format!(
+                            "<{}> inside <{}>, which holds no elements",
+                            inner.tag, c.tag
+                        ),
+                    )
+                    .hint(format!("close the <{}> before it", c.tag)));
+                }
+            }
+        }
         Ok(Self {
             node,
             used: vec![false; node.children.len()],
@@ -306,26 +321,67 @@ impl<'a> Props<'a> {
 
 /// A colour from a property node, a spectrum converted for use `u`.
 pub fn color_of(n: &Node, name: &str, u: Use) -> SceneResult<Color> {
+    if !matches!(
+        n.tag.as_str(),
+        "rgb" | "spectrum" | "float" | "integer" | "cli"
+    ) {
+        return Err(SceneError::at(
+            &n.loc,
+            format!("property \"{name}\" is <{}>, expected a colour", n.tag),
+        )
+        .hint(format!(
+            "write <rgb name=\"{name}\" value=\"r, g, b\"/> (or <spectrum>, <float>)"
+        )));
+    }
     if n.tag != "cli" {
         n.only_attrs(&["name", "value"])?;
     }
     let s = &n.required("value")?.value;
     if n.tag == "spectrum" && s.contains(':') {
-        return Ok(crate::spectrum::list_to_srgb(
-            &spectrum_pairs(s, n, name)?,
-            u,
-        ));
+        let c = crate::spectrum::list_to_srgb(&spectrum_pairs(s, n, name)?, u);
+        return in_range(c, n, name, u);
     }
     let v = numbers(s, n, name)?;
-    match v.as_slice() {
-        [x] if n.tag == "spectrum" => Ok(crate::spectrum::uniform(*x, u)),
-        [x] => Ok(Color::splat(*x)),
-        [r, g, b] if n.tag != "spectrum" => Ok(Color::new(*r, *g, *b)),
-        _ => Err(SceneError::at(
+    let c = match v.as_slice() {
+        [x] if n.tag == "spectrum" => crate::spectrum::uniform(*x, u),
+        [x] => Color::splat(*x),
+        [r, g, b] if n.tag != "spectrum" => Color::new(*r, *g, *b),
+        _ => {
+            return Err(SceneError::at(
+                value_loc(n),
+                format!("{name} needs 1 or 3 values, got {}", v.len()),
+            ))
+        }
+    };
+    in_range(c, n, name, u)
+}
+
+/// A colour within what the renderer can represent and what is physical: every channel
+/// within f32's range (an EXR pixel is f32; larger values became silent +Inf pixels), and
+/// no negative reflectance or emission (they made negative pixels).
+fn in_range(c: Color, n: &Node, name: &str, u: Use) -> SceneResult<Color> {
+    let big = f64::from(f32::MAX);
+    if [c.r, c.g, c.b].iter().any(|v| v.abs() > big) {
+        return Err(SceneError::at(
             value_loc(n),
-            format!("{name} needs 1 or 3 values, got {}", v.len()),
-        )),
+            format!("{name} is beyond the range of a 32-bit float (±{big:e}), which Mitsuba and EXR images use"),
+        ));
     }
+    if u != Use::Unbounded && [c.r, c.g, c.b].iter().any(|v| *v < 0.0) {
+        let what = if u == Use::Emission {
+            "an emitted quantity"
+        } else {
+            "a reflectance"
+        };
+        return Err(SceneError::at(
+            value_loc(n),
+            format!(
+                "{name} is negative ({}, {}, {}); {what} cannot be",
+                c.r, c.g, c.b
+            ),
+        ));
+    }
+    Ok(c)
 }
 
 /// `λ:v, λ:v, ...` (nm, increasing; at least two pairs).

@@ -21,13 +21,14 @@ use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use super::source::{SceneError, SceneResult};
-use super::xml::{parse_file, Node};
+use super::xml::{parse_included, Node};
 
 /// Scene parameters (`-D name=value` and `<default>`s).
 pub type Params = HashMap<String, String>;
 
-/// Resolves the root `<scene>` of a parsed file.
-pub fn resolve(root: Node, overrides: &Params) -> SceneResult<Node> {
+/// Resolves the root `<scene>` of a parsed file; with `strict`, a parameter of
+/// `overrides` that no `$name` uses is an error.
+pub fn resolve(root: Node, overrides: &Params, strict: bool) -> SceneResult<Node> {
     if root.tag != "scene" {
         return Err(SceneError::at(
             &root.loc,
@@ -39,8 +40,13 @@ pub fn resolve(root: Node, overrides: &Params) -> SceneResult<Node> {
     super::upgrade::parse_version(root.required("version")?)?;
     let mut root = root;
     super::upgrade::upgrade_file(&mut root)?;
-    let mut params = overrides.clone();
-    let mut stack = vec![canonical(&root)];
+    let mut walk = Walk {
+        params: overrides.clone(),
+        overrides,
+        stack: vec![canonical(&root)],
+        includes: 0,
+        used: HashSet::new(),
+    };
     let mut out = Node {
         children: Vec::new(),
         ..root.clone()
@@ -52,14 +58,33 @@ pub fn resolve(root: Node, overrides: &Params) -> SceneResult<Node> {
     if let Ok(cwd) = std::env::current_dir() {
         search.push(cwd);
     }
-    resolve_children(
-        root.children,
-        &mut params,
-        overrides,
-        &mut stack,
-        &mut out.children,
-        &mut search,
-    )?;
+    walk.children(root.children, &mut out.children, &mut search)?;
+    // A -D that no $name uses is most likely misspelt (Mitsuba would ignore it silently).
+    let mut unused: Vec<&String> = overrides
+        .keys()
+        .filter(|k| !walk.used.contains(*k))
+        .collect();
+    unused.sort();
+    if let Some(k) = unused.first().filter(|_| strict) {
+        let mut known: Vec<&String> = walk.used.iter().collect();
+        known.sort();
+        return Err(SceneError::at(
+            &root.loc,
+            format!("-D {k}=... is not used: no ${k} in the scene"),
+        )
+        .hint(if known.is_empty() {
+            "this scene uses no $parameters".to_string()
+        } else {
+            format!(
+                "the scene uses: {}",
+                known
+                    .iter()
+                    .map(|k| format!("${k}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }));
+    }
     for c in &mut out.children {
         resolve_filenames(c, &search);
     }
@@ -108,140 +133,211 @@ fn canonical(n: &Node) -> PathBuf {
     std::fs::canonicalize(&n.loc.source.path).unwrap_or_else(|_| n.loc.source.path.clone())
 }
 
-fn resolve_children(
-    children: Vec<Node>,
-    params: &mut Params,
-    overrides: &Params,
-    stack: &mut Vec<PathBuf>,
-    out: &mut Vec<Node>,
-    search: &mut Vec<PathBuf>,
-) -> SceneResult<()> {
-    for child in children {
-        match child.tag.as_str() {
-            "path" => {
-                child.only_attrs(&["value"])?;
-                let attr = child.required("value")?;
-                let name = substitute(&attr.value, params, &attr.loc)?;
-                let dir = find_in(search, &name)
-                    .filter(|d| d.is_dir())
-                    .ok_or_else(|| {
-                        SceneError::at(&attr.loc, format!("no folder \"{name}\" to search")).hint(
-                            format!("a relative <path> is looked up in {}", searched(search)),
+/// The state of one resolution: parameters so far, the files being read, the includes
+/// read.
+struct Walk<'o> {
+    params: Params,
+    overrides: &'o Params,
+    /// Canonical paths of the files being read, outermost first (for cycles).
+    stack: Vec<PathBuf>,
+    /// Files read through `<include>` so far.
+    includes: u64,
+    /// The parameters some `$name` used.
+    used: HashSet<String>,
+}
+
+impl Walk<'_> {
+    fn children(
+        &mut self,
+        children: Vec<Node>,
+        out: &mut Vec<Node>,
+        search: &mut Vec<PathBuf>,
+    ) -> SceneResult<()> {
+        for child in children {
+            match child.tag.as_str() {
+                "path" => {
+                    child.only_attrs(&["value"])?;
+                    let attr = child.required("value")?;
+                    let name = self.substitute(&attr.value, &attr.loc)?;
+                    let dir = find_in(search, &name)
+                        .filter(|d| d.is_dir())
+                        .ok_or_else(|| {
+                            SceneError::at(&attr.loc, format!("no folder \"{name}\" to search"))
+                                .hint(format!(
+                                    "a relative <path> is looked up in {}",
+                                    searched(search)
+                                ))
+                        })?;
+                    search.insert(0, std::path::absolute(&dir).unwrap_or(dir));
+                }
+                "default" => {
+                    child.only_attrs(&["name", "value"])?;
+                    if let Some(c) = child.children.first() {
+                        return Err(SceneError::at(
+                            &c.loc,
+                            format!("<{}> inside <default>, which holds no elements", c.tag),
                         )
-                    })?;
-                search.insert(0, std::path::absolute(&dir).unwrap_or(dir));
-            }
-            "default" => {
-                child.only_attrs(&["name", "value"])?;
-                let name = child.required("name")?;
-                let value = child.required("value")?;
-                if !overrides.contains_key(&name.value) {
-                    let v = substitute(&value.value, params, &value.loc)?;
-                    params.insert(name.value.clone(), v);
+                        .hint("write <default name=\"...\" value=\"...\"/> and put the element after it"));
+                    }
+                    let name = child.required("name")?;
+                    let value = child.required("value")?;
+                    if !self.overrides.contains_key(&name.value) {
+                        let v = self.substitute(&value.value, &value.loc)?;
+                        self.params.insert(name.value.clone(), v);
+                    }
                 }
-            }
-            "include" => {
-                child.only_attrs(&["filename"])?;
-                let attr = child.required("filename")?;
-                let name = substitute(&attr.value, params, &attr.loc)?;
-                let path = find_in(search, &name).ok_or_else(|| {
-                    SceneError::at(
-                        &attr.loc,
-                        format!("cannot include \"{name}\": no such file"),
-                    )
-                    .hint(format!(
-                        "include paths are looked up (as by Mitsuba 3) in {}",
-                        searched(search)
-                    ))
-                })?;
-                let canon = std::fs::canonicalize(&path).map_err(|e| {
-                    SceneError::at(&attr.loc, format!("cannot include {}: {e}", path.display()))
-                })?;
-                if stack.contains(&canon) {
-                    return Err(SceneError::at(
-                        &attr.loc,
-                        format!("include cycle: {} includes itself", canon.display()),
-                    )
-                    .hint("remove the <include> that leads back to a file already being read"));
-                }
-                let mut included = parse_file(&path)?;
-                super::upgrade::upgrade_file(&mut included)?;
-                if included.tag != "scene" {
-                    return Err(SceneError::at(
-                        &included.loc,
-                        format!(
-                            "an included file must have <scene> as its root, not <{}>",
-                            included.tag
-                        ),
-                    ));
-                }
-                stack.push(canon);
-                // The included file's folder leads its own includes' search.
-                let mut inner = search.clone();
-                let dir = included.loc.dir();
-                inner.insert(
-                    0,
-                    std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf()),
-                );
-                resolve_children(included.children, params, overrides, stack, out, &mut inner)?;
-                stack.pop();
-            }
-            _ => out.push(substitute_node(child, params)?),
-        }
-    }
-    Ok(())
-}
-
-fn substitute_node(mut n: Node, params: &Params) -> SceneResult<Node> {
-    for a in &mut n.attrs {
-        a.value = substitute(&a.value, params, &a.loc)?;
-    }
-    if n.tag == "default" || n.tag == "include" || n.tag == "path" {
-        return Err(SceneError::at(
-            &n.loc,
-            format!("<{}> is only allowed directly inside <scene>", n.tag),
-        ));
-    }
-    n.children = n
-        .children
-        .into_iter()
-        .map(|c| substitute_node(c, params))
-        .collect::<SceneResult<_>>()?;
-    Ok(n)
-}
-
-/// Replaces every `$name` in `value` by its parameter.
-fn substitute(value: &str, params: &Params, loc: &super::source::Loc) -> SceneResult<String> {
-    if !value.contains('$') {
-        return Ok(value.to_string());
-    }
-    let mut out = String::with_capacity(value.len());
-    let mut rest = value;
-    while let Some(i) = rest.find('$') {
-        out.push_str(&rest[..i]);
-        let after = &rest[i + 1..];
-        let len = after
-            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-            .unwrap_or(after.len());
-        let name = &after[..len];
-        if name.is_empty() {
-            out.push('$');
-        } else {
-            match params.get(name) {
-                Some(v) => out.push_str(v),
-                None => {
-                    return Err(
-                        SceneError::at(loc, format!("undefined parameter ${name}")).hint(format!(
-                    "define it with -D {name}=VALUE or <default name=\"{name}\" value=\"...\"/>"
-                )),
-                    )
-                }
+                "include" => self.include(&child, out, search)?,
+                _ => out.push(self.substitute_node(child)?),
             }
         }
-        rest = &after[len..];
+        Ok(())
     }
-    out.push_str(rest);
-    Ok(out)
+
+    fn include(
+        &mut self,
+        child: &Node,
+        out: &mut Vec<Node>,
+        search: &[PathBuf],
+    ) -> SceneResult<()> {
+        child.only_attrs(&["filename"])?;
+        if let Some(c) = child.children.first() {
+            return Err(SceneError::at(
+                &c.loc,
+                format!("<{}> inside <include>, which holds no elements", c.tag),
+            ));
+        }
+        let attr = child.required("filename")?;
+        let name = self.substitute(&attr.value, &attr.loc)?;
+        let path = find_in(search, &name).ok_or_else(|| {
+            SceneError::at(
+                &attr.loc,
+                format!("cannot include \"{name}\": no such file"),
+            )
+            .hint(format!(
+                "include paths are looked up (as by Mitsuba 3) in {}",
+                searched(search)
+            ))
+        })?;
+        let canon = std::fs::canonicalize(&path).map_err(|e| {
+            SceneError::at(&attr.loc, format!("cannot include {}: {e}", path.display()))
+        })?;
+        if self.stack.contains(&canon) {
+            return Err(SceneError::at(
+                &attr.loc,
+                format!("include cycle: {} includes itself", canon.display()),
+            )
+            .hint("remove the <include> that leads back to a file already being read"));
+        }
+        self.includes += 1;
+        super::limits::check("includes", self.includes)
+            .map_err(|e| SceneError::limit(Some(&attr.loc), "too many files included", &e))?;
+        // An error in the included file (or in reading it) says which <include> led there.
+        // (A located error names the chain itself: its file records its <include>.)
+        let from = |e: SceneError| {
+            match e.loc {
+            Some(_) => e,
+            None => SceneError {
+                loc: Some(attr.loc.clone()),
+                message: format!("cannot include \"{name}\": {}", e.message),
+                ..e
+            }
+            .hint("include paths are relative to the including file's folder (then as Mitsuba 3 looks them up)"),
+        }
+        };
+        let mut included = parse_included(&path, Some(attr.loc.clone())).map_err(from)?;
+        super::upgrade::upgrade_file(&mut included).map_err(from)?;
+        if included.tag != "scene" {
+            return Err(from(SceneError::at(
+                &included.loc,
+                format!(
+                    "an included file must have <scene> as its root, not <{}>",
+                    included.tag
+                ),
+            )));
+        }
+        self.stack.push(canon);
+        // The included file's folder leads its own includes' search.
+        let mut inner = search.to_vec();
+        let dir = included.loc.dir();
+        inner.insert(
+            0,
+            std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf()),
+        );
+        self.children(included.children, out, &mut inner)
+            .map_err(from)?;
+        self.stack.pop();
+        Ok(())
+    }
+}
+
+impl Walk<'_> {
+    fn substitute_node(&mut self, mut n: Node) -> SceneResult<Node> {
+        for a in &mut n.attrs {
+            a.value = self.substitute(&a.value, &a.loc)?;
+        }
+        if n.tag == "default" || n.tag == "include" || n.tag == "path" {
+            return Err(SceneError::at(
+                &n.loc,
+                format!("<{}> is only allowed directly inside <scene>", n.tag),
+            ));
+        }
+        n.children = n
+            .children
+            .into_iter()
+            .map(|c| self.substitute_node(c))
+            .collect::<SceneResult<_>>()?;
+        Ok(n)
+    }
+
+    /// Replaces every `$name` in `value` by its parameter.
+    fn substitute(&mut self, value: &str, loc: &super::source::Loc) -> SceneResult<String> {
+        if !value.contains('$') {
+            return Ok(value.to_string());
+        }
+        let max = super::limits::current().value_bytes;
+        let mut out = String::with_capacity(value.len());
+        let mut rest = value;
+        while let Some(i) = rest.find('$') {
+            out.push_str(&rest[..i]);
+            let after = &rest[i + 1..];
+            let len = after
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .unwrap_or(after.len());
+            let name = &after[..len];
+            if name.is_empty() {
+                out.push('$');
+            } else {
+                match self.params.get(name) {
+                    Some(v) => {
+                        self.used.insert(name.to_string());
+                        let len = (out.len() + v.len()) as u64;
+                        if len > max {
+                            let e = super::limits::Exceeded {
+                                name: "value-bytes",
+                                limit: max,
+                                amount: Some(len),
+                            };
+                            return Err(SceneError::limit(
+                                Some(loc),
+                                "the value grows too long by $name substitution",
+                                &e,
+                            ));
+                        }
+                        out.push_str(v);
+                    }
+                    None => {
+                        return Err(SceneError::at(loc, format!("undefined parameter ${name}"))
+                            .hint(format!(
+                        "define it with -D {name}=VALUE or <default name=\"{name}\" value=\"...\"/>"
+                    )))
+                    }
+                }
+            }
+            rest = &after[len..];
+        }
+        out.push_str(rest);
+        Ok(out)
+    }
 }
 
 /// Ids are unique, and every `<ref id>` names one of them.

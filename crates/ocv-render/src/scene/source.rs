@@ -11,6 +11,8 @@ pub struct Source {
     pub path: PathBuf,
     /// Its text.
     pub text: String,
+    /// The `<include>` that read it (`None` for the main file).
+    pub included_from: Option<Loc>,
 }
 
 /// A byte offset in a source file.
@@ -23,6 +25,12 @@ pub struct Loc {
 }
 
 impl Loc {
+    /// `file:line:col`.
+    pub fn position(&self) -> String {
+        let (line, col) = self.line_col();
+        format!("{}:{line}:{col}", self.source.path.display())
+    }
+
     /// 1-based line and column (in characters).
     pub fn line_col(&self) -> (usize, usize) {
         let text = &self.source.text;
@@ -66,6 +74,8 @@ pub struct SceneError {
     pub loc: Option<Loc>,
     /// How to fix it.
     pub hint: Option<String>,
+    /// Context, innermost first (e.g. the `<include>`s that led to the file).
+    pub notes: Vec<String>,
 }
 
 impl SceneError {
@@ -75,6 +85,7 @@ impl SceneError {
             message: message.into(),
             loc: Some(loc.clone()),
             hint: None,
+            notes: Vec::new(),
         }
     }
     /// An error with no location (e.g. a file that cannot be read).
@@ -83,12 +94,29 @@ impl SceneError {
             message: message.into(),
             loc: None,
             hint: None,
+            notes: Vec::new(),
         }
     }
     /// Adds a hint.
     pub fn hint(mut self, hint: impl Into<String>) -> Self {
         self.hint = Some(hint.into());
         self
+    }
+
+    /// Adds a note of context (printed after the hint, in the order added).
+    pub fn note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+
+    /// An amount over one of the [`super::limits`] at `loc`: `what` says what was counted.
+    pub fn limit(loc: Option<&Loc>, what: &str, e: &super::limits::Exceeded) -> Self {
+        let message = format!("{what}: {e}");
+        match loc {
+            Some(loc) => Self::at(loc, message),
+            None => Self::new(message),
+        }
+        .hint(e.hint())
     }
 }
 
@@ -118,6 +146,18 @@ impl fmt::Display for SceneError {
         }
         if let Some(h) = &self.hint {
             write!(f, "\n  hint: {h}")?;
+        }
+        for n in &self.notes {
+            write!(f, "\n  note: {n}")?;
+        }
+        // The chain of <include>s that led to the file.
+        let mut from = self
+            .loc
+            .as_ref()
+            .and_then(|l| l.source.included_from.clone());
+        while let Some(l) = from {
+            write!(f, "\n  note: in the file included at {}", l.position())?;
+            from = l.source.included_from.clone();
         }
         Ok(())
     }

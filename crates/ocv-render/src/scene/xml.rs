@@ -65,20 +65,77 @@ impl Node {
     }
 }
 
-/// Reads and parses `path`.
+/// Reads and parses `path`. Errors have no location (the caller knows what named the
+/// file), except for text that is not UTF-8, which is located at its first bad byte.
 pub fn parse_file(path: &Path) -> SceneResult<Node> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        SceneError::new(format!("cannot read scene file {}: {e}", path.display()))
-            .hint("check the path; relative paths are relative to the current directory")
+    parse_included(path, None)
+}
+
+/// [`parse_file`] for a file read by the `<include>` at `from` (which error messages then
+/// name).
+pub fn parse_included(path: &Path, from: Option<Loc>) -> SceneResult<Node> {
+    let bytes = read_regular_file(path, Some("xml-bytes"), "scene file")?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let good = e.utf8_error().valid_up_to();
+        let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
+        let source = Arc::new(Source {
+            path: path.to_path_buf(),
+            text: lossy,
+            included_from: from.clone(),
+        });
+        SceneError::at(
+            &Loc {
+                source,
+                offset: good,
+            },
+            format!("the scene file is not UTF-8 text (bad byte at offset {good})"),
+        )
+        .hint("save the file as UTF-8 (Mitsuba 3 reads scene files as UTF-8)")
     })?;
-    parse_str(path, text)
+    parse_source(path, text, from)
+}
+
+/// The bytes of `path`, which must be a regular file (not a folder, a FIFO or a device,
+/// which would hang or never end), of at most the limit `limit` (if any) bytes. `what`
+/// names the file in messages.
+pub fn read_regular_file(
+    path: &Path,
+    limit: Option<&'static str>,
+    what: &str,
+) -> SceneResult<Vec<u8>> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| SceneError::new(format!("cannot read {what} {}: {e}", path.display())))?;
+    if meta.is_dir() {
+        return Err(SceneError::new(format!(
+            "{} is a folder, not a {what}",
+            path.display()
+        )));
+    }
+    if !meta.is_file() {
+        return Err(SceneError::new(format!(
+            "{} is not a regular file (a pipe or a device?); ocv reads a {what} only from a file",
+            path.display()
+        )));
+    }
+    if let Some(limit) = limit {
+        super::limits::check(limit, meta.len()).map_err(|e| {
+            SceneError::limit(None, &format!("{} has too many bytes", path.display()), &e)
+        })?;
+    }
+    std::fs::read(path)
+        .map_err(|e| SceneError::new(format!("cannot read {what} {}: {e}", path.display())))
 }
 
 /// Parses `text` as the contents of `path`.
 pub fn parse_str(path: &Path, text: String) -> SceneResult<Node> {
+    parse_source(path, text, None)
+}
+
+fn parse_source(path: &Path, text: String, from: Option<Loc>) -> SceneResult<Node> {
     let source = Arc::new(Source {
         path: path.to_path_buf(),
         text,
+        included_from: from,
     });
     let doc = roxmltree::Document::parse(&source.text).map_err(|e| {
         let pos = e.pos();
@@ -91,7 +148,8 @@ pub fn parse_str(path: &Path, text: String) -> SceneResult<Node> {
             format!("malformed XML: {e}"),
         )
     })?;
-    convert(doc.root_element(), &source)
+    let max_depth = super::limits::current().xml_depth;
+    convert(doc.root_element(), &source, 1, max_depth)
 }
 
 fn offset_of(text: &str, row: usize, col: usize) -> usize {
@@ -109,15 +167,32 @@ fn offset_of(text: &str, row: usize, col: usize) -> usize {
     text.len()
 }
 
-fn convert(n: roxmltree::Node<'_, '_>, source: &Arc<Source>) -> SceneResult<Node> {
+fn convert(
+    n: roxmltree::Node<'_, '_>,
+    source: &Arc<Source>,
+    depth: u64,
+    max_depth: u64,
+) -> SceneResult<Node> {
     let loc = |offset| Loc {
         source: source.clone(),
         offset,
     };
+    if depth > max_depth {
+        let e = super::limits::Exceeded {
+            name: "xml-depth",
+            limit: max_depth,
+            amount: None,
+        };
+        return Err(SceneError::limit(
+            Some(&loc(n.range().start)),
+            "elements nested too deeply",
+            &e,
+        ));
+    }
     let mut children = Vec::new();
     for c in n.children() {
         if c.is_element() {
-            children.push(convert(c, source)?);
+            children.push(convert(c, source, depth + 1, max_depth)?);
         } else if c.is_text() && c.text().is_some_and(|t| !t.trim().is_empty()) {
             return Err(
                 SceneError::at(&loc(c.range().start), "unexpected text in a scene file")

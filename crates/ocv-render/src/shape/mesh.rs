@@ -241,8 +241,9 @@ pub(crate) fn read_file<'a>(
     })?;
     let loc = fnode.attr("value").map_or(&fnode.loc, |a| &a.loc);
     let path = fnode.loc.dir().join(file);
-    let bytes = std::fs::read(&path).map_err(|e| {
-        SceneError::at(loc, format!("cannot read mesh {}: {e}", path.display())).hint(RESOURCE_HINT)
-    })?;
+    // A mesh file is not limited in bytes: its element counts are checked against its
+    // size by each reader.
+    let bytes = crate::scene::xml::read_regular_file(&path, None, "mesh")
+        .map_err(|e| SceneError::at(loc, e.message).hint(RESOURCE_HINT))?;
     Ok((bytes, path.display().to_string(), loc))
 }

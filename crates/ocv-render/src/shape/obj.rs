@@ -39,6 +39,8 @@ pub fn parse(text: &str, flip_tex_coords: bool) -> Result<MeshData, (usize, Stri
     let mut any_normals = false;
     let mut any_uvs = false;
     let mut keys: Vec<(usize, usize, usize)> = Vec::new();
+    // A byte-order mark (some Windows exporters write one) would hide the first statement.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (ln, raw) in text.lines().enumerate() {
         let line_no = ln + 1;
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -170,6 +172,9 @@ mod tests {
         );
         assert_eq!(parse("v 0 0 0\nv 1 0 0\nf 1 2\n", false).unwrap_err().0, 3);
         assert_eq!(parse("v x 0 0\n", false).unwrap_err().0, 1);
+        // A byte-order mark does not hide the first vertex.
+        let d = parse("\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", false).unwrap();
+        assert_eq!(d.positions.len(), 3);
         assert!(parse("v 0 0 0\n", false).is_err());
         assert!(parse("v nan 0 0\n", false).is_err());
     }

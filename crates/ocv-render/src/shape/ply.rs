@@ -82,6 +82,25 @@ struct Element {
     name: String,
     count: usize,
     props: Vec<Prop>,
+    /// Its header line.
+    line: usize,
+}
+
+impl Element {
+    /// The fewest bytes one entry can take: binary, its scalars and list counts; text, a
+    /// digit and a separator per property.
+    fn min_bytes(&self, format: Format) -> usize {
+        match format {
+            Format::Ascii => 2 * self.props.len(),
+            _ => self
+                .props
+                .iter()
+                .map(|p| match p {
+                    Prop::Scalar(_, t) | Prop::List(_, t, _) => t.size(),
+                })
+                .sum(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,6 +131,22 @@ pub fn parse(bytes: &[u8]) -> Result<MeshData, (PlyWhere, String)> {
     };
     let mut out = MeshData::default();
     for el in &elements {
+        // An element without properties takes no bytes, however many it claims.
+        if el.props.is_empty() {
+            continue;
+        }
+        // Checked before reading, so that a count of 10^18 is refused at once.
+        let left = bytes.len() - reader.pos;
+        let fits = left / el.min_bytes(format).max(1);
+        if el.count > fits {
+            return Err((
+                PlyWhere::Line(el.line),
+                format!(
+                    "element \"{}\" claims {} entries, but the file ends early: the {left} bytes after the header hold at most {fits}",
+                    el.name, el.count
+                ),
+            ));
+        }
         let is_vertex = el.name == "vertex";
         let is_face = el.name == "face";
         let names: Vec<&str> = el
@@ -251,13 +286,20 @@ fn header(bytes: &[u8]) -> Result<(Format, Vec<Element>, usize), (PlyWhere, Stri
             }
             ["comment", ..] | ["obj_info", ..] | [] => {}
             ["element", name, count] => {
-                let count = count
+                let count: usize = count
                     .parse()
                     .map_err(|_| err(format!("bad element count \"{count}\"")))?;
+                crate::scene::limits::check("mesh-elements", count as u64).map_err(|e| {
+                    err(format!(
+                        "element \"{name}\" claims too many entries: {e} ({})",
+                        e.hint()
+                    ))
+                })?;
                 elements.push(Element {
                     name: name.to_string(),
                     count,
                     props: Vec::new(),
+                    line: line_no,
                 });
             }
             ["property", "list", ct, it, name] => {
