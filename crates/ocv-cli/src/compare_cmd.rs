@@ -84,6 +84,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     args.compare.check()?;
     let path = &args.scene.scene;
     let name = scene_name(path);
+    args.scene.refuse_estimator(
+        "compare",
+        "name the methods to compare with --methods, e.g. --methods mis,ocv",
+    )?;
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
     let methods = ocv_eval::method::parse_methods(
         &args.compare.methods,

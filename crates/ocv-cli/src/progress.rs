@@ -1,15 +1,28 @@
 //! A progress bar with ETA on stderr, redrawn at most ten times a second.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// A progress bar.
+/// A progress bar. On a terminal it redraws one line; when stderr is a file or a pipe (a
+/// log) it writes a plain line at each tenth instead, with no carriage returns or escape
+/// codes. The fraction shown never goes backwards (updates from worker threads can arrive
+/// out of order).
 pub struct Progress {
     label: String,
     start: Instant,
-    last: Mutex<Option<Instant>>,
+    state: Mutex<State>,
     enabled: bool,
+    terminal: bool,
+}
+
+struct State {
+    /// When the line was last drawn.
+    last: Option<Instant>,
+    /// The largest fraction shown so far.
+    shown: f64,
+    /// The last tenth written (logs only; `None` before the first line).
+    tenths: Option<u32>,
 }
 
 fn fmt_duration(d: Duration) -> String {
@@ -29,9 +42,38 @@ impl Progress {
         Self {
             label: label.to_string(),
             start: Instant::now(),
-            last: Mutex::new(None),
+            state: Mutex::new(State {
+                last: None,
+                shown: 0.0,
+                tenths: None,
+            }),
             enabled,
+            terminal: std::io::stderr().is_terminal(),
         }
+    }
+
+    /// For a log: writes a plain line at the start, when `frac` reaches a new tenth, and
+    /// once at the end.
+    fn log_line(&self, state: &mut State, frac: f64, message: &str) {
+        // The end is tenth 10 (a fraction just under 1 stays in tenth 9).
+        let tenths = (frac * 10.0).floor().min(10.0) as u32;
+        if state.tenths.is_some_and(|t| tenths <= t) {
+            return;
+        }
+        state.tenths = Some(tenths);
+        let elapsed = Instant::now() - self.start;
+        let eta = if frac > 0.0 {
+            fmt_duration(elapsed.mul_f64((1.0 - frac).max(0.0) / frac))
+        } else {
+            "?".into()
+        };
+        let sep = if message.is_empty() { "" } else { ": " };
+        eprintln!(
+            "{} {:5.1}% elapsed {} ETA {eta}{sep}{message}",
+            self.label,
+            100.0 * frac,
+            fmt_duration(elapsed)
+        );
     }
 
     /// Reports `done` of `total`.
@@ -40,14 +82,23 @@ impl Progress {
             return;
         }
         let now = Instant::now();
-        let Ok(mut last) = self.last.lock() else {
+        let Ok(mut state) = self.state.lock() else {
             return;
         };
-        if done < total && last.is_some_and(|t| now - t < Duration::from_millis(100)) {
+        let frac = (done as f64 / total.max(1) as f64).max(state.shown);
+        state.shown = frac;
+        if !self.terminal {
+            self.log_line(&mut state, frac, "");
             return;
         }
-        *last = Some(now);
-        let frac = done as f64 / total.max(1) as f64;
+        if done < total
+            && state
+                .last
+                .is_some_and(|t| now - t < Duration::from_millis(100))
+        {
+            return;
+        }
+        state.last = Some(now);
         let elapsed = now - self.start;
         let eta = if frac > 0.0 {
             elapsed.mul_f64((1.0 - frac) / frac)
@@ -78,13 +129,22 @@ impl Progress {
             return;
         }
         let now = Instant::now();
-        let Ok(mut last) = self.last.lock() else {
+        let Ok(mut state) = self.state.lock() else {
             return;
         };
-        if last.is_some_and(|t| now - t < Duration::from_millis(100)) {
+        let frac = frac.clamp(0.0, 1.0).max(state.shown);
+        state.shown = frac;
+        if !self.terminal {
+            self.log_line(&mut state, frac, message);
             return;
         }
-        *last = Some(now);
+        if state
+            .last
+            .is_some_and(|t| now - t < Duration::from_millis(100))
+        {
+            return;
+        }
+        state.last = Some(now);
         let elapsed = now - self.start;
         let eta = if frac > 0.0 {
             fmt_duration(elapsed.mul_f64((1.0 - frac).max(0.0) / frac))
@@ -105,7 +165,7 @@ impl Progress {
 
     /// Ends a status line.
     pub fn finish(&self) {
-        if self.enabled {
+        if self.enabled && self.terminal {
             eprintln!();
         }
     }

@@ -32,6 +32,10 @@ pub fn run(args: &Args) -> Result<(), String> {
             return Err(format!("the output {} must end in .exr", o.display()));
         }
     }
+    args.scene.refuse_estimator(
+        "reference",
+        "a reference is always rendered with balance-heuristic MIS",
+    )?;
     let (scene, base) = load_dms(
         &args.scene.scene,
         &args.scene.load_options_keep_integrator(),

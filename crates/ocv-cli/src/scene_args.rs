@@ -4,6 +4,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use ocv_render::film::Filter;
+use ocv_render::scene::limits::Limits;
 use ocv_render::scene::{AccelKind, LoadOptions};
 
 /// Scene file and the overrides every scene command accepts.
@@ -47,6 +48,25 @@ pub struct SceneArgs {
     /// Replace the film's reconstruction filter (box, tent or gaussian, default radii).
     #[arg(long, value_parser = ["box", "tent", "gaussian"])]
     pub rfilter: Option<String>,
+    /// Raise (or lower) a limit on what the scene may make ocv read and allocate,
+    /// `NAME=VALUE` (repeatable). Limits: xml-depth, xml-bytes, includes, value-bytes,
+    /// material-nodes, image-pixels, film-pixels, mesh-elements; an error that hits one
+    /// names it.
+    #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = parse_limit)]
+    pub limits: Vec<(String, u64)>,
+}
+
+fn parse_limit(s: &str) -> Result<(String, u64), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got {s:?}"))?;
+    let v: u64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("the value of limit {k} must be a whole number, got {v:?}"))?;
+    // Checked here, so that a misspelt name is an error before anything is loaded.
+    Limits::default().set(k, v)?;
+    Ok((k.to_string(), v))
 }
 
 fn parse_pair(s: &str) -> Result<(String, String), String> {
@@ -89,6 +109,17 @@ impl SceneArgs {
         }
     }
 
+    /// Refuses `--estimator` in a command that does not use it (it would be silently
+    /// ignored); `instead` says what the command takes.
+    pub fn refuse_estimator(&self, command: &str, instead: &str) -> Result<(), String> {
+        match &self.estimator {
+            Some(e) => Err(format!(
+                "ocv {command} does not use --estimator (got \"{e}\"); {instead}"
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// The loader options these flags describe.
     pub fn load_options(&self) -> LoadOptions {
         self.options_with(self.integrator_override())
@@ -105,6 +136,7 @@ impl SceneArgs {
     fn options_with(&self, integrator: Option<(String, Vec<(String, String)>)>) -> LoadOptions {
         LoadOptions {
             params: self.define.iter().cloned().collect::<HashMap<_, _>>(),
+            strict_params: true,
             integrator,
             spp: self.spp,
             width: self.width,
@@ -114,6 +146,14 @@ impl SceneArgs {
                 AccelKind::Embree
             } else {
                 AccelKind::Obvhs
+            },
+            limits: {
+                let mut l = Limits::DEFAULT;
+                for (k, v) in &self.limits {
+                    // Names and values were checked by parse_limit.
+                    let _ = l.set(k, *v);
+                }
+                l
             },
             filter: self.rfilter.as_deref().map(|f| match f {
                 "box" => Filter::Box,

@@ -99,6 +99,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     let estimators = parse_estimators(args.estimators.as_deref())?;
     let path = &args.scene.scene;
     let name = scene_name(path);
+    args.scene.refuse_estimator(
+        "sweep",
+        "name the estimators to sweep with --estimators, e.g. --estimators mis,ocv",
+    )?;
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
     let spe = args.scene.spe.unwrap_or(base.spe);
     let cancel = crate::cancel::on_ctrl_c("stopping after the pass in flight");

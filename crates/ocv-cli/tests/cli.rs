@@ -217,6 +217,22 @@ fn bad_render_flags_fail_cleanly() {
             "unused property \"max_depth\"",
         ),
         (&["info"], "SCENE"),
+        (&["render", s, "-D", "typo=1"], "-D typo=... is not used"),
+        (
+            &["render", s, "--limit", "xml-dpth=3"],
+            "unknown limit \"xml-dpth\"",
+        ),
+        (&["render", s, "--limit", "includes=many"], "whole number"),
+        (
+            &["render", s, "-o", "/nonexistent-folder/x.exr"],
+            "does not exist",
+        ),
+        (&["compare", s, "--estimator", "ocv"], "--methods"),
+        (&["sweep", s, "--estimator", "ocv"], "--estimators"),
+        (
+            &["reference", s, "--estimator", "ocv"],
+            "always rendered with",
+        ),
     ];
     for (args, needle) in table {
         let (ok, _, stderr) = ocv(args);
@@ -234,6 +250,8 @@ fn an_interrupted_render_keeps_what_it_has() {
     let dir = std::env::temp_dir().join(format!("ocv-cli-interrupt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("long.exr");
+    // A good image from an earlier run: the interrupted one must not replace it.
+    std::fs::write(&out, b"an earlier good image").unwrap();
     let scene = repo().join("scenes/crosscheck/materials.xml");
     let mut child = Command::new(env!("CARGO_BIN_EXE_ocv"))
         .args([
@@ -290,7 +308,23 @@ fn an_interrupted_render_keeps_what_it_has() {
         "an interrupted render must not report success"
     );
     assert!(stderr.contains("interrupted after"), "{stderr}");
-    assert!(out.exists() && dir.join("long.png").exists(), "{stderr}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"an earlier good image");
+    let partial = dir.join("long.partial.exr");
+    assert!(
+        partial.exists() && dir.join("long.partial.png").exists(),
+        "{stderr}"
+    );
+    let bytes = std::fs::read(&partial).unwrap();
+    let header = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]).into_owned();
+    assert!(
+        header.contains("partial: yes: "),
+        "the partial EXR is not marked"
+    );
+    // stderr is a pipe: plain progress lines, no carriage returns or escape codes.
+    assert!(
+        !stderr.contains('\r') && !stderr.contains('\x1b'),
+        "{stderr:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -331,5 +365,34 @@ fn dms_writes_coefficient_aovs() {
         assert!(img.data.iter().all(|v| v[0].is_finite()));
     }
     assert!(!dir.join("ocv_ocv_beta_light4.exr").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `-o` naming one of the scene's own files (its environment map) is refused before
+/// rendering, and the file is untouched.
+#[test]
+fn render_never_overwrites_its_inputs() {
+    let dir = std::env::temp_dir().join(format!("ocv-cli-inputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = repo().join("scenes/crosscheck");
+    for f in ["envmap.xml", "sky.exr"] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    let before = std::fs::read(dir.join("sky.exr")).unwrap();
+    let scene = dir.join("envmap.xml");
+    let target = dir.join("sky.exr");
+    let (ok, _, stderr) = ocv(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--spp",
+        "1",
+        "-o",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && stderr.contains("would overwrite a file the scene reads"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(dir.join("sky.exr")).unwrap(), before);
     let _ = std::fs::remove_dir_all(&dir);
 }
