@@ -16,7 +16,13 @@ use ocv_render::scene::Scene;
 use crate::bias::{region_means, Bias, RegionSums};
 use crate::metrics::{luminance, Reference};
 
-const MAGIC: &[u8; 8] = b"OCVACC01";
+/// Version 2 adds the checksum (version-1 files are refused as "not an ocv checkpoint" and
+/// rendered again).
+const MAGIC: &[u8; 8] = b"OCVACC02";
+/// The header: magic, key, width, height, passes, spp, seconds.
+const HEADER: usize = 56;
+/// Checkpoints larger than this many pixels are refused before anything is allocated.
+const MAX_PIXELS: u64 = 1 << 28;
 
 /// The sum of a number of render passes of one scene.
 #[derive(Debug, Clone)]
@@ -186,6 +192,8 @@ impl Accum {
         for v in self.lum_sum.iter().chain(&self.lum_sq) {
             buf.extend_from_slice(&v.to_le_bytes());
         }
+        let sum = checksum(&buf);
+        buf.extend_from_slice(&sum.to_le_bytes());
         ocv_render::image::write_atomic(path, &buf)
     }
 
@@ -206,8 +214,16 @@ impl Accum {
                 path.display()
             )
         };
-        if bytes.len() < 56 || &bytes[..8] != MAGIC {
-            return Err(bad("not an ocv checkpoint"));
+        if bytes.len() < HEADER + 8 || &bytes[..8] != MAGIC {
+            return Err(bad("not an ocv checkpoint (or one of an older ocv)"));
+        }
+        let (body, tail) = bytes.split_at(bytes.len() - 8);
+        let mut stored = [0u8; 8];
+        stored.copy_from_slice(tail);
+        if checksum(body) != u64::from_le_bytes(stored) {
+            return Err(bad(
+                "its checksum does not match (the file was changed or damaged)",
+            ));
         }
         let word = |i: usize| {
             let mut b = [0u8; 8];
@@ -217,12 +233,16 @@ impl Accum {
         if word(0) != key {
             return Err(bad("it was made for another scene or other settings"));
         }
-        let (w, h) = (word(1) as usize, word(2) as usize);
-        let n = w.checked_mul(h).ok_or_else(|| bad("bad size"))?;
-        if bytes.len() != 56 + n * 8 * 10 {
+        let (w, h) = (word(1), word(2));
+        let n = w
+            .checked_mul(h)
+            .filter(|n| *n <= MAX_PIXELS)
+            .ok_or_else(|| bad("its image size is impossible"))?;
+        if (body.len() - HEADER) as u64 != n * 8 * 10 {
             return Err(bad("it is truncated or damaged"));
         }
-        let mut vals = bytes[56..].chunks_exact(8).map(|c| {
+        let (w, h) = (w as usize, h as usize);
+        let mut vals = body[HEADER..].chunks_exact(8).map(|c| {
             let mut b = [0u8; 8];
             b.copy_from_slice(c);
             f64::from_le_bytes(b)
@@ -239,8 +259,19 @@ impl Accum {
         for v in a.lum_sum.iter_mut().chain(a.lum_sq.iter_mut()) {
             *v = vals.next().unwrap_or(f64::NAN);
         }
+        let finite = a.film.data.iter().flatten().all(|v| v.is_finite())
+            && a.lum_sum.iter().chain(&a.lum_sq).all(|v| v.is_finite());
+        if !finite || a.passes == 0 || a.spp < u64::from(a.passes) || !a.seconds.is_finite() {
+            return Err(bad("it holds impossible values"));
+        }
         Ok(Some(a))
     }
+}
+
+/// FNV-1a over the checkpoint's bytes: catches damage and edits, not forgery.
+fn checksum(bytes: &[u8]) -> u64 {
+    use ocv_render::scene::content::{fnv1a, FNV_START};
+    fnv1a(FNV_START, bytes)
 }
 
 #[cfg(test)]
@@ -267,8 +298,32 @@ mod tests {
         assert_eq!(b.lum_variance(), a.lum_variance());
         assert!(Accum::load(&p, 43).unwrap_err().contains("other settings"));
         assert!(Accum::load(&dir.join("absent"), 42).unwrap().is_none());
-        std::fs::write(&p, b"OCVACC01 short").unwrap();
+        std::fs::write(&p, b"OCVACC02 short").unwrap();
         assert!(Accum::load(&p, 42).unwrap_err().contains("delete it"));
+        // Each damage of the hostile run is refused, never used: a NaN written over
+        // a film value, the pass count raised, a crafted header claiming 2^61 pixels.
+        a.save(&p, 42).unwrap();
+        let good = std::fs::read(&p).unwrap();
+        let mut nan = good.clone();
+        nan[HEADER..HEADER + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+        let mut passes = good.clone();
+        passes[32..40].copy_from_slice(&1000u64.to_le_bytes());
+        for (bytes, what) in [(nan, "checksum"), (passes, "checksum")] {
+            std::fs::write(&p, &bytes).unwrap();
+            assert!(Accum::load(&p, 42).unwrap_err().contains(what));
+        }
+        let mut crafted = good[..HEADER].to_vec();
+        crafted[16..24].copy_from_slice(&(1u64 << 31).to_le_bytes());
+        crafted[24..32].copy_from_slice(&(1u64 << 30).to_le_bytes());
+        let sum = checksum(&crafted);
+        crafted.extend_from_slice(&sum.to_le_bytes());
+        std::fs::write(&p, &crafted).unwrap();
+        assert!(Accum::load(&p, 42).unwrap_err().contains("impossible"));
+        // A NaN with a matching checksum (a bug, not damage) is refused too.
+        let mut a2 = a.clone();
+        a2.lum_sq[0] = f64::NAN;
+        a2.save(&p, 42).unwrap();
+        assert!(Accum::load(&p, 42).unwrap_err().contains("impossible"));
         let _ = std::fs::remove_dir_all(&dir);
     }
 

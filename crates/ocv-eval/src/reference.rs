@@ -132,16 +132,28 @@ pub fn ensure(
     let k = key(scene, base, spec);
     let file = path(cache, scene, base, spec);
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let pass_spp = spec.pass_spp();
     let mut acc = match Accum::load(&file, k) {
-        Ok(Some(a)) if (a.width, a.height) == (w, h) => a,
-        Ok(_) => Accum::new(w, h),
+        Ok(Some(a))
+            if (a.width, a.height) == (w, h)
+                && a.spp == u64::from(a.passes) * u64::from(pass_spp) =>
+        {
+            a
+        }
+        Ok(Some(_)) => {
+            eprintln!(
+                "warning: {}: its size or sample count does not match its settings; starting the reference again",
+                file.display()
+            );
+            Accum::new(w, h)
+        }
+        Ok(None) => Accum::new(w, h),
         Err(e) => {
             eprintln!("warning: {e}; starting the reference again");
             Accum::new(w, h)
         }
     };
     let cached = acc.passes;
-    let pass_spp = spec.pass_spp();
     while acc.passes < spec.passes {
         let p = acc.passes;
         progress(p, spec.passes, 0, 1);
