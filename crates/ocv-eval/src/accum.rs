@@ -327,6 +327,17 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// The fuzz target's seed checkpoints are valid (else fuzzing would never get past
+    /// the checks; update them with the format).
+    #[test]
+    fn the_fuzz_seeds_load() {
+        let seeds = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/seeds/checkpoint");
+        for (name, w, h) in [("2x2.bin", 2, 2), ("1x3.bin", 1, 3)] {
+            let a = Accum::load(&seeds.join(name), 7).unwrap().unwrap();
+            assert_eq!((a.width, a.height), (w, h), "{name}");
+        }
+    }
+
     #[test]
     fn between_pass_variance_of_luminance() {
         let mut a = Accum::new(1, 1);

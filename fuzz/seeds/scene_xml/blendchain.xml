@@ -1,0 +1,6 @@
+<scene version="3.0.0">
+<default name="spp" value="1"/>
+<sensor type="perspective"><float name="fov" value="40"/><transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+<sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>
+<film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>
+<bsdf type="diffuse" id="b9"/><bsdf type="blendbsdf" id="b8"><float name="weight" value="0.5"/><ref id="b9"/><ref id="b9"/></bsdf><bsdf type="blendbsdf" id="b7"><float name="weight" value="0.5"/><ref id="b8"/><ref id="b8"/></bsdf><bsdf type="blendbsdf" id="b6"><float name="weight" value="0.5"/><ref id="b7"/><ref id="b7"/></bsdf><bsdf type="blendbsdf" id="b5"><float name="weight" value="0.5"/><ref id="b6"/><ref id="b6"/></bsdf><bsdf type="blendbsdf" id="b4"><float name="weight" value="0.5"/><ref id="b5"/><ref id="b5"/></bsdf><bsdf type="blendbsdf" id="b3"><float name="weight" value="0.5"/><ref id="b4"/><ref id="b4"/></bsdf><bsdf type="blendbsdf" id="b2"><float name="weight" value="0.5"/><ref id="b3"/><ref id="b3"/></bsdf><bsdf type="blendbsdf" id="b1"><float name="weight" value="0.5"/><ref id="b2"/><ref id="b2"/></bsdf><bsdf type="blendbsdf" id="b0"><float name="weight" value="0.5"/><ref id="b1"/><ref id="b1"/></bsdf><shape type="sphere"><ref id="b0"/></shape></scene>
