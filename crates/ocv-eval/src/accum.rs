@@ -39,6 +39,11 @@ pub struct Accum {
     pub spp: u64,
     /// Render seconds, all passes together (loading excluded).
     pub seconds: f64,
+    /// Camera samples of the passes rendered in this process, and those of them whose
+    /// radiance was NaN or infinite (dropped by the renderer); not kept in checkpoints.
+    pub samples_taken: u64,
+    /// See `samples_taken`.
+    pub dropped: u64,
     /// Per pixel, the sum over passes of the pass image's luminance.
     lum_sum: Vec<f64>,
     /// Per pixel, the sum over passes of its square.
@@ -59,6 +64,8 @@ impl Accum {
             passes: 0,
             spp: 0,
             seconds: 0.0,
+            samples_taken: 0,
+            dropped: 0,
             lum_sum: vec![0.0; width * height],
             lum_sq: vec![0.0; width * height],
             regions: RegionSums::default(),
@@ -90,6 +97,8 @@ impl Accum {
             return Ok(false);
         }
         self.film.add(&r.film);
+        self.samples_taken += r.stats.samples;
+        self.dropped += r.stats.invalid;
         for ((s, q), p) in self
             .lum_sum
             .iter_mut()
@@ -168,6 +177,16 @@ impl Accum {
             variance: self.variance(),
             lum_variance: self.lum_variance(),
         }
+    }
+
+    /// A warning naming `what` when samples were dropped (none otherwise).
+    pub fn dropped_warning(&self, what: &str) -> Option<String> {
+        (self.dropped > 0).then(|| {
+            format!(
+                "warning: {what}: {} of {} samples were NaN or infinite and were dropped",
+                self.dropped, self.samples_taken
+            )
+        })
     }
 
     /// Writes a checkpoint (atomically: a temporary file, then a rename), tagged with `key`.
@@ -296,6 +315,13 @@ mod tests {
         assert_eq!(b.image(), a.image());
         assert_eq!((b.passes, b.spp, b.seconds), (2, 8, 1.25));
         assert_eq!(b.lum_variance(), a.lum_variance());
+        assert!(a.dropped_warning("x").is_none());
+        let mut d = a.clone();
+        (d.dropped, d.samples_taken) = (3, 40);
+        assert_eq!(
+            d.dropped_warning("ocv").as_deref(),
+            Some("warning: ocv: 3 of 40 samples were NaN or infinite and were dropped")
+        );
         assert!(Accum::load(&p, 43).unwrap_err().contains("other settings"));
         assert!(Accum::load(&dir.join("absent"), 42).unwrap().is_none());
         std::fs::write(&p, b"OCVACC02 short").unwrap();

@@ -366,6 +366,9 @@ fn pass(
 }
 
 fn outcome(run: &Run, reference: &Reference) -> Outcome {
+    if let Some(w) = run.acc.dropped_warning(run.label()) {
+        eprintln!("{w}");
+    }
     Outcome {
         acc: run.acc.clone(),
         errors: run.curve.last().map(|c| c.errors).unwrap_or(Errors {

@@ -185,6 +185,9 @@ pub fn ensure(
         acc.save(&file, k)?;
     }
     progress(spec.passes, spec.passes, 1, 1);
+    if let Some(w) = acc.dropped_warning("the reference") {
+        eprintln!("{w}");
+    }
     let info = ReferenceInfo {
         path: file,
         cached_passes: cached,
