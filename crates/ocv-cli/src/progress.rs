@@ -5,9 +5,10 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// A progress bar. On a terminal it redraws one line; when stderr is a file or a pipe (a
-/// log) it writes a plain line at each tenth instead, with no carriage returns or escape
-/// codes. The fraction shown never goes backwards (updates from worker threads can arrive
-/// out of order).
+/// log) it writes a plain line at each tenth (and at least every 30 s) instead, with no
+/// carriage returns or escape codes. The fraction `update` shows never goes backwards
+/// (updates from worker threads can arrive out of order); `status` shows the fraction of
+/// its message's phase.
 pub struct Progress {
     label: String,
     start: Instant,
@@ -52,15 +53,28 @@ impl Progress {
         }
     }
 
-    /// For a log: writes a plain line at the start, when `frac` reaches a new tenth, and
-    /// once at the end.
-    fn log_line(&self, state: &mut State, frac: f64, message: &str) {
+    /// For a log: writes a plain line at the start, when `frac` reaches a new tenth, once
+    /// at the end, and at least every 30 s while there is news (a long job's fraction
+    /// can stay in one tenth for minutes).
+    /// `phases`: the fraction is of the message's phase (status lines), so a line is also
+    /// due when it falls back at the start of a new phase.
+    fn log_line(&self, state: &mut State, frac: f64, message: &str, phases: bool) {
         // The end is tenth 10 (a fraction just under 1 stays in tenth 9).
         let tenths = (frac * 10.0).floor().min(10.0) as u32;
-        if state.tenths.is_some_and(|t| tenths <= t) {
+        let now = Instant::now();
+        let stale = state
+            .last
+            .is_some_and(|t| now - t >= Duration::from_secs(30));
+        let seen = if phases {
+            state.tenths == Some(tenths)
+        } else {
+            state.tenths.is_some_and(|t| tenths <= t)
+        };
+        if seen && !stale {
             return;
         }
         state.tenths = Some(tenths);
+        state.last = Some(now);
         let elapsed = Instant::now() - self.start;
         let eta = if frac > 0.0 {
             fmt_duration(elapsed.mul_f64((1.0 - frac).max(0.0) / frac))
@@ -88,7 +102,7 @@ impl Progress {
         let frac = (done as f64 / total.max(1) as f64).max(state.shown);
         state.shown = frac;
         if !self.terminal {
-            self.log_line(&mut state, frac, "");
+            self.log_line(&mut state, frac, "", false);
             return;
         }
         if done < total
@@ -132,10 +146,11 @@ impl Progress {
         let Ok(mut state) = self.state.lock() else {
             return;
         };
-        let frac = frac.clamp(0.0, 1.0).max(state.shown);
-        state.shown = frac;
+        // The fraction is of the message's phase (a new phase starts again at 0), so it is
+        // shown as given, not kept monotone as `update`'s is.
+        let frac = frac.clamp(0.0, 1.0);
         if !self.terminal {
-            self.log_line(&mut state, frac, message);
+            self.log_line(&mut state, frac, message, true);
             return;
         }
         if state
