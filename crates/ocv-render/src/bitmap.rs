@@ -137,19 +137,7 @@ impl Bitmap {
     /// Reads a PNG, JPEG, HDR or EXR file into linear RGB (`raw`: PNG and JPEG values are
     /// used as they are).
     pub fn read(path: &Path, raw: bool) -> Result<(usize, usize, Vec<Color>), String> {
-        match std::fs::metadata(path) {
-            Ok(m) if m.is_file() => {}
-            Ok(m) if m.is_dir() => {
-                return Err(format!("{} is a folder, not an image", path.display()))
-            }
-            Ok(_) => {
-                return Err(format!(
-                    "{} is not a regular file (a pipe or a device?)",
-                    path.display()
-                ))
-            }
-            Err(e) => return Err(format!("cannot open {}: {e}", path.display())),
-        }
+        crate::scene::xml::regular_file_len(path, "image")?;
         let ext = path
             .extension()
             .and_then(|e| e.to_str())

@@ -95,6 +95,23 @@ pub fn parse_included(path: &Path, from: Option<Loc>) -> SceneResult<Node> {
     parse_source(path, text, from)
 }
 
+/// The size of `path`, which must be a regular file: a folder, a pipe or a device (which
+/// would hang or never end) is an error naming `what` the file was meant to be.
+pub fn regular_file_len(path: &Path, what: &str) -> Result<u64, String> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read {what} {}: {e}", path.display()))?;
+    if meta.is_dir() {
+        return Err(format!("{} is a folder, not a {what}", path.display()));
+    }
+    if !meta.is_file() {
+        return Err(format!(
+            "{} is not a regular file (a pipe or a device?); ocv reads a {what} only from a file",
+            path.display()
+        ));
+    }
+    Ok(meta.len())
+}
+
 /// The bytes of `path`, which must be a regular file (not a folder, a FIFO or a device,
 /// which would hang or never end), of at most the limit `limit` (if any) bytes. `what`
 /// names the file in messages.
@@ -103,22 +120,9 @@ pub fn read_regular_file(
     limit: Option<&'static str>,
     what: &str,
 ) -> SceneResult<Vec<u8>> {
-    let meta = std::fs::metadata(path)
-        .map_err(|e| SceneError::new(format!("cannot read {what} {}: {e}", path.display())))?;
-    if meta.is_dir() {
-        return Err(SceneError::new(format!(
-            "{} is a folder, not a {what}",
-            path.display()
-        )));
-    }
-    if !meta.is_file() {
-        return Err(SceneError::new(format!(
-            "{} is not a regular file (a pipe or a device?); ocv reads a {what} only from a file",
-            path.display()
-        )));
-    }
+    let len = regular_file_len(path, what).map_err(SceneError::new)?;
     if let Some(limit) = limit {
-        super::limits::check(limit, meta.len()).map_err(|e| {
+        super::limits::check(limit, len).map_err(|e| {
             SceneError::limit(None, &format!("{} has too many bytes", path.display()), &e)
         })?;
     }
