@@ -16,39 +16,24 @@ import tempfile
 import xml.etree.ElementTree as ET
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("scene")
-    ap.add_argument("-o", "--output", required=True)
-    ap.add_argument("-D", action="append", default=[], metavar="NAME=VALUE")
-    ap.add_argument("--integrator")
-    ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
-    ap.add_argument("--spp", type=int)
-    ap.add_argument("--width", type=int)
-    ap.add_argument("--height", type=int)
-    ap.add_argument("--seeds", default="0")
-    ap.add_argument("--variant", default="scalar_rgb")
-    ap.add_argument("--moments", action="store_true",
-                    help="box filter, and also write OUT_variance.exr: the per-pixel variance of the "
-                         "pixel value, from Mitsuba's moment integrator")
-    args = ap.parse_args()
-
-    import mitsuba as mi
-    mi.set_variant(args.variant)
-
-    scene_dir = os.path.dirname(os.path.abspath(args.scene))
-    tree = ET.parse(args.scene)
+def prepared_scene(scene, integrator=None, params=(), spp=None, width=None, height=None, moments=False):
+    """Writes a copy of `scene` with its integrator replaced (`integrator` with `params`, a
+    list of NAME=VALUE), its film and sampler overridden, and (`moments`) wrapped in
+    Mitsuba's moment integrator with a box filter; returns the temporary file's path (the
+    caller deletes it). Relative paths of the scene resolve once its folder is on
+    Mitsuba's file resolver."""
+    tree = ET.parse(scene)
     root = tree.getroot()
-    if args.integrator:
+    if integrator:
         for old in root.findall("integrator"):
             root.remove(old)
-        integ = ET.Element("integrator", {"type": args.integrator})
-        for p in args.param:
+        integ = ET.Element("integrator", {"type": integrator})
+        for p in params:
             k, v = p.split("=", 1)
             tag = "boolean" if v in ("true", "false") else ("integer" if v.lstrip("-").isdigit() else "float")
             ET.SubElement(integ, tag, {"name": k, "value": v})
         root.insert(0, integ)
-    if args.moments:
+    if moments:
         integ = root.find("integrator")
         if integ is None:
             integ = ET.Element("integrator", {"type": "direct"})
@@ -77,22 +62,45 @@ def main():
         ET.SubElement(parent, tag, {"name": name, "value": str(value)})
 
     if film is not None:
-        if args.moments:
+        if moments:
             for old in film.findall("rfilter"):
                 film.remove(old)
             ET.SubElement(film, "rfilter", {"type": "box"})
-        if args.width:
-            set_prop(film, "integer", "width", args.width)
-        if args.height:
-            set_prop(film, "integer", "height", args.height)
-    if sampler is not None and args.spp:
-        set_prop(sampler, "integer", "sample_count", args.spp)
-
-    params = dict(d.split("=", 1) for d in args.D)
-    mi.file_resolver().append(scene_dir)
+        if width:
+            set_prop(film, "integer", "width", width)
+        if height:
+            set_prop(film, "integer", "height", height)
+    if sampler is not None and spp:
+        set_prop(sampler, "integer", "sample_count", spp)
     with tempfile.NamedTemporaryFile("w", suffix=".xml", delete=False) as f:
         tree.write(f, encoding="unicode")
-        tmp = f.name
+        return f.name
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scene")
+    ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("-D", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--integrator")
+    ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--spp", type=int)
+    ap.add_argument("--width", type=int)
+    ap.add_argument("--height", type=int)
+    ap.add_argument("--seeds", default="0")
+    ap.add_argument("--variant", default="scalar_rgb")
+    ap.add_argument("--moments", action="store_true",
+                    help="box filter, and also write OUT_variance.exr: the per-pixel variance of the "
+                         "pixel value, from Mitsuba's moment integrator")
+    args = ap.parse_args()
+
+    import mitsuba as mi
+    mi.set_variant(args.variant)
+
+    tmp = prepared_scene(args.scene, integrator=args.integrator, params=args.param, spp=args.spp,
+                         width=args.width, height=args.height, moments=args.moments)
+    params = dict(d.split("=", 1) for d in args.D)
+    mi.file_resolver().append(os.path.dirname(os.path.abspath(args.scene)))
     try:
         scene = mi.load_file(tmp, **params)
     finally:

@@ -126,7 +126,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let load_time = t0.elapsed();
     if !args.quiet {
         eprintln!(
-            "loaded {} in {:.2}s: {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
+            "loaded {} in {:.3}s: {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
             args.scene.scene.display(),
             load_time.as_secs_f64(),
             scene.shapes.len(),
@@ -238,7 +238,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
     }
     eprintln!(
-        "wrote {} and {}; render {:.2}s, {:.3} M samples/s ({} threads)",
+        "wrote {} and {}; render {:.3}s, {:.3} M samples/s ({} threads)",
         paths[0].display(),
         paths[1].display(),
         render_time,
