@@ -188,14 +188,18 @@ def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, thre
     if height:
         cmd += ["--height", str(height)]
     cmd += list(extra)
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{r.stderr}")
-    load = re.search(r"loaded .* in ([0-9.]+)s:", r.stderr)
-    render = re.search(r"; render ([0-9.]+)s,", r.stderr)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    err = proc.stderr.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{err}")
+    load = re.search(r"loaded .* in ([0-9.]+)s \(BVH ([0-9.]+)s\):", err)
+    render = re.search(r"; render ([0-9.]+)s,", err)
     if not (load and render):
-        raise RuntimeError(f"could not read the times from ocv's output:\n{r.stderr}")
-    return {"load": float(load.group(1)), "render": float(render.group(1))}
+        raise RuntimeError(f"could not read the times from ocv's output:\n{err}")
+    return {"load": float(load.group(1)), "bvh": float(load.group(2)), "render": float(render.group(1)),
+            "peak_rss": usage.ru_maxrss * 1024}
 
 
 def rel_mse(test, ref):
@@ -209,6 +213,187 @@ def rel_mse(test, ref):
         raise RuntimeError(f"{test} is {x.shape}, its reference {r.shape}")
     return float(np.mean((x - r) ** 2 / (r * r + 0.01)))
 
+
+# ---------------------------------------------------------------- scaling (ocv alone)
+
+def torus_ply(path, n):
+    """A torus of about `n` triangles (an a × b grid of quads), as a binary PLY."""
+    import numpy as np
+    a = max(3, int(round((n / 6) ** 0.5)))
+    b = max(3, n // (2 * a))
+    i, j = np.meshgrid(np.arange(a), np.arange(b), indexing="ij")
+    u, v = 2 * np.pi * i / a, 2 * np.pi * j / b
+    big, small = 1.0, 0.35
+    x = (big + small * np.cos(u)) * np.cos(v)
+    z = (big + small * np.cos(u)) * np.sin(v)
+    y = small * np.sin(u) + small
+    p = np.stack([x, y, z], axis=-1).reshape(-1, 3).astype("<f4")
+    idx = lambda ii, jj: (ii % a) * b + (jj % b)
+    q00, q10, q01, q11 = idx(i, j), idx(i + 1, j), idx(i, j + 1), idx(i + 1, j + 1)
+    f = np.concatenate([np.stack([q00, q10, q11], -1).reshape(-1, 3), np.stack([q00, q11, q01], -1).reshape(-1, 3)])
+    faces = np.zeros(len(f), dtype=[("n", "u1"), ("i", "<i4", 3)])
+    faces["n"], faces["i"] = 3, f
+    header = (f"ply\nformat binary_little_endian 1.0\ncomment torus, tools/bench.py\nelement vertex {len(p)}\n"
+              "property float x\nproperty float y\nproperty float z\n"
+              f"element face {len(f)}\nproperty list uchar int vertex_indices\nend_header\n")
+    with open(path + ".tmp", "wb") as out:
+        out.write(header.encode())
+        out.write(p.tobytes())
+        out.write(faces.tobytes())
+    os.replace(path + ".tmp", path)
+    return len(f)
+
+
+def scaling_scene(path, mesh=None, lights=1):
+    """A floor, an object (the PLY `mesh`, else a sphere) and `lights` small sphere lights
+    on a circle above, of equal total power."""
+    obj = (f'<shape type="ply"><string name="filename" value="{mesh}"/>'
+           '<bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf></shape>' if mesh else
+           '<shape type="sphere"><point name="center" x="0" y="0.7" z="0"/><float name="radius" value="0.7"/>'
+           '<bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf></shape>')
+    import math
+    ls = []
+    for k in range(lights):
+        ang = 2 * math.pi * k / lights
+        ls.append(f'<shape type="sphere"><point name="center" x="{2 * math.cos(ang):.4f}" y="2.5" '
+                  f'z="{2 * math.sin(ang):.4f}"/><float name="radius" value="0.1"/>'
+                  f'<emitter type="area"><rgb name="radiance" value="{60.0 / lights:.4f}"/></emitter></shape>')
+    xml = f"""<scene version="3.0.0">
+    <integrator type="direct"/>
+    <sensor type="perspective">
+        <float name="fov" value="40"/>
+        <transform name="to_world"><lookat origin="0, 3, 6" target="0, 0.4, 0" up="0, 1, 0"/></transform>
+        <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
+        <film type="hdrfilm"><integer name="width" value="128"/><integer name="height" value="128"/><rfilter type="box"/></film>
+    </sensor>
+    <shape type="rectangle">
+        <transform name="to_world"><rotate x="1" angle="-90"/><scale value="5"/></transform>
+        <bsdf type="diffuse"/>
+    </shape>
+    {obj}
+    {"".join(ls)}
+</scene>
+"""
+    with open(path, "w") as f:
+        f.write(xml)
+    return path
+
+
+def scaling(args, ocv, backends):
+    """Series of (x, measurements) for time against pixels, SPE, lights and triangles."""
+    out, d = {}, os.path.join(args.out, "scaling")
+    os.makedirs(d, exist_ok=True)
+    img = os.path.join(d, "img.exr")
+    cbox = os.path.join(SHARED, "scenes", "cornell-box", "scene.xml")
+    reps = args.scaling_repeats
+
+    def timed(scene, integ, params, spp, w, h, extra=(), binary=ocv):
+        runs = [ocv_render(binary, scene, {}, integ, params, spp, w, h, 1, r, img, extra) for r in range(reps)]
+        return {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+
+    series = set(args.series.split(","))
+    sizes = [32, 64, 128] if args.smoke else [64, 128, 256, 512]
+    out["pixels"] = []
+    for n in sizes if "pixels" in series else []:
+        r = timed(cbox, "direct", [], 16, n, n)
+        out["pixels"].append({"x": n * n, **r})
+        print(f"scaling: pixels {n}² {r['render']:.3f}s", file=sys.stderr)
+    out["spe"] = {}
+    for est in ("mis", "ocv"):
+        out["spe"][est] = []
+        for spe in ([1, 4] if args.smoke else [1, 4, 16, 64]) if "spe" in series else []:
+            r = timed(cbox, "dms", [f"estimator={est}", f"spe={spe}"], 4, 128, 128)
+            out["spe"][est].append({"x": spe, **r})
+            print(f"scaling: {est} spe {spe} {r['render']:.3f}s", file=sys.stderr)
+    out["lights"] = {"direct": [], "dms (grouped, max_components 8)": [], "dms (one component per light)": []}
+    # (max_components is at most 64: at 64 lights two of them share a component.)
+    for n in ([1, 4] if args.smoke else [1, 2, 4, 8, 16, 32, 64]) if "lights" in series else []:
+        sc = scaling_scene(os.path.join(d, f"lights-{n}.xml"), lights=n)
+        for name, integ, params in (("direct", "direct", []),
+                                    ("dms (grouped, max_components 8)", "dms", ["estimator=mis", "spe=16"]),
+                                    ("dms (one component per light)", "dms",
+                                     ["estimator=mis", "spe=16", f"max_components={min(n + 1, 64)}"])):
+            r = timed(sc, integ, params, 4, 128, 128)
+            out["lights"][name].append({"x": n, **r})
+        print(f"scaling: {n} lights", file=sys.stderr)
+    out["triangles"] = {b: [] for b in backends}
+    for n in ([1000, 10000] if args.smoke else [1000, 10000, 100000, 1000000, 10000000]) if "triangles" in series else []:
+        mesh = os.path.join(d, f"torus-{n}.ply")
+        if not os.path.exists(mesh):
+            torus_ply(mesh, n)
+        sc = scaling_scene(os.path.join(d, f"torus-{n}.xml"), mesh=mesh)
+        for b, binary in backends.items():
+            r = timed(sc, "direct", [], 4, 128, 128, ["--accel", b], binary)
+            out["triangles"][b].append({"x": n, **r})
+            print(f"scaling: {n} triangles, {b}: load {r['load']:.2f}s (BVH {r['bvh']:.2f}s), "
+                  f"render {r['render']:.3f}s, peak {r['peak_rss'] / 2**20:.0f} MiB", file=sys.stderr)
+    return out
+
+
+def scaling_markdown(sc, plot_name):
+    lines = ["## Scaling (`ocv` alone, 1 thread)", "",
+             f"![scaling]({plot_name})", ""]
+    if sc["pixels"]:
+        lines += ["Time against pixels (shared Cornell box, `direct`, 16 spp):", "",
+                  "| pixels | render | per megapixel |", "|---:|---:|---:|"]
+    for r in sc["pixels"]:
+        lines.append(f"| {r['x']} | {r['render']:.3f} s | {r['render'] / r['x'] * 1e6:.2f} s |")
+    if sc["spe"].get("mis"):
+        lines += ["", "Time against samples per estimate (`dms`, Cornell box 128², 4 spp), and OCV's overhead "
+                  "over balance MIS at equal samples:", "", "| SPE | mis | ocv | ocv / mis |", "|---:|---:|---:|---:|"]
+    for m, o in zip(sc["spe"]["mis"], sc["spe"]["ocv"]):
+        lines.append(f"| {m['x']} | {m['render']:.3f} s | {o['render']:.3f} s | {o['render'] / m['render']:.3f} |")
+    names = list(sc["lights"])
+    if sc["lights"][names[0]]:
+        lines += ["", "Time against the number of lights (small sphere lights, 128², 4 spp; `dms` with SPE 16, "
+              "balance MIS):", "", "| lights | " + " | ".join(names) + " |", "|---:|" + "---:|" * len(names)]
+    for i, r in enumerate(sc["lights"][names[0]]):
+        lines.append(f"| {r['x']} | " + " | ".join(f"{sc['lights'][n][i]['render']:.3f} s" for n in names) + " |")
+    if any(sc["triangles"].values()):
+        lines += ["", "Triangles (a torus over a floor, 128², 4 spp, `direct`); bytes per triangle are the growth "
+              "of peak memory over the smallest mesh, per added triangle:", "",
+              "| backend | triangles | load | BVH build | BVH per M triangles | render | peak memory | bytes / triangle |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for b, rows in sc["triangles"].items():
+        if not rows:
+            continue
+        base = rows[0]
+        for r in rows:
+            per = (r["peak_rss"] - base["peak_rss"]) / (r["x"] - base["x"]) if r["x"] > base["x"] else float("nan")
+            lines.append(f"| {b} | {r['x']} | {r['load']:.2f} s | {r['bvh']:.3f} s | "
+                         f"{r['bvh'] / r['x'] * 1e6:.2f} s | {r['render']:.3f} s | "
+                         f"{r['peak_rss'] / 2**20:.0f} MiB | {'—' if per != per else f'{per:.0f}'} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def scaling_plot(sc, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 4, figsize=(16, 3.8))
+    x = [r["x"] for r in sc["pixels"]]
+    if x:
+        ax[0].loglog(x, [r["render"] for r in sc["pixels"]], "o-", label="direct, 16 spp")
+        ax[0].loglog(x, [sc["pixels"][0]["render"] * v / x[0] for v in x], "k:", label="linear")
+    ax[0].set(xlabel="pixels", ylabel="render time (s)", title="pixels")
+    for est, rows in sc["spe"].items():
+        ax[1].loglog([r["x"] for r in rows], [r["render"] for r in rows], "o-", label=est)
+    ax[1].set(xlabel="samples per estimate", title="SPE (dms, 128², 4 spp)")
+    for name, rows in sc["lights"].items():
+        ax[2].loglog([r["x"] for r in rows], [r["render"] for r in rows], "o-", label=name)
+    ax[2].set(xlabel="lights", title="lights (128², 4 spp)")
+    for b, rows in sc["triangles"].items():
+        ax[3].loglog([r["x"] for r in rows], [r["render"] for r in rows], "o-", label=f"{b} render")
+        ax[3].loglog([r["x"] for r in rows], [max(r["bvh"], 1e-4) for r in rows], "s--", label=f"{b} BVH build")
+    ax[3].set(xlabel="triangles", title="triangles (128², 4 spp)")
+    for a in ax:
+        a.grid(True, which="both", alpha=0.3)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path + ".tmp.png", dpi=80)
+    os.replace(path + ".tmp.png", path)
 
 # ---------------------------------------------------------------- driver
 
@@ -238,9 +423,31 @@ def main():
     ap.add_argument("--no-build", action="store_true")
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--smoke", action="store_true", help="tiny images, one repeat, no report: checks the program")
+    ap.add_argument("--part", choices=["all", "peers", "scaling"], default="all",
+                    help="peers: the comparison with Mitsuba 3; scaling: ocv's scaling series")
+    ap.add_argument("--scaling-repeats", type=int, default=3)
+    ap.add_argument("--series", default="pixels,spe,lights,triangles", help="which scaling series to run")
+    ap.add_argument("--embree", choices=["auto", "yes", "no"], default="auto",
+                    help="also measure the Embree backend in the scaling series (auto: when libembree is installed)")
+    ap.add_argument("--from-json", metavar="BENCH_JSON",
+                    help="rewrite the report from a saved bench.json (several: comma-separated, later "
+                         "files' parts replacing earlier ones') without measuring")
     args = ap.parse_args()
     if args.worker:
         return worker(args.worker)
+    if args.from_json:
+        report = {}
+        for path in args.from_json.split(","):
+            with open(path) as f:
+                part = json.load(f)
+            for k, v in part.items():
+                if k == "scaling" and v and report.get("scaling"):
+                    for series, rows in v.items():
+                        if (any(rows.values()) if isinstance(rows, dict) else rows):
+                            report["scaling"][series] = rows
+                elif k != "results" or v or "results" not in report:
+                    report[k] = v
+        return write_report(report, args)
     if args.smoke:
         args.repeats, args.ref_factor, args.doc = 1, 4, "-"
         args.out = os.path.join(REPO, "target", "bench-smoke")
@@ -248,6 +455,13 @@ def main():
     if not args.no_build:
         subprocess.run(["cargo", "build", "--release", "-q", "-p", "ocv-cli"], cwd=REPO, check=True)
     ocv = os.path.join(REPO, "target", "release", "ocv")
+    backends = {"obvhs": ocv}
+    want_embree = args.embree == "yes" or (args.embree == "auto" and os.path.exists("/usr/include/embree3/rtcore.h"))
+    if want_embree and args.part != "peers":
+        if not args.no_build:
+            subprocess.run(["cargo", "build", "--release", "-q", "-p", "ocv-cli", "--features", "ocv-cli/embree",
+                            "--target-dir", os.path.join(REPO, "target", "embree")], cwd=REPO, check=True)
+        backends["embree"] = os.path.join(REPO, "target", "embree", "release", "ocv")
     threads = [int(t) for t in args.threads.split(",")]
     variants = [v for v in args.variants.split(",") if v]
     wanted = set(args.scenes.split(",")) if args.scenes else None
@@ -256,7 +470,9 @@ def main():
         known = ", ".join(s[0] for s in scenes(args.out, args.smoke))
         sys.exit(f"unknown scene in --scenes {args.scenes}; the scenes are {known}")
 
-    workers = {v: Worker(v) for v in variants}
+    if args.part == "scaling":
+        todo = []
+    workers = {v: Worker(v) for v in variants} if todo else {}
     results = []
     try:
         for (name, file, defines, integ, params, spp, width, height, note) in todo:
@@ -303,11 +519,23 @@ def main():
     finally:
         for w in workers.values():
             w.close()
+    sc = scaling(args, ocv, backends) if args.part != "peers" else None
     report = {"date": datetime.date.today().isoformat(), "machine": machine(), "repeats": args.repeats,
-              "ref_factor": args.ref_factor, "results": results}
+              "ref_factor": args.ref_factor, "variants": variants, "results": results, "scaling": sc}
     with open(os.path.join(args.out, "bench.json"), "w") as f:
         json.dump(report, f, indent=1)
-    md = markdown(report, variants)
+    write_report(report, args)
+
+
+def write_report(report, args):
+    sc = report.get("scaling")
+    md = markdown(report, report.get("variants", VARIANTS))
+    if sc:
+        doc_dir = os.path.dirname(os.path.abspath(args.doc)) if args.doc != "-" else args.out
+        plot = os.path.join(doc_dir, "images", "bench-scaling.png")
+        os.makedirs(os.path.dirname(plot), exist_ok=True)
+        scaling_plot(sc, plot)
+        md += "\n" + scaling_markdown(sc, os.path.relpath(plot, doc_dir))
     print(md)
     if args.doc != "-":
         tmp = args.doc + ".tmp"
@@ -342,6 +570,8 @@ def markdown(report, variants):
         + " | relMSE ocv | " + " | ".join(f"relMSE {v}" for v in variants) + " |",
         "|" + "---|" * (6 + 4 * len(variants)),
     ]
+    if not report["results"]:
+        lines = lines[:3] + ["", "(The comparison with Mitsuba 3 was not run.)", ""]
     for row in report["results"]:
         for t, runs in row["runs"].items():
             o = med(runs["ocv"], "render")

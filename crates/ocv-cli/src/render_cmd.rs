@@ -126,9 +126,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     let load_time = t0.elapsed();
     if !args.quiet {
         eprintln!(
-            "loaded {} in {:.3}s: {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
+            "loaded {} in {:.3}s (BVH {:.3}s): {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
             args.scene.scene.display(),
             load_time.as_secs_f64(),
+            scene.accel_build_seconds,
             scene.shapes.len(),
             scene.triangle_count(),
             scene.emitters.len(),

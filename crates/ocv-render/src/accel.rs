@@ -44,11 +44,47 @@ impl Boundable for PrimBox {
     }
 }
 
+/// One BVH primitive as traversal reads it, in BVH order: a triangle's vertex indices
+/// (read straight from the mesh's positions, one load fewer than through its index
+/// array), or an analytic shape, tested through its [`Geometry`]. 20 bytes: measured
+/// faster than copying each triangle's f64 vertices into the record (80 bytes), which
+/// made a 1M-triangle scene 1.3× slower by its cache misses, where shared vertices stay
+/// in cache.
+#[derive(Clone, Copy)]
+struct Prim {
+    /// The triangle's vertex indices (unused for analytic shapes).
+    v: [u32; 3],
+    /// Shape index; the high bit marks an analytic shape.
+    shape: u32,
+    /// Primitive within the shape.
+    prim: u32,
+}
+
+const ANALYTIC: u32 = 1 << 31;
+
+impl Prim {
+    #[inline(always)]
+    fn hit(&self, shapes: &[Geometry], ray: &Ray) -> Option<f64> {
+        match &shapes[(self.shape & !ANALYTIC) as usize] {
+            Geometry::Mesh(m) if self.shape & ANALYTIC == 0 => {
+                let [p0, p1, p2] = self.v.map(|i| m.positions[i as usize]);
+                crate::shape::mesh::intersect_edges(p0, p1 - p0, p2 - p0, ray, 0.0)
+            }
+            g => g.intersect(self.prim as usize, ray, 0.0),
+        }
+    }
+
+    #[inline(always)]
+    fn shape(&self) -> u32 {
+        self.shape & !ANALYTIC
+    }
+}
+
 /// The `obvhs` CWBVH backend.
 pub struct ObvhsBvh {
     bvh: CwBvh,
-    /// BVH primitive → (shape, primitive), in BVH order.
-    prims: Vec<(u32, u32)>,
+    /// The primitives, in BVH order.
+    prims: Vec<Prim>,
 }
 
 fn to_f32(v: Vec3) -> glam::Vec3A {
@@ -121,7 +157,21 @@ impl ObvhsBvh {
         let prims = bvh
             .primitive_indices
             .iter()
-            .map(|&i| ids[i as usize])
+            .map(|&i| {
+                let (s, p) = ids[i as usize];
+                match &shapes[s as usize] {
+                    Geometry::Mesh(m) => Prim {
+                        v: m.indices[p as usize],
+                        shape: s,
+                        prim: p,
+                    },
+                    _ => Prim {
+                        v: [0; 3],
+                        shape: s | ANALYTIC,
+                        prim: p,
+                    },
+                }
+            })
             .collect();
         Self { bvh, prims }
     }
@@ -148,14 +198,14 @@ impl Intersector for ObvhsBvh {
         let mut r = *ray;
         let mut rh = RayHit::none();
         self.bvh.ray_traverse(bvh_ray(ray), &mut rh, |_, id| {
-            let (s, p) = self.prims[id];
-            match shapes[s as usize].intersect(p as usize, &r, 0.0) {
+            let prim = &self.prims[id];
+            match prim.hit(shapes, &r) {
                 Some(t) => {
                     r.t_max = t;
                     best = Some(Hit {
                         t,
-                        shape: s,
-                        prim: p,
+                        shape: prim.shape(),
+                        prim: prim.prim,
                     });
                     (t as f32) * (1.0 + 1e-6) + 1e-6
                 }
@@ -170,8 +220,7 @@ impl Intersector for ObvhsBvh {
             return false;
         }
         !self.bvh.ray_traverse_miss(bvh_ray(ray), |_, id| {
-            let (s, p) = self.prims[id];
-            if shapes[s as usize].intersect(p as usize, ray, 0.0).is_some() {
+            if self.prims[id].hit(shapes, ray).is_some() {
                 0.0
             } else {
                 f32::INFINITY
@@ -184,13 +233,13 @@ impl Intersector for ObvhsBvh {
             return;
         }
         self.bvh.ray_traverse_anyhit(bvh_ray(ray), |_, id| {
-            let (s, p) = self.prims[id];
-            if s == shape {
-                if let Some(t) = shapes[s as usize].intersect(p as usize, ray, 0.0) {
+            let prim = &self.prims[id];
+            if prim.shape() == shape {
+                if let Some(t) = prim.hit(shapes, ray) {
                     f(Hit {
                         t,
-                        shape: s,
-                        prim: p,
+                        shape,
+                        prim: prim.prim,
                     });
                 }
             }

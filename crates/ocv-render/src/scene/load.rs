@@ -170,6 +170,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         Some((kind, params)) => Some(synthetic_node(&root.loc, kind, params)),
         None => integrator.cloned(),
     };
+    let build_start = std::time::Instant::now();
     let accel: Box<dyn crate::accel::Intersector> = match opts.accel {
         AccelKind::Obvhs => Box::new(ObvhsBvh::build(&l.geometry)),
         #[cfg(feature = "embree")]
@@ -194,6 +195,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         integrator_node,
         root_loc: root.loc.clone(),
         accel,
+        accel_build_seconds: build_start.elapsed().as_secs_f64(),
         content_hash,
         inputs,
     };

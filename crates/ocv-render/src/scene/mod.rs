@@ -71,6 +71,8 @@ pub struct Scene {
     pub root_loc: source::Loc,
     /// Ray intersection.
     pub accel: Box<dyn Intersector>,
+    /// Seconds the intersection backend took to build (part of the load).
+    pub accel_build_seconds: f64,
     /// A hash of what the scene was loaded from: the resolved element tree (defaults,
     /// parameters and includes applied) and the bytes of every file it names. Two loads
     /// with equal hashes read the same description (caches key on it).

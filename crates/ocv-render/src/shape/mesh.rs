@@ -100,26 +100,16 @@ impl Mesh {
     /// Möller–Trumbore intersection with triangle `i`.
     #[inline]
     pub fn intersect_triangle(&self, i: usize, ray: &Ray, t_min: f64) -> Option<f64> {
+        let [p0, e1, e2] = self.edges(i);
+        intersect_edges(p0, e1, e2, ray, t_min)
+    }
+
+    /// Triangle `i` as its first vertex and the edges to the other two: what
+    /// [`intersect_edges`] takes (the BVH keeps these, in its own order).
+    #[inline]
+    pub fn edges(&self, i: usize) -> [Vec3; 3] {
         let [p0, p1, p2] = self.vertices(i);
-        let (e1, e2) = (p1 - p0, p2 - p0);
-        let pv = ray.d.cross(e2);
-        let det = e1.dot(pv);
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let tv = ray.o - p0;
-        let u = tv.dot(pv) * inv;
-        if !(0.0..=1.0).contains(&u) {
-            return None;
-        }
-        let qv = tv.cross(e1);
-        let v = ray.d.dot(qv) * inv;
-        if v < 0.0 || u + v > 1.0 {
-            return None;
-        }
-        let t = e2.dot(qv) * inv;
-        (t > t_min && t < ray.t_max).then_some(t)
+        [p0, p1 - p0, p2 - p0]
     }
 
     fn barycentrics(&self, i: usize, p: Vec3) -> [f64; 3] {
@@ -206,6 +196,30 @@ impl Mesh {
         let b = square_to_triangle([u0, u[1]]);
         self.point_at(i, [1.0 - b[0] - b[1], b[0], b[1]])
     }
+}
+
+/// Möller–Trumbore intersection of `ray` with the triangle (p0, p0 + e1, p0 + e2): the
+/// distance in `(t_min, ray.t_max)`, if hit.
+#[inline]
+pub fn intersect_edges(p0: Vec3, e1: Vec3, e2: Vec3, ray: &Ray, t_min: f64) -> Option<f64> {
+    let pv = ray.d.cross(e2);
+    let det = e1.dot(pv);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let tv = ray.o - p0;
+    let u = tv.dot(pv) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let qv = tv.cross(e1);
+    let v = ray.d.dot(qv) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(qv) * inv;
+    (t > t_min && t < ray.t_max).then_some(t)
 }
 
 /// Angle-weighted smooth vertex normals.
