@@ -461,7 +461,11 @@ def main():
         if not args.no_build:
             subprocess.run(["cargo", "build", "--release", "-q", "-p", "ocv-cli", "--features", "ocv-cli/embree",
                             "--target-dir", os.path.join(REPO, "target", "embree")], cwd=REPO, check=True)
-        backends["embree"] = os.path.join(REPO, "target", "embree", "release", "ocv")
+        embree_ocv = os.path.join(REPO, "target", "embree", "release", "ocv")
+        if os.path.exists(embree_ocv):
+            backends["embree"] = embree_ocv
+        else:
+            print(f"no Embree backend in the scaling series: {embree_ocv} is not built", file=sys.stderr)
     threads = [int(t) for t in args.threads.split(",")]
     variants = [v for v in args.variants.split(",") if v]
     wanted = set(args.scenes.split(",")) if args.scenes else None
@@ -525,6 +529,30 @@ def main():
     with open(os.path.join(args.out, "bench.json"), "w") as f:
         json.dump(report, f, indent=1)
     write_report(report, args)
+    if args.smoke:
+        check_smoke(report, variants, todo)
+
+
+def check_smoke(report, variants, todo):
+    """Fails unless every scene and series produced finite, positive numbers."""
+    bad = []
+    names = [r["scene"] for r in report["results"]]
+    if names != [t[0] for t in todo]:
+        bad.append(f"scenes measured {names}, expected {[t[0] for t in todo]}")
+    for row in report["results"]:
+        for t, runs in row["runs"].items():
+            for who in ["ocv"] + variants:
+                r = runs[who][0]
+                for k in ("render", "rel_mse"):
+                    if not (r.get(k, -1) > 0 and r[k] < float("inf")):
+                        bad.append(f"{row['scene']} {t} thread(s) {who}: {k} = {r.get(k)}")
+    for series, rows in (report["scaling"] or {}).items():
+        groups = rows.values() if isinstance(rows, dict) else [rows]
+        if not all(g and all(r["render"] > 0 for r in g) for g in groups):
+            bad.append(f"scaling series {series} is incomplete")
+    if bad:
+        sys.exit("the benchmark smoke run failed:\n  " + "\n  ".join(bad))
+    print("benchmark smoke run: every scene and series measured", file=sys.stderr)
 
 
 def write_report(report, args):
