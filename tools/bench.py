@@ -196,10 +196,12 @@ def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, thre
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{err}")
     load = re.search(r"loaded .* in ([0-9.]+)s \(BVH ([0-9.]+)s\):", err)
     render = re.search(r"; render ([0-9.]+)s,", err)
+    # ocv's own peak (VmHWM): a child's ru_maxrss starts from this process's size at fork.
+    peak = re.search(r"peak memory ([0-9.]+) MiB", err)
     if not (load and render):
         raise RuntimeError(f"could not read the times from ocv's output:\n{err}")
     return {"load": float(load.group(1)), "bvh": float(load.group(2)), "render": float(render.group(1)),
-            "peak_rss": usage.ru_maxrss * 1024}
+            "peak_rss": float(peak.group(1)) * 2**20 if peak else usage.ru_maxrss * 1024}
 
 
 def rel_mse(test, ref):

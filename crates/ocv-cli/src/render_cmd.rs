@@ -97,6 +97,14 @@ fn check_not_inputs(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<(), Strin
 }
 
 /// Renders.
+/// The process's peak resident memory in bytes (Linux's `VmHWM`; `None` elsewhere).
+fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 pub fn run(args: &Args) -> Result<(), String> {
     if args.output.extension().and_then(|e| e.to_str()) != Some("exr") {
         return Err(format!(
@@ -239,7 +247,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         );
     }
     eprintln!(
-        "wrote {} and {}; render {:.3}s, {:.3} M samples/s ({} threads)",
+        "wrote {} and {}; render {:.3}s, {:.3} M samples/s ({} threads){}",
         paths[0].display(),
         paths[1].display(),
         render_time,
@@ -248,7 +256,11 @@ pub fn run(args: &Args) -> Result<(), String> {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
             args.threads
-        }
+        },
+        peak_memory().map_or(String::new(), |b| format!(
+            ", peak memory {:.1} MiB",
+            b as f64 / f64::from(1u32 << 20)
+        ))
     );
     if let Some(report) = integrator.report() {
         eprintln!("{report}");

@@ -1,11 +1,14 @@
 //! Random numbers as a pure function of `(seed, pixel, sample, dimension)`.
 //!
 //! Two samplers, as Mitsuba names them: `independent` (uniform, independent numbers) and
-//! `stratified` (every dimension of a pixel's `sample_count` samples is stratified into
-//! `sample_count` strata, visited in a per-pixel, per-dimension random permutation, with a
-//! random jitter inside the stratum). Neither depends on thread scheduling, so an image is
-//! bit-identical for any thread count, and estimators compared with the same seed see the
-//! same numbers (common random numbers).
+//! `stratified`, as Mitsuba 3's: a 1D draw of a pixel's `sample_count` samples is
+//! stratified into `sample_count` strata, and a 2D draw (film position, light and BSDF
+//! directions) into a √n × √n grid of cells, each visited in a per-pixel, per-draw random
+//! permutation, with a random jitter inside. A count that is not a square (which Mitsuba
+//! rounds up, with a warning) keeps its count here and stratifies a 2D draw's two numbers
+//! separately. Neither sampler depends on thread scheduling, so an image is bit-identical
+//! for any thread count, and estimators compared with the same seed see the same numbers
+//! (common random numbers).
 
 use crate::scene::props::Props;
 use crate::scene::xml::Node;
@@ -16,7 +19,7 @@ use crate::scene::{SceneError, SceneResult};
 pub enum SamplerKind {
     /// Independent uniform numbers.
     Independent,
-    /// Per-dimension stratified, permuted, jittered.
+    /// Stratified (1D strata, 2D grid cells), permuted, jittered.
     Stratified,
 }
 
@@ -35,6 +38,8 @@ pub struct SamplerSpec {
 #[derive(Debug, Clone)]
 pub struct PixelSampler {
     kind: SamplerKind,
+    /// √count when the count is a square above 1 (2D draws use the grid), else 0.
+    grid: u32,
     pixel: u64,
     key: u64,
     sample: u32,
@@ -98,8 +103,15 @@ impl PixelSampler {
         let key =
             mix(spec.seed
                 ^ mix(pixel.wrapping_add(mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)))));
+        let count = spec.sample_count.max(1);
+        let root = f64::from(count).sqrt().round() as u32;
         Self {
             kind: spec.kind,
+            grid: if root > 1 && root * root == count {
+                root
+            } else {
+                0
+            },
             pixel,
             key,
             sample,
@@ -130,10 +142,26 @@ impl PixelSampler {
         }
     }
 
-    /// The next two numbers.
+    /// The next two numbers: with the stratified sampler and a square count, a point of
+    /// the pixel's jittered √n × √n grid (one dimension index per draw, as Mitsuba's).
     #[inline]
     pub fn next_2d(&mut self) -> [f64; 2] {
-        [self.next_1d(), self.next_1d()]
+        if self.kind != SamplerKind::Stratified || self.grid == 0 {
+            return [self.next_1d(), self.next_1d()];
+        }
+        let d = self.dim;
+        self.dim += 1;
+        let dim_key = mix(self.key ^ u64::from(d).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let cell = permute(self.sample, self.count, dim_key as u32);
+        let (y, x) = (cell / self.grid, cell % self.grid);
+        let s = u64::from(self.sample) << 32;
+        let jx = to_unit(mix(dim_key ^ (s | 0xffff)));
+        let jy = to_unit(mix(dim_key ^ (s | 0xfffe)));
+        let r = f64::from(self.grid);
+        [
+            ((f64::from(x) + jx) / r).min(1.0 - f64::EPSILON),
+            ((f64::from(y) + jy) / r).min(1.0 - f64::EPSILON),
+        ]
     }
 }
 
@@ -210,6 +238,74 @@ mod tests {
             }
             assert!(strata.iter().all(|c| *c == 1), "{strata:?}");
         }
+    }
+
+    #[test]
+    fn stratified_2d_fills_every_grid_cell_once() {
+        // A square count: each 2D draw puts exactly one of the pixel's samples in each
+        // cell of the √n × √n grid (what makes it beat two separately stratified numbers).
+        for n in [4u32, 16, 64] {
+            let r = f64::from(n).sqrt() as usize;
+            let spec = SamplerSpec {
+                kind: SamplerKind::Stratified,
+                sample_count: n,
+                seed: 5,
+            };
+            for draw in 0..3 {
+                let mut cells = vec![0; n as usize];
+                for s in 0..n {
+                    let mut p = PixelSampler::new(&spec, 12, s, 0);
+                    let mut v = [0.0; 2];
+                    for _ in 0..=draw {
+                        v = p.next_2d();
+                    }
+                    assert!(v.iter().all(|c| (0.0..1.0).contains(c)), "{v:?}");
+                    let (cx, cy) = ((v[0] * r as f64) as usize, (v[1] * r as f64) as usize);
+                    cells[cy * r + cx] += 1;
+                }
+                assert!(
+                    cells.iter().all(|c| *c == 1),
+                    "n {n} draw {draw}: {cells:?}"
+                );
+            }
+        }
+        // Not a square: each number of a 2D draw is stratified on its own.
+        let spec = SamplerSpec {
+            kind: SamplerKind::Stratified,
+            sample_count: 8,
+            seed: 5,
+        };
+        let (mut xs, mut ys) = (vec![0; 8], vec![0; 8]);
+        for s in 0..8 {
+            let v = PixelSampler::new(&spec, 12, s, 0).next_2d();
+            xs[(v[0] * 8.0) as usize] += 1;
+            ys[(v[1] * 8.0) as usize] += 1;
+        }
+        assert!(xs.iter().chain(&ys).all(|c| *c == 1), "{xs:?} {ys:?}");
+    }
+
+    #[test]
+    fn stratified_2d_is_uniform_over_pixels() {
+        // Over many pixels (independent permutations and jitters), a 2D draw is uniform:
+        // chi-square over a 10 × 10 histogram (99 degrees of freedom; 148.2 is the 0.999
+        // quantile).
+        let spec = SamplerSpec {
+            kind: SamplerKind::Stratified,
+            sample_count: 16,
+            seed: 9,
+        };
+        let mut bins = [0u32; 100];
+        for px in 0..1250u64 {
+            for s in 0..16 {
+                let mut p = PixelSampler::new(&spec, px, s, 0);
+                p.next_1d();
+                let v = p.next_2d();
+                bins[(v[1] * 10.0) as usize * 10 + (v[0] * 10.0) as usize] += 1;
+            }
+        }
+        let e = 200.0;
+        let chi2: f64 = bins.iter().map(|&b| (f64::from(b) - e).powi(2) / e).sum();
+        assert!(chi2 < 148.2, "{chi2}");
     }
 
     #[test]

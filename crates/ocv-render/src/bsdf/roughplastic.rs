@@ -102,6 +102,43 @@ fn albedo(d: &Microfacet, wi: Vec3, eta: f64) -> (f64, f64) {
     (r / n, t / n)
 }
 
+/// The transmittance table of the interface and its internal (diffuse) reflectance: a pure
+/// function of the distribution and `eta`, so it is computed once per process for each
+/// distinct pair (real scenes reuse a few roughnesses across many materials), its entries
+/// in parallel. About 2 million microfacet draws: it was a third of a second of every load
+/// with a rough plastic.
+fn interface_tables(distribution: &Microfacet, eta: f64) -> (Vec<f64>, f64) {
+    use rayon::prelude::*;
+    use std::collections::HashMap;
+    use std::sync::{LazyLock, Mutex};
+    type Tables = HashMap<String, (Vec<f64>, f64)>;
+    static CACHE: LazyLock<Mutex<Tables>> = LazyLock::new(|| Mutex::new(HashMap::new()));
+    // Debug prints every f64 exactly (shortest round trip), so the key is exact.
+    let key = format!("{distribution:?} {eta:?}");
+    if let Some(hit) = CACHE.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return hit;
+    }
+    let at = |i: usize| {
+        let mu = (i as f64 / (TABLE - 1) as f64).max(1e-6);
+        Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu)
+    };
+    let transmittance: Vec<f64> = (0..TABLE)
+        .into_par_iter()
+        .map(|i| albedo(distribution, at(i), eta).1)
+        .collect();
+    let inside: Vec<f64> = (0..TABLE)
+        .into_par_iter()
+        .map(|i| albedo(distribution, at(i), 1.0 / eta).0 * at(i).z)
+        .collect();
+    // Summed in index order, as before: the result does not depend on the threads.
+    let internal_reflectance = 2.0 * inside.iter().sum::<f64>() / TABLE as f64;
+    let tables = (transmittance, internal_reflectance);
+    if let Ok(mut c) = CACHE.lock() {
+        c.insert(key, tables.clone());
+    }
+    tables
+}
+
 impl RoughPlastic {
     /// A rough plastic BSDF (computes its transmittance table).
     pub fn new(
@@ -111,18 +148,7 @@ impl RoughPlastic {
         eta: f64,
         nonlinear: bool,
     ) -> Self {
-        let at = |i: usize| {
-            let mu = (i as f64 / (TABLE - 1) as f64).max(1e-6);
-            Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu)
-        };
-        let transmittance: Vec<f64> = (0..TABLE)
-            .map(|i| albedo(&distribution, at(i), eta).1)
-            .collect();
-        let internal_reflectance = 2.0
-            * (0..TABLE)
-                .map(|i| albedo(&distribution, at(i), 1.0 / eta).0 * at(i).z)
-                .sum::<f64>()
-            / TABLE as f64;
+        let (transmittance, internal_reflectance) = interface_tables(&distribution, eta);
         let mean = |t: &Texture| {
             let c = t.mean_value();
             (c.r + c.g + c.b) / 3.0
