@@ -194,14 +194,15 @@ def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, thre
     proc.returncode = os.waitstatus_to_exitcode(status)
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{err}")
-    load = re.search(r"loaded .* in ([0-9.]+)s \(BVH ([0-9.]+)s\):", err)
+    load = re.search(r"loaded .* in ([0-9.]+)s \(BVH ([0-9.]+)s(?:, resident ([0-9.]+) MiB)?\):", err)
     render = re.search(r"; render ([0-9.]+)s,", err)
     # ocv's own peak (VmHWM): a child's ru_maxrss starts from this process's size at fork.
     peak = re.search(r"peak memory ([0-9.]+) MiB", err)
     if not (load and render):
         raise RuntimeError(f"could not read the times from ocv's output:\n{err}")
     return {"load": float(load.group(1)), "bvh": float(load.group(2)), "render": float(render.group(1)),
-            "peak_rss": float(peak.group(1)) * 2**20 if peak else usage.ru_maxrss * 1024}
+            "peak_rss": float(peak.group(1)) * 2**20 if peak else usage.ru_maxrss * 1024,
+            "loaded_rss": float(load.group(3)) * 2**20 if load.group(3) else float("nan")}
 
 
 def rel_mse(test, ref):
@@ -353,18 +354,25 @@ def scaling_markdown(sc, plot_name):
         lines.append(f"| {r['x']} | " + " | ".join(f"{sc['lights'][n][i]['render']:.3f} s" for n in names) + " |")
     if any(sc["triangles"].values()):
         lines += ["", "Triangles (a torus over a floor, 128², 4 spp, `direct`); bytes per triangle are the growth "
-              "of peak memory over the smallest mesh, per added triangle:", "",
-              "| backend | triangles | load | BVH build | BVH per M triangles | render | peak memory | bytes / triangle |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|"]
+              "of memory over the smallest mesh, per added triangle: at the peak (during the BVH build) and "
+              "resident once loaded (what rendering holds):", "",
+              "| backend | triangles | load | BVH build | BVH per M triangles | render | peak memory | bytes / triangle at peak | resident after load | bytes / triangle loaded |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for b, rows in sc["triangles"].items():
         if not rows:
             continue
         base = rows[0]
         for r in rows:
-            per = (r["peak_rss"] - base["peak_rss"]) / (r["x"] - base["x"]) if r["x"] > base["x"] else float("nan")
+            def per(key):
+                v = (r[key] - base[key]) / (r["x"] - base["x"]) if r["x"] > base["x"] else float("nan")
+                return "—" if v != v else f"{v:.0f}"
+            loaded = r.get("loaded_rss", float("nan"))
+            base.setdefault("loaded_rss", float("nan"))
+            r.setdefault("loaded_rss", float("nan"))
             lines.append(f"| {b} | {r['x']} | {r['load']:.2f} s | {r['bvh']:.3f} s | "
                          f"{r['bvh'] / r['x'] * 1e6:.2f} s | {r['render']:.3f} s | "
-                         f"{r['peak_rss'] / 2**20:.0f} MiB | {'—' if per != per else f'{per:.0f}'} |")
+                         f"{r['peak_rss'] / 2**20:.0f} MiB | {per('peak_rss')} | "
+                         f"{'—' if loaded != loaded else f'{loaded / 2**20:.0f} MiB'} | {per('loaded_rss')} |")
     lines.append("")
     return "\n".join(lines)
 
@@ -447,7 +455,16 @@ def main():
                     for series, rows in v.items():
                         if (any(rows.values()) if isinstance(rows, dict) else rows):
                             report["scaling"][series] = rows
-                elif k != "results" or v or "results" not in report:
+                elif k == "results" and report.get("results"):
+                    # Scene by scene: a later file's measurement of a scene replaces it.
+                    order = [r["scene"] for r in report["results"]]
+                    rows = {r["scene"]: r for r in report["results"]}
+                    for r in v:
+                        if r["scene"] not in rows:
+                            order.append(r["scene"])
+                        rows[r["scene"]] = r
+                    report["results"] = [rows[n] for n in order]
+                elif k != "scaling" or v or "scaling" not in report:
                     report[k] = v
         return write_report(report, args)
     if args.smoke:

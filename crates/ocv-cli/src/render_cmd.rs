@@ -97,12 +97,21 @@ fn check_not_inputs(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<(), Strin
 }
 
 /// Renders.
-/// The process's peak resident memory in bytes (Linux's `VmHWM`; `None` elsewhere).
-fn peak_memory() -> Option<u64> {
+/// A memory figure of this process from Linux's `/proc/self/status` (`VmHWM`: peak
+/// resident, `VmRSS`: resident now), in bytes; `None` elsewhere.
+fn memory(field: &str) -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(field))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024)
+}
+
+fn peak_memory() -> Option<u64> {
+    memory("VmHWM:")
+}
+
+fn mib(bytes: u64) -> f64 {
+    bytes as f64 / f64::from(1u32 << 20)
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
@@ -134,10 +143,11 @@ pub fn run(args: &Args) -> Result<(), String> {
     let load_time = t0.elapsed();
     if !args.quiet {
         eprintln!(
-            "loaded {} in {:.3}s (BVH {:.3}s): {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
+            "loaded {} in {:.3}s (BVH {:.3}s{}): {} shapes ({} triangles), {} emitters, {}×{} at {} spp, integrator {}",
             args.scene.scene.display(),
             load_time.as_secs_f64(),
             scene.accel_build_seconds,
+            memory("VmRSS:").map_or(String::new(), |b| format!(", resident {:.1} MiB", mib(b))),
             scene.shapes.len(),
             scene.triangle_count(),
             scene.emitters.len(),
@@ -259,7 +269,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         },
         peak_memory().map_or(String::new(), |b| format!(
             ", peak memory {:.1} MiB",
-            b as f64 / f64::from(1u32 << 20)
+            mib(b)
         ))
     );
     if let Some(report) = integrator.report() {

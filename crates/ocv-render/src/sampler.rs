@@ -32,6 +32,9 @@ pub struct SamplerSpec {
     pub sample_count: u32,
     /// Seed.
     pub seed: u64,
+    /// Stratified: jitter inside each stratum (false: stratum centres, as Mitsuba's
+    /// `jitter`).
+    pub jitter: bool,
 }
 
 /// The random stream of one pixel sample.
@@ -40,6 +43,7 @@ pub struct PixelSampler {
     kind: SamplerKind,
     /// √count when the count is a square above 1 (2D draws use the grid), else 0.
     grid: u32,
+    jitter: bool,
     pixel: u64,
     key: u64,
     sample: u32,
@@ -112,6 +116,7 @@ impl PixelSampler {
             } else {
                 0
             },
+            jitter: spec.jitter,
             pixel,
             key,
             sample,
@@ -136,7 +141,11 @@ impl PixelSampler {
             SamplerKind::Independent => to_unit(mix(dim_key ^ u64::from(self.sample))),
             SamplerKind::Stratified => {
                 let stratum = permute(self.sample, self.count, dim_key as u32);
-                let jitter = to_unit(mix(dim_key ^ (u64::from(self.sample) << 32 | 0xffff)));
+                let jitter = if self.jitter {
+                    to_unit(mix(dim_key ^ (u64::from(self.sample) << 32 | 0xffff)))
+                } else {
+                    0.5
+                };
                 ((f64::from(stratum) + jitter) / f64::from(self.count)).min(1.0 - f64::EPSILON)
             }
         }
@@ -155,8 +164,14 @@ impl PixelSampler {
         let cell = permute(self.sample, self.count, dim_key as u32);
         let (y, x) = (cell / self.grid, cell % self.grid);
         let s = u64::from(self.sample) << 32;
-        let jx = to_unit(mix(dim_key ^ (s | 0xffff)));
-        let jy = to_unit(mix(dim_key ^ (s | 0xfffe)));
+        let (jx, jy) = if self.jitter {
+            (
+                to_unit(mix(dim_key ^ (s | 0xffff))),
+                to_unit(mix(dim_key ^ (s | 0xfffe))),
+            )
+        } else {
+            (0.5, 0.5)
+        };
         let r = f64::from(self.grid);
         [
             ((f64::from(x) + jx) / r).min(1.0 - f64::EPSILON),
@@ -166,7 +181,8 @@ impl PixelSampler {
 }
 
 impl SamplerSpec {
-    /// `independent` or `stratified` (`jitter` accepted): `sample_count` (4), `seed` (0).
+    /// `independent` or `stratified`: `sample_count` (4), `seed` (0), stratified's `jitter`
+    /// (true).
     pub fn from_node(n: &Node) -> SceneResult<Self> {
         let t = n.required("type")?;
         let kind = match t.value.as_str() {
@@ -182,14 +198,17 @@ impl SamplerSpec {
         let mut p = Props::new(n)?;
         let sample_count = p.int("sample_count", 4, 1, 1 << 24)? as u32;
         let seed = p.int("seed", 0, 0, i64::MAX)? as u64;
-        if kind == SamplerKind::Stratified {
-            p.bool("jitter", true)?;
-        }
+        let jitter = if kind == SamplerKind::Stratified {
+            p.bool("jitter", true)?
+        } else {
+            true
+        };
         p.finish()?;
         Ok(Self {
             kind,
             sample_count,
             seed,
+            jitter,
         })
     }
 }
@@ -218,6 +237,7 @@ mod tests {
             kind: SamplerKind::Stratified,
             sample_count: 16,
             seed: 3,
+            jitter: true,
         };
         for dim in 0..4 {
             let mut strata = vec![0; 16];
@@ -250,6 +270,7 @@ mod tests {
                 kind: SamplerKind::Stratified,
                 sample_count: n,
                 seed: 5,
+                jitter: true,
             };
             for draw in 0..3 {
                 let mut cells = vec![0; n as usize];
@@ -274,6 +295,7 @@ mod tests {
             kind: SamplerKind::Stratified,
             sample_count: 8,
             seed: 5,
+            jitter: true,
         };
         let (mut xs, mut ys) = (vec![0; 8], vec![0; 8]);
         for s in 0..8 {
@@ -293,6 +315,7 @@ mod tests {
             kind: SamplerKind::Stratified,
             sample_count: 16,
             seed: 9,
+            jitter: true,
         };
         let mut bins = [0u32; 100];
         for px in 0..1250u64 {
@@ -309,11 +332,34 @@ mod tests {
     }
 
     #[test]
+    fn stratified_without_jitter_gives_cell_centres() {
+        let spec = SamplerSpec {
+            kind: SamplerKind::Stratified,
+            sample_count: 4,
+            seed: 1,
+            jitter: false,
+        };
+        let mut seen = Vec::new();
+        for s in 0..4 {
+            let mut p = PixelSampler::new(&spec, 3, s, 0);
+            let a = p.next_1d();
+            assert!([0.125, 0.375, 0.625, 0.875].contains(&a), "{a}");
+            seen.push(p.next_2d());
+        }
+        seen.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        assert_eq!(
+            seen,
+            [[0.25, 0.25], [0.25, 0.75], [0.75, 0.25], [0.75, 0.75]]
+        );
+    }
+
+    #[test]
     fn independent_is_uniform() {
         let spec = SamplerSpec {
             kind: SamplerKind::Independent,
             sample_count: 4,
             seed: 0,
+            jitter: true,
         };
         let mut bins = [0u32; 10];
         for px in 0..2000u64 {

@@ -579,6 +579,7 @@ fn default_sensor(opts: &LoadOptions) -> (Perspective, FilmSpec, SamplerSpec) {
             kind: SamplerKind::Independent,
             sample_count: opts.spp.unwrap_or(4),
             seed: 0,
+            jitter: true,
         },
     )
 }
@@ -683,6 +684,7 @@ fn sensor_of<'a>(
         kind: SamplerKind::Independent,
         sample_count: 4,
         seed: 0,
+        jitter: true,
     };
     let (mut seen_film, mut seen_sampler) = (None, None);
     for obj in p.objects(&["film", "sampler"]) {
