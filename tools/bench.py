@@ -630,6 +630,14 @@ def markdown(report, variants):
             cells.append(f"{runs['ocv'][0]['rel_mse']:.3g}")
             cells += [f"{runs[v][0]['rel_mse']:.3g}" for v in variants]
             lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "Where `ocv`'s time goes (`perf record`, Cornell box, `direct`, 1 thread, 2026-12-17): BVH "
+              "traversal with its inlined triangle tests 37%, the surface interaction of a hit (barycentrics, "
+              "normals, frame) 15%, splatting 5%, BSDF and emitter sampling, random numbers and the integrator "
+              "the rest; on the rough-plastic scenes the BSDF itself (eval, pdf, microfacet sampling) is about "
+              "25%. Every step is scalar f64, one ray at a time; `llvm_ad_rgb` runs the whole integrator 8 "
+              "rays wide in f32 over Embree, and `scalar_rgb` runs f32 over Embree. Closing the gap to "
+              "`llvm_ad_rgb` needs that kind of redesign (packets or a wavefront of rays, f32 geometry with "
+              "error bounds), not a tweak.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
