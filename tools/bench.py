@@ -205,6 +205,19 @@ def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, thre
             "loaded_rss": float(load.group(3)) * 2**20 if load.group(3) else float("nan")}
 
 
+def settings_hash(file, defines, integ, params):
+    """A short hash of what a reference depends on besides its spp and size: the scene's
+    bytes, the files its defines name, the integrator and its parameters (a changed scene
+    gets a new reference; `ocv`'s own changes do not, since its references converge)."""
+    import hashlib
+    h = hashlib.sha256()
+    for path in [file] + [v for v in defines.values() if os.path.isfile(v)]:
+        with open(path, "rb") as f:
+            h.update(f.read())
+    h.update(json.dumps([defines, integ, params], sort_keys=True).encode())
+    return h.hexdigest()[:12]
+
+
 def rel_mse(test, ref):
     import numpy as np
     import mitsuba as mi
@@ -512,7 +525,8 @@ def main():
             if name.startswith("bunny") and not os.path.exists(defines["statue"]):
                 print(f"skipping {name}: {defines['statue']} is missing", file=sys.stderr)
                 continue
-            ref = os.path.join(args.out, "ref", f"{name}-{spp * args.ref_factor}spp-{width}x{height}.exr")
+            ref = os.path.join(args.out, "ref", f"{name}-{spp * args.ref_factor}spp-{width}x{height}-"
+                               f"{settings_hash(file, defines, integ, params)}.exr")
             if not os.path.exists(ref):
                 print(f"{name}: reference at {spp * args.ref_factor} spp", file=sys.stderr)
                 ocv_render(ocv, file, defines, integ, params, spp * args.ref_factor, width, height,
