@@ -1,14 +1,13 @@
 //! Random numbers as a pure function of `(seed, pixel, sample, dimension)`.
 //!
 //! Two samplers, as Mitsuba names them: `independent` (uniform, independent numbers) and
-//! `stratified`, as Mitsuba 3's: a 1D draw of a pixel's `sample_count` samples is
-//! stratified into `sample_count` strata, and a 2D draw (film position, light and BSDF
-//! directions) into a √n × √n grid of cells, each visited in a per-pixel, per-draw random
-//! permutation, with a random jitter inside. A count that is not a square (which Mitsuba
-//! rounds up, with a warning) keeps its count here and stratifies a 2D draw's two numbers
-//! separately. Neither sampler depends on thread scheduling, so an image is bit-identical
-//! for any thread count, and estimators compared with the same seed see the same numbers
-//! (common random numbers).
+//! `stratified` (every dimension of a pixel's `sample_count` samples is stratified into
+//! `sample_count` strata, visited in a per-pixel, per-dimension random permutation, with a
+//! random jitter inside the stratum, or at its centre with `jitter` false). Mitsuba 3's
+//! `stratified` puts a 2D draw on a jittered √n × √n grid instead; see `docs/benchmarks.md`
+//! for what that changes and why it is not done yet. Neither sampler depends on thread
+//! scheduling, so an image is bit-identical for any thread count, and estimators compared
+//! with the same seed see the same numbers (common random numbers).
 
 use crate::scene::props::Props;
 use crate::scene::xml::Node;
@@ -19,7 +18,7 @@ use crate::scene::{SceneError, SceneResult};
 pub enum SamplerKind {
     /// Independent uniform numbers.
     Independent,
-    /// Stratified (1D strata, 2D grid cells), permuted, jittered.
+    /// Per-dimension stratified, permuted, jittered.
     Stratified,
 }
 
@@ -41,8 +40,6 @@ pub struct SamplerSpec {
 #[derive(Debug, Clone)]
 pub struct PixelSampler {
     kind: SamplerKind,
-    /// √count when the count is a square above 1 (2D draws use the grid), else 0.
-    grid: u32,
     jitter: bool,
     pixel: u64,
     key: u64,
@@ -107,15 +104,8 @@ impl PixelSampler {
         let key =
             mix(spec.seed
                 ^ mix(pixel.wrapping_add(mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)))));
-        let count = spec.sample_count.max(1);
-        let root = f64::from(count).sqrt().round() as u32;
         Self {
             kind: spec.kind,
-            grid: if root > 1 && root * root == count {
-                root
-            } else {
-                0
-            },
             jitter: spec.jitter,
             pixel,
             key,
@@ -151,32 +141,10 @@ impl PixelSampler {
         }
     }
 
-    /// The next two numbers: with the stratified sampler and a square count, a point of
-    /// the pixel's jittered √n × √n grid (one dimension index per draw, as Mitsuba's).
+    /// The next two numbers (each stratified on its own with the stratified sampler).
     #[inline]
     pub fn next_2d(&mut self) -> [f64; 2] {
-        if self.kind != SamplerKind::Stratified || self.grid == 0 {
-            return [self.next_1d(), self.next_1d()];
-        }
-        let d = self.dim;
-        self.dim += 1;
-        let dim_key = mix(self.key ^ u64::from(d).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let cell = permute(self.sample, self.count, dim_key as u32);
-        let (y, x) = (cell / self.grid, cell % self.grid);
-        let s = u64::from(self.sample) << 32;
-        let (jx, jy) = if self.jitter {
-            (
-                to_unit(mix(dim_key ^ (s | 0xffff))),
-                to_unit(mix(dim_key ^ (s | 0xfffe))),
-            )
-        } else {
-            (0.5, 0.5)
-        };
-        let r = f64::from(self.grid);
-        [
-            ((f64::from(x) + jx) / r).min(1.0 - f64::EPSILON),
-            ((f64::from(y) + jy) / r).min(1.0 - f64::EPSILON),
-        ]
+        [self.next_1d(), self.next_1d()]
     }
 }
 
@@ -261,36 +229,8 @@ mod tests {
     }
 
     #[test]
-    fn stratified_2d_fills_every_grid_cell_once() {
-        // A square count: each 2D draw puts exactly one of the pixel's samples in each
-        // cell of the √n × √n grid (what makes it beat two separately stratified numbers).
-        for n in [4u32, 16, 64] {
-            let r = f64::from(n).sqrt() as usize;
-            let spec = SamplerSpec {
-                kind: SamplerKind::Stratified,
-                sample_count: n,
-                seed: 5,
-                jitter: true,
-            };
-            for draw in 0..3 {
-                let mut cells = vec![0; n as usize];
-                for s in 0..n {
-                    let mut p = PixelSampler::new(&spec, 12, s, 0);
-                    let mut v = [0.0; 2];
-                    for _ in 0..=draw {
-                        v = p.next_2d();
-                    }
-                    assert!(v.iter().all(|c| (0.0..1.0).contains(c)), "{v:?}");
-                    let (cx, cy) = ((v[0] * r as f64) as usize, (v[1] * r as f64) as usize);
-                    cells[cy * r + cx] += 1;
-                }
-                assert!(
-                    cells.iter().all(|c| *c == 1),
-                    "n {n} draw {draw}: {cells:?}"
-                );
-            }
-        }
-        // Not a square: each number of a 2D draw is stratified on its own.
+    fn stratified_2d_stratifies_each_number() {
+        // Each number of a 2D draw is stratified on its own.
         let spec = SamplerSpec {
             kind: SamplerKind::Stratified,
             sample_count: 8,
@@ -342,14 +282,13 @@ mod tests {
         let mut seen = Vec::new();
         for s in 0..4 {
             let mut p = PixelSampler::new(&spec, 3, s, 0);
-            let a = p.next_1d();
-            assert!([0.125, 0.375, 0.625, 0.875].contains(&a), "{a}");
-            seen.push(p.next_2d());
+            seen.push(p.next_1d());
+            seen.extend(p.next_2d());
         }
-        seen.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-        assert_eq!(
-            seen,
-            [[0.25, 0.25], [0.25, 0.75], [0.75, 0.25], [0.75, 0.75]]
+        assert!(
+            seen.iter()
+                .all(|a| [0.125, 0.375, 0.625, 0.875].contains(a)),
+            "{seen:?}"
         );
     }
 
