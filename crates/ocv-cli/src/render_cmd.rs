@@ -96,7 +96,6 @@ fn check_not_inputs(outputs: &[PathBuf], inputs: &[PathBuf]) -> Result<(), Strin
     Ok(())
 }
 
-/// Renders.
 /// A memory figure of this process from Linux's `/proc/self/status` (`VmHWM`: peak
 /// resident, `VmRSS`: resident now), in bytes; `None` elsewhere.
 fn memory(field: &str) -> Option<u64> {
@@ -106,14 +105,11 @@ fn memory(field: &str) -> Option<u64> {
     Some(kib * 1024)
 }
 
-fn peak_memory() -> Option<u64> {
-    memory("VmHWM:")
-}
-
 fn mib(bytes: u64) -> f64 {
     bytes as f64 / f64::from(1u32 << 20)
 }
 
+/// Renders.
 pub fn run(args: &Args) -> Result<(), String> {
     if args.output.extension().and_then(|e| e.to_str()) != Some("exr") {
         return Err(format!(
@@ -267,7 +263,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         } else {
             args.threads
         },
-        peak_memory().map_or(String::new(), |b| format!(
+        memory("VmHWM:").map_or(String::new(), |b| format!(
             ", peak memory {:.1} MiB",
             mib(b)
         ))

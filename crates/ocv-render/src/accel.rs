@@ -46,10 +46,9 @@ impl Boundable for PrimBox {
 
 /// One BVH primitive as traversal reads it, in BVH order: a triangle's vertex indices
 /// (read straight from the mesh's positions, one load fewer than through its index
-/// array), or an analytic shape, tested through its [`Geometry`]. 20 bytes: measured
-/// faster than copying each triangle's f64 vertices into the record (80 bytes), which
-/// made a 1M-triangle scene 1.3× slower by its cache misses, where shared vertices stay
-/// in cache.
+/// array), or an analytic shape, tested through its [`Geometry`]. 20 bytes; copying each
+/// triangle's f64 vertices into the record instead (80 bytes) measured 0.77× on a
+/// 1M-triangle mesh (cache misses; shared vertices stay in cache). See ARCHITECTURE.md.
 #[derive(Clone, Copy)]
 struct Prim {
     /// The triangle's vertex indices (unused for analytic shapes).
@@ -67,8 +66,7 @@ impl Prim {
     fn hit(&self, shapes: &[Geometry], ray: &Ray) -> Option<f64> {
         match &shapes[(self.shape & !ANALYTIC) as usize] {
             Geometry::Mesh(m) if self.shape & ANALYTIC == 0 => {
-                let [p0, p1, p2] = self.v.map(|i| m.positions[i as usize]);
-                crate::shape::mesh::intersect_edges(p0, p1 - p0, p2 - p0, ray, 0.0)
+                m.intersect_indexed(self.v, ray, 0.0)
             }
             g => g.intersect(self.prim as usize, ray, 0.0),
         }

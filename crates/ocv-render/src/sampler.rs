@@ -185,6 +185,13 @@ impl SamplerSpec {
 mod tests {
     use super::*;
 
+    /// Pearson's statistic of `bins` against `expected` counts in every bin.
+    fn chi_square(bins: &[u32], expected: f64) -> f64 {
+        bins.iter()
+            .map(|&b| (f64::from(b) - expected).powi(2) / expected)
+            .sum()
+    }
+
     #[test]
     fn permutation_is_bijective() {
         for n in [1u32, 2, 3, 7, 16, 100] {
@@ -266,8 +273,7 @@ mod tests {
                 bins[(v[1] * 10.0) as usize * 10 + (v[0] * 10.0) as usize] += 1;
             }
         }
-        let e = 200.0;
-        let chi2: f64 = bins.iter().map(|&b| (f64::from(b) - e).powi(2) / e).sum();
+        let chi2 = chi_square(&bins, 200.0);
         assert!(chi2 < 148.2, "{chi2}");
     }
 
@@ -308,8 +314,7 @@ mod tests {
             }
         }
         // Chi-square with 9 degrees of freedom; 27.9 is the 0.999 quantile.
-        let e = 1000.0;
-        let chi2: f64 = bins.iter().map(|&b| (f64::from(b) - e).powi(2) / e).sum();
+        let chi2 = chi_square(&bins, 1000.0);
         assert!(chi2 < 27.9, "{chi2} {bins:?}");
     }
 }

@@ -100,16 +100,15 @@ impl Mesh {
     /// Möller–Trumbore intersection with triangle `i`.
     #[inline]
     pub fn intersect_triangle(&self, i: usize, ray: &Ray, t_min: f64) -> Option<f64> {
-        let [p0, e1, e2] = self.edges(i);
-        intersect_edges(p0, e1, e2, ray, t_min)
+        self.intersect_indexed(self.indices[i], ray, t_min)
     }
 
-    /// Triangle `i` as its first vertex and the edges to the other two: what
-    /// [`intersect_edges`] takes (the BVH keeps these, in its own order).
+    /// Möller–Trumbore intersection with the triangle of vertex indices `tri` (the BVH
+    /// keeps each triangle's indices in its own order and calls this).
     #[inline]
-    pub fn edges(&self, i: usize) -> [Vec3; 3] {
-        let [p0, p1, p2] = self.vertices(i);
-        [p0, p1 - p0, p2 - p0]
+    pub fn intersect_indexed(&self, tri: [u32; 3], ray: &Ray, t_min: f64) -> Option<f64> {
+        let [p0, p1, p2] = tri.map(|v| self.positions[v as usize]);
+        intersect_edges(p0, p1 - p0, p2 - p0, ray, t_min)
     }
 
     fn barycentrics(&self, i: usize, p: Vec3) -> [f64; 3] {
@@ -201,7 +200,7 @@ impl Mesh {
 /// Möller–Trumbore intersection of `ray` with the triangle (p0, p0 + e1, p0 + e2): the
 /// distance in `(t_min, ray.t_max)`, if hit.
 #[inline]
-pub fn intersect_edges(p0: Vec3, e1: Vec3, e2: Vec3, ray: &Ray, t_min: f64) -> Option<f64> {
+fn intersect_edges(p0: Vec3, e1: Vec3, e2: Vec3, ray: &Ray, t_min: f64) -> Option<f64> {
     let pv = ray.d.cross(e2);
     let det = e1.dot(pv);
     if det == 0.0 || !det.is_finite() {
