@@ -33,8 +33,14 @@
         <point name="center" x="-0.7" y="0.5" z="0.2"/><float name="radius" value="0.5"/>
         <bsdf type="dielectric"><string name="int_ior" value="bk7"/></bsdf>
     </shape>
+    <!-- The cube floats 1 cm above the floor. Resting on it (y = 0.35), its bottom face was
+         coplanar with the floor, and which of the two a ray inside the glass hits first is
+         decided by rounding: through the cube's front face Mitsuba 3 (f32) showed the floor
+         and ocv (f64) the glass-air face, a band of pixels 13 sigma apart that failed this
+         test on one machine and passed on others. Coplanar faces have no defined answer in
+         either renderer, so the cross-check does not test them. -->
     <shape type="cube">
-        <transform name="to_world"><scale value="0.35"/><rotate y="1" angle="30"/><translate x="0.8" y="0.35" z="0.4"/></transform>
+        <transform name="to_world"><scale value="0.35"/><rotate y="1" angle="30"/><translate x="0.8" y="0.36" z="0.4"/></transform>
         <bsdf type="dielectric">
             <float name="int_ior" value="1.8"/>
             <rgb name="specular_transmittance" value="0.95, 0.8, 0.6"/>

@@ -410,10 +410,12 @@ fn agrees_with_mitsuba_on_real_scene_plugins() {
         ("envmap-ocv-carry", &envmap, 64, Ours::Dms("ocv-carry", 8)),
         ("dielectric-direct", &dielectric, 256, Ours::Direct),
         ("dielectric-path", &dielectric, 256, Ours::Path(-1)),
+        // 384: with the cube lifted off the floor (see the scene) the red channel's
+        // relative standard error was 0.0030 at 256, at the bound of the 1% check.
         (
             "dielectric-dmspath",
             &dielectric,
-            256,
+            384,
             Ours::DmsPath("ocv-carry", 8, -1),
         ),
         ("delta-lights-direct", &delta, 64, Ours::Direct),
