@@ -8,6 +8,7 @@
 //! - `ocv compare`: estimators side by side on a scene, written as a report.
 //! - `ocv paper`: the paper's Table 1 on the built-in scenes.
 //! - `ocv sweep`: every estimator × SPE and plain `direct` at equal time on a scene.
+//! - `ocv metrics`: any renderer's EXR images scored against a reference.
 
 use std::process::ExitCode;
 
@@ -18,6 +19,7 @@ mod compare_cmd;
 mod eval_args;
 mod info;
 mod integrals;
+mod metrics_cmd;
 mod paper_cmd;
 mod progress;
 mod reference_cmd;
@@ -50,6 +52,9 @@ enum Command {
     /// Every estimator at every samples-per-estimate, and plain direct, at equal time on
     /// a scene: where OCV pays; write a report.
     Sweep(sweep_cmd::Args),
+    /// Score EXR images from any renderer against a reference: perceptual error, relMSE,
+    /// MSE, FLIP, and the bias of independent renders.
+    Metrics(metrics_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +67,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare_cmd::run(&args),
         Command::Paper(args) => paper_cmd::run_cmd(&args),
         Command::Sweep(args) => sweep_cmd::run(&args),
+        Command::Metrics(args) => metrics_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,7 +1,7 @@
 //! # ocv-eval
 //!
 //! Measuring which estimator wins: the perceptual error of Fan et al. 2006 and other
-//! metrics ([`metrics`]), progressive renders ([`accum`]), cached references
+//! metrics ([`metrics`]), NVIDIA's FLIP ([`flip`]), progressive renders ([`accum`]), cached references
 //! ([`reference`]), equal-sample and equal-time comparisons ([`compare`]), plots and
 //! false-colour maps ([`plot`], [`canvas`]), the report folder ([`report`]) and the
 //! paper's Table 1 on the built-in scenes ([`paper`]).
@@ -10,11 +10,13 @@ pub mod accum;
 pub mod bias;
 pub mod canvas;
 pub mod compare;
+pub mod flip;
 pub mod method;
 pub mod metrics;
 pub mod paper;
 pub mod plot;
 pub mod reference;
 pub mod report;
+pub mod score;
 pub mod sweep;
 pub mod variant;

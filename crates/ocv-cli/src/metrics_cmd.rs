@@ -1,0 +1,205 @@
+//! `ocv metrics`: scores EXR images from any renderer (Mitsuba 3, pbrt, `ocv render`)
+//! against a reference EXR with every metric: the perceptual error of Fan et al. (eq. 12),
+//! relMSE, MSE, FLIP, and the measured bias of several independent renders of one method.
+
+use std::path::{Path, PathBuf};
+
+use ocv_eval::report::tables::{fmt_bias, fmt_sig};
+use ocv_eval::score::{reference_from, score, Score, ScoreSettings};
+use ocv_render::image::Image;
+
+/// Arguments of `ocv metrics`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Images to score: `FILE.exr`, or `LABEL=A.exr,B.exr,...` for independent renders of one
+    /// method (different seeds), which are averaged and whose spread gives the bias z-scores
+    /// (8 renders or more).
+    #[arg(required = true, value_name = "TEST")]
+    tests: Vec<String>,
+    /// The reference image (linear EXR).
+    #[arg(long = "ref", value_name = "REF.exr")]
+    reference: PathBuf,
+    /// The per-pixel variance of the reference (as `ocv render --variance` or `ocv reference
+    /// -o` writes it): subtracted from the squared errors, so a noisy reference does not
+    /// inflate them.
+    #[arg(long, value_name = "V.exr")]
+    ref_variance: Option<PathBuf>,
+    /// Absolute luminance scale of the perceptual error: cd/m² per unit of Y.
+    #[arg(long, default_value_t = ocv_eval::metrics::DEFAULT_SCALE)]
+    scale: f64,
+    /// FLIP's display exposure in stops (FLIP sees the images as 8-bit sRGB, clamped to
+    /// white at 2^-exposure).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    exposure: f64,
+    /// FLIP's viewing condition in pixels per degree of visual angle.
+    #[arg(long, default_value_t = f64::from(ocv_eval::flip::DEFAULT_PIXELS_PER_DEGREE))]
+    ppd: f64,
+    /// Also write the scores as JSON to this file (`-`: standard output, instead of the
+    /// table).
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
+
+/// One TEST argument: its label and files.
+fn parse_test(arg: &str) -> Result<(String, Vec<PathBuf>), String> {
+    // `LABEL=...` unless the whole argument is an existing file or the part before `=`
+    // looks like a path.
+    if let Some((label, files)) = arg.split_once('=') {
+        if !Path::new(arg).exists() && !label.contains(['/', '\\']) && !label.is_empty() {
+            let files: Vec<PathBuf> = files
+                .split(',')
+                .filter(|f| !f.is_empty())
+                .map(PathBuf::from)
+                .collect();
+            if files.is_empty() {
+                return Err(format!("`{arg}` names no files after `{label}=`"));
+            }
+            return Ok((label.to_string(), files));
+        }
+    }
+    let p = PathBuf::from(arg);
+    let label = p
+        .file_stem()
+        .map_or_else(|| arg.to_string(), |s| s.to_string_lossy().into_owned());
+    Ok((label, vec![p]))
+}
+
+fn read(path: &Path, what: &str) -> Result<Image, String> {
+    if !path.exists() {
+        return Err(format!("{what} {} does not exist", path.display()));
+    }
+    let is_exr = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if !is_exr {
+        return Err(format!(
+            "{what} {} is not an EXR: metrics are computed on linear images; pass the EXR \
+             the renderer wrote, not its PNG",
+            path.display()
+        ));
+    }
+    Image::read_exr(path)
+}
+
+/// Scores every TEST.
+pub fn run(args: &Args) -> Result<(), String> {
+    let settings = ScoreSettings {
+        scale: args.scale,
+        exposure: args.exposure,
+        pixels_per_degree: args.ppd,
+    };
+    if !(settings.scale > 0.0) || !settings.scale.is_finite() {
+        return Err(format!(
+            "--scale must be a positive number of cd/m², got {}",
+            args.scale
+        ));
+    }
+    let image = read(&args.reference, "the reference")?;
+    let variance = args
+        .ref_variance
+        .as_deref()
+        .map(|p| read(p, "the reference variance"))
+        .transpose()?;
+    let has_variance = variance.is_some();
+    let reference = reference_from(image, variance).map_err(|e| {
+        format!(
+            "{e} ({})",
+            args.ref_variance
+                .as_deref()
+                .unwrap_or(Path::new(""))
+                .display()
+        )
+    })?;
+    let mut scores = Vec::new();
+    for arg in &args.tests {
+        let (label, files) = parse_test(arg)?;
+        let renders = files
+            .iter()
+            .map(|f| read(f, "the image"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let s =
+            score(&label, &renders, &reference, &settings).map_err(|e| format!("{arg}: {e}"))?;
+        scores.push(s);
+    }
+    let json = serde_json::json!({
+        "reference": args.reference.display().to_string(),
+        "reference_variance": args.ref_variance.as_ref().map(|p| p.display().to_string()),
+        "scale": args.scale,
+        "exposure": args.exposure,
+        "pixels_per_degree": args.ppd,
+        "scores": scores.iter().map(Score::to_json).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+    match args.json.as_deref() {
+        Some(p) if p == Path::new("-") => {
+            println!("{text}");
+            return Ok(());
+        }
+        Some(p) => ocv_render::image::write_atomic(p, format!("{text}\n").as_bytes())?,
+        None => {}
+    }
+    print!("{}", table(&scores));
+    if has_variance {
+        let noise = scores.first().map_or(0.0, |s| s.errors.reference_noise);
+        println!(
+            "\nThe reference's own noise ({} in perceptual units) is subtracted from every error.",
+            fmt_sig(noise)
+        );
+    } else {
+        println!(
+            "\nNo --ref-variance: the reference is taken as exact; its own noise is in every error."
+        );
+    }
+    Ok(())
+}
+
+/// The scores as a Markdown table, relMSE also as a ratio to the first row's.
+fn table(scores: &[Score]) -> String {
+    use std::fmt::Write;
+    let mut s = String::from(
+        "| Image | Renders | Perceptual error | relMSE | relMSE / first | relMSE of one render | MSE | FLIP | Bias, image (z) | Bias, worst of 4×4 cells (z) |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let first = scores.first().map_or(f64::NAN, |s| s.errors.rel_mse);
+    for r in scores {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.4} | {} | {:.3} | {} | {} | {:.4} | {} | {} |",
+            r.label,
+            r.renders,
+            r.errors.perceptual,
+            fmt_sig(r.errors.rel_mse),
+            r.errors.rel_mse / first,
+            fmt_sig(r.rel_mse_each),
+            fmt_sig(r.errors.mse),
+            r.flip,
+            fmt_bias(&r.bias.image),
+            fmt_bias(&r.bias.worst_cell()),
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn test_arguments_are_files_or_labelled_lists() {
+        assert_eq!(
+            parse_test("out/a.exr").unwrap(),
+            ("a".to_string(), vec![PathBuf::from("out/a.exr")])
+        );
+        assert_eq!(
+            parse_test("mitsuba=m_0.exr,m_1.exr").unwrap(),
+            (
+                "mitsuba".to_string(),
+                vec![PathBuf::from("m_0.exr"), PathBuf::from("m_1.exr")]
+            )
+        );
+        // A path with `=` in a folder name stays a path.
+        assert_eq!(parse_test("runs/a=b/x.exr").unwrap().1.len(), 1);
+        assert!(parse_test("label=").is_err());
+    }
+}
