@@ -152,9 +152,20 @@ fn compare_writes_a_report_that_opens_in_a_browser() {
         "checkers/ocv.exr",
         "checkers/direct.exr",
         "checkers/ocv_spe4.exr",
+        "viewer.html",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    // The viewer holds every shown image's data (its interaction is tested with
+    // Playwright in python/tests/test_viewer.py).
+    let viewer = std::fs::read_to_string(out.join("viewer.html")).unwrap();
+    for label in ["\"reference\"", "\"ocv@spe=4\"", "\"direct\""] {
+        assert!(viewer.contains(label), "{label} missing from viewer.html");
+    }
+    assert!(
+        !viewer.contains("OCV-VIEWER-DATA"),
+        "the data slot was not filled"
+    );
     check_in_browser(&out.join("index.html"));
     // The reference is cached now: `ocv reference` with the same settings renders nothing.
     let (ok, _, stderr) = ocv(&[

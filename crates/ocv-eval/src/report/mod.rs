@@ -2,7 +2,8 @@
 //! and standard-deviation maps, magnified crops), convergence plots, and an `index.html`
 //! that shows them side by side when opened straight from disk.
 //!
-//! One concept per module: [`analysis`] (error and std-dev maps, crops), [`tables`]
+//! One concept per module: [`analysis`] (error and std-dev maps, crops), [`viewer`] (the
+//! interactive HDR viewer page), [`tables`]
 //! (Markdown; CSV with the `csv` crate; JSON with serde), [`scene`] (a scene's images and
 //! its view), [`html`] (minijinja templates in `templates/`).
 
@@ -10,6 +11,7 @@ pub mod analysis;
 pub mod html;
 pub mod scene;
 pub mod tables;
+pub mod viewer;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -96,5 +98,14 @@ pub fn write_with(
             .map(|c| scene::scene_view(dir, c, extras.shown.as_deref()))
             .collect::<Result<_, _>>()?,
     };
+    write_text(
+        &dir.join("viewer.html"),
+        &viewer::page(
+            title,
+            cs,
+            extras.shown.as_deref(),
+            &viewer::ViewerMeta::of_this_process(),
+        )?,
+    )?;
     write_text(&dir.join("index.html"), &html::render_index(&view)?)
 }
