@@ -7,6 +7,7 @@ use ocv_eval::compare::{compare, CompareSpec};
 use ocv_eval::metrics::DEFAULT_SCALE;
 
 use crate::eval_args::{ensure_reference, load_dms, scene_name, RefArgs};
+use crate::image_args::{parse_images, read};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -77,6 +78,16 @@ pub struct Args {
     /// Report folder [default: report-<scene file stem>].
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Images made elsewhere (Mitsuba 3's, pbrt's) to put into the report beside the
+    /// methods, scored against the same reference: `A.exr,B.exr` (a row each) or
+    /// `LABEL=A.exr,B.exr,...` (independent renders of one method, different seeds: their
+    /// mean, and their measured bias from 8). Repeatable. They must have the scene's size.
+    #[arg(long, value_name = "FILES")]
+    images: Vec<String>,
+    /// Samples per pixel of each image given with --images, for the tables [default: the
+    /// comparison's --spp].
+    #[arg(long, value_name = "N")]
+    images_spp: Option<u64>,
 }
 
 /// Compares.
@@ -88,7 +99,28 @@ pub fn run(args: &Args) -> Result<(), String> {
         "compare",
         "name the methods to compare with --methods, e.g. --methods mis,ocv",
     )?;
+    // Images made elsewhere are read before anything renders, so a bad file fails fast.
+    let mut external = Vec::new();
+    for arg in &args.images {
+        for (label, files) in parse_images(arg)? {
+            let images = files
+                .iter()
+                .map(|f| read(f, "the image"))
+                .collect::<Result<Vec<_>, _>>()?;
+            external.push((label, images));
+        }
+    }
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    for (label, images) in &external {
+        if let Some(i) = images.iter().find(|i| (i.width, i.height) != (w, h)) {
+            return Err(format!(
+                "--images {label}: the image is {}×{} but the scene renders {w}×{h}; render \
+                 it at the scene's size, or give --width/--height",
+                i.width, i.height
+            ));
+        }
+    }
     let methods = ocv_eval::method::parse_methods(
         &args.compare.methods,
         Some(ocv_eval::method::plain_name(&base)),
@@ -130,7 +162,10 @@ pub fn run(args: &Args) -> Result<(), String> {
         &cancel,
     );
     progress.finish();
-    let c = c?;
+    let mut c = c?;
+    for (label, images) in &external {
+        c.add_external(label, images, args.images_spp.unwrap_or(u64::from(spp)))?;
+    }
     let out = args
         .out
         .clone()

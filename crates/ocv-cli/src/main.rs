@@ -17,6 +17,7 @@ use clap::{Parser, Subcommand};
 mod cancel;
 mod compare_cmd;
 mod eval_args;
+mod image_args;
 mod info;
 mod integrals;
 mod metrics_cmd;

@@ -6,14 +6,15 @@ use std::path::{Path, PathBuf};
 
 use ocv_eval::report::tables::{fmt_bias, fmt_sig};
 use ocv_eval::score::{reference_from, score, Score, ScoreSettings};
-use ocv_render::image::Image;
+
+use crate::image_args::{parse_images, read};
 
 /// Arguments of `ocv metrics`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Images to score: `FILE.exr`, or `LABEL=A.exr,B.exr,...` for independent renders of one
-    /// method (different seeds), which are averaged and whose spread gives the bias z-scores
-    /// (8 renders or more).
+    /// Images to score: `FILE.exr` (or `A.exr,B.exr`: one row each), or `LABEL=A.exr,B.exr,...`
+    /// for independent renders of one method (different seeds), which are averaged and whose
+    /// spread gives the bias z-scores (8 renders or more).
     #[arg(required = true, value_name = "TEST")]
     tests: Vec<String>,
     /// The reference image (linear EXR).
@@ -38,48 +39,6 @@ pub struct Args {
     /// table).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
-}
-
-/// One TEST argument: its label and files.
-fn parse_test(arg: &str) -> Result<(String, Vec<PathBuf>), String> {
-    // `LABEL=...` unless the whole argument is an existing file or the part before `=`
-    // looks like a path.
-    if let Some((label, files)) = arg.split_once('=') {
-        if !Path::new(arg).exists() && !label.contains(['/', '\\']) && !label.is_empty() {
-            let files: Vec<PathBuf> = files
-                .split(',')
-                .filter(|f| !f.is_empty())
-                .map(PathBuf::from)
-                .collect();
-            if files.is_empty() {
-                return Err(format!("`{arg}` names no files after `{label}=`"));
-            }
-            return Ok((label.to_string(), files));
-        }
-    }
-    let p = PathBuf::from(arg);
-    let label = p
-        .file_stem()
-        .map_or_else(|| arg.to_string(), |s| s.to_string_lossy().into_owned());
-    Ok((label, vec![p]))
-}
-
-fn read(path: &Path, what: &str) -> Result<Image, String> {
-    if !path.exists() {
-        return Err(format!("{what} {} does not exist", path.display()));
-    }
-    let is_exr = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
-    if !is_exr {
-        return Err(format!(
-            "{what} {} is not an EXR: metrics are computed on linear images; pass the EXR \
-             the renderer wrote, not its PNG",
-            path.display()
-        ));
-    }
-    Image::read_exr(path)
 }
 
 /// Scores every TEST.
@@ -113,14 +72,15 @@ pub fn run(args: &Args) -> Result<(), String> {
     })?;
     let mut scores = Vec::new();
     for arg in &args.tests {
-        let (label, files) = parse_test(arg)?;
-        let renders = files
-            .iter()
-            .map(|f| read(f, "the image"))
-            .collect::<Result<Vec<_>, _>>()?;
-        let s =
-            score(&label, &renders, &reference, &settings).map_err(|e| format!("{arg}: {e}"))?;
-        scores.push(s);
+        for (label, files) in parse_images(arg)? {
+            let renders = files
+                .iter()
+                .map(|f| read(f, "the image"))
+                .collect::<Result<Vec<_>, _>>()?;
+            let s = score(&label, &renders, &reference, &settings)
+                .map_err(|e| format!("{arg}: {e}"))?;
+            scores.push(s);
+        }
     }
     let json = serde_json::json!({
         "reference": args.reference.display().to_string(),
@@ -179,27 +139,4 @@ fn table(scores: &[Score]) -> String {
         );
     }
     s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn test_arguments_are_files_or_labelled_lists() {
-        assert_eq!(
-            parse_test("out/a.exr").unwrap(),
-            ("a".to_string(), vec![PathBuf::from("out/a.exr")])
-        );
-        assert_eq!(
-            parse_test("mitsuba=m_0.exr,m_1.exr").unwrap(),
-            (
-                "mitsuba".to_string(),
-                vec![PathBuf::from("m_0.exr"), PathBuf::from("m_1.exr")]
-            )
-        );
-        // A path with `=` in a folder name stays a path.
-        assert_eq!(parse_test("runs/a=b/x.exr").unwrap().1.len(), 1);
-        assert!(parse_test("label=").is_err());
-    }
 }

@@ -288,3 +288,131 @@ for ex in (0.0, -1.0):
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `ocv compare --images`: renders made elsewhere (here by `ocv render` with plain
+/// `direct`, as another renderer would) join the report as rows of their own, scored
+/// against the comparison's reference with their measured bias, and in its images and
+/// viewer; a 10% brighter set is seen as biased; a wrong size is refused before rendering.
+#[test]
+fn compare_puts_images_made_elsewhere_into_the_report() {
+    let d = folder("compare-images");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/builtin/cbox.xml");
+    let scene = scene.to_str().unwrap();
+    let mut fair = Vec::new();
+    let mut bright = Vec::new();
+    for k in 0..8 {
+        let out = d.join(format!("ext_{k}.exr"));
+        let (ok, _, stderr) = ocv(&[
+            "render",
+            scene,
+            "--integrator",
+            "direct",
+            "--spp",
+            "16",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--seed",
+            &k.to_string(),
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        assert!(ok, "{stderr}");
+        let mut img = Image::read_exr(&out).unwrap();
+        fair.push(out.to_str().unwrap().to_string());
+        for p in &mut img.data {
+            *p = p.map(|v| 1.1 * v);
+        }
+        bright.push(write(&d, &format!("bright_{k}.exr"), &img));
+    }
+    let rep = d.join("rep");
+    let (ok, stdout, stderr) = ocv(&[
+        "compare",
+        scene,
+        "--methods",
+        "mis,ocv",
+        "--spp",
+        "2",
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--ref-spp",
+        "256",
+        "--mode",
+        "samples",
+        "--out",
+        rep.to_str().unwrap(),
+        "--cache",
+        d.join("cache").to_str().unwrap(),
+        "-q",
+        "--images",
+        &format!("theirs={}", fair.join(",")),
+        "--images",
+        &format!("brighter={}", bright.join(",")),
+        "--images",
+        &fair[0],
+        "--images-spp",
+        "16",
+    ]);
+    assert!(ok, "{stderr}");
+    let row = |label: &str| {
+        stdout
+            .lines()
+            .find(|l| l.starts_with(&format!("| cbox | {label} |")))
+            .unwrap_or_else(|| panic!("no row {label}:\n{stdout}"))
+            .to_string()
+    };
+    let theirs = row("theirs");
+    assert!(
+        theirs.contains("| external image | — | 128 | — |"),
+        "{theirs}"
+    );
+    let z = |row: &str| -> f64 {
+        let cell = row.split('|').nth(12).unwrap();
+        cell.split("(z ")
+            .nth(1)
+            .unwrap()
+            .trim_end_matches([')', ' '])
+            .parse()
+            .unwrap()
+    };
+    assert!(z(&theirs).abs() < 4.0, "{theirs}");
+    assert!(z(&row("brighter")) > 6.0, "{}", row("brighter"));
+    assert!(row("ext_0").contains("| 16 |"));
+    for f in [
+        "cbox/theirs.exr",
+        "cbox/theirs.png",
+        "cbox/brighter.exr",
+        "viewer.html",
+    ] {
+        assert!(rep.join(f).is_file(), "{f} missing");
+    }
+    let viewer = std::fs::read_to_string(rep.join("viewer.html")).unwrap();
+    assert!(viewer.contains("\"theirs\"") && viewer.contains("\"brighter\""));
+    let json = std::fs::read_to_string(rep.join("results.json")).unwrap();
+    assert!(json.contains("external image"), "{json}");
+
+    // Another size is refused before anything renders, naming the sizes.
+    let small = write(&d, "small.exr", &picture(20, 15, 1.0, 0, 0.0));
+    let (ok, _, stderr) = ocv(&[
+        "compare",
+        scene,
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--out",
+        rep.to_str().unwrap(),
+        "--images",
+        &small,
+        "-q",
+    ]);
+    assert!(
+        !ok && stderr.contains("is 20×15 but the scene renders 40×30"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -120,6 +120,44 @@ impl Accum {
         Ok(true)
     }
 
+    /// Adds an image made elsewhere as one pass of one sample per pixel (`spp` is what the
+    /// image's renderer took, for the tables; no render time): the mean of the images so
+    /// added is the accumulation's image, their spread its variance and its measured bias.
+    pub fn add_image(&mut self, img: &Image, spp: u64) -> Result<(), String> {
+        if (img.width, img.height) != (self.width, self.height)
+            || img.data.len() != self.width * self.height
+        {
+            return Err(format!(
+                "the image is {}×{} but the comparison's are {}×{}",
+                img.width, img.height, self.width, self.height
+            ));
+        }
+        if img.data.iter().any(|p| p.iter().any(|v| !v.is_finite())) {
+            return Err("the image holds NaN or infinite pixels".into());
+        }
+        for (c, p) in self.film.data.iter_mut().zip(&img.data) {
+            for k in 0..3 {
+                c[k] += p[k];
+                c[4 + k] += p[k] * p[k];
+            }
+            c[3] += 1.0;
+            c[7] += 1.0;
+        }
+        for ((s, q), p) in self.lum_sum.iter_mut().zip(&mut self.lum_sq).zip(&img.data) {
+            let y = luminance(*p);
+            *s += y;
+            *q += y * y;
+        }
+        self.regions.add(&region_means(
+            img.data.iter().map(|p| luminance(*p)),
+            self.width,
+            self.height,
+        ));
+        self.passes += 1;
+        self.spp += spp;
+        Ok(())
+    }
+
     /// The image so far.
     pub fn image(&self) -> Image {
         Image {

@@ -18,6 +18,7 @@
 
 use std::sync::atomic::AtomicBool;
 
+use ocv_render::image::Image;
 use ocv_render::integrator::{DmsSettings, Integrator};
 use ocv_render::render::Pass;
 use ocv_render::scene::Scene;
@@ -177,6 +178,8 @@ pub fn vs_plain(o: &Outcome, p: &Outcome, equal_time: bool) -> (f64, f64) {
 
 /// [`Row::mode`] at equal time.
 pub const EQUAL_TIME: &str = "equal time";
+/// The mode of images made elsewhere (`ocv compare --images`).
+pub const EXTERNAL: &str = "external image";
 
 /// Efficiency `1 / (E² t)`.
 pub fn efficiency(e: f64, t: f64) -> f64 {
@@ -191,17 +194,26 @@ impl SceneComparison {
     /// The table rows: every method at equal samples, then at equal time.
     pub fn rows(&self) -> Vec<Row> {
         let plain = self.plain();
-        let row = |m: &MethodResult, mode, o: &Outcome, p: Option<&Outcome>| Row {
-            scene: self.name.clone(),
-            method: m.label().to_string(),
-            mode,
-            spe: m.spe,
-            spp: o.acc.spp,
-            seconds: o.acc.seconds,
-            errors: o.errors,
-            efficiency: efficiency(o.errors.perceptual, o.acc.seconds),
-            vs_plain: p.map(|p| vs_plain(o, p, mode == EQUAL_TIME)),
-            bias: o.bias.clone(),
+        let row = |m: &MethodResult, mode, o: &Outcome, p: Option<&Outcome>| {
+            // Images made elsewhere have no render time here.
+            let external = m.method.kind == crate::method::Kind::External;
+            let seconds = if external { f64::NAN } else { o.acc.seconds };
+            Row {
+                scene: self.name.clone(),
+                method: m.label().to_string(),
+                mode: if external { EXTERNAL } else { mode },
+                spe: m.spe,
+                spp: o.acc.spp,
+                seconds,
+                errors: o.errors,
+                efficiency: if external {
+                    f64::NAN
+                } else {
+                    efficiency(o.errors.perceptual, seconds)
+                },
+                vs_plain: p.map(|p| vs_plain(o, p, mode == EQUAL_TIME)),
+                bias: o.bias.clone(),
+            }
         };
         let mut rows = Vec::new();
         for m in &self.methods {
@@ -220,6 +232,40 @@ impl SceneComparison {
             }
         }
         rows
+    }
+
+    /// Adds images made elsewhere (`images`: independent renders of one method at `spp`
+    /// samples per pixel, e.g. Mitsuba 3's with different seeds) as the row `label`,
+    /// scored against this comparison's reference like its methods: their mean image's
+    /// errors and, from their spread, the measured bias (z-scores from 8 images).
+    pub fn add_external(&mut self, label: &str, images: &[Image], spp: u64) -> Result<(), String> {
+        if images.is_empty() {
+            return Err(format!("{label}: no images"));
+        }
+        if self.methods.iter().any(|m| m.label() == label) {
+            return Err(format!(
+                "{label}: a method of the comparison has that label already; name the images \
+                 LABEL=FILE,..."
+            ));
+        }
+        let (w, h) = (self.reference.image.width, self.reference.image.height);
+        let mut acc = Accum::new(w, h);
+        for (k, img) in images.iter().enumerate() {
+            acc.add_image(img, spp)
+                .map_err(|e| format!("{label}, image {}: {e}", k + 1))?;
+        }
+        let errors = errors(&acc.image(), &self.reference, self.scale)?;
+        let bias = acc.bias(&self.reference);
+        self.methods.push(MethodResult {
+            method: crate::method::Method::external(label),
+            spe: None,
+            shading_samples: 0,
+            pass_spp: 0,
+            samples: Some(Outcome { acc, errors, bias }),
+            time: None,
+            curve: Vec::new(),
+        });
+        Ok(())
     }
 
     /// The result of the method labelled `label`.

@@ -28,6 +28,9 @@ pub enum Kind {
     Dms(Option<&'static EstimatorInfo>),
     /// Another integrator plugin (`direct`, …).
     Plugin(&'static str),
+    /// Images made elsewhere (another renderer's EXRs: `ocv compare --images`), scored
+    /// like the methods but not rendered.
+    External,
 }
 
 /// One method of a comparison.
@@ -126,7 +129,7 @@ impl Method {
     pub fn estimator(&self) -> Option<&'static EstimatorInfo> {
         match self.kind {
             Kind::Dms(e) => e,
-            Kind::Plugin(_) => None,
+            Kind::Plugin(_) | Kind::External => None,
         }
     }
 
@@ -204,6 +207,18 @@ impl Method {
                 let node = node_with(scene, kind, &params, base.hide_emitters);
                 Integrator::from_node(&node, scene).map_err(|e| fail(e.to_string()))
             }
+            Kind::External => Err(fail("images made elsewhere are not rendered".into())),
+        }
+    }
+
+    /// Images made elsewhere, labelled `label`.
+    pub fn external(label: &str) -> Self {
+        Self {
+            label: label.to_string(),
+            kind: Kind::External,
+            spe: None,
+            spp: None,
+            params: Vec::new(),
         }
     }
 }
@@ -214,6 +229,7 @@ fn takes_spe(kind: Kind) -> bool {
     match kind {
         Kind::Dms(_) => true,
         Kind::Plugin(k) => k == ocv_render::integrator::IrrcacheSettings::NAME,
+        Kind::External => false,
     }
 }
 

@@ -10,6 +10,9 @@ use crate::compare::{Row, SceneComparison};
 
 /// A number with 3–4 significant digits (scientific outside [1e-3, 1000)).
 pub fn fmt_sig(v: f64) -> String {
+    if v.is_nan() {
+        return "—".into();
+    }
     if !v.is_finite() {
         return format!("{v}");
     }
@@ -55,13 +58,17 @@ pub fn markdown(rows: &[Row]) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.2} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
             r.scene,
             r.method,
             r.mode,
             r.spe.map_or_else(|| "—".into(), |v| v.to_string()),
             r.spp,
-            r.seconds,
+            if r.seconds.is_finite() {
+                format!("{:.2}", r.seconds)
+            } else {
+                "—".into()
+            },
             r.errors.perceptual,
             fmt_sig(r.errors.rel_mse),
             fmt_ratio(r.vs_plain.map(|v| v.0)),
