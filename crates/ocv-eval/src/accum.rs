@@ -16,9 +16,9 @@ use ocv_render::scene::Scene;
 use crate::bias::{region_means, Bias, RegionSums};
 use crate::metrics::{luminance, Reference};
 
-/// Version 2 adds the checksum (version-1 files are refused as "not an ocv checkpoint" and
-/// rendered again).
-const MAGIC: &[u8; 8] = b"OCVACC02";
+/// Version 2 added the checksum, version 3 the per-pass RGB sums (older files are refused
+/// as "not an ocv checkpoint" and rendered again).
+const MAGIC: &[u8; 8] = b"OCVACC03";
 /// The header: magic, key, width, height, passes, spp, seconds.
 const HEADER: usize = 56;
 /// Checkpoints larger than this many pixels are refused before anything is allocated.
@@ -44,10 +44,10 @@ pub struct Accum {
     pub samples_taken: u64,
     /// See `samples_taken`.
     pub dropped: u64,
-    /// Per pixel, the sum over passes of the pass image's luminance.
-    lum_sum: Vec<f64>,
-    /// Per pixel, the sum over passes of its square.
-    lum_sq: Vec<f64>,
+    /// Per pixel, the sum over passes of the pass image's R, G, B and luminance.
+    pass_sum: Vec<[f64; 4]>,
+    /// Per pixel, the sums over passes of their squares.
+    pass_sq: Vec<[f64; 4]>,
     /// Per region (image, 4×4 cells), the passes' mean luminances, for the measured bias
     /// ([`crate::bias`]); not kept in checkpoints (a loaded accumulation starts them
     /// empty).
@@ -66,8 +66,8 @@ impl Accum {
             seconds: 0.0,
             samples_taken: 0,
             dropped: 0,
-            lum_sum: vec![0.0; width * height],
-            lum_sq: vec![0.0; width * height],
+            pass_sum: vec![[0.0; 4]; width * height],
+            pass_sq: vec![[0.0; 4]; width * height],
             regions: RegionSums::default(),
         }
     }
@@ -99,22 +99,7 @@ impl Accum {
         self.film.add(&r.film);
         self.samples_taken += r.stats.samples;
         self.dropped += r.stats.invalid;
-        for ((s, q), p) in self
-            .lum_sum
-            .iter_mut()
-            .zip(&mut self.lum_sq)
-            .zip(&r.image.data)
-        {
-            let y = luminance(*p);
-            *s += y;
-            *q += y * y;
-        }
-        self.regions.add(&region_means(
-            r.image.data.iter().map(|p| luminance(*p)),
-            self.width,
-            self.height,
-        ));
-        self.passes += 1;
+        self.add_pass_image(&r.image);
         self.spp += u64::from(pass.spp);
         self.seconds += secs;
         Ok(true)
@@ -143,10 +128,25 @@ impl Accum {
             c[3] += 1.0;
             c[7] += 1.0;
         }
-        for ((s, q), p) in self.lum_sum.iter_mut().zip(&mut self.lum_sq).zip(&img.data) {
-            let y = luminance(*p);
-            *s += y;
-            *q += y * y;
+        self.add_pass_image(img);
+        self.spp += spp;
+        Ok(())
+    }
+
+    /// Counts one more pass whose image is `img`: its per-pixel values for the
+    /// between-pass variances and its region means for the measured bias.
+    fn add_pass_image(&mut self, img: &Image) {
+        for ((s, q), p) in self
+            .pass_sum
+            .iter_mut()
+            .zip(&mut self.pass_sq)
+            .zip(&img.data)
+        {
+            let v = [p[0], p[1], p[2], luminance(*p)];
+            for k in 0..4 {
+                s[k] += v[k];
+                q[k] += v[k] * v[k];
+            }
         }
         self.regions.add(&region_means(
             img.data.iter().map(|p| luminance(*p)),
@@ -154,8 +154,16 @@ impl Accum {
             self.height,
         ));
         self.passes += 1;
-        self.spp += spp;
-        Ok(())
+    }
+
+    /// Per pixel, the between-pass variance of the mean of channel `k` (0–2: RGB, 3:
+    /// luminance); needs 2 passes or more.
+    fn between_pass(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
+        let p = f64::from(self.passes);
+        self.pass_sum.iter().zip(&self.pass_sq).map(move |(s, q)| {
+            let m = s[k] / p;
+            ((q[k] / p - m * m).max(0.0) * p / (p - 1.0)) / p
+        })
     }
 
     /// The image so far.
@@ -167,12 +175,26 @@ impl Accum {
         }
     }
 
-    /// Estimated variance of every pixel value (from all samples).
+    /// Estimated variance of every pixel value: between passes when there are at least 2
+    /// (unbiased for any sampler and filter, when the passes are independent), else from the
+    /// samples of the one pass as if they were independent. That is an overestimate for a
+    /// stratified sampler, where it measured 10× the true variance summed over a 64×48
+    /// Cornell box at 16 spp (median pixel 3.9×).
     pub fn variance(&self) -> Image {
+        let data = if self.passes >= 2 {
+            let (r, g, b) = (
+                self.between_pass(0),
+                self.between_pass(1),
+                self.between_pass(2),
+            );
+            r.zip(g).zip(b).map(|((r, g), b)| [r, g, b]).collect()
+        } else {
+            self.film.resolve_variance()
+        };
         Image {
             width: self.width,
             height: self.height,
-            data: self.film.resolve_variance(),
+            data,
         }
     }
 
@@ -180,16 +202,8 @@ impl Accum {
     /// filter) when there are at least 2, else from the RGB variances assuming fully
     /// correlated channels (an upper bound).
     pub fn lum_variance(&self) -> Vec<f64> {
-        let p = f64::from(self.passes);
         if self.passes >= 2 {
-            self.lum_sum
-                .iter()
-                .zip(&self.lum_sq)
-                .map(|(s, q)| {
-                    let m = s / p;
-                    ((q / p - m * m).max(0.0) * p / (p - 1.0)) / p
-                })
-                .collect()
+            self.between_pass(3).collect()
         } else {
             self.film
                 .resolve_variance()
@@ -246,7 +260,7 @@ impl Accum {
                 buf.extend_from_slice(&v.to_le_bytes());
             }
         }
-        for v in self.lum_sum.iter().chain(&self.lum_sq) {
+        for v in self.pass_sum.iter().chain(&self.pass_sq).flatten() {
             buf.extend_from_slice(&v.to_le_bytes());
         }
         let sum = checksum(&buf);
@@ -295,7 +309,7 @@ impl Accum {
             .checked_mul(h)
             .filter(|n| *n <= MAX_PIXELS)
             .ok_or_else(|| bad("its image size is impossible"))?;
-        if (body.len() - HEADER) as u64 != n * 8 * 10 {
+        if (body.len() - HEADER) as u64 != n * 8 * 16 {
             return Err(bad("it is truncated or damaged"));
         }
         let (w, h) = (w as usize, h as usize);
@@ -313,11 +327,15 @@ impl Accum {
                 *v = vals.next().unwrap_or(f64::NAN);
             }
         }
-        for v in a.lum_sum.iter_mut().chain(a.lum_sq.iter_mut()) {
+        for v in a.pass_sum.iter_mut().chain(a.pass_sq.iter_mut()).flatten() {
             *v = vals.next().unwrap_or(f64::NAN);
         }
         let finite = a.film.data.iter().flatten().all(|v| v.is_finite())
-            && a.lum_sum.iter().chain(&a.lum_sq).all(|v| v.is_finite());
+            && a.pass_sum
+                .iter()
+                .chain(&a.pass_sq)
+                .flatten()
+                .all(|v| v.is_finite());
         if !finite || a.passes == 0 || a.spp < u64::from(a.passes) || !a.seconds.is_finite() {
             return Err(bad("it holds impossible values"));
         }
@@ -343,8 +361,8 @@ mod tests {
         a.passes = 2;
         a.spp = 8;
         a.seconds = 1.25;
-        a.lum_sum[1] = 4.0;
-        a.lum_sq[1] = 9.0;
+        a.pass_sum[1] = [1.0, 2.0, 3.0, 4.0];
+        a.pass_sq[1] = [1.0, 4.0, 9.0, 9.0];
         let dir = std::env::temp_dir().join(format!("ocv-accum-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("c.bin");
@@ -353,6 +371,7 @@ mod tests {
         assert_eq!(b.image(), a.image());
         assert_eq!((b.passes, b.spp, b.seconds), (2, 8, 1.25));
         assert_eq!(b.lum_variance(), a.lum_variance());
+        assert_eq!(b.variance(), a.variance());
         assert!(a.dropped_warning("x").is_none());
         let mut d = a.clone();
         (d.dropped, d.samples_taken) = (3, 40);
@@ -362,7 +381,7 @@ mod tests {
         );
         assert!(Accum::load(&p, 43).unwrap_err().contains("other settings"));
         assert!(Accum::load(&dir.join("absent"), 42).unwrap().is_none());
-        std::fs::write(&p, b"OCVACC02 short").unwrap();
+        std::fs::write(&p, b"OCVACC03 short").unwrap();
         assert!(Accum::load(&p, 42).unwrap_err().contains("delete it"));
         // Each damage of the hostile run is refused, never used: a NaN written over
         // a film value, the pass count raised, a crafted header claiming 2^61 pixels.
@@ -385,7 +404,7 @@ mod tests {
         assert!(Accum::load(&p, 42).unwrap_err().contains("impossible"));
         // A NaN with a matching checksum (a bug, not damage) is refused too.
         let mut a2 = a.clone();
-        a2.lum_sq[0] = f64::NAN;
+        a2.pass_sq[0][3] = f64::NAN;
         a2.save(&p, 42).unwrap();
         assert!(Accum::load(&p, 42).unwrap_err().contains("impossible"));
         let _ = std::fs::remove_dir_all(&dir);
@@ -396,6 +415,25 @@ mod tests {
     #[test]
     fn the_fuzz_seeds_load() {
         let seeds = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/seeds/checkpoint");
+        // OCV_WRITE_FUZZ_SEEDS=1 writes them anew (after a format change): two passes of
+        // small images, key 7.
+        if std::env::var_os("OCV_WRITE_FUZZ_SEEDS").is_some() {
+            for (name, w, h) in [("2x2.bin", 2, 2), ("1x3.bin", 1, 3)] {
+                let mut a = Accum::new(w, h);
+                for k in 0..2 {
+                    let img = Image {
+                        width: w,
+                        height: h,
+                        data: (0..w * h)
+                            .map(|i| [0.1 * (i + k) as f64, 0.5, 1.0 + k as f64])
+                            .collect(),
+                    };
+                    a.add_image(&img, 4).unwrap();
+                }
+                a.seconds = 0.5;
+                a.save(&seeds.join(name), 7).unwrap();
+            }
+        }
         for (name, w, h) in [("2x2.bin", 2, 2), ("1x3.bin", 1, 3)] {
             let a = Accum::load(&seeds.join(name), 7).unwrap().unwrap();
             assert_eq!((a.width, a.height), (w, h), "{name}");
@@ -403,14 +441,29 @@ mod tests {
     }
 
     #[test]
-    fn between_pass_variance_of_luminance() {
+    fn between_pass_variance_of_luminance_and_of_each_channel() {
         let mut a = Accum::new(1, 1);
-        // Pass luminances 1, 2, 3: sample variance 1, variance of the mean 1/3.
+        // Passes (y, 2y, 0.5) for y = 1, 2, 3, one sample each: y's sample variance is 1,
+        // the variance of the mean 1/3; each channel and the luminance scale with it.
         for y in [1.0, 2.0, 3.0] {
-            a.lum_sum[0] += y;
-            a.lum_sq[0] += y * y;
-            a.passes += 1;
+            a.add_image(
+                &Image {
+                    width: 1,
+                    height: 1,
+                    data: vec![[y, 2.0 * y, 0.5]],
+                },
+                1,
+            )
+            .unwrap();
         }
-        assert!((a.lum_variance()[0] - 1.0 / 3.0).abs() < 1e-12);
+        assert!((a.lum_variance()[0] - (0.2126f64 + 2.0 * 0.7152).powi(2) / 3.0).abs() < 1e-12);
+        let v = a.variance().data[0];
+        assert!((v[0] - 1.0 / 3.0).abs() < 1e-12 && (v[1] - 4.0 / 3.0).abs() < 1e-12);
+        assert_eq!(v[2], 0.0);
+        assert_eq!(a.image().data[0], [2.0, 4.0, 0.5]);
+        // One pass: the variance of its samples (here one sample, so 0).
+        let mut one = Accum::new(1, 1);
+        one.add_image(&a.image(), 1).unwrap();
+        assert_eq!(one.variance().data[0], [0.0; 3]);
     }
 }

@@ -20,7 +20,7 @@ use crate::variant::dms_with;
 pub const REFERENCE_STREAM_BASE: u64 = 1 << 40;
 
 /// Bumped whenever the renderer changes what a reference holds.
-const FORMAT: &str = "ocv-reference-1";
+const FORMAT: &str = "ocv-reference-2";
 
 /// How a reference is rendered.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

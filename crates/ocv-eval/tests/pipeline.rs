@@ -473,3 +473,65 @@ fn a_sweep_runs_every_configuration_at_equal_time_and_names_the_best() {
     assert!(plots.iter().all(|(f, _)| dir.join(f).is_file()));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A reference's per-pixel RGB variance (what the MSE and relMSE noise corrections
+/// subtract) matches the true variance of its image on a stratified scene: the variance
+/// across 12 independent references of 8 passes each. The samples' own variance (the
+/// i.i.d. formula of `ocv render --variance`) overstates it about tenfold here, which made
+/// the corrected relMSE of good methods too small.
+#[test]
+fn a_references_variance_is_the_variance_of_its_image_on_a_stratified_scene() {
+    use ocv_eval::accum::Accum;
+    use ocv_render::render::Pass;
+    let scene = builtin("cbox", 24, 18);
+    assert_eq!(
+        scene.sampler.kind,
+        ocv_render::sampler::SamplerKind::Stratified
+    );
+    let integrator = Integrator::from_scene(&scene).unwrap();
+    let (k, p) = (12u64, 8u64);
+    let accs: Vec<Accum> = (0..k)
+        .map(|r| {
+            let mut a = Accum::new(24, 18);
+            for q in 0..p {
+                let pass = Pass {
+                    first: 0,
+                    spp: 4,
+                    count: 4,
+                    stream: 1000 + r * p + q,
+                    aov: false,
+                };
+                assert!(a
+                    .render_pass(
+                        &scene,
+                        &integrator,
+                        &pass,
+                        0,
+                        &|_, _| {},
+                        &AtomicBool::new(false)
+                    )
+                    .unwrap());
+            }
+            a
+        })
+        .collect();
+    let images: Vec<_> = accs.iter().map(Accum::image).collect();
+    let n = images[0].data.len();
+    let (mut empirical, mut reported) = (0.0, 0.0);
+    for i in 0..n {
+        for c in 0..3 {
+            let m = images.iter().map(|im| im.data[i][c]).sum::<f64>() / k as f64;
+            empirical += images
+                .iter()
+                .map(|im| (im.data[i][c] - m).powi(2))
+                .sum::<f64>()
+                / (k - 1) as f64;
+            reported += accs.iter().map(|a| a.variance().data[i][c]).sum::<f64>() / k as f64;
+        }
+    }
+    let ratio = reported / empirical;
+    assert!(
+        (0.75..1.33).contains(&ratio),
+        "reported / true variance = {ratio}"
+    );
+}
