@@ -7,7 +7,7 @@ use ocv_eval::compare::{compare, CompareSpec};
 use ocv_eval::metrics::DEFAULT_SCALE;
 
 use crate::eval_args::{ensure_reference, load_dms, scene_name, RefArgs};
-use crate::image_args::{parse_images, read};
+use crate::image_args::read_all;
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -100,16 +100,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         "name the methods to compare with --methods, e.g. --methods mis,ocv",
     )?;
     // Images made elsewhere are read before anything renders, so a bad file fails fast.
-    let mut external = Vec::new();
-    for arg in &args.images {
-        for (label, files) in parse_images(arg)? {
-            let images = files
-                .iter()
-                .map(|f| read(f, "the image"))
-                .collect::<Result<Vec<_>, _>>()?;
-            external.push((label, images));
-        }
-    }
+    let external = read_all(&args.images)?;
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     for (label, images) in &external {

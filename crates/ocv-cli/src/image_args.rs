@@ -47,6 +47,21 @@ pub fn parse_images(arg: &str) -> Result<Vec<(String, Vec<PathBuf>)>, String> {
         .collect())
 }
 
+/// Every row the arguments name, with its images read: `(label, images)`.
+pub fn read_all(args: &[String]) -> Result<Vec<(String, Vec<Image>)>, String> {
+    let mut rows = Vec::new();
+    for arg in args {
+        for (label, files) in parse_images(arg)? {
+            let images = files
+                .iter()
+                .map(|f| read(f, "the image"))
+                .collect::<Result<Vec<_>, _>>()?;
+            rows.push((label, images));
+        }
+    }
+    Ok(rows)
+}
+
 /// Reads an EXR, refusing other files with a message that names `what`.
 pub fn read(path: &Path, what: &str) -> Result<Image, String> {
     if !path.exists() {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use ocv_eval::report::tables::{fmt_bias, fmt_sig};
 use ocv_eval::score::{reference_from, score, Score, ScoreSettings};
 
-use crate::image_args::{parse_images, read};
+use crate::image_args::{read, read_all};
 
 /// Arguments of `ocv metrics`.
 #[derive(Debug, clap::Args)]
@@ -71,16 +71,10 @@ pub fn run(args: &Args) -> Result<(), String> {
         )
     })?;
     let mut scores = Vec::new();
-    for arg in &args.tests {
-        for (label, files) in parse_images(arg)? {
-            let renders = files
-                .iter()
-                .map(|f| read(f, "the image"))
-                .collect::<Result<Vec<_>, _>>()?;
-            let s = score(&label, &renders, &reference, &settings)
-                .map_err(|e| format!("{arg}: {e}"))?;
-            scores.push(s);
-        }
+    for (label, renders) in read_all(&args.tests)? {
+        let s =
+            score(&label, &renders, &reference, &settings).map_err(|e| format!("{label}: {e}"))?;
+        scores.push(s);
     }
     let json = serde_json::json!({
         "reference": args.reference.display().to_string(),

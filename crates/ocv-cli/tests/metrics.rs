@@ -90,24 +90,18 @@ fn scores_match_values_computed_here_and_bias_is_seen() {
     assert!((rel - 0.02).abs() < 1e-4, "{rel}");
 
     // Eight noisy renders around the reference: unbiased; around 1% brighter: seen.
-    let fair: Vec<String> = (0..8)
-        .map(|k| {
-            write(
-                &d,
-                &format!("fair_{k}.exr"),
-                &picture(40, 30, 1.0, k + 1, 0.1),
-            )
-        })
-        .collect();
-    let off: Vec<String> = (0..8)
-        .map(|k| {
-            write(
-                &d,
-                &format!("off_{k}.exr"),
-                &picture(40, 30, 1.01, k + 1, 0.1),
-            )
-        })
-        .collect();
+    let renders = |name: &str, gain: f64| -> Vec<String> {
+        (0..8)
+            .map(|k| {
+                write(
+                    &d,
+                    &format!("{name}_{k}.exr"),
+                    &picture(40, 30, gain, k + 1, 0.1),
+                )
+            })
+            .collect()
+    };
+    let (fair, off) = (renders("fair", 1.0), renders("off", 1.01));
     let v = json(&[
         "metrics",
         "--ref",

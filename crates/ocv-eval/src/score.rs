@@ -5,9 +5,10 @@
 
 use ocv_render::image::Image;
 
-use crate::bias::{region_means, Bias, RegionSums};
+use crate::accum::Accum;
+use crate::bias::Bias;
 use crate::flip::flip;
-use crate::metrics::{errors, luminance, Errors, Reference, REL_MSE_EPSILON};
+use crate::metrics::{errors, luminance, Errors, Reference};
 
 /// A reference image with, optionally, the per-pixel variance of its values (as
 /// `ocv render --variance` writes it: one RGB variance per pixel). The luminance variance
@@ -84,8 +85,15 @@ pub struct Score {
     pub bias: Bias,
 }
 
-/// The mean of images of one size.
-pub fn mean_image(renders: &[Image]) -> Result<Image, String> {
+/// Scores `renders` (independent renders of one method) against `reference`: they are
+/// added to an [`Accum`] as one pass each (its image is their mean, its region sums give
+/// the measured bias), as `ocv compare --images` does.
+pub fn score(
+    label: &str,
+    renders: &[Image],
+    reference: &Reference,
+    s: &ScoreSettings,
+) -> Result<Score, String> {
     let first = renders.first().ok_or("no images to average")?;
     let (w, h) = (first.width, first.height);
     if let Some(i) = renders
@@ -99,61 +107,22 @@ pub fn mean_image(renders: &[Image]) -> Result<Image, String> {
             renders[i].height
         ));
     }
-    let k = renders.len() as f64;
-    let mut data = vec![[0.0; 3]; w * h];
-    for r in renders {
-        for (d, p) in data.iter_mut().zip(&r.data) {
-            for c in 0..3 {
-                d[c] += p[c] / k;
-            }
-        }
-    }
-    Ok(Image {
-        width: w,
-        height: h,
-        data,
-    })
-}
-
-/// Scores `renders` (independent renders of one method) against `reference`.
-pub fn score(
-    label: &str,
-    renders: &[Image],
-    reference: &Reference,
-    s: &ScoreSettings,
-) -> Result<Score, String> {
-    let mean = mean_image(renders)?;
-    let errors = errors(&mean, reference, s.scale)?;
-    let flip = flip(&mean, &reference.image, s.exposure, s.pixels_per_degree)?.mean;
-    let mut sums = RegionSums::default();
+    let mut acc = Accum::new(w, h);
     let mut rel_each = 0.0;
     for r in renders {
-        sums.add(&region_means(
-            r.data.iter().map(|p| luminance(*p)),
-            r.width,
-            r.height,
-        ));
-        rel_each += single_rel_mse(r, reference);
+        // One render's own error first: it names a size mismatch with the reference.
+        rel_each += errors(r, reference, s.scale)?.rel_mse;
+        acc.add_image(r, 0)?;
     }
+    let mean = acc.image();
     Ok(Score {
         label: label.to_string(),
         renders: renders.len(),
-        errors,
-        flip,
+        errors: errors(&mean, reference, s.scale)?,
+        flip: flip(&mean, &reference.image, s.exposure, s.pixels_per_degree)?.mean,
         rel_mse_each: rel_each / renders.len() as f64,
-        bias: Bias::measure(&sums, reference),
+        bias: acc.bias(reference),
     })
-}
-
-/// Noise-corrected relative MSE of one image (sizes already checked by [`errors`]).
-fn single_rel_mse(img: &Image, r: &Reference) -> f64 {
-    let mut sum = 0.0;
-    for ((x, y), v) in img.data.iter().zip(&r.image.data).zip(&r.variance.data) {
-        for c in 0..3 {
-            sum += ((x[c] - y[c]).powi(2) - v[c]) / (y[c] * y[c] + REL_MSE_EPSILON);
-        }
-    }
-    (sum / (3 * img.data.len()) as f64).max(0.0)
 }
 
 impl Score {

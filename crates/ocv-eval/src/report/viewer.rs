@@ -13,6 +13,7 @@
 
 use serde::Serialize;
 
+use super::analysis::percentile;
 use super::html::Table;
 use super::tables::markdown;
 use crate::compare::SceneComparison;
@@ -126,15 +127,6 @@ fn relative_error(img: &Image, r: &Image) -> Vec<f64> {
         .collect()
 }
 
-fn quantile(v: &mut Vec<f64>, q: f64) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
 fn scene(c: &SceneComparison, shown: Option<&[String]>) -> ViewerScene {
     let r = &c.reference.image;
     let mut images = vec![ViewerImage {
@@ -163,20 +155,20 @@ fn scene(c: &SceneComparison, shown: Option<&[String]>) -> ViewerScene {
             });
         }
     }
-    let mut lum: Vec<f64> = r
+    let lum: Vec<f64> = r
         .data
         .iter()
         .map(|p| luminance(*p))
         .filter(|l| *l > 0.0)
         .collect();
-    let lo = quantile(&mut lum, 0.01);
-    let hi = quantile(&mut lum, 0.995);
+    let lo = percentile(&lum, 0.01);
+    let hi = percentile(&lum, 0.995);
     let lum_range = if hi > lo && lo > 0.0 {
         [lo, hi]
     } else {
         [1e-3, 1.0]
     };
-    let error_max = quantile(&mut errors, 0.99);
+    let error_max = percentile(&errors, 0.99);
     ViewerScene {
         name: c.name.clone(),
         width: r.width,
