@@ -5,6 +5,7 @@ sample arrays, and score images from any renderer.
     img = ocv.render("scene.xml", estimator="ocv", spe=8, spp=16)      # (H, W, 3) float32
     out = ocv.estimate("ocv", f, technique, pdfs)                      # your own integrand
     s = ocv.metrics(mitsuba_images, reference, reference_variance=var) # perceptual, relMSE, FLIP, bias
+    r = ocv.sweep("scene.xml", estimators="mis,ocv", ray=True)         # equal time, on Ray
 
 Everything runs in ocv's Rust crates (the native module ``ocv._ocv``); see docs/python.md.
 """
@@ -16,7 +17,8 @@ import numpy as _np
 from . import _ocv
 
 __version__ = _ocv.__version__
-__all__ = ["render", "estimators", "estimate", "metrics", "flip", "__version__"]
+__all__ = ["render", "estimators", "estimate", "metrics", "flip", "sweep", "reference",
+           "read_exr", "main", "__version__"]
 
 
 def _pairs(d):
@@ -161,3 +163,117 @@ def flip(test, reference, exposure=0.0, ppd=67.0):
     displayed at ``exposure`` stops: (mean, per-pixel error map (H, W))."""
     return _ocv.flip(_image(test, "the test image"), _image(reference, "the reference"),
                      float(exposure), float(ppd))
+
+
+def read_exr(path):
+    """An EXR file's RGB as a float32 array (H, W, 3)."""
+    return _ocv.read_exr(str(path))
+
+
+def main(argv=None):
+    """Runs the ``ocv`` command line ``argv`` (default ``sys.argv[1:]``), as the ``ocv``
+    binary would, with ``--ray ADDRESS`` rendering the passes on a Ray cluster. Returns
+    the exit status (errors are printed as the binary prints them)."""
+    import sys
+
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    try:
+        _cli(argv)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _cli(argv):
+    from . import _ray
+
+    _ocv.cli(list(argv), _ray.connect)
+
+
+def _ray_flags(ray, ray_threads):
+    if ray is False or ray is None:
+        return []
+    address = "local" if ray is True else str(ray)
+    return ["--ray", address, "--ray-threads", str(int(ray_threads))]
+
+
+def _scene_flags(spe, width, height, seed, defines):
+    out = []
+    for k, v in _pairs(defines):
+        out += ["-D", f"{k}={v}"]
+    for name, v in (("spe", spe), ("width", width), ("height", height), ("seed", seed)):
+        if v is not None:
+            out += [f"--{name}", str(int(v))]
+    return out
+
+
+def _ref_flags(ref_spp, ref_passes, cache):
+    out = []
+    if ref_spp is not None:
+        out += ["--ref-spp", str(int(ref_spp))]
+    if ref_passes is not None:
+        out += ["--ref-passes", str(int(ref_passes))]
+    if cache is not None:
+        out += ["--cache", str(cache)]
+    return out
+
+
+def sweep(path, estimators=None, spes=None, budget=4.0, out=None, ref_spp=None,
+          ref_passes=None, cache=None, replay=None, ray=False, ray_threads=1, threads=0,
+          spe=None, width=None, height=None, seed=None, quiet=True, **defines):
+    """``ocv sweep``: every estimator (a list or ``"mis,ocv"``; default all) at every
+    samples-per-estimate of ``spes`` and plain ``direct`` at ``budget`` seconds each, on
+    the scene file ``path``, written as a report to ``out``. Returns its
+    ``results.json`` as a dict, with ``"out"`` (the folder) and ``"plan"`` (the path of
+    its ``plan.json``, which ``replay=`` renders again exactly).
+
+    ``ray=True`` renders the passes on a Ray cluster (the one ``ray.init()`` finds or
+    starts), ``ray="host:port"`` on that one, each task with ``ray_threads`` threads; the
+    numbers are those of a local run of the same passes. Keyword arguments are the
+    scene's ``$name`` parameters.
+    """
+    import os
+
+    if out is None:
+        out = "sweep-" + os.path.splitext(os.path.basename(str(path)))[0]
+    argv = ["sweep", str(path), "--budget", repr(float(budget)), "--out", str(out),
+            "--threads", str(int(threads))]
+    if estimators is not None:
+        argv += ["--estimators", estimators if isinstance(estimators, str)
+                 else ",".join(estimators)]
+    if spes is not None:
+        argv += ["--spes", spes if isinstance(spes, str) else ",".join(str(int(s)) for s in spes)]
+    if replay is not None:
+        argv += ["--replay", str(replay)]
+    if quiet:
+        argv.append("--quiet")
+    argv += _ref_flags(ref_spp, ref_passes, cache)
+    argv += _scene_flags(spe, width, height, seed, defines) + _ray_flags(ray, ray_threads)
+    _cli(argv)
+    with open(os.path.join(str(out), "results.json")) as f:
+        results = _json.load(f)
+    results["out"] = str(out)
+    results["plan"] = os.path.join(str(out), "plan.json")
+    return results
+
+
+def reference(path, output, ref_spp=None, ref_passes=None, cache=None, ray=False,
+              ray_threads=1, threads=0, spe=None, width=None, height=None, seed=None,
+              quiet=True, **defines):
+    """``ocv reference``: the scene's cached high-sample balance-MIS reference (rendered,
+    resumed or found in the cache), written to ``output`` (an ``.exr``, with
+    ``*_variance.exr`` beside it). Returns ``(image, variance)`` as (H, W, 3) arrays.
+    ``ray`` and ``ray_threads`` as in :func:`sweep`: the reference is the same, bit for
+    bit, as one rendered here."""
+    argv = ["reference", str(path), "--output", str(output), "--threads", str(int(threads))]
+    if quiet:
+        argv.append("--quiet")
+    argv += _ref_flags(ref_spp, ref_passes, cache)
+    argv += _scene_flags(spe, width, height, seed, defines) + _ray_flags(ray, ray_threads)
+    _cli(argv)
+    out = str(output)
+    return read_exr(out), read_exr(out[: -len(".exr")] + "_variance.exr")

@@ -9,9 +9,21 @@ use std::sync::Arc;
 /// Set while outputs are being written and renamed into place.
 static WRITING: AtomicBool = AtomicBool::new(false);
 
+/// Cleared when the commands run inside a program that handles Ctrl-C itself (Python).
+static INSTALL: AtomicBool = AtomicBool::new(true);
+
+/// Leaves Ctrl-C to the program that runs the commands: [`on_ctrl_c`] then installs no
+/// handler (its flag stays clear; that program stops the work its own way).
+pub fn leave_to_caller() {
+    INSTALL.store(false, Ordering::SeqCst);
+}
+
 /// Installs the handler and returns its flag. `what` says what the first press does.
 pub fn on_ctrl_c(what: &'static str) -> Arc<AtomicBool> {
     let cancel = Arc::new(AtomicBool::new(false));
+    if !INSTALL.load(Ordering::SeqCst) {
+        return cancel;
+    }
     let flag = cancel.clone();
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::SeqCst) {

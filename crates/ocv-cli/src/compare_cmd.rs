@@ -120,15 +120,19 @@ pub fn run(args: &Args) -> Result<(), String> {
     let spp = args.scene.spp.unwrap_or(scene.sampler.sample_count);
     ocv_eval::method::check_all(&methods, &scene, &base, spe)?;
     let cancel = crate::cancel::on_ctrl_c("stopping after the pass in flight");
+    let local = ocv_eval::exec::Local {
+        scene: &scene,
+        threads: args.compare.threads,
+        cancel: &cancel,
+    };
     let (reference, info) = ensure_reference(
         &scene,
         &base,
         &args.reference,
         spe,
-        args.compare.threads,
+        &local,
         &name,
         args.compare.quiet,
-        &cancel,
     )?;
     let spec = CompareSpec {
         base: base.clone(),
@@ -141,6 +145,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         budget_seconds: None,
         scale: args.compare.scale,
         threads: args.compare.threads,
+        replay: None,
     };
     let progress = Progress::new(&name, !args.compare.quiet);
     let c = compare(

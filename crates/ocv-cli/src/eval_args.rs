@@ -1,12 +1,16 @@
 //! Flags and setup shared by `ocv reference`, `ocv compare` and `ocv paper`.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 
+use ocv_eval::exec::{Executor, Local};
 use ocv_eval::reference::{default_cache, ReferenceSpec};
 use ocv_render::integrator::DmsSettings;
 use ocv_render::scene::{load_file, LoadOptions, Scene};
 
 use crate::progress::Progress;
+use crate::scene_args::SceneArgs;
+use crate::Remote;
 
 /// Reference settings.
 #[derive(Debug, clap::Args)]
@@ -21,6 +25,51 @@ pub struct RefArgs {
     /// Cache folder for references [default: $OCV_CACHE, $XDG_CACHE_HOME/ocv or ~/.cache/ocv].
     #[arg(long)]
     pub cache: Option<PathBuf>,
+}
+
+/// Rendering on a Ray cluster.
+#[derive(Debug, clap::Args)]
+pub struct RayArgs {
+    /// Render the passes on the Ray cluster at ADDRESS (`host:port` of its head, `auto`
+    /// for the one this machine belongs to, `local` to start one here). Needs Python's
+    /// `ocv` package and `ray` (the command runs through `$OCV_PYTHON -m ocv`); every node
+    /// needs the scene's files at the same path. The numbers are those of a local run of
+    /// the same passes.
+    #[arg(long = "ray", value_name = "ADDRESS")]
+    pub address: Option<String>,
+    /// Render threads of each Ray task (each task asks Ray for as many CPUs).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub ray_threads: u32,
+}
+
+impl RayArgs {
+    /// Where the passes of a command on `scene` (loaded from `scene_args`) run: on the Ray
+    /// cluster when `--ray` was given (through `remote`), else here with `threads`.
+    pub fn executor<'a>(
+        &self,
+        remote: Option<&'a dyn Remote>,
+        scene_args: &SceneArgs,
+        scene: &'a Scene,
+        threads: usize,
+        cancel: &'a AtomicBool,
+    ) -> Result<Box<dyn Executor + 'a>, String> {
+        let Some(address) = &self.address else {
+            return Ok(Box::new(Local {
+                scene,
+                threads,
+                cancel,
+            }));
+        };
+        let remote = remote.ok_or(
+            "--ray runs through Python's ocv package: use `python -m ocv` (the ocv binary does so itself)",
+        )?;
+        remote.executor(
+            address,
+            scene_args.context()?,
+            scene.content_hash,
+            self.ray_threads as usize,
+        )
+    }
 }
 
 impl RefArgs {
@@ -74,10 +123,9 @@ pub fn ensure_reference(
     base: &DmsSettings,
     args: &RefArgs,
     spe: u32,
-    threads: usize,
+    exec: &dyn Executor,
     name: &str,
     quiet: bool,
-    cancel: &std::sync::atomic::AtomicBool,
 ) -> Result<
     (
         ocv_eval::metrics::Reference,
@@ -86,14 +134,13 @@ pub fn ensure_reference(
     String,
 > {
     let progress = Progress::new(name, !quiet);
-    let reference = ocv_eval::reference::ensure(
+    let reference = ocv_eval::reference::ensure_on(
         scene,
         base,
         &args.cache(),
         &args.spec(spe),
-        threads,
+        exec,
         &|p, n, d, t| show_reference(&progress, "reference ", p, n, d, t),
-        cancel,
     );
     progress.finish();
     reference

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::eval_args::{load_dms, show_reference, RefArgs};
+use crate::eval_args::{load_dms, show_reference, RayArgs, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -23,10 +23,12 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    #[command(flatten)]
+    pub(crate) ray: RayArgs,
 }
 
-/// Renders or loads the reference.
-pub fn run(args: &Args) -> Result<(), String> {
+/// Renders or loads the reference (on the Ray cluster of `--ray`, through `remote`).
+pub fn run(args: &Args, remote: Option<&dyn crate::Remote>) -> Result<(), String> {
     if let Some(o) = &args.output {
         if o.extension().and_then(|e| e.to_str()) != Some("exr") {
             return Err(format!("the output {} must end in .exr", o.display()));
@@ -47,14 +49,16 @@ pub fn run(args: &Args) -> Result<(), String> {
     let cancel = crate::cancel::on_ctrl_c(
         "stopping after the pass in flight; the checkpoint keeps every finished pass",
     );
-    let result = ocv_eval::reference::ensure(
+    let exec = args
+        .ray
+        .executor(remote, &args.scene, &scene, args.threads, &cancel)?;
+    let result = ocv_eval::reference::ensure_on(
         &scene,
         &base,
         &cache,
         &spec,
-        args.threads,
+        exec.as_ref(),
         &|p, n, d, t| show_reference(&progress, "", p, n, d, t),
-        &cancel,
     );
     progress.finish();
     let (r, info) = result?;

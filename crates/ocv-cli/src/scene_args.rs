@@ -13,7 +13,7 @@ pub struct SceneArgs {
     /// A Mitsuba 3 XML scene file.
     pub scene: PathBuf,
     /// Scene parameter `name=value` (overrides `<default>`; repeatable).
-    #[arg(short = 'D', value_name = "NAME=VALUE", value_parser = parse_pair)]
+    #[arg(short = 'D', long = "define", value_name = "NAME=VALUE", value_parser = parse_pair)]
     pub define: Vec<(String, String)>,
     /// Replace the scene's integrator (public scenes often name one Mitsuba lacks).
     #[arg(long, value_name = "TYPE")]
@@ -118,6 +118,52 @@ impl SceneArgs {
             )),
             None => Ok(()),
         }
+    }
+
+    /// These flags as a command line (`SCENE [flags]`, the scene as an absolute path) that
+    /// [`SceneArgs`] parses back to the same values: what a worker elsewhere loads the
+    /// scene with (see [`crate::worker`]).
+    pub fn context(&self) -> Result<Vec<String>, String> {
+        let scene = std::path::absolute(&self.scene)
+            .map_err(|e| format!("{}: {e}", self.scene.display()))?;
+        let mut v = vec![scene.to_string_lossy().into_owned()];
+        let mut flag = |name: &str, value: String| {
+            v.push(format!("--{name}={value}"));
+        };
+        for (k, x) in &self.define {
+            flag("define", format!("{k}={x}"));
+        }
+        if let Some(t) = &self.integrator {
+            flag("integrator", t.clone());
+        }
+        for (k, x) in &self.params {
+            flag("param", format!("{k}={x}"));
+        }
+        if let Some(e) = &self.estimator {
+            flag("estimator", e.clone());
+        }
+        let numbers = [
+            ("spe", self.spe),
+            ("spp", self.spp),
+            ("width", self.width),
+            ("height", self.height),
+        ];
+        for (name, n) in numbers {
+            if let Some(n) = n {
+                flag(name, n.to_string());
+            }
+        }
+        if let Some(s) = self.seed {
+            flag("seed", s.to_string());
+        }
+        flag("accel", self.accel.clone());
+        if let Some(f) = &self.rfilter {
+            flag("rfilter", f.clone());
+        }
+        for (k, x) in &self.limits {
+            flag("limit", format!("{k}={x}"));
+        }
+        Ok(v)
     }
 
     /// The loader options these flags describe.

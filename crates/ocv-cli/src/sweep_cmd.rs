@@ -4,9 +4,9 @@
 use std::path::PathBuf;
 
 use ocv_eval::metrics::DEFAULT_SCALE;
-use ocv_eval::sweep::{sweep, SweepSpec, DEFAULT_SPES};
+use ocv_eval::sweep::{sweep_on, SweepSpec, DEFAULT_SPES};
 
-use crate::eval_args::{ensure_reference, load_dms, scene_name, RefArgs};
+use crate::eval_args::{ensure_reference, load_dms, scene_name, RayArgs, RefArgs};
 use crate::progress::Progress;
 use crate::scene_args::SceneArgs;
 
@@ -39,6 +39,13 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Render exactly the passes of an earlier sweep's `plan.json` (same estimators and
+    /// SPEs) instead of planning them from timings: the same images, errors and bias,
+    /// bit for bit, on any machine.
+    #[arg(long, value_name = "PLAN.json")]
+    replay: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) ray: RayArgs,
 }
 
 fn parse_spes(list: &str) -> Result<Vec<u32>, String> {
@@ -81,8 +88,8 @@ fn parse_estimators(
     Ok(v)
 }
 
-/// Sweeps.
-pub fn run(args: &Args) -> Result<(), String> {
+/// Sweeps (on the Ray cluster of `--ray`, through `remote`).
+pub fn run(args: &Args, remote: Option<&dyn crate::Remote>) -> Result<(), String> {
     if !(args.budget > 0.0) || !args.budget.is_finite() {
         return Err(format!(
             "--budget must be a positive number of seconds, got {}",
@@ -103,18 +110,35 @@ pub fn run(args: &Args) -> Result<(), String> {
         "sweep",
         "name the estimators to sweep with --estimators, e.g. --estimators mis,ocv",
     )?;
+    let replay = match &args.replay {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+            let (of, plan) = ocv_eval::plan::from_json(&text, &p.display().to_string())?;
+            if of != name {
+                return Err(format!(
+                    "{} is the plan of scene \"{of}\", not of \"{name}\"",
+                    p.display()
+                ));
+            }
+            Some(plan)
+        }
+        None => None,
+    };
     let (scene, base) = load_dms(path, &args.scene.load_options_keep_integrator())?;
     let spe = args.scene.spe.unwrap_or(base.spe);
     let cancel = crate::cancel::on_ctrl_c("stopping after the pass in flight");
+    let exec = args
+        .ray
+        .executor(remote, &args.scene, &scene, args.threads, &cancel)?;
     let (reference, info) = ensure_reference(
         &scene,
         &base,
         &args.reference,
         spe,
-        args.threads,
+        exec.as_ref(),
         &name,
         args.quiet,
-        &cancel,
     )?;
     let spec = SweepSpec {
         base,
@@ -123,16 +147,17 @@ pub fn run(args: &Args) -> Result<(), String> {
         budget: args.budget,
         scale: args.scale,
         threads: args.threads,
+        replay,
     };
     let progress = Progress::new(&name, !args.quiet);
-    let s = sweep(
+    let s = sweep_on(
         &scene,
         &name,
         reference,
         info.spp,
         &spec,
+        exec.as_ref(),
         &|m, f| progress.status(m, f),
-        &cancel,
     );
     progress.finish();
     let s = s?;
@@ -141,6 +166,10 @@ pub fn run(args: &Args) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sweep-{name}")));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    ocv_render::image::write_atomic(
+        &out.join("plan.json"),
+        ocv_eval::plan::to_json(&s.comparison)?.as_bytes(),
+    )?;
     let summary = s.summary_markdown();
     let figures = s.write_plots(&out)?;
     let intro = format!(

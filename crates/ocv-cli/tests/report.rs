@@ -338,6 +338,90 @@ fn sweep_writes_every_configuration_and_the_best_per_estimator() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     check_in_browser(&out.join("index.html"));
+    // plan.json replays to the same errors and bias, on one thread.
+    let plan = out.join("plan.json");
+    let replayed = dir.join("replayed");
+    let mut again: Vec<String> = [
+        "sweep",
+        &scene("checkers"),
+        "-D",
+        "width=32",
+        "-D",
+        "height=24",
+        "--budget",
+        "0.05",
+        "--estimators",
+        "mis,ocv",
+        "--spes",
+        "2,8",
+        "--ref-spp",
+        "8",
+        "--ref-passes",
+        "4",
+        "--cache",
+        dir.join("cache").to_str().unwrap(),
+        "-q",
+        "--threads",
+        "1",
+        "--replay",
+        plan.to_str().unwrap(),
+    ]
+    .map(String::from)
+    .to_vec();
+    let run = |base: &[String], extra: &[&str]| {
+        let mut a: Vec<&str> = base.iter().map(String::as_str).collect();
+        a.extend(extra);
+        ocv(&a)
+    };
+    let (ok, _, stderr) = run(&again, &["--out", replayed.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let rows = |d: &std::path::Path| {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("results.json")).unwrap())
+                .unwrap();
+        v["scenes"][0]["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                [
+                    "method",
+                    "spp",
+                    "rel_mse",
+                    "perceptual_error",
+                    "bias_image_z",
+                ]
+                .map(|k| r[k].to_string())
+                .join(" ")
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(rows(&out), rows(&replayed));
+    assert_eq!(rows(&out).len(), 5);
+    // A plan of other configurations, a missing plan, and --ray without Python.
+    let narrowed: Vec<String> = again
+        .iter()
+        .map(|a| if a == "2,8" { "2".into() } else { a.clone() })
+        .collect();
+    let (ok, _, stderr) = run(&narrowed, &["--out", replayed.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("@spe=8"), "{stderr}");
+    let last = again.len() - 1;
+    again[last] = "/nonexistent/plan.json".into();
+    let (ok, _, stderr) = run(&again, &[]);
+    assert!(
+        !ok && stderr.contains("cannot read /nonexistent/plan.json"),
+        "{stderr}"
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ocv"))
+        .args(["sweep", &scene("checkers"), "--ray", "local"])
+        .env("OCV_PYTHON", "/nonexistent/python3")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("OCV_PYTHON") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
     for (args, want) in [
         (vec!["--spes", "0"], "--spes"),
         (vec!["--estimators", "nope"], "unknown estimator"),

@@ -5,15 +5,15 @@
 use std::io::Read;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
-use std::time::Instant;
 
 use ocv_render::film::Block;
 use ocv_render::image::Image;
 use ocv_render::integrator::Integrator;
-use ocv_render::render::{render_pass, Pass};
+use ocv_render::render::Pass;
 use ocv_render::scene::Scene;
 
 use crate::bias::{region_means, Bias, RegionSums};
+use crate::exec::{render_local, PassOutput};
 use crate::metrics::{luminance, Reference};
 
 /// Version 2 added the checksum, version 3 the per-pass RGB sums (older files are refused
@@ -90,19 +90,36 @@ impl Accum {
                 self.width, self.height
             ));
         }
-        let t = Instant::now();
-        let r = render_pass(scene, integrator, pass, threads, progress, cancel)?;
-        let secs = t.elapsed().as_secs_f64();
-        if r.stats.tiles_done < r.stats.tiles_total {
-            return Ok(false);
+        match render_local(scene, integrator, pass, threads, progress, cancel)? {
+            Some(out) => {
+                self.add_output(&out, pass.spp)?;
+                Ok(true)
+            }
+            None => Ok(false),
         }
-        self.film.add(&r.film);
-        self.samples_taken += r.stats.samples;
-        self.dropped += r.stats.invalid;
-        self.add_pass_image(&r.image);
-        self.spp += u64::from(pass.spp);
-        self.seconds += secs;
-        Ok(true)
+    }
+
+    /// Adds a rendered pass of `spp` camera samples per pixel (from [`render_local`] here
+    /// or from a worker elsewhere: the same output gives the same sums).
+    pub fn add_output(&mut self, out: &PassOutput, spp: u32) -> Result<(), String> {
+        let f = &out.film;
+        if (f.x0, f.y0, f.w, f.h) != (0, 0, self.width, self.height) {
+            return Err(format!(
+                "a {}×{} pass cannot be added to a {}×{} image",
+                f.w, f.h, self.width, self.height
+            ));
+        }
+        self.film.add(f);
+        self.samples_taken += out.samples;
+        self.dropped += out.invalid;
+        self.add_pass_image(&Image {
+            width: self.width,
+            height: self.height,
+            data: f.resolve(),
+        });
+        self.spp += u64::from(spp);
+        self.seconds += out.seconds;
+        Ok(())
     }
 
     /// Adds an image made elsewhere as one pass of one sample per pixel (`spp` is what the

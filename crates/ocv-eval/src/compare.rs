@@ -17,6 +17,7 @@
 //! machine slows all of them alike.
 
 use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use ocv_render::image::Image;
 use ocv_render::integrator::{DmsSettings, Integrator};
@@ -25,6 +26,7 @@ use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
 use crate::bias::Bias;
+use crate::exec::{fingerprint, new_chain, Event, Executor, Job, Local, PassOutput, Work};
 use crate::method::Method;
 use crate::metrics::{errors, Errors, Reference};
 
@@ -56,7 +58,13 @@ pub struct CompareSpec {
     pub scale: f64,
     /// Worker threads (0: all cores).
     pub threads: usize,
+    /// Render exactly these passes at equal time instead of planning them from timings
+    /// (a [`Plan`] recorded by an earlier comparison: the same images and errors, bit for
+    /// bit, on any machine); needs `equal_time` without `equal_samples`.
+    pub replay: Option<Plan>,
 }
+
+pub use crate::plan::Plan;
 
 /// The error after one more pass.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,6 +105,8 @@ pub struct MethodResult {
     pub time: Option<Outcome>,
     /// Errors after every pass.
     pub curve: Vec<CurvePoint>,
+    /// Its passes, in the order they were added (see [`Plan`]).
+    pub passes: Vec<Pass>,
 }
 
 impl MethodResult {
@@ -264,6 +274,7 @@ impl SceneComparison {
             samples: Some(Outcome { acc, errors, bias }),
             time: None,
             curve: Vec::new(),
+            passes: Vec::new(),
         });
         Ok(())
     }
@@ -286,13 +297,21 @@ struct Run {
     method: Method,
     spe: Option<u32>,
     shading: u32,
-    integrator: Integrator,
+    integrator: Arc<Integrator>,
+    /// What a worker builds the integrator from.
+    work: Work,
+    /// [`crate::exec::fingerprint`] of `integrator`.
+    fingerprint: u64,
+    /// Its passes' chain (see [`Job::chain`]): a method's passes share one integrator.
+    chain: u64,
     /// Camera samples per pixel of each pass.
     pass_spp: u32,
     /// Passes at equal samples (the parts of one stratified set).
     set: u32,
     /// The passes still to render, in order.
     queue: std::collections::VecDeque<Pass>,
+    /// The passes added so far, in order.
+    done: Vec<Pass>,
     acc: Accum,
     curve: Vec<CurvePoint>,
 }
@@ -322,10 +341,17 @@ impl Run {
             method: method.clone(),
             spe: spe_of,
             shading,
-            integrator,
+            fingerprint: fingerprint(&integrator),
+            chain: new_chain(),
+            integrator: Arc::new(integrator),
+            work: Work::Method {
+                label: method.label.clone(),
+                spe,
+            },
             pass_spp,
             set,
             queue: Default::default(),
+            done: Vec::new(),
             acc: Accum::new(w, h),
             curve: Vec::new(),
         })
@@ -382,26 +408,16 @@ fn plan_set(remaining: f64, seconds_per_spp: f64, pass_spp: u32) -> u32 {
     parts.clamp(0.0, f64::from(u32::MAX / pass_spp.max(1))) as u32
 }
 
-fn pass(
-    scene: &Scene,
+/// Adds a rendered pass to `run`, with the errors of its image so far.
+fn add_pass(
     run: &mut Run,
+    pass: Pass,
+    out: &PassOutput,
     reference: &Reference,
     spec: &CompareSpec,
-    cancel: &AtomicBool,
 ) -> Result<(), String> {
-    let Some(pass) = run.queue.pop_front() else {
-        return Ok(());
-    };
-    if !run.acc.render_pass(
-        scene,
-        &run.integrator,
-        &pass,
-        spec.threads,
-        &|_, _| {},
-        cancel,
-    )? {
-        return Err("interrupted".into());
-    }
+    run.acc.add_output(out, pass.spp)?;
+    run.done.push(pass);
     let e = errors(&run.acc.image(), reference, spec.scale)?;
     run.curve.push(CurvePoint {
         spp: run.acc.spp,
@@ -493,7 +509,8 @@ pub fn paired_time_ratio(a: &MethodResult, b: &MethodResult) -> Option<f64> {
     })
 }
 
-/// Compares `spec.methods` on `scene` against `reference`.
+/// Compares `spec.methods` on `scene` against `reference`, rendering here with
+/// `spec.threads` threads.
 pub fn compare(
     scene: &Scene,
     name: &str,
@@ -502,6 +519,33 @@ pub fn compare(
     spec: &CompareSpec,
     progress: CompareProgress<'_>,
     cancel: &AtomicBool,
+) -> Result<SceneComparison, String> {
+    let local = Local {
+        scene,
+        threads: spec.threads,
+        cancel,
+    };
+    compare_on(
+        scene,
+        name,
+        reference,
+        reference_spp,
+        spec,
+        &local,
+        progress,
+    )
+}
+
+/// [`compare`] with the passes rendered by `exec` (here or elsewhere: the same numbers,
+/// since the passes are added in the same order).
+pub fn compare_on(
+    scene: &Scene,
+    name: &str,
+    reference: Reference,
+    reference_spp: u64,
+    spec: &CompareSpec,
+    exec: &dyn Executor,
+    progress: CompareProgress<'_>,
 ) -> Result<SceneComparison, String> {
     if spec.methods.is_empty() {
         return Err("no methods to compare".into());
@@ -537,22 +581,28 @@ pub fn compare(
             samples: None,
             time: None,
             curve: Vec::new(),
+            passes: Vec::new(),
         })
         .collect();
+    if spec.replay.is_some() && (spec.equal_samples || !spec.equal_time) {
+        return Err(
+            "a replayed plan is an equal-time render: it cannot be combined with equal samples"
+                .into(),
+        );
+    }
     if spec.equal_samples {
         for run in &mut runs {
             run.queue
                 .extend(set_passes(run.set, run.pass_spp, SAMPLES_STREAM));
         }
         render_queues(
-            scene,
+            exec,
             &mut runs,
             &reference,
             spec,
             0,
             &|run, k, of| format!("{name}: {} pass {k}/{of} (equal samples)", run.label()),
             progress,
-            cancel,
         )?;
         for (m, r) in methods.iter_mut().zip(&runs) {
             m.samples = Some(outcome(r, &reference));
@@ -564,15 +614,17 @@ pub fn compare(
             .budget_seconds
             .unwrap_or(runs[0].acc.seconds * spec.budget_factor);
         budget = Some(b);
-        equal_time_passes(
-            scene, &mut runs, b, &reference, spec, name, progress, cancel,
-        )?;
+        match &spec.replay {
+            Some(plan) => replay_passes(exec, &mut runs, plan, &reference, spec, name, progress)?,
+            None => equal_time_passes(exec, &mut runs, b, &reference, spec, name, progress)?,
+        }
         for (m, r) in methods.iter_mut().zip(&runs) {
             m.time = Some(outcome(r, &reference));
         }
     }
     for (m, r) in methods.iter_mut().zip(&mut runs) {
         m.curve = std::mem::take(&mut r.curve);
+        m.passes = std::mem::take(&mut r.done);
     }
     let mut c = SceneComparison {
         name: name.to_string(),
@@ -589,43 +641,60 @@ pub fn compare(
     Ok(c)
 }
 
-/// Renders every run's queued passes, interleaved round by round in alternating order
-/// (so no method always runs first in a round and a noisy machine slows all alike).
+/// Renders every run's queued passes on `exec`, interleaved round by round in
+/// alternating order (so no method always runs first in a round and a noisy machine slows
+/// all alike), and adds each to its run in that order.
 #[allow(
     clippy::too_many_arguments,
     reason = "the state of one comparison, passed through"
 )]
 fn render_queues(
-    scene: &Scene,
+    exec: &dyn Executor,
     runs: &mut [Run],
     reference: &Reference,
     spec: &CompareSpec,
     first_round: u32,
     label: &dyn Fn(&Run, usize, usize) -> String,
     progress: CompareProgress<'_>,
-    cancel: &AtomicBool,
 ) -> Result<(), String> {
     let n = runs.len();
-    let total: usize = runs.iter().map(|r| r.queue.len()).sum();
     let lengths: Vec<usize> = runs.iter().map(|r| r.queue.len()).collect();
-    let mut done = 0usize;
+    // (run, its pass number from 1, the pass) in the order they are added.
+    let mut order: Vec<(usize, usize, Pass)> = Vec::new();
     for round in 0u32.. {
         if runs.iter().all(|r| r.queue.is_empty()) {
             break;
         }
         for i in round_order(n, first_round + round) {
-            let run = &mut runs[i];
-            if run.queue.is_empty() {
-                continue;
+            if let Some(p) = runs[i].queue.pop_front() {
+                order.push((i, lengths[i] - runs[i].queue.len(), p));
             }
-            let k = lengths[i] - run.queue.len() + 1;
-            progress(
-                &label(run, k, lengths[i]),
-                done as f64 / total.max(1) as f64,
-            );
-            pass(scene, run, reference, spec, cancel)?;
-            done += 1;
         }
+    }
+    let jobs: Vec<Job> = order
+        .iter()
+        .map(|&(i, _, pass)| Job {
+            work: runs[i].work.clone(),
+            integrator: runs[i].integrator.clone(),
+            fingerprint: runs[i].fingerprint,
+            pass,
+            chain: Some(runs[i].chain),
+        })
+        .collect();
+    let total = jobs.len().max(1) as f64;
+    let complete = exec.run(&jobs, &|_, _| {}, &mut |ev| match ev {
+        Event::Started(j) => {
+            let (i, k, _) = order[j];
+            progress(&label(&runs[i], k, lengths[i]), j as f64 / total);
+            Ok(())
+        }
+        Event::Done(j, out) => {
+            let (i, _, pass) = order[j];
+            add_pass(&mut runs[i], pass, &out, reference, spec)
+        }
+    })?;
+    if !complete {
+        return Err("interrupted".into());
     }
     Ok(())
 }
@@ -640,14 +709,13 @@ fn render_queues(
     reason = "the state of one comparison, passed through"
 )]
 fn equal_time_passes(
-    scene: &Scene,
+    exec: &dyn Executor,
     runs: &mut [Run],
     b: f64,
     reference: &Reference,
     spec: &CompareSpec,
     name: &str,
     progress: CompareProgress<'_>,
-    cancel: &AtomicBool,
 ) -> Result<(), String> {
     if runs.iter().any(|r| r.acc.spp == 0) {
         for run in runs.iter_mut().filter(|r| r.acc.spp == 0) {
@@ -660,14 +728,13 @@ fn equal_time_passes(
             }));
         }
         render_queues(
-            scene,
+            exec,
             runs,
             reference,
             spec,
             spec.spp,
             &|run, k, of| format!("{name}: {} timing pass {k}/{of} (equal time)", run.label()),
             progress,
-            cancel,
         )?;
     }
     // A planned set may end short of the budget (timing noise, per-pass overheads that
@@ -689,7 +756,7 @@ fn equal_time_passes(
             break;
         }
         render_queues(
-            scene,
+            exec,
             runs,
             reference,
             spec,
@@ -702,10 +769,45 @@ fn equal_time_passes(
                 )
             },
             progress,
-            cancel,
         )?;
     }
     Ok(())
+}
+
+/// Queues and renders the passes `plan` gives each method (every method needs an entry,
+/// and the plan no other).
+fn replay_passes(
+    exec: &dyn Executor,
+    runs: &mut [Run],
+    plan: &Plan,
+    reference: &Reference,
+    spec: &CompareSpec,
+    name: &str,
+    progress: CompareProgress<'_>,
+) -> Result<(), String> {
+    for (label, _) in plan {
+        if !runs.iter().any(|r| r.label() == label) {
+            return Err(format!(
+                "the plan has passes of \"{label}\", which this comparison does not render (replay it with the same estimators and SPEs)"
+            ));
+        }
+    }
+    for run in runs.iter_mut() {
+        let (_, passes) = plan
+            .iter()
+            .find(|(l, _)| l == run.label())
+            .ok_or_else(|| format!("the plan has no passes of \"{}\"", run.label()))?;
+        run.queue.extend(passes.iter().copied());
+    }
+    render_queues(
+        exec,
+        runs,
+        reference,
+        spec,
+        0,
+        &|run, k, of| format!("{name}: {} pass {k}/{of} (replayed plan)", run.label()),
+        progress,
+    )
 }
 
 /// Complete sets at most a method renders at equal time after its equal-samples or

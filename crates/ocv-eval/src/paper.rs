@@ -264,6 +264,7 @@ pub fn run(
             budget_seconds: None,
             scale: o.scale,
             threads: o.threads,
+            replay: None,
         };
         let c = compare(
             &scene, p.name, reference, info.spp, &cspec, progress, cancel,

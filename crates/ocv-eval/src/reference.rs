@@ -4,7 +4,8 @@
 //! changes the image.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::Arc;
 
 use ocv_render::integrator::DmsSettings;
 use ocv_render::render::Pass;
@@ -12,8 +13,8 @@ use ocv_render::scene::content::{fnv1a, FNV_START};
 use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
+use crate::exec::{Event, Executor, Job, Local, Work};
 use crate::metrics::Reference;
-use crate::variant::dms_with;
 
 /// Reference passes use random streams from here on, so they never share numbers with the
 /// test renders (streams 0, 1, 2, …).
@@ -110,9 +111,10 @@ pub fn default_cache() -> PathBuf {
 /// Progress of a reference: `(passes done, passes total, tiles done, tiles total)`.
 pub type ReferenceProgress<'a> = &'a (dyn Fn(u32, u32, usize, usize) + Sync);
 
-/// Loads the reference of `scene` from `cache`, rendering the passes it lacks (and
-/// checkpointing after each), with the `dms` integrator of `base` and balance MIS. When `cancel` is set it stops after the pass in flight, keeps the
-/// checkpoint and returns an error saying how to resume.
+/// Loads the reference of `scene` from `cache`, rendering the passes it lacks here (and
+/// checkpointing after each), with the `dms` integrator of `base` and balance MIS. When
+/// `cancel` is set it stops after the pass in flight, keeps the checkpoint and returns an
+/// error saying how to resume.
 pub fn ensure(
     scene: &Scene,
     base: &DmsSettings,
@@ -122,11 +124,29 @@ pub fn ensure(
     progress: ReferenceProgress<'_>,
     cancel: &AtomicBool,
 ) -> Result<(Reference, ReferenceInfo), String> {
+    let local = Local {
+        scene,
+        threads,
+        cancel,
+    };
+    ensure_on(scene, base, cache, spec, &local, progress)
+}
+
+/// [`ensure`] with the missing passes rendered by `exec` (all at once, added and
+/// checkpointed in order: the same file as a local run).
+pub fn ensure_on(
+    scene: &Scene,
+    base: &DmsSettings,
+    cache: &Path,
+    spec: &ReferenceSpec,
+    exec: &dyn Executor,
+    progress: ReferenceProgress<'_>,
+) -> Result<(Reference, ReferenceInfo), String> {
     if spec.passes < 2 {
         return Err("a reference needs at least 2 passes (for its variance)".into());
     }
-    let mis = ocv_estimators::registry::lookup("mis")?;
-    let integrator = dms_with(scene, base, mis, Some(spec.spe))?;
+    let work = Work::Reference { spe: spec.spe };
+    let integrator = Arc::new(work.build(scene, base)?);
     std::fs::create_dir_all(cache)
         .map_err(|e| format!("cannot create the cache folder {}: {e}", cache.display()))?;
     let k = key(scene, base, spec);
@@ -154,35 +174,47 @@ pub fn ensure(
         }
     };
     let cached = acc.passes;
-    while acc.passes < spec.passes {
-        let p = acc.passes;
-        progress(p, spec.passes, 0, 1);
-        // Every pass is a complete, independent set (so passes give an unbiased
-        // between-pass variance even with a stratified sampler).
-        let pass = Pass {
-            first: 0,
-            spp: pass_spp,
-            count: pass_spp,
-            stream: REFERENCE_STREAM_BASE + u64::from(p),
-            aov: false,
-        };
-        let done = acc.render_pass(
-            scene,
-            &integrator,
-            &pass,
-            threads,
-            &|d, t| progress(p, spec.passes, d, t),
-            cancel,
-        )?;
-        if !done {
-            return Err(format!(
-                "interrupted: the reference keeps {} of {} passes in {}; run the same command again to resume",
-                acc.passes,
-                spec.passes,
-                file.display()
-            ));
-        }
-        acc.save(&file, k)?;
+    // Every pass is a complete, independent set (so passes give an unbiased between-pass
+    // variance even with a stratified sampler).
+    let jobs: Vec<Job> = (cached..spec.passes)
+        .map(|p| {
+            Job::new(
+                work.clone(),
+                integrator.clone(),
+                Pass {
+                    first: 0,
+                    spp: pass_spp,
+                    count: pass_spp,
+                    stream: REFERENCE_STREAM_BASE + u64::from(p),
+                    aov: false,
+                },
+            )
+        })
+        .collect();
+    let current = AtomicU32::new(cached);
+    let complete = exec.run(
+        &jobs,
+        &|d, t| progress(current.load(Ordering::Relaxed), spec.passes, d, t),
+        &mut |ev| match ev {
+            Event::Started(i) => {
+                let p = cached + i as u32;
+                current.store(p, Ordering::Relaxed);
+                progress(p, spec.passes, 0, 1);
+                Ok(())
+            }
+            Event::Done(_, out) => {
+                acc.add_output(&out, pass_spp)?;
+                acc.save(&file, k)
+            }
+        },
+    )?;
+    if !complete {
+        return Err(format!(
+            "interrupted: the reference keeps {} of {} passes in {}; run the same command again to resume",
+            acc.passes,
+            spec.passes,
+            file.display()
+        ));
     }
     progress(spec.passes, spec.passes, 1, 1);
     if let Some(w) = acc.dropped_warning("the reference") {

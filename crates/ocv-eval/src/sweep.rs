@@ -23,7 +23,8 @@ use ocv_estimators::EstimatorInfo;
 use ocv_render::integrator::DmsSettings;
 use ocv_render::scene::Scene;
 
-use crate::compare::{compare, CompareProgress, CompareSpec, MethodResult, SceneComparison};
+use crate::compare::{compare_on, CompareProgress, CompareSpec, MethodResult, SceneComparison};
+use crate::exec::{Executor, Local};
 use crate::method::{plain_name, Method};
 use crate::metrics::Reference;
 use crate::plot::{Plot, Series, PALETTE};
@@ -51,6 +52,9 @@ pub struct SweepSpec {
     pub scale: f64,
     /// Worker threads (0: all cores).
     pub threads: usize,
+    /// Render exactly these passes instead of planning them from timings (see
+    /// [`crate::plan`]).
+    pub replay: Option<crate::plan::Plan>,
 }
 
 /// A configuration the estimator refused, and why.
@@ -89,7 +93,7 @@ pub fn methods(
     Ok(out)
 }
 
-/// Runs the sweep on `scene` against `reference`.
+/// Runs the sweep on `scene` against `reference`, rendering here.
 pub fn sweep(
     scene: &Scene,
     name: &str,
@@ -98,6 +102,32 @@ pub fn sweep(
     spec: &SweepSpec,
     progress: CompareProgress<'_>,
     cancel: &AtomicBool,
+) -> Result<Sweep, String> {
+    let local = Local {
+        scene,
+        threads: spec.threads,
+        cancel,
+    };
+    sweep_on(
+        scene,
+        name,
+        reference,
+        reference_spp,
+        spec,
+        &local,
+        progress,
+    )
+}
+
+/// [`sweep`] with the passes rendered by `exec` (see [`crate::exec`]).
+pub fn sweep_on(
+    scene: &Scene,
+    name: &str,
+    reference: Reference,
+    reference_spp: u64,
+    spec: &SweepSpec,
+    exec: &dyn Executor,
+    progress: CompareProgress<'_>,
 ) -> Result<Sweep, String> {
     if !(spec.budget > 0.0 && spec.budget.is_finite()) {
         return Err(format!(
@@ -138,15 +168,16 @@ pub fn sweep(
         budget_seconds: Some(spec.budget),
         scale: spec.scale,
         threads: spec.threads,
+        replay: spec.replay.clone(),
     };
-    let comparison = compare(
+    let comparison = compare_on(
         scene,
         name,
         reference,
         reference_spp,
         &cspec,
+        exec,
         progress,
-        cancel,
     )?;
     Ok(Sweep {
         comparison,

@@ -10,7 +10,7 @@
 )]
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use ocv_eval::compare::{compare, CompareSpec};
@@ -21,29 +21,8 @@ use ocv_eval::variant::base_dms;
 use ocv_render::integrator::Integrator;
 use ocv_render::scene::{load_file, load_str, LoadOptions, Scene};
 
-fn builtin(name: &str, w: u32, h: u32) -> Scene {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenes/builtin")
-        .join(format!("{name}.xml"));
-    let mut params = HashMap::new();
-    params.insert("width".to_string(), w.to_string());
-    params.insert("height".to_string(), h.to_string());
-    load_file(
-        &path,
-        &LoadOptions {
-            params,
-            ..LoadOptions::default()
-        },
-    )
-    .unwrap()
-}
-
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ocv-eval-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{builtin, temp};
 
 const SPEC: ReferenceSpec = ReferenceSpec {
     spp: 8,
@@ -184,6 +163,7 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
         budget_seconds: None,
         scale: 80.0,
         threads: 0,
+        replay: None,
     };
     let never = AtomicBool::new(false);
     let c = compare(
@@ -298,6 +278,7 @@ fn equal_samples_passes_are_one_render_of_all_samples() {
         budget_seconds: None,
         scale: 80.0,
         threads: 1,
+        replay: None,
     };
     let reference = Reference::exact(whole.image.clone());
     let c = compare(&scene, "room", reference, 0, &spec, &|_, _| {}, &never).unwrap();
@@ -341,6 +322,7 @@ fn a_report_folder_has_every_file_it_links() {
         budget_seconds: None,
         scale: 80.0,
         threads: 0,
+        replay: None,
     };
     let c = compare(
         &scene,
@@ -434,6 +416,7 @@ fn a_sweep_runs_every_configuration_at_equal_time_and_names_the_best() {
         budget: 0.05,
         scale: 80.0,
         threads: 0,
+        replay: None,
     };
     let never = AtomicBool::new(false);
     let s =

@@ -3,6 +3,8 @@
 //! crates; the Python half (`python/ocv/__init__.py`) gives them their documented,
 //! keyword-friendly signatures. The GIL is released while rendering and estimating.
 
+mod cluster;
+
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -364,6 +366,15 @@ fn flip<'py>(
     Ok((f.mean, map))
 }
 
+/// An EXR file's RGB as an (H, W, 3) float32 array.
+#[pyfunction]
+fn read_exr<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
+    let img = py
+        .detach(|| Image::read_exr(Path::new(path)))
+        .map_err(err)?;
+    image_array(py, &img)
+}
+
 /// The native module.
 #[pymodule]
 fn _ocv(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -372,6 +383,9 @@ fn _ocv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate, m)?)?;
     m.add_function(wrap_pyfunction!(metrics, m)?)?;
     m.add_function(wrap_pyfunction!(flip, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::cli, m)?)?;
+    m.add_function(wrap_pyfunction!(cluster::run_job, m)?)?;
+    m.add_function(wrap_pyfunction!(read_exr, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
