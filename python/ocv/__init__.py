@@ -17,8 +17,8 @@ import numpy as _np
 from . import _ocv
 
 __version__ = _ocv.__version__
-__all__ = ["render", "estimators", "estimate", "metrics", "flip", "sweep", "reference",
-           "read_exr", "main", "__version__"]
+__all__ = ["render", "estimators", "estimate", "metrics", "flip", "viewer", "sweep",
+           "reference", "read_exr", "main", "__version__"]
 
 
 def _pairs(d):
@@ -163,6 +163,39 @@ def flip(test, reference, exposure=0.0, ppd=67.0):
     displayed at ``exposure`` stops: (mean, per-pixel error map (H, W))."""
     return _ocv.flip(_image(test, "the test image"), _image(reference, "the reference"),
                      float(exposure), float(ppd))
+
+
+def _renders(images, label):
+    if isinstance(images, (list, tuple)):
+        images = _np.stack([_image(i, f"every image of {label!r}") for i in images])
+    images = _np.asarray(images, dtype=_np.float64)
+    if images.ndim == 3:
+        images = images[None]
+    if images.ndim == 4 and images.shape[3] == 4:
+        images = images[..., :3]
+    if images.ndim != 4 or images.shape[3] != 3:
+        raise ValueError(f"{label!r}: images must have shape (H, W, 3) or (K, H, W, 3), "
+                         f"got {images.shape}")
+    return _np.ascontiguousarray(images)
+
+
+def viewer(path, reference, images, reference_variance=None, title="ocv viewer",
+           scale=80.0):
+    """Writes ``path``, the interactive HDR viewer page of a report (one self-contained
+    HTML file: open it from disk), for ``images`` against ``reference`` (H, W, 3).
+
+    ``images`` is a dict ``{label: image}``, an image being one (H, W, 3) array or K
+    independent renders ((K, H, W, 3) or a list; the page shows their mean and its table
+    their errors and measured bias, as :func:`metrics`). In the page, keys 1-9 flip
+    between the reference and the images in order, the wheel zooms (pixel-exact, with a
+    value readout), ``e``/``E`` change the exposure, ``c`` false colour, ``x`` the
+    relative-error map.
+    """
+    ref = _image(reference, "the reference")
+    var = None if reference_variance is None else _image(reference_variance, "the variance")
+    pairs = [(str(label), _renders(imgs, label)) for label, imgs in images.items()]
+    _ocv.viewer(str(path), str(title), ref, var, pairs, float(scale))
+    return str(path)
 
 
 def read_exr(path):

@@ -50,19 +50,30 @@ def report():
 
 
 @pytest.fixture(scope="module")
-def page(report):
+def browser():
     exe = browser_or_skip()
     from playwright.sync_api import sync_playwright
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu"])
-        pg = b.new_page(viewport={"width": 1200, "height": 800})
-        errors = []
-        pg.on("pageerror", lambda e: errors.append(str(e)))
-        pg.goto("file://" + os.path.join(report, "viewer.html"))
-        pg.wait_for_selector("body[data-ready='1']", timeout=20000)
-        pg.errors = errors
-        yield pg
+        yield b
         b.close()
+
+
+def open_page(browser, path, viewport):
+    """A new page showing the viewer at `path`, once its data is drawn; its script errors
+    are collected in `.errors`."""
+    pg = browser.new_page(viewport=viewport)
+    errors = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    pg.goto("file://" + path)
+    pg.wait_for_selector("body[data-ready='1']", timeout=20000)
+    pg.errors = errors
+    return pg
+
+
+@pytest.fixture(scope="module")
+def page(browser, report):
+    return open_page(browser, os.path.join(report, "viewer.html"), {"width": 1200, "height": 800})
 
 
 def canvas(pg):
@@ -165,3 +176,33 @@ def test_the_page_names_its_command_version_and_errors(page):
     for label in ("mis", "ocv", "direct"):
         assert label in table
     assert "Error / plain" in table.replace("\n", " ")
+
+
+def test_a_viewer_of_arrays_flips_between_them(browser):
+    """ocv.viewer (the worked example's last step) on arrays: the page flips between the
+    reference and each labelled image, and its readout shows the array's values."""
+    import ocv
+
+    rng = np.random.default_rng(1)
+    ref = np.full((12, 16, 3), 0.5)
+    ref[:, 8:] = 2.0
+    renders = [ref * (1 + 0.1 * rng.standard_normal(ref.shape)) for _ in range(8)]
+    brighter = ref * 1.5
+    with tempfile.TemporaryDirectory() as d:
+        path = ocv.viewer(os.path.join(d, "v.html"), ref,
+                          {"noisy": renders, "brighter": brighter}, title="arrays")
+        pg = open_page(browser, path, {"width": 1000, "height": 700})
+        shown = []
+        for key, label in [("1", "reference"), ("2", "noisy"), ("3", "brighter")]:
+            pg.keyboard.press(key)
+            assert label in pg.inner_text("#current")
+            shown.append(canvas(pg))
+        assert len({h for _, h in shown}) == 3, "flipping did not change the image"
+        assert shown[2][0] > shown[0][0]  # the brighter image is brighter
+        px, py = pg.evaluate("ocvViewer.pageXY(12, 3)")
+        pg.mouse.move(px, py)
+        value = [float(v) for v in pg.get_attribute("#readout", "data-value").split(",")]
+        assert np.allclose(value, brighter[3, 12], rtol=1e-3), value
+        assert "brighter" in pg.inner_text("body") and "arrays" in pg.inner_text("body")
+        assert not pg.errors, pg.errors
+        pg.close()

@@ -244,6 +244,23 @@ impl SceneComparison {
         rows
     }
 
+    /// A comparison of images made elsewhere only, against `reference` (add them with
+    /// [`SceneComparison::add_external`]): for scoring and viewing other renderers'
+    /// images without rendering.
+    pub fn of_images(name: &str, reference: Reference, scale: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            spe: 0,
+            spp: 0,
+            reference,
+            reference_spp: 0,
+            methods: Vec::new(),
+            budget: None,
+            scale,
+            warnings: Vec::new(),
+        }
+    }
+
     /// Adds images made elsewhere (`images`: independent renders of one method at `spp`
     /// samples per pixel, e.g. Mitsuba 3's with different seeds) as the row `label`,
     /// scored against this comparison's reference like its methods: their mean image's

@@ -57,6 +57,29 @@ fn array_image(a: &PyReadonlyArray3<'_, f64>, what: &str) -> PyResult<Image> {
     })
 }
 
+/// The images of a (K, H, W, 3) array of K renders (`what` names it in errors).
+fn render_set(a: &PyReadonlyArray4<'_, f64>, what: &str) -> PyResult<Vec<Image>> {
+    let s = a.shape();
+    if s[3] != 3 {
+        return Err(err(format!(
+            "{what} must have shape (renders, height, width, 3), got {s:?}"
+        )));
+    }
+    let a = a.as_array();
+    Ok((0..s[0])
+        .map(|k| Image {
+            width: s[2],
+            height: s[1],
+            data: (0..s[1] * s[2])
+                .map(|i| {
+                    let (y, x) = (i / s[2], i % s[2]);
+                    [a[[k, y, x, 0]], a[[k, y, x, 1]], a[[k, y, x, 2]]]
+                })
+                .collect(),
+        })
+        .collect())
+}
+
 /// What [`render`] returns: image, variance, {aov name: (H, W) array}.
 type Rendered<'py> = (
     Bound<'py, PyAny>,
@@ -314,25 +337,7 @@ fn metrics(
         .as_ref()
         .map(|v| array_image(v, "the variance"))
         .transpose()?;
-    let s = renders.shape();
-    if s[3] != 3 {
-        return Err(err(format!(
-            "the images must have shape (renders, height, width, 3), got {s:?}"
-        )));
-    }
-    let a = renders.as_array();
-    let images: Vec<Image> = (0..s[0])
-        .map(|k| Image {
-            width: s[2],
-            height: s[1],
-            data: (0..s[1] * s[2])
-                .map(|i| {
-                    let (y, x) = (i / s[2], i % s[2]);
-                    [a[[k, y, x, 0]], a[[k, y, x, 1]], a[[k, y, x, 2]]]
-                })
-                .collect(),
-        })
-        .collect();
+    let images = render_set(&renders, "the images")?;
     let settings = ScoreSettings {
         scale,
         exposure,
@@ -366,6 +371,46 @@ fn flip<'py>(
     Ok((f.mean, map))
 }
 
+/// Writes the interactive viewer page `path` of `images` ((label, (K, H, W, 3)) pairs:
+/// K independent renders each) against `reference` (with its variance), as a report's
+/// `viewer.html`.
+#[pyfunction]
+#[pyo3(signature = (path, title, reference, variance, images, scale))]
+fn viewer(
+    py: Python<'_>,
+    path: &str,
+    title: &str,
+    reference: PyReadonlyArray3<'_, f64>,
+    variance: Option<PyReadonlyArray3<'_, f64>>,
+    images: Vec<(String, PyReadonlyArray4<'_, f64>)>,
+    scale: f64,
+) -> PyResult<()> {
+    let r = array_image(&reference, "the reference")?;
+    let v = variance
+        .as_ref()
+        .map(|v| array_image(v, "the reference variance"))
+        .transpose()?;
+    let mut sets = Vec::with_capacity(images.len());
+    for (label, a) in &images {
+        sets.push((label.clone(), render_set(a, label)?));
+    }
+    let (path, title) = (path.to_string(), title.to_string());
+    py.detach(move || {
+        let reference = reference_from(r, v)?;
+        let mut c = ocv_eval::compare::SceneComparison::of_images(&title, reference, scale);
+        for (label, imgs) in &sets {
+            c.add_external(label, imgs, 0)?;
+        }
+        let meta = ocv_eval::report::viewer::ViewerMeta {
+            command: "ocv.viewer (Python)".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        };
+        let page = ocv_eval::report::viewer::page(&title, std::slice::from_ref(&c), None, &meta)?;
+        ocv_render::image::write_atomic(Path::new(&path), page.as_bytes())
+    })
+    .map_err(err)
+}
+
 /// An EXR file's RGB as an (H, W, 3) float32 array.
 #[pyfunction]
 fn read_exr<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -386,6 +431,7 @@ fn _ocv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cluster::cli, m)?)?;
     m.add_function(wrap_pyfunction!(cluster::run_job, m)?)?;
     m.add_function(wrap_pyfunction!(read_exr, m)?)?;
+    m.add_function(wrap_pyfunction!(viewer, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
