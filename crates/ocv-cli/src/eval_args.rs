@@ -37,7 +37,8 @@ pub struct RayArgs {
     /// the same passes.
     #[arg(long = "ray", value_name = "ADDRESS")]
     pub address: Option<String>,
-    /// Render threads of each Ray task (each task asks Ray for as many CPUs).
+    /// Render threads of each Ray actor (each asks Ray for as many CPUs; the cluster gets
+    /// one actor per that many CPUs).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub ray_threads: u32,
 }
