@@ -297,7 +297,9 @@ fn bad_evaluation_flags_fail_with_a_message() {
 fn sweep_writes_every_configuration_and_the_best_per_estimator() {
     let dir = temp("sweep");
     let out = dir.join("report");
-    let (ok, stdout, stderr) = ocv(&[
+    let cache = dir.join("cache");
+    // The sweep's flags; the replay below repeats them.
+    let sweep_args: Vec<String> = [
         "sweep",
         &scene("checkers"),
         "-D",
@@ -315,11 +317,17 @@ fn sweep_writes_every_configuration_and_the_best_per_estimator() {
         "--ref-passes",
         "4",
         "--cache",
-        dir.join("cache").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
+        cache.to_str().unwrap(),
         "-q",
-    ]);
+    ]
+    .map(String::from)
+    .to_vec();
+    let run = |base: &[String], extra: &[&str]| {
+        let mut a: Vec<&str> = base.iter().map(String::as_str).collect();
+        a.extend(extra);
+        ocv(&a)
+    };
+    let (ok, stdout, stderr) = run(&sweep_args, &["--out", out.to_str().unwrap()]);
     assert!(ok, "{stderr}");
     for m in ["direct", "mis@spe=2", "mis@spe=8", "ocv@spe=2", "ocv@spe=8"] {
         assert!(
@@ -341,38 +349,8 @@ fn sweep_writes_every_configuration_and_the_best_per_estimator() {
     // plan.json replays to the same errors and bias, on one thread.
     let plan = out.join("plan.json");
     let replayed = dir.join("replayed");
-    let mut again: Vec<String> = [
-        "sweep",
-        &scene("checkers"),
-        "-D",
-        "width=32",
-        "-D",
-        "height=24",
-        "--budget",
-        "0.05",
-        "--estimators",
-        "mis,ocv",
-        "--spes",
-        "2,8",
-        "--ref-spp",
-        "8",
-        "--ref-passes",
-        "4",
-        "--cache",
-        dir.join("cache").to_str().unwrap(),
-        "-q",
-        "--threads",
-        "1",
-        "--replay",
-        plan.to_str().unwrap(),
-    ]
-    .map(String::from)
-    .to_vec();
-    let run = |base: &[String], extra: &[&str]| {
-        let mut a: Vec<&str> = base.iter().map(String::as_str).collect();
-        a.extend(extra);
-        ocv(&a)
-    };
+    let mut again = sweep_args.clone();
+    again.extend(["--threads", "1", "--replay", plan.to_str().unwrap()].map(String::from));
     let (ok, _, stderr) = run(&again, &["--out", replayed.to_str().unwrap()]);
     assert!(ok, "{stderr}");
     let rows = |d: &std::path::Path| {

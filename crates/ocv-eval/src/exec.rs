@@ -143,18 +143,6 @@ pub struct Job {
 }
 
 impl Job {
-    /// An independent job of `work`, built here for `scene`.
-    pub fn new(work: Work, integrator: Arc<Integrator>, pass: Pass) -> Self {
-        let fingerprint = fingerprint(&integrator);
-        Self {
-            work,
-            integrator,
-            fingerprint,
-            pass,
-            chain: None,
-        }
-    }
-
     /// The job as a worker receives it: `context` says how to load the scene (the worker
     /// parses it), `scene_hash` is the scene's content hash, `threads` the worker's
     /// render threads (0: all its cores).
@@ -403,12 +391,6 @@ pub trait Executor: Sync {
         tiles: &(dyn Fn(usize, usize) + Sync),
         on: &mut dyn FnMut(Event) -> Result<(), String>,
     ) -> Result<bool, String>;
-
-    /// Whether passes run here one after another (so per-pass times are comparable
-    /// between interleaved methods).
-    fn is_local(&self) -> bool {
-        false
-    }
 }
 
 /// Renders the jobs here, one after another, each with `threads` threads (0: all cores).
@@ -443,10 +425,6 @@ impl Executor for Local<'_> {
             }
         }
         Ok(true)
-    }
-
-    fn is_local(&self) -> bool {
-        true
     }
 }
 

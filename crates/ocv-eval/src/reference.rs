@@ -13,7 +13,7 @@ use ocv_render::scene::content::{fnv1a, FNV_START};
 use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
-use crate::exec::{Event, Executor, Job, Local, Work};
+use crate::exec::{fingerprint, Event, Executor, Job, Local, Work};
 use crate::metrics::Reference;
 
 /// Reference passes use random streams from here on, so they never share numbers with the
@@ -176,19 +176,20 @@ pub fn ensure_on(
     let cached = acc.passes;
     // Every pass is a complete, independent set (so passes give an unbiased between-pass
     // variance even with a stratified sampler).
+    let fingerprint = fingerprint(&integrator);
     let jobs: Vec<Job> = (cached..spec.passes)
-        .map(|p| {
-            Job::new(
-                work.clone(),
-                integrator.clone(),
-                Pass {
-                    first: 0,
-                    spp: pass_spp,
-                    count: pass_spp,
-                    stream: REFERENCE_STREAM_BASE + u64::from(p),
-                    aov: false,
-                },
-            )
+        .map(|p| Job {
+            work: work.clone(),
+            integrator: integrator.clone(),
+            fingerprint,
+            pass: Pass {
+                first: 0,
+                spp: pass_spp,
+                count: pass_spp,
+                stream: REFERENCE_STREAM_BASE + u64::from(p),
+                aov: false,
+            },
+            chain: None,
         })
         .collect();
     let current = AtomicU32::new(cached);
