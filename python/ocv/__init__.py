@@ -144,16 +144,10 @@ def metrics(images, reference, reference_variance=None, scale=80.0, exposure=0.0
     error of the image and of the worst 4x4 cell with z-scores from the spread between
     renders (``None`` with fewer than 8 renders). RGBA arrays lose their alpha.
     """
-    if isinstance(images, (list, tuple)):
-        images = _np.stack([_image(i, "every image") for i in images])
-    images = _np.asarray(images, dtype=_np.float64)
-    if images.ndim == 3:
-        images = images[None]
-    if images.ndim == 4 and images.shape[3] == 4:
-        images = images[..., :3]
+    images = _renders(images, label)
     ref = _image(reference, "the reference")
     var = None if reference_variance is None else _image(reference_variance, "the variance")
-    text = _ocv.metrics(_np.ascontiguousarray(images), ref, var, float(scale),
+    text = _ocv.metrics(images, ref, var, float(scale),
                         float(exposure), float(ppd), str(label))
     return _json.loads(text)
 
