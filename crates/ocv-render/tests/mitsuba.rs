@@ -84,6 +84,8 @@ enum Ours {
     Dms(&'static str, u32),
     Path(i32),
     DmsPath(&'static str, u32, i32),
+    /// Mitsuba's `volpath` (with `max_depth`), both sides.
+    Volpath(i32),
 }
 
 impl Ours {
@@ -93,6 +95,7 @@ impl Ours {
             Self::Direct => ("direct", Vec::new()),
             Self::Dms(..) => ("direct", vec!["hide_emitters=true".into()]),
             Self::Path(d) => ("path", vec![format!("max_depth={d}")]),
+            Self::Volpath(d) => ("volpath", vec![format!("max_depth={d}")]),
             Self::DmsPath(_, _, d) => (
                 "path",
                 vec![format!("max_depth={d}"), "hide_emitters=true".into()],
@@ -169,6 +172,13 @@ fn compare(
             ),
         ),
         Ours::DmsPath(estimator, spe, d) => dms(estimator, spe, Some(d)),
+        Ours::Volpath(d) => (
+            spp,
+            (
+                "volpath".to_string(),
+                vec![("max_depth".into(), d.to_string())],
+            ),
+        ),
     };
     let opts = LoadOptions {
         integrator: Some(integrator),
@@ -303,8 +313,9 @@ fn agrees_with_mitsuba_direct() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// `path` (and `dms` at every vertex) against Mitsuba's `path`: the shared Cornell box
-/// and the cross-check scenes with glossy, Dirac and thin-glass surfaces.
+/// `path` (and `dms` at every vertex) against Mitsuba's `path`, and `volpath` against
+/// Mitsuba's `volpath`: the shared Cornell box and the cross-check scenes with glossy,
+/// Dirac and thin-glass surfaces.
 #[test]
 fn agrees_with_mitsuba_path() {
     let Some(py) = peer_or_skip() else {
@@ -316,6 +327,8 @@ fn agrees_with_mitsuba_path() {
     let materials = repo().join("scenes/crosscheck/materials.xml");
     let mut cases: Vec<(String, PathBuf, u32, Ours)> = vec![
         ("glass-path".into(), glass.clone(), 64, Ours::Path(-1)),
+        // Thin panes are null surfaces for `volpath`: its shadow rays cross them.
+        ("glass-volpath".into(), glass.clone(), 64, Ours::Volpath(-1)),
         (
             "materials-path".into(),
             materials.clone(),
@@ -576,7 +589,8 @@ fn agrees_with_mitsuba_on_a_version_0_6_scene() {
 
 /// `mask` (issue 15): a fence of opacity 1 / 0.2 between the light and the floor, a
 /// half-transparent sphere and a masked metal pane, with Mitsuba's rules (camera and
-/// sampled rays pass through along the null lobe; shadow rays are blocked).
+/// sampled rays pass through along the null lobe; shadow rays are blocked in `direct`,
+/// `path` and `dms`, and attenuated by `1 − opacity` in `volpath`).
 #[test]
 fn agrees_with_mitsuba_on_masks() {
     let Some(py) = peer_or_skip() else {
@@ -589,6 +603,8 @@ fn agrees_with_mitsuba_on_masks() {
             ("masks-direct", &scene, 64, Ours::Direct),
             ("masks-path", &scene, 256, Ours::Path(-1)),
             ("masks-ocv-carry", &scene, 64, Ours::Dms("ocv-carry", 8)),
+            ("masks-volpath", &scene, 128, Ours::Volpath(-1)),
+            ("masks-volpath2", &scene, 64, Ours::Volpath(2)),
         ],
         &py,
     );

@@ -8,6 +8,9 @@
 //! - `dms` at every vertex (any estimator) converges to `path` on a scene with glossy,
 //!   Dirac and diffuse surfaces: the image means of K independent renders each, Welch's t.
 //! - The same bits for any thread count.
+//! - `volpath`: shadow rays through a mask and a thin pane carry exactly `1 − opacity`
+//!   and `1 − R′` (a directional light, so the direct light is deterministic), where
+//!   `path` sees a shadow; with an area light both estimate the same global illumination.
 
 #![allow(
     clippy::unwrap_used,
@@ -84,6 +87,12 @@ fn white_furnace_at_every_depth() {
             params(&[("max_depth", &k), ("rr_depth", "2")]),
             factor,
         ));
+        cases.push((
+            format!("volpath max_depth {k}"),
+            "volpath",
+            params(&[("max_depth", &k), ("rr_depth", "2")]),
+            factor,
+        ));
         for estimator in ["mis", "ocv-carry", "ocv", "ocv-pixel", "ocv-adapt"] {
             cases.push((
                 format!("dms {estimator} max_depth {k}"),
@@ -124,7 +133,7 @@ fn white_furnace_at_every_depth() {
 #[test]
 fn depth_limits() {
     let scene = furnace(0.5, [1.0; 3], 1);
-    for kind in ["path", "dms"] {
+    for kind in ["path", "dms", "volpath"] {
         let i = Integrator::build(&scene, kind, &params(&[("max_depth", "0")])).unwrap();
         let (img, _) = render(&scene, &i, 1, 0, &|_, _| {}).unwrap();
         assert!(img.data.iter().all(|p| *p == [0.0; 3]), "{kind}");
@@ -309,4 +318,120 @@ fn moment_gives_the_nested_image_and_its_second_moment() {
         (ratio - (n - 1.0) / n).abs() < 0.02,
         "(m2 − mean²)/n over the film's variance: {ratio}"
     );
+}
+
+/// A floor of albedo 0.5 under a large horizontal occluder (a `mask` of opacity 0.3 over a
+/// diffuse BSDF, or a `thindielectric` pane of η 1.5), lit straight from above: by the
+/// directional light `light` or, with `area`, by a rectangle light above the occluder.
+/// The camera sits between the two and sees only the floor.
+fn under_occluder(occluder: &str, light: &str, spp: u32) -> Scene {
+    common::scene(&format!(
+        r#"<scene version="3.0.0">
+        <sensor type="perspective"><float name="fov" value="40"/>
+            <transform name="to_world"><lookat origin="0,0.5,0" target="0,0,0" up="0,0,1"/></transform>
+            <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+            <sampler type="independent"><integer name="sample_count" value="{spp}"/></sampler></sensor>
+        <shape type="rectangle"><transform name="to_world"><scale value="50"/><rotate x="1" angle="-90"/></transform>
+            <bsdf type="diffuse"><float name="reflectance" value="0.5"/></bsdf></shape>
+        <shape type="rectangle"><transform name="to_world"><scale value="50"/><rotate x="1" angle="90"/><translate y="1"/></transform>
+            {occluder}</shape>
+        {light}
+        </scene>"#
+    ))
+}
+
+const MASK: &str = r#"<bsdf type="mask"><float name="opacity" value="0.3"/>
+    <bsdf type="twosided"><bsdf type="diffuse"><float name="reflectance" value="0"/></bsdf></bsdf></bsdf>"#;
+const PANE: &str = r#"<bsdf type="thindielectric"><float name="int_ior" value="1.5"/><float name="ext_ior" value="1"/></bsdf>"#;
+const SUN: &str = r#"<emitter type="directional"><vector name="direction" x="0" y="-1" z="0"/><rgb name="irradiance" value="2, 3, 4"/></emitter>"#;
+
+/// Direct light through a null surface: `volpath`'s one emitter sample per vertex is
+/// deterministic here (a directional light at normal incidence on a diffuse floor), so
+/// every pixel is exactly `ρ/π · E · transmission`; `path` (Mitsuba's rules: shadow rays
+/// stop at any surface) sees the floor black, and BSDF sampling can never reach a
+/// directional light.
+#[test]
+fn volpath_shadow_rays_cross_masks_and_panes() {
+    let r = ((1.5f64 - 1.0) / (1.5 + 1.0)).powi(2);
+    for (label, occluder, transmission) in [
+        ("mask", MASK, 1.0 - 0.3),
+        ("pane", PANE, 1.0 - 2.0 * r / (1.0 + r)),
+    ] {
+        let scene = under_occluder(occluder, SUN, 4);
+        for (kind, factor) in [("volpath", transmission), ("path", 0.0)] {
+            for depth in ["2", "-1"] {
+                let i = Integrator::build(&scene, kind, &params(&[("max_depth", depth)])).unwrap();
+                let (img, _) = render(&scene, &i, 2, 0, &|_, _| {}).unwrap();
+                let want = [2.0, 3.0, 4.0].map(|e| 0.5 / std::f64::consts::PI * e * factor);
+                if depth == "2" {
+                    for p in &img.data {
+                        for c in 0..3 {
+                            assert!(
+                                (p[c] - want[c]).abs() <= 1e-9 * want[c].max(1e-9),
+                                "{label} {kind}: {p:?} vs {want:?}"
+                            );
+                        }
+                    }
+                } else {
+                    // Unbounded: the floor's light that the occluder sends back (the
+                    // pane reflects R′) only adds; the mask's nested BSDF is black.
+                    let m = img.mean();
+                    for c in 0..3 {
+                        assert!(
+                            m[c] >= want[c] * (1.0 - 1e-9),
+                            "{label} {kind}: {m:?} vs {want:?}"
+                        );
+                    }
+                    if label == "mask" {
+                        // Light through the holes bounces between floor and the black
+                        // mask's null lobe only: nothing comes back.
+                        assert!(
+                            (m[0] - want[0]).abs() <= 1e-9 * want[0].max(1e-9),
+                            "{label} {kind}: {m:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// With an area light, light through a mask and a pane reaches the floor along both of
+/// `volpath`'s strategies (emitter samples through the null surfaces, BSDF samples that
+/// cross them) and only along BSDF samples in `path`: both are unbiased, so their image
+/// means over 8 renders agree within 4 standard errors, resolving 1%.
+#[test]
+fn volpath_agrees_with_path_through_null_surfaces() {
+    const K: u64 = 8;
+    let light = r#"<shape type="rectangle"><transform name="to_world"><scale value="3"/><rotate x="1" angle="90"/><translate y="2"/></transform>
+        <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter></shape>"#;
+    for (label, occluder) in [("mask", MASK), ("pane", PANE)] {
+        let scene = under_occluder(occluder, light, 256);
+        let mean = |kind: &str| {
+            let i = Integrator::build(&scene, kind, &params(&[("max_depth", "-1")])).unwrap();
+            image_means(&scene, &i, K)
+        };
+        let (v, p) = (mean("volpath"), mean("path"));
+        for c in 0..3 {
+            let stat = |x: &[[f64; 3]]| {
+                let m = x.iter().map(|a| a[c]).sum::<f64>() / K as f64;
+                let var = x.iter().map(|a| (a[c] - m).powi(2)).sum::<f64>() / (K - 1) as f64;
+                (m, var / K as f64)
+            };
+            let ((mv, sv), (mp, sp)) = (stat(&v), stat(&p));
+            let se = (sv + sp).sqrt();
+            let t = (mv - mp) / se;
+            println!(
+                "{label} channel {c}: volpath {mv:.5} path {mp:.5} (t {t:.2}, se {:.3}%)",
+                100.0 * se / mp
+            );
+            assert!(se < 0.0025 * mp, "{label}: too noisy to resolve 1%");
+            assert!(t.abs() < 4.0, "{label} channel {c}: t = {t}");
+            // Emitter sampling through the holes: volpath's own noise is lower.
+            assert!(
+                sv < sp,
+                "{label} channel {c}: volpath variance {sv} not below path's {sp}"
+            );
+        }
+    }
 }

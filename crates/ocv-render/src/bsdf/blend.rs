@@ -119,6 +119,15 @@ impl BsdfPlugin for Blend {
         self.b0.is_delta() && self.b1.is_delta()
     }
 
+    fn has_null_lobe(&self) -> bool {
+        self.b0.has_null_lobe() || self.b1.has_null_lobe()
+    }
+
+    fn null_transmission(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+        let w = self.weight_at(at.uv);
+        self.b0.null_transmission(at, wo) * (1.0 - w) + self.b1.null_transmission(at, wo) * w
+    }
+
     fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
         let w = self.weight_at(at.uv);
         self.b0.diffuse_reflectance(at, wo) * (1.0 - w) + self.b1.diffuse_reflectance(at, wo) * w

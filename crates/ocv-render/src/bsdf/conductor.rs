@@ -112,6 +112,7 @@ impl BsdfPlugin for Conductor {
             weight: self.ior.fresnel(wo.z) * self.specular_reflectance.eval(at.uv),
             pdf: 1.0,
             delta: true,
+            null: false,
         })
     }
 

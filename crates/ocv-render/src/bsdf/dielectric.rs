@@ -93,12 +93,14 @@ impl BsdfPlugin for Dielectric {
                 weight: self.specular_transmittance.eval(at.uv) * scale,
                 pdf: 1.0 - r,
                 delta: true,
+                null: false,
             }),
             _ => Some(BsdfSample {
                 wi: mirror(wo),
                 weight: self.specular_reflectance.eval(at.uv),
                 pdf: r,
                 delta: true,
+                null: false,
             }),
         }
     }

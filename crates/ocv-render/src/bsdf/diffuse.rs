@@ -60,6 +60,7 @@ impl BsdfPlugin for Diffuse {
             weight: self.reflectance.eval(at.uv),
             pdf,
             delta: false,
+            null: false,
         })
     }
 

@@ -13,8 +13,9 @@
 //! blocked by a masked surface whatever its opacity: light reaches a point through the
 //! holes of a mask only along sampled paths that pass through it (the null lobe), so
 //! `direct` (one bounce) sees masks as opaque to the lights behind them, and `path` is
-//! unbiased but sees through them only by BSDF sampling. (Mitsuba's `volpath` instead
-//! attenuates shadow rays by `1 − a`; `ocv` has no such integrator.)
+//! unbiased but sees through them only by BSDF sampling. `volpath` instead attenuates
+//! shadow rays by `1 − a·(1 − the nested BSDF's null transmission)`, as Mitsuba's
+//! `volpath` (`eval_null_transmission`), and does not count a crossing as a bounce.
 //!
 //! ```xml
 //! <bsdf type="mask">
@@ -90,6 +91,7 @@ impl BsdfPlugin for Mask {
             weight: Color::ONE,
             pdf: 1.0 - a,
             delta: true,
+            null: true,
         })
     }
 
@@ -105,6 +107,15 @@ impl BsdfPlugin for Mask {
 
     fn is_delta(&self) -> bool {
         self.nested.is_delta()
+    }
+
+    fn has_null_lobe(&self) -> bool {
+        true
+    }
+
+    fn null_transmission(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+        let a = self.opacity_at(at);
+        Color::ONE - (Color::ONE - self.nested.null_transmission(at, wo)) * a
     }
 
     fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
@@ -132,9 +143,20 @@ mod tests {
         assert_eq!(lobes, vec![(-wo, Color::splat(0.7))]);
         // Draws above the opacity pass through with weight 1; below it, the diffuse lobe.
         let s = m.sample(&at, wo, 0.5, [0.3, 0.3]).unwrap();
-        assert!(s.delta && s.wi == -wo && s.weight == Color::ONE);
+        assert!(s.delta && s.null && s.wi == -wo && s.weight == Color::ONE);
         let s = m.sample(&at, wo, 0.1, [0.3, 0.3]).unwrap();
-        assert!(!s.delta && (s.pdf - m.pdf(&at, wo, s.wi)).abs() < 1e-12);
+        assert!(!s.delta && !s.null && (s.pdf - m.pdf(&at, wo, s.wi)).abs() < 1e-12);
+        // A shadow ray (volpath) passes with the null lobe's weight.
+        assert!(m.has_null_lobe());
+        assert_eq!(m.null_transmission(&at, wo), Color::splat(0.7));
+        // Over a nested null surface (a mask in a mask), the holes compound.
+        let outer = Mask {
+            opacity: Texture::Constant(Color::splat(0.5)),
+            nested: Arc::new(Bsdf::Mask(m.clone())),
+        };
+        let want = 1.0 - 0.5 * (1.0 - 0.7);
+        let got = outer.null_transmission(&at, wo);
+        assert!((got - Color::splat(want)).to_array().iter().all(|d| d.abs() < 1e-12));
         let want = m.eval(&at, wo, s.wi) / s.pdf;
         assert!((s.weight - want).to_array().iter().all(|d| d.abs() < 1e-12));
     }

@@ -54,6 +54,10 @@ pub struct BsdfSample {
     pub pdf: f64,
     /// Drawn from a Dirac lobe.
     pub delta: bool,
+    /// Drawn from a *null* lobe, which lets the ray through unchanged (`wi = −wo`, also
+    /// `delta`): a mask's hole, a thin sheet's transmission (Mitsuba's `BSDFFlags::Null`).
+    /// `volpath` does not count such a crossing as a bounce.
+    pub null: bool,
 }
 
 /// A non-Dirac sample of direction `wi` drawn with density `pdf`, weighted `value / pdf`;
@@ -68,6 +72,7 @@ pub(crate) fn smooth_sample(wi: Vec3, pdf: f64, value: Color) -> Option<BsdfSamp
         weight,
         pdf,
         delta: false,
+        null: false,
     })
 }
 
@@ -87,6 +92,17 @@ pub trait BsdfPlugin: Sized {
     fn delta_lobes(&self, _at: &ShadingPoint, _wo: Vec3, _f: &mut dyn FnMut(Vec3, Color)) {}
     /// Every lobe is a Dirac delta.
     fn is_delta(&self) -> bool {
+        false
+    }
+    /// The weight of its null lobe for light passing straight through towards `wo`
+    /// (Mitsuba's `eval_null_transmission`; zero when it has none): what a shadow ray of
+    /// `volpath` is multiplied by where it crosses this surface.
+    fn null_transmission(&self, _at: &ShadingPoint, _wo: Vec3) -> Color {
+        Color::ZERO
+    }
+    /// True when it has a null lobe somewhere ([`null_transmission`](Self::null_transmission)
+    /// may be non-zero): `volpath` walks its shadow rays through such surfaces.
+    fn has_null_lobe(&self) -> bool {
         false
     }
     /// The albedo of its diffuse part (Mitsuba's `eval_diffuse_reflectance`; zero when it
@@ -150,6 +166,21 @@ macro_rules! bsdfs {
             pub fn is_delta(&self) -> bool {
                 match self {
                     $(Self::$variant(b) => b.is_delta(),)*
+                }
+            }
+
+            /// The weight of the null lobe for light passing straight through towards
+            /// `wo` (zero if none; see [`BsdfPlugin::null_transmission`]).
+            pub fn null_transmission(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+                match self {
+                    $(Self::$variant(b) => b.null_transmission(at, wo),)*
+                }
+            }
+
+            /// True when it has a null lobe ([`BsdfPlugin::has_null_lobe`]).
+            pub fn has_null_lobe(&self) -> bool {
+                match self {
+                    $(Self::$variant(b) => b.has_null_lobe(),)*
                 }
             }
 

@@ -132,6 +132,7 @@ impl BsdfPlugin for Plastic {
                 weight: self.specular_reflectance.eval(at.uv) * (f_o / ps),
                 pdf: ps,
                 delta: true,
+                null: false,
             });
         }
         let wi = square_to_cosine_hemisphere(u2);

@@ -13,7 +13,9 @@
 //! transmitted along `−wo` (no shift, no refraction). Both lobes are Dirac; the sheet is
 //! the same from both sides. Sampling picks reflection with probability `R'` (weight: the
 //! reflectance tint), else transmission (weight: the transmittance tint), as Mitsuba does.
-//! Shadow rays are blocked by the sheet (as in Mitsuba's `direct`).
+//! Shadow rays are blocked by the sheet in `direct`, `path` and `dms`, as in Mitsuba's
+//! `direct` and `path`; the transmission is a *null* lobe, so `volpath`'s shadow rays
+//! cross the sheet weighted by `1 − R'` times the transmittance tint.
 //!
 //! ```xml
 //! <bsdf type="thindielectric"><string name="int_ior" value="bk7"/></bsdf>
@@ -82,6 +84,7 @@ impl BsdfPlugin for ThinDielectric {
                 weight: self.specular_reflectance.eval(at.uv),
                 pdf: r,
                 delta: true,
+                null: false,
             }
         } else {
             BsdfSample {
@@ -89,6 +92,7 @@ impl BsdfPlugin for ThinDielectric {
                 weight: self.specular_transmittance.eval(at.uv),
                 pdf: 1.0 - r,
                 delta: true,
+                null: true,
             }
         })
     }
@@ -108,6 +112,14 @@ impl BsdfPlugin for ThinDielectric {
 
     fn is_delta(&self) -> bool {
         true
+    }
+
+    fn has_null_lobe(&self) -> bool {
+        true
+    }
+
+    fn null_transmission(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+        self.specular_transmittance.eval(at.uv) * (1.0 - self.reflectance(wo.z))
     }
 }
 
@@ -160,6 +172,8 @@ mod tests {
                 let s = b.sample(&ShadingPoint::flat([0.5; 2]), wo, u1, [0.5; 2]).unwrap();
                 assert!(s.delta);
                 let k = usize::from(s.wi != lobes[0].0);
+                // Transmission is the null lobe (volpath does not count it as a bounce).
+                assert_eq!(s.null, k == 1);
                 assert_eq!(s.wi, lobes[k].0);
                 sum[k] += s.weight / n as f64;
             }
@@ -167,6 +181,9 @@ mod tests {
                 let (got, want) = (sum[k].to_array()[0], lobes[k].1.to_array()[0]);
                 assert!((got - want).abs() < 1e-4, "z {z} lobe {k}: {got} vs {want}");
             }
+            // A shadow ray crossing the sheet carries the transmission lobe's weight.
+            assert!(b.has_null_lobe());
+            assert_eq!(b.null_transmission(&ShadingPoint::flat([0.5; 2]), wo), lobes[1].1);
         }
         // The sheet is symmetric: the same reflectance from either side.
         let t = ThinDielectric {

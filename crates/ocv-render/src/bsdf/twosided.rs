@@ -98,6 +98,18 @@ impl BsdfPlugin for TwoSided {
         self.front.is_delta() && self.back.is_delta()
     }
 
+    fn has_null_lobe(&self) -> bool {
+        self.front.has_null_lobe() || self.back.has_null_lobe()
+    }
+
+    fn null_transmission(&self, at: &ShadingPoint, wo: Vec3) -> Color {
+        if wo.z >= 0.0 {
+            self.front.null_transmission(at, wo)
+        } else {
+            self.back.null_transmission(at, flip(wo))
+        }
+    }
+
     fn diffuse_reflectance(&self, at: &ShadingPoint, wo: Vec3) -> Color {
         if wo.z >= 0.0 {
             self.front.diffuse_reflectance(at, wo)

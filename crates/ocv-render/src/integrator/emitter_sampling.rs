@@ -4,6 +4,7 @@
 //! heuristic that combines the two. (`dms` samples lights as mixture components instead,
 //! see [`super::lights`].)
 
+use crate::emitter::DirectionSample;
 use crate::math::{Color, Ray, Vec3};
 use crate::scene::{Interaction, Scene};
 
@@ -36,7 +37,25 @@ pub struct EmitterSample {
 /// (the rescaled `u[0]` and `u[1]` then place the point on it, as Mitsuba reuses the one
 /// 2-D sample), visibility tested. `None` when the scene has no emitter, the draw fails or
 /// the emitter is occluded.
-pub fn sample_emitter(scene: &Scene, si: &Interaction, mut u: [f64; 2]) -> Option<EmitterSample> {
+pub fn sample_emitter(scene: &Scene, si: &Interaction, u: [f64; 2]) -> Option<EmitterSample> {
+    sample_emitter_through(scene, si, u, |ds| {
+        if scene.unoccluded(si.sp.p, si.sp.ng, ds) {
+            Color::ONE
+        } else {
+            Color::ZERO
+        }
+    })
+}
+
+/// [`sample_emitter`] with the visibility test replaced by `transmittance`, the fraction
+/// of the sampled light that reaches `si` (e.g. [`Scene::transmittance`] through null
+/// surfaces, for `volpath`); `None` also when that is black.
+pub fn sample_emitter_through(
+    scene: &Scene,
+    si: &Interaction,
+    mut u: [f64; 2],
+    transmittance: impl FnOnce(&DirectionSample) -> Color,
+) -> Option<EmitterSample> {
     let n = scene.emitters.len();
     if n == 0 {
         return None;
@@ -44,13 +63,17 @@ pub fn sample_emitter(scene: &Scene, si: &Interaction, mut u: [f64; 2]) -> Optio
     let idx = ((u[0] * n as f64) as usize).min(n - 1);
     u[0] = (u[0] * n as f64 - idx as f64).clamp(0.0, 1.0 - f64::EPSILON);
     let ds = scene.emitters[idx].sample_direction(&scene.geometry, si.sp.p, u)?;
-    if ds.weight.is_black() || !scene.unoccluded(si.sp.p, si.sp.ng, &ds) {
+    if ds.weight.is_black() {
+        return None;
+    }
+    let tr = transmittance(&ds);
+    if tr.is_black() {
         return None;
     }
     let select = 1.0 / n as f64;
     Some(EmitterSample {
         d: ds.d,
-        value: ds.weight / select,
+        value: ds.weight * tr / select,
         pdf: ds.pdf * select,
         delta: ds.delta,
     })

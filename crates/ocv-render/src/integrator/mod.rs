@@ -16,6 +16,7 @@ pub mod irrcache;
 pub mod lights;
 pub mod moment;
 pub mod path;
+pub mod volpath;
 
 use std::sync::atomic::AtomicBool;
 
@@ -30,6 +31,7 @@ pub use dms::DmsSettings;
 pub use irrcache::IrrcacheSettings;
 pub use moment::MomentSettings;
 pub use path::PathSettings;
+pub use volpath::VolpathSettings;
 
 /// The first hit of a camera ray and the emitted radiance seen there (unless emitters are
 /// hidden); `Err` with the environment's radiance (or black) when the ray leaves the scene.
@@ -40,30 +42,39 @@ pub fn camera_hit(
     ray: &Ray,
     hide_emitters: bool,
 ) -> Result<(Interaction, Color), Color> {
-    let Some(mut si) = scene.intersect(ray) else {
+    let Some(si) = scene.intersect(ray) else {
         return Err(match (scene.environment, hide_emitters) {
             (Some(e), false) => scene.emitters[e].eval(None, ray.d),
             _ => Color::ZERO,
         });
     };
     if hide_emitters {
-        // Bounded: a ray through many stacked emitters gives up as if it had left.
-        for _ in 0..MAX_SKIPPED_EMITTERS {
-            if scene.shapes[si.shape].emitter.is_none() {
-                return Ok((si, Color::ZERO));
-            }
-            match scene.intersect(&Scene::spawn_ray(si.sp.p, si.sp.ng, ray.d)) {
-                Some(next) => si = next,
-                None => return Err(Color::ZERO),
-            }
-        }
-        return Err(Color::ZERO);
+        return skip_area_emitters(scene, si, ray.d)
+            .map(|si| (si, Color::ZERO))
+            .ok_or(Color::ZERO);
     }
     let emitted = match scene.shapes[si.shape].emitter {
         Some(e) => scene.emitters[e].eval(Some(&si.sp), ray.d),
         None => Color::ZERO,
     };
     Ok((si, emitted))
+}
+
+/// The first surface that is not an area emitter along the ray along `d` that reached
+/// `si` (Mitsuba's `skip_area_emitters`); `None` when the ray leaves the scene.
+pub fn skip_area_emitters(
+    scene: &Scene,
+    mut si: Interaction,
+    d: crate::math::Vec3,
+) -> Option<Interaction> {
+    // Bounded: a ray through many stacked emitters gives up as if it had left.
+    for _ in 0..MAX_SKIPPED_EMITTERS {
+        if scene.shapes[si.shape].emitter.is_none() {
+            return Some(si);
+        }
+        si = scene.intersect(&Scene::spawn_ray(si.sp.p, si.sp.ng, d))?;
+    }
+    None
 }
 
 /// Most area emitters a camera ray passes through with `hide_emitters`.
@@ -240,6 +251,8 @@ integrators! {
     Dms(DmsSettings),
     /// Mitsuba's `path` (global illumination).
     Path(PathSettings),
+    /// Mitsuba's `volpath` on surfaces: shadow rays through masks and thin sheets.
+    Volpath(VolpathSettings),
     /// Irradiance caching with the paper's estimators.
     Irrcache(IrrcacheSettings),
     /// Mitsuba's `moment`: a nested integrator and its second moment.

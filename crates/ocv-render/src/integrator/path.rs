@@ -13,8 +13,9 @@
 //! whose hit on an emitter is weighted by the power heuristic against the emitter density
 //! from the previous vertex (weight 1 after a Dirac lobe). From depth `rr_depth` on, a
 //! path continues with probability min(max channel of the throughput, 0.95), dividing
-//! the throughput by it (Mitsuba multiplies the throughput by η² there; no BSDF here
-//! changes η yet). A path ends at `max_depth` vertices, when it leaves the scene (the
+//! the throughput by it (Mitsuba also multiplies the throughput by η² there, which
+//! changes the variance behind refractive interfaces, not the expectation; `ocv`'s BSDF
+//! samples do not report η, so it does not). A path ends at `max_depth` vertices, when it leaves the scene (the
 //! environment is added, if any) or when a BSDF draw fails.
 //!
 //! Random numbers per vertex: 2 (emitter sample; only at non-Dirac BSDFs), 3 (BSDF

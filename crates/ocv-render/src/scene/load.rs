@@ -142,6 +142,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
                 )
                 .hint("move it into the <sensor>, or give it an id and put <ref id=\"...\"/> in the sensor"))
             }
+            "medium" => return Err(media_unsupported(&child.loc)),
             other => return Err(SceneError::at(
                 &child.loc,
                 format!("unsupported element <{other}> in <scene>"),
@@ -337,6 +338,7 @@ impl<'a> Loader<'a> {
                     }
                     emitter = Some(target);
                 }
+                "medium" => return Err(media_unsupported(&obj.loc)),
                 other => {
                     return Err(SceneError::at(
                         &obj.loc,
@@ -735,4 +737,10 @@ fn sensor_of<'a>(
     }
     let camera = Perspective::new(to_world, fov, axis, film.width, film.height, near, far);
     Ok((camera, film, sampler))
+}
+
+/// The error for a `<medium>`: `ocv` renders surfaces only.
+pub(super) fn media_unsupported(at: &super::source::Loc) -> SceneError {
+    SceneError::at(at, "participating media (<medium>) are not supported")
+        .hint("ocv renders surfaces only (its volpath is Mitsuba's volpath without media); remove the medium and its references")
 }

@@ -20,7 +20,7 @@ use crate::bsdf::Bsdf;
 use crate::camera::Perspective;
 use crate::emitter::Emitter;
 use crate::film::FilmSpec;
-use crate::math::{Frame, Ray, Vec3};
+use crate::math::{Color, Frame, Ray, Vec3};
 use crate::sampler::SamplerSpec;
 use crate::shape::{Geometry, SurfacePoint};
 
@@ -112,6 +112,9 @@ impl Interaction {
 /// Relative offset of spawned rays from their surface.
 const RAY_EPSILON: f64 = 1e-7;
 
+/// Most null surfaces (masks, thin sheets) a `volpath` shadow ray crosses.
+const MAX_NULL_CROSSINGS: usize = 256;
+
 impl Scene {
     /// Nearest surface along `ray`.
     pub fn intersect(&self, ray: &Ray) -> Option<Interaction> {
@@ -142,6 +145,13 @@ impl Scene {
     /// to the emitter point of `ds`: both ends are pushed off their surfaces, so neither
     /// surface occludes the segment (environments: a ray to infinity).
     pub fn unoccluded(&self, p: Vec3, ng: Vec3, ds: &crate::emitter::DirectionSample) -> bool {
+        Self::shadow_ray(p, ng, ds).is_none_or(|ray| !self.accel.occluded(&self.geometry, &ray))
+    }
+
+    /// The segment a shadow ray from `p` (normal `ng`) to the emitter point of `ds` tests,
+    /// both ends pushed off their surfaces; `None` when there is nothing to test (the ends
+    /// coincide or the offset target lies behind the origin).
+    fn shadow_ray(p: Vec3, ng: Vec3, ds: &crate::emitter::DirectionSample) -> Option<Ray> {
         let mut ray = Self::spawn_ray(p, ng, ds.d);
         if ds.dist.is_finite() {
             let q = ds.p;
@@ -154,12 +164,65 @@ impl Scene {
             let to = target - ray.o;
             let dist = to.length();
             if dist == 0.0 || to.dot(ds.d) <= 0.0 {
-                return true;
+                return None;
             }
             ray.d = to / dist;
             ray.t_max = dist * (1.0 - 1e-9);
         }
-        !self.accel.occluded(&self.geometry, &ray)
+        Some(ray)
+    }
+
+    /// The fraction of light that reaches `p` (normal `ng`) from the emitter point of `ds`
+    /// through the surfaces between them, as Mitsuba's `volpath` computes it: the product
+    /// of the null transmissions ([`Bsdf::null_transmission`]) of every surface crossed,
+    /// zero as soon as one has none. `null_bsdfs[b]` says whether BSDF `b` has a null lobe
+    /// ([`Bsdf::has_null_lobe`]); a segment that meets no such surface costs one
+    /// occlusion test, as [`unoccluded`](Self::unoccluded).
+    pub fn transmittance(
+        &self,
+        p: Vec3,
+        ng: Vec3,
+        ds: &crate::emitter::DirectionSample,
+        null_bsdfs: &[bool],
+    ) -> Color {
+        let Some(mut ray) = Self::shadow_ray(p, ng, ds) else {
+            return Color::ONE;
+        };
+        if !null_bsdfs.contains(&true) {
+            return if self.accel.occluded(&self.geometry, &ray) {
+                Color::ZERO
+            } else {
+                Color::ONE
+            };
+        }
+        let end = ray.o + ray.d * ray.t_max;
+        let mut tr = Color::ONE;
+        // Bounded: a segment through that many null surfaces is taken as blocked.
+        for _ in 0..MAX_NULL_CROSSINGS {
+            let Some(h) = self.intersect(&ray) else {
+                return tr;
+            };
+            let b = self.shapes[h.shape].bsdf;
+            if !null_bsdfs.get(b).copied().unwrap_or(false) {
+                return Color::ZERO;
+            }
+            let wo = h.frame.to_local(-ray.d);
+            tr *= self.bsdfs[b].null_transmission(&h.shading_point(), wo);
+            if tr.is_black() {
+                return Color::ZERO;
+            }
+            let next = Self::spawn_ray(h.sp.p, h.sp.ng, ray.d);
+            let t_max = if ray.t_max.is_finite() {
+                (end - next.o).dot(ray.d)
+            } else {
+                f64::INFINITY
+            };
+            if !(t_max > 0.0) {
+                return tr;
+            }
+            ray = Ray { t_max, ..next };
+        }
+        Color::ZERO
     }
 
     /// The solid-angle density with which emitter `e`'s `sample_direction` produces the

@@ -306,6 +306,9 @@ impl<'a> Props<'a> {
         );
         for (c, used) in self.node.children.iter().zip(&self.used) {
             if !used {
+                if c.tag == "medium" {
+                    return Err(super::load::media_unsupported(&c.loc));
+                }
                 let what = match name_of(c) {
                     Some(n) => format!("unused property \"{n}\" (<{}>) in {plugin}", c.tag),
                     None => format!("unexpected <{}> in {plugin}", c.tag),
