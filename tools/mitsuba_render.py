@@ -16,7 +16,8 @@ import tempfile
 import xml.etree.ElementTree as ET
 
 
-def prepared_scene(scene, integrator=None, params=(), spp=None, width=None, height=None, moments=False):
+def prepared_scene(scene, integrator=None, params=(), spp=None, width=None, height=None, moments=False,
+                   box_filter=False):
     """Writes a copy of `scene` with its integrator replaced (`integrator` with `params`, a
     list of NAME=VALUE), its film and sampler overridden, and (`moments`) wrapped in
     Mitsuba's moment integrator with a box filter; returns the temporary file's path (the
@@ -62,7 +63,7 @@ def prepared_scene(scene, integrator=None, params=(), spp=None, width=None, heig
         ET.SubElement(parent, tag, {"name": name, "value": str(value)})
 
     if film is not None:
-        if moments:
+        if moments or box_filter:
             for old in film.findall("rfilter"):
                 film.remove(old)
             ET.SubElement(film, "rfilter", {"type": "box"})
@@ -89,6 +90,8 @@ def main():
     ap.add_argument("--height", type=int)
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--variant", default="scalar_rgb")
+    ap.add_argument("--box-filter", action="store_true",
+                    help="replace the film's reconstruction filter with a box (as ocv's --rfilter box)")
     ap.add_argument("--moments", action="store_true",
                     help="box filter, and also write OUT_variance.exr: the per-pixel variance of the "
                          "pixel value, from Mitsuba's moment integrator")
@@ -98,7 +101,8 @@ def main():
     mi.set_variant(args.variant)
 
     tmp = prepared_scene(args.scene, integrator=args.integrator, params=args.param, spp=args.spp,
-                         width=args.width, height=args.height, moments=args.moments)
+                         width=args.width, height=args.height, moments=args.moments,
+                         box_filter=args.box_filter)
     params = dict(d.split("=", 1) for d in args.D)
     mi.file_resolver().append(os.path.dirname(os.path.abspath(args.scene)))
     try:

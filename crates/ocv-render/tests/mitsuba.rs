@@ -86,6 +86,8 @@ enum Ours {
     DmsPath(&'static str, u32, i32),
     /// Mitsuba's `volpath` (with `max_depth`), both sides.
     Volpath(i32),
+    /// `path` (with `max_depth`) with `hide_emitters` on both sides.
+    PathHidden(i32),
 }
 
 impl Ours {
@@ -96,6 +98,10 @@ impl Ours {
             Self::Dms(..) => ("direct", vec!["hide_emitters=true".into()]),
             Self::Path(d) => ("path", vec![format!("max_depth={d}")]),
             Self::Volpath(d) => ("volpath", vec![format!("max_depth={d}")]),
+            Self::PathHidden(d) => (
+                "path",
+                vec![format!("max_depth={d}"), "hide_emitters=true".into()],
+            ),
             Self::DmsPath(_, _, d) => (
                 "path",
                 vec![format!("max_depth={d}"), "hide_emitters=true".into()],
@@ -105,6 +111,38 @@ impl Ours {
 }
 
 fn compare(
+    label: &str,
+    scene: &Path,
+    spp: u32,
+    ours_as: Ours,
+    py: &Path,
+    tmp: &Path,
+) -> Result<(), String> {
+    compare_on(Peer::SCALAR, label, scene, spp, ours_as, py, tmp)
+}
+
+/// How the peer renders: Mitsuba's variant (`scalar_rgb`, `llvm_ad_rgb`) and whether both
+/// sides replace the scene's reconstruction filter with a box.
+#[derive(Clone, Copy)]
+struct Peer {
+    variant: &'static str,
+    box_filter: bool,
+    /// Largest relative difference of the image means (the test must resolve it: the
+    /// difference's relative standard error at most 0.3 of it).
+    mean_bound: f64,
+}
+
+impl Peer {
+    const SCALAR: Self = Self {
+        variant: "scalar_rgb",
+        box_filter: false,
+        mean_bound: 0.01,
+    };
+}
+
+/// [`compare`] with the peer rendering as `peer` says.
+fn compare_on(
+    peer_as: Peer,
     label: &str,
     scene: &Path,
     spp: u32,
@@ -122,6 +160,9 @@ fn compare(
     for p in &peer_params {
         cmd.args(["--param", p]);
     }
+    if peer_as.box_filter {
+        cmd.arg("--box-filter");
+    }
     let status = cmd
         .args([
             "-o",
@@ -136,6 +177,8 @@ fn compare(
             &RES.to_string(),
             "--seeds",
             &seeds.join(","),
+            "--variant",
+            peer_as.variant,
         ])
         .output()
         .map_err(|e| format!("cannot run {}: {e}", py.display()))?;
@@ -179,12 +222,23 @@ fn compare(
                 vec![("max_depth".into(), d.to_string())],
             ),
         ),
+        Ours::PathHidden(d) => (
+            spp,
+            (
+                "path".to_string(),
+                vec![
+                    ("max_depth".into(), d.to_string()),
+                    ("hide_emitters".into(), "true".into()),
+                ],
+            ),
+        ),
     };
     let opts = LoadOptions {
         integrator: Some(integrator),
         spp: Some(ours_spp),
         width: Some(RES),
         height: Some(RES),
+        filter: peer_as.box_filter.then_some(ocv_render::film::Filter::Box),
         ..Default::default()
     };
     let s = load_file(scene, &opts).map_err(|e| e.to_string())?;
@@ -251,16 +305,18 @@ fn compare(
         worst_at / RES as usize
     );
     let mut problems = Vec::new();
-    if rel.iter().any(|r| *r > 0.01) {
+    let bound = peer_as.mean_bound;
+    if rel.iter().any(|r| *r > bound) {
         problems.push(format!("image means differ by {rel:?}"));
     }
-    // The 1% check must be able to fail: the noise of the difference must be well below it.
+    // The bound must be able to fail: the noise of the difference must be well below it.
     let se_rel: Vec<f64> = (0..3)
         .map(|c| (rel[c] / z_mean[c].abs().max(1e-300)).min(1.0))
         .collect();
-    if se_rel.iter().any(|s| *s > 0.003) {
+    if se_rel.iter().any(|s| *s > 0.3 * bound) {
         problems.push(format!(
-            "too noisy to resolve 1%: relative standard error {se_rel:.4?}; raise the samples"
+            "too noisy to resolve {}%: relative standard error {se_rel:.4?}; raise the samples",
+            100.0 * bound
         ));
     }
     if over3 as f64 > 3.0 * expected + 10.0 {
@@ -461,14 +517,68 @@ fn agrees_with_mitsuba_on_bump_and_normal_maps() {
     );
 }
 
+/// Bitterli's public scenes (issue 15), committed unchanged (CC0, `scenes/bitterli`): Veach's
+/// MIS plates (rough conductors of four roughnesses, four sphere lights) and Veach's
+/// bidirectional room (a lamp of glass around its light, a rough-metal teapot, OBJ meshes),
+/// with `path` (and `dms` on the plates), emitters hidden from the camera (the
+/// plates' small bright spheres in view would drown the comparison in pixel-coverage
+/// noise). The files name an integrator of their own repository; both sides replace it.
+#[test]
+fn agrees_with_mitsuba_on_bitterli_scenes() {
+    let Some(py) = peer_or_skip() else {
+        return;
+    };
+    let plates = repo().join("scenes/bitterli/veach-mis/scene.xml");
+    let bidir = repo().join("scenes/bitterli/veach-bidir/scene.xml");
+    // With a box filter on both sides: both scenes use `tent`, which Mitsuba's scalar
+    // variants evaluate from a 31-entry table (`eval_discretized`, each entry the value
+    // at the left end of its bin), a slightly wider filter than the tent itself. At 1024
+    // spp the per-pixel test saw it (214 pixels at |t| > 3 where 46 are expected, on
+    // edges and gradients); with `llvm_ad_rgb`, which evaluates the filter exactly as
+    // `ocv` does, the count was as expected (78 of 6912 at 6 seeds, ≈ 92 expected). The
+    // tent itself is checked on the shared Cornell box, where the difference is below noise.
+    compare_all_on(
+        // Image means within 3%: the highlights of the smallest lights are rare, bright
+        // samples whose heavy tail keeps the mean's standard error at 0.4–0.7% whatever
+        // the samples (1024 and 2048 spp measured the same); the per-pixel test is the
+        // sharper one here.
+        Peer {
+            variant: "scalar_rgb",
+            box_filter: true,
+            mean_bound: 0.03,
+        },
+        "bitterli",
+        &[
+            ("veach-mis-path", &plates, 512, Ours::PathHidden(-1)),
+            (
+                "veach-mis-ocv-carry",
+                &plates,
+                1024,
+                Ours::Dms("ocv-carry", 8),
+            ),
+            // The room is lit through the lamp's glass: `path` (direct light alone is
+            // a few noisy patches).
+            ("veach-bidir-path", &bidir, 512, Ours::PathHidden(7)),
+        ],
+        &py,
+    );
+}
+
 /// Every case compared (in a temporary folder named after `tag`); one failure message per
 /// case that disagrees.
 fn compare_all(tag: &str, cases: &[(&str, &PathBuf, u32, Ours)], py: &Path) {
+    compare_all_on(Peer::SCALAR, tag, cases, py);
+}
+
+/// [`compare_all`] with the peer rendering as `peer` says.
+fn compare_all_on(peer: Peer, tag: &str, cases: &[(&str, &PathBuf, u32, Ours)], py: &Path) {
     let tmp = std::env::temp_dir().join(format!("ocv-mitsuba-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let failures: Vec<String> = cases
         .iter()
-        .filter_map(|(label, path, spp, ours)| compare(label, path, *spp, *ours, py, &tmp).err())
+        .filter_map(|(label, path, spp, ours)| {
+            compare_on(peer, label, path, *spp, *ours, py, &tmp).err()
+        })
         .collect();
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
