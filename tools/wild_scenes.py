@@ -6,7 +6,7 @@ agree on the image mean with `path` at 64x64, 64 spp (K seeds each, the relative
 difference and its z-score)? Prints a Markdown table.
 
     .venv-peer/bin/python tools/wild_scenes.py /path/to/mitsuba-data/docs/scenes ... \
-        [--ocv target/release/ocv] [--render] [--seeds 4]
+        [--ocv target/release/ocv] [--render] [--seeds 4] [--integrator path]
 
 Scenes come from public repositories (e.g. mitsuba-renderer/mitsuba-data: one
 documentation scene per plugin, scenes/cbox); they are not committed here.
@@ -43,6 +43,9 @@ def main():
     ap.add_argument("--ocv", default=os.path.join(HERE, "..", "target", "release", "ocv"))
     ap.add_argument("--render", action="store_true", help="also compare image means with Mitsuba 3")
     ap.add_argument("--seeds", type=int, default=4)
+    ap.add_argument("--integrator", metavar="TYPE",
+                    help="replace the scenes' integrator when loading them too (scenes that name "
+                         "their own repository's plugin, e.g. Bitterli's in path-guiding repositories)")
     args = ap.parse_args()
     files = []
     for f in args.folders:
@@ -51,7 +54,8 @@ def main():
     print("|---|---|---|")
     loaded = 0
     for f in files:
-        r = subprocess.run([args.ocv, "info", f], capture_output=True, text=True, timeout=120)
+        info = [args.ocv, "info", f] + (["--integrator", args.integrator] if args.integrator else [])
+        r = subprocess.run(info, capture_output=True, text=True, timeout=120)
         name = os.path.relpath(f)
         if r.returncode != 0:
             print(f"| {name} | no: {first_error(r.stderr)} | |")
