@@ -505,3 +505,37 @@ fn adaptive_weights_move_off_lights_that_contribute_nothing() {
     assert!(dark >= 2, "{alphas:?}");
     assert!(ad_se[0] < 0.9 * mis_se[0], "{} vs {}", ad_se[0], mis_se[0]);
 }
+
+const RECT: &str = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>"#;
+
+/// With one sample per component the sample counts cannot move, so the adaptive
+/// estimators learn nothing there: they keep no weight learner (its work would only cost
+/// time) and render the fixed-weight image bit for bit; with room to move they learn.
+#[test]
+fn adaptive_weights_learn_only_where_the_counts_can_move() {
+    use ocv_render::integrator::Integrator as I;
+    // One light: two components (BSDF, light).
+    let xml = |integrator: &str| plane_scene(RECT, integrator, 4);
+    for (fixed, adaptive) in [("mis", "mis-adapt"), ("ocv-carry", "ocv-adapt")] {
+        for spe in [2, 8] {
+            let scene = common::scene(&xml(&dms(adaptive, spe)));
+            let i = I::from_scene(&scene).unwrap();
+            let I::Dms(s) = &i else { panic!("not dms") };
+            let plan = s.plan.as_ref().unwrap();
+            let learners = plan.pools.as_ref().map_or(0, |p| p.learners());
+            assert_eq!(
+                learners > 0,
+                spe > 2,
+                "{adaptive} at SPE {spe}: {learners} learners"
+            );
+            if spe == 2 {
+                let a = render(&scene, &i, 1, 0, &|_, _| {}).unwrap().0;
+                let fs = common::scene(&xml(&dms(fixed, spe)));
+                let fi = I::from_scene(&fs).unwrap();
+                let b = render(&fs, &fi, 1, 0, &|_, _| {}).unwrap().0;
+                assert_eq!(a.data, b.data, "{adaptive} vs {fixed} at SPE {spe}");
+            }
+        }
+    }
+}

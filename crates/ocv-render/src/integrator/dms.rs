@@ -193,6 +193,14 @@ impl PixelPools {
         self.0.len()
     }
 
+    /// The number of pixels that learn their mixture weights (adaptive estimators).
+    pub fn learners(&self) -> usize {
+        self.0
+            .iter()
+            .filter(|m| m.lock().is_ok_and(|s| s.alpha.is_some()))
+            .count()
+    }
+
     /// No pixels.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
@@ -225,10 +233,15 @@ impl IntegratorPlugin for DmsSettings {
 
     fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
         self.prepare_for(&scene.geometry, &scene.emitters)?;
-        if self.estimator.pooled || self.estimator.adapts {
-            if let Some(plan) = &mut self.plan {
+        if let Some(plan) = &mut self.plan {
+            // Adaptive weights need room to move: with one sample per component the
+            // counts are fixed whatever the weights, so learning them would only cost
+            // time (measured: 4–7% per shading sample on the room at SPE 4).
+            let active = plan.layout.alphas().iter().filter(|a| **a > 0.0).count();
+            let adapts = self.estimator.adapts && plan.layout.samples() > active;
+            if self.estimator.pooled || adapts {
                 let pixels = scene.film.width as usize * scene.film.height as usize;
-                let base = self.estimator.adapts.then(|| plan.layout.alphas().to_vec());
+                let base = adapts.then(|| plan.layout.alphas().to_vec());
                 plan.pools = Some(PixelPools::new(pixels, base.as_deref()));
             }
         }
