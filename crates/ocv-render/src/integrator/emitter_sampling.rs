@@ -4,6 +4,7 @@
 //! heuristic that combines the two. (`dms` samples lights as mixture components instead,
 //! see [`super::lights`].)
 
+use crate::bsdf::{Bsdf, ShadingPoint};
 use crate::emitter::DirectionSample;
 use crate::math::{Color, Ray, Vec3};
 use crate::scene::{Interaction, Scene};
@@ -77,6 +78,30 @@ pub fn sample_emitter_through(
         pdf: ds.pdf * select,
         delta: ds.delta,
     })
+}
+
+/// The contribution of emitter sample `es` at the vertex `si` seen from `wo` (local) with
+/// BSDF `bsdf` at `at`: `f · value`, weighted by the power heuristic against the BSDF's
+/// density (weight 1 for a point light). What `path` and `volpath` add per vertex.
+#[inline]
+pub fn emitter_contribution(
+    bsdf: &Bsdf,
+    at: &ShadingPoint,
+    si: &Interaction,
+    wo: Vec3,
+    es: &EmitterSample,
+) -> Color {
+    let wi = si.frame.to_local(es.d);
+    let f = bsdf.eval(at, wo, wi);
+    if f.is_black() {
+        return Color::ZERO;
+    }
+    let mis = if es.delta {
+        1.0
+    } else {
+        power_heuristic(es.pdf, bsdf.pdf(at, wo, wi))
+    };
+    f * es.value * mis
 }
 
 /// What a ray leaving a surface sees first: the next surface (if any) and the radiance

@@ -25,7 +25,9 @@
 //! <integrator type="path"><integer name="max_depth" value="8"/></integrator>
 //! ```
 
-use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace};
+use super::emitter_sampling::{
+    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter, trace,
+};
 use super::IntegratorPlugin;
 use crate::math::{Color, Ray, Vec3};
 use crate::sampler::PixelSampler;
@@ -149,16 +151,7 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
 
         if !bsdf.is_delta() {
             if let Some(es) = sample_emitter(scene, &si, sampler.next_2d()) {
-                let wi = si.frame.to_local(es.d);
-                let f = bsdf.eval(&at, wo, wi);
-                if !f.is_black() {
-                    let mis = if es.delta {
-                        1.0
-                    } else {
-                        power_heuristic(es.pdf, bsdf.pdf(&at, wo, wi))
-                    };
-                    result += throughput * f * es.value * mis;
-                }
+                result += throughput * emitter_contribution(bsdf, &at, &si, wo, &es);
             }
         }
 

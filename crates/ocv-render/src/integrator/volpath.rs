@@ -35,12 +35,14 @@
 //! <integrator type="volpath"><integer name="max_depth" value="8"/></integrator>
 //! ```
 
-use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter_through};
+use super::emitter_sampling::{
+    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter_through,
+};
 use super::path::{depth_props, last_vertex};
 use super::IntegratorPlugin;
 #[cfg(doc)]
 use crate::bsdf::Bsdf;
-use crate::math::{Color, Ray, Vec3};
+use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
 use crate::scene::props::Props;
 use crate::scene::{Scene, SceneResult};
@@ -54,7 +56,8 @@ pub struct VolpathSettings {
     pub rr_depth: u32,
     /// Do not show emitters seen directly by the camera.
     pub hide_emitters: bool,
-    /// Per BSDF of the prepared scene: whether it has a null lobe.
+    /// Per BSDF of the prepared scene: whether it has a null lobe; empty when none has
+    /// (shadow rays are then plain occlusion tests).
     pub null_bsdfs: Vec<bool>,
 }
 
@@ -77,6 +80,9 @@ impl IntegratorPlugin for VolpathSettings {
 
     fn prepare(&mut self, scene: &Scene) -> Result<(), String> {
         self.null_bsdfs = scene.bsdfs.iter().map(|b| b.has_null_lobe()).collect();
+        if !self.null_bsdfs.contains(&true) {
+            self.null_bsdfs.clear();
+        }
         Ok(())
     }
 
@@ -144,16 +150,7 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
                 scene.transmittance(si.sp.p, si.sp.ng, ds, &s.null_bsdfs)
             });
             if let Some(es) = es {
-                let wi = si.frame.to_local(es.d);
-                let f = bsdf.eval(&at, wo, wi);
-                if !f.is_black() {
-                    let mis = if es.delta {
-                        1.0
-                    } else {
-                        power_heuristic(es.pdf, bsdf.pdf(&at, wo, wi))
-                    };
-                    result += throughput * f * es.value * mis;
-                }
+                result += throughput * emitter_contribution(bsdf, &at, &si, wo, &es);
             }
         }
 
@@ -163,7 +160,7 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
             break;
         };
         throughput *= bs.weight;
-        let d: Vec3 = si.frame.to_world(bs.wi);
+        let d = si.frame.to_world(bs.wi);
         ray = Scene::spawn_ray(si.sp.p, si.sp.ng, d);
         if !bs.null {
             depth += 1;

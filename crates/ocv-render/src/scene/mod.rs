@@ -176,8 +176,8 @@ impl Scene {
     /// through the surfaces between them, as Mitsuba's `volpath` computes it: the product
     /// of the null transmissions ([`Bsdf::null_transmission`]) of every surface crossed,
     /// zero as soon as one has none. `null_bsdfs[b]` says whether BSDF `b` has a null lobe
-    /// ([`Bsdf::has_null_lobe`]); a segment that meets no such surface costs one
-    /// occlusion test, as [`unoccluded`](Self::unoccluded).
+    /// ([`Bsdf::has_null_lobe`]), computed once per scene; empty when none has, and then
+    /// the segment costs one occlusion test, as [`unoccluded`](Self::unoccluded).
     pub fn transmittance(
         &self,
         p: Vec3,
@@ -188,7 +188,7 @@ impl Scene {
         let Some(mut ray) = Self::shadow_ray(p, ng, ds) else {
             return Color::ONE;
         };
-        if !null_bsdfs.contains(&true) {
+        if null_bsdfs.is_empty() {
             return if self.accel.occluded(&self.geometry, &ray) {
                 Color::ZERO
             } else {
