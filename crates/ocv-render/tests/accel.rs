@@ -229,3 +229,60 @@ fn identical_triangles_build_a_shallow_bvh() {
     let miss = Ray::new(Vec3::new(0.8, 0.8, 1.0), Vec3::new(0.0, 0.0, -1.0));
     assert!(bvh.intersect(&shapes, &miss).is_none());
 }
+
+/// Rays leaving a wall of a closed room near its corners, as every bounce and shadow ray
+/// does: the adjacent wall lies 10⁻⁶ to 10⁻³ away. obvhs's f32 traversal with the origin
+/// on the wall's own flat box lost such hits (15 of 786k bounce rays in the shared Cornell
+/// box escaped through the corners, found by `examples/trace.rs`); the traversal now starts
+/// a little behind the origin. Every ray must agree with brute force.
+#[test]
+fn rays_leaving_a_wall_near_a_corner_find_the_next_wall() {
+    let scene = common::scene(
+        r#"<scene version="3.0.0"><shape type="cube"><boolean name="flip_normals" value="true"/>
+            <transform name="to_world"><scale x="1" y="2" z="1.5"/><translate y="1"/></transform></shape></scene>"#,
+    );
+    let mut rng = Rng::new(5, 0);
+    let (mut checked, mut near) = (0, 0);
+    for _ in 0..200_000 {
+        // A point on one face of the box [-1,1]×[-1,3]×[-1.5,1.5], close to an edge.
+        let (lo, hi) = ([-1.0, -1.0, -1.5], [1.0, 3.0, 1.5]);
+        let axis = (rng.uniform() * 3.0) as usize % 3;
+        let mut p = [0.0; 3];
+        for a in 0..3 {
+            p[a] = lo[a] + (hi[a] - lo[a]) * rng.uniform();
+        }
+        p[axis] = if rng.uniform() < 0.5 {
+            lo[axis]
+        } else {
+            hi[axis]
+        };
+        let other = (axis + 1 + (rng.uniform() * 2.0) as usize % 2) % 3;
+        let gap = 10f64.powf(-6.0 + 3.0 * rng.uniform());
+        p[other] = if rng.uniform() < 0.5 {
+            lo[other] + gap
+        } else {
+            hi[other] - gap
+        };
+        let mut ng = [0.0; 3];
+        ng[axis] = if p[axis] == lo[axis] { 1.0 } else { -1.0 };
+        let ng = Vec3::new(ng[0], ng[1], ng[2]);
+        // A direction into the room.
+        let mut d = Vec3::new(
+            rng.uniform() - 0.5,
+            rng.uniform() - 0.5,
+            rng.uniform() - 0.5,
+        );
+        if d.dot(ng) < 0.0 {
+            d = -d;
+        }
+        let ray =
+            ocv_render::scene::Scene::spawn_ray(Vec3::new(p[0], p[1], p[2]), ng, d.normalize());
+        let a = scene.accel.intersect(&scene.geometry, &ray).map(|h| h.t);
+        let b = BruteForce.intersect(&scene.geometry, &ray).map(|h| h.t);
+        assert_eq!(a, b, "ray {ray:?}");
+        checked += 1;
+        near += usize::from(b.is_some_and(|t| t < 1e-2));
+    }
+    println!("{checked} rays, {near} hitting the next wall within 0.01");
+    assert!(near > 1000, "too few rays reach the adjacent wall close by");
+}
