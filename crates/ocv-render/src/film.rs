@@ -151,15 +151,32 @@ impl Block {
         let r = filter.radius();
         let (xa, xb) = ((px - 0.5 - r).ceil() as i64, (px - 0.5 + r).floor() as i64);
         let (ya, yb) = ((py - 0.5 - r).ceil() as i64, (py - 0.5 + r).floor() as i64);
+        let (xa, xb) = (xa.max(self.x0), xb.min(self.x0 + self.w as i64 - 1));
+        // The filter is separable: its x weights once per sample (not once per row) where
+        // the footprint is at most `MAX_SPAN` wide, as every default filter's is.
+        const MAX_SPAN: usize = 16;
+        let span = (xb - xa + 1).max(0) as usize;
+        let mut wx = [0.0; MAX_SPAN];
+        if span <= MAX_SPAN {
+            for (i, w) in wx[..span].iter_mut().enumerate() {
+                *w = filter.eval((xa + i as i64) as f64 + 0.5 - px);
+            }
+        }
         for y in ya.max(self.y0)..=yb.min(self.y0 + self.h as i64 - 1) {
             let wy = filter.eval(y as f64 + 0.5 - py);
             if wy == 0.0 {
                 continue;
             }
-            for x in xa.max(self.x0)..=xb.min(self.x0 + self.w as i64 - 1) {
-                let w = wy * filter.eval(x as f64 + 0.5 - px);
+            let row = (y - self.y0) as usize * self.w;
+            for x in xa..=xb {
+                let fx = if span <= MAX_SPAN {
+                    wx[(x - xa) as usize]
+                } else {
+                    filter.eval(x as f64 + 0.5 - px)
+                };
+                let w = wy * fx;
                 if w != 0.0 {
-                    f((y - self.y0) as usize * self.w + (x - self.x0) as usize, w);
+                    f(row + (x - self.x0) as usize, w);
                 }
             }
         }

@@ -16,7 +16,7 @@
 //! <integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>
 //! ```
 
-use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace};
+use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace_emission};
 use super::IntegratorPlugin;
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
@@ -108,14 +108,15 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
             continue;
         };
         let d = si.frame.to_world(bs.wi);
-        let reached = trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d));
-        let Some((emitter, le)) = reached.emission else {
+        let Some((emitter, le, hit)) =
+            trace_emission(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d))
+        else {
             continue;
         };
         let emitter_pdf = if bs.delta {
             0.0
         } else {
-            emitter_pdf(scene, si.sp.p, d, emitter, reached.hit.as_ref())
+            emitter_pdf(scene, si.sp.p, d, emitter, hit.as_ref())
         };
         let mis = power_heuristic(bs.pdf * frac_bsdf, emitter_pdf * frac_lum);
         result += bs.weight * le * (mis / f64::from(s.bsdf_samples));

@@ -475,9 +475,8 @@ thread_local! {
 /// Radiance arriving at `p` along the direction `d` (first hit: an emitter seen from its
 /// front, or the environment), zero if something else is hit first.
 fn incident(scene: &Scene, si: &Interaction, d: Vec3) -> Color {
-    trace(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d))
-        .emission
-        .map_or(Color::ZERO, |(_, le)| le)
+    super::emitter_sampling::trace_emission(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d))
+        .map_or(Color::ZERO, |(_, le, _)| le)
 }
 
 impl DmsSettings {

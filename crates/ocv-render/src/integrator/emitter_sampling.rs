@@ -128,6 +128,21 @@ pub fn trace(scene: &Scene, ray: &Ray) -> RayHit {
     RayHit { hit, emission }
 }
 
+/// What `ray` reaches when only its emission matters: the emitter, its radiance along the
+/// ray and the hit on it (`None` for the environment); `None` when no emitter is reached
+/// or its radiance is black. The same as [`trace`], but the surface of a hit is computed
+/// only when the shape emits, which saves that work on every other hit.
+pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<Interaction>)> {
+    let hit = scene.accel.intersect(&scene.geometry, ray);
+    let emitter = match &hit {
+        Some(h) => scene.shapes[h.shape as usize].emitter,
+        None => scene.environment,
+    }?;
+    let si = hit.map(|h| scene.interaction(ray, &h));
+    let le = scene.emitters[emitter].eval(si.as_ref().map(|h| &h.sp), ray.d);
+    (!le.is_black()).then_some((emitter, le, si))
+}
+
 /// Mitsuba's `pdf_emitter_direction`: the density with which [`sample_emitter`] from `p`
 /// produces direction `d` reaching emitter `e` (at `q` on an area light; `None` for the
 /// environment), the uniform choice of the emitter included.

@@ -119,14 +119,20 @@ impl Scene {
     /// Nearest surface along `ray`.
     pub fn intersect(&self, ray: &Ray) -> Option<Interaction> {
         let hit = self.accel.intersect(&self.geometry, ray)?;
+        Some(self.interaction(ray, &hit))
+    }
+
+    /// The surface interaction of `hit`, the nearest hit of `ray` ([`Scene::intersect`] in
+    /// two steps, for callers that look at the hit shape first).
+    pub fn interaction(&self, ray: &Ray, hit: &crate::accel::Hit) -> Interaction {
         let shape = hit.shape as usize;
         let sp = self.geometry[shape].surface(hit.prim as usize, ray, hit.t);
-        Some(Interaction {
+        Interaction {
             t: hit.t,
             sp,
             shape,
             frame: Frame::from_normal_tangent(sp.ns, sp.dpdu),
-        })
+        }
     }
 
     /// A ray leaving `p` (on a surface with geometric normal `ng`) along `d`, offset off the
