@@ -246,7 +246,7 @@ impl Scene {
                 if let Geometry::Sphere(s) = g {
                     let oc = p - s.center;
                     if s.is_outside(p) {
-                        return if s.intersect(&Ray::new(p, d), 0.0).is_some() {
+                        return if s.hit_from_outside(p, d) {
                             let sin2 = s.radius * s.radius / oc.length_squared();
                             crate::sampling::uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt())
                         } else {

@@ -77,6 +77,21 @@ impl Sphere {
         [t0, t1].into_iter().find(|t| *t > t_min && *t < ray.t_max)
     }
 
+    /// Whether the ray from `o` (outside the sphere: [`Sphere::is_outside`]) along `d`
+    /// meets the sphere: exactly [`Sphere::intersect`]`(&Ray::new(o, d), 0.0).is_some()`
+    /// without the square root. From outside, both crossings lie on the side the centre
+    /// is on, so there is one in front exactly when the discriminant is not negative and
+    /// the centre lies ahead (`b < 0`; `b = 0` gives two crossings behind, as there).
+    #[inline]
+    pub fn hit_from_outside(&self, o: Vec3, d: Vec3) -> bool {
+        let oc = o - self.center;
+        let a = d.length_squared();
+        let b = oc.dot(d);
+        let perp = oc - d * (b / a);
+        let disc = self.radius * self.radius - perp.length_squared();
+        !(disc < 0.0 || a == 0.0) && b < 0.0
+    }
+
     /// The surface point at `p` (projected onto the sphere).
     pub fn surface(&self, p: Vec3) -> SurfacePoint {
         let mut n = (p - self.center).normalize();
@@ -126,5 +141,53 @@ impl Sphere {
     pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
         let d = square_to_uniform_sphere(u);
         self.surface(self.center + d * self.radius)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A number in [0, 1) from `i`.
+    fn unit(i: u64) -> f64 {
+        let mut z = i.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        (z ^ (z >> 31)) as f64 / 2f64.powi(64)
+    }
+
+    #[test]
+    fn hit_from_outside_decides_as_intersect_does() {
+        let s = Sphere {
+            center: Vec3::new(0.3, -0.2, 0.5),
+            radius: 0.7,
+            flip: false,
+            orientation: Transform::IDENTITY,
+        };
+        let (mut hits, mut grazing) = (0, 0);
+        for i in 0..200_000u64 {
+            let u = |k: u64| unit(8 * i + k) * 2.0 - 1.0;
+            let o = s.center + Vec3::new(u(0), u(1), u(2)) * 3.0;
+            if !s.is_outside(o) {
+                continue;
+            }
+            // Half the directions aimed near the silhouette, where the two could differ.
+            let d = if i % 2 == 0 {
+                Vec3::new(u(3), u(4), u(5))
+            } else {
+                let to = s.center - o;
+                let side = to.cross(Vec3::new(u(3), u(4), u(5))).normalize();
+                let edge = s.center + side * s.radius * (1.0 + 1e-9 * u(6)) - o;
+                grazing += 1;
+                edge
+            };
+            let want = s.intersect(&Ray::new(o, d), 0.0).is_some();
+            assert_eq!(s.hit_from_outside(o, d), want, "o {o:?} d {d:?}");
+            hits += usize::from(want);
+        }
+        assert!(
+            hits > 20_000 && grazing > 50_000,
+            "{hits} hits, {grazing} grazing"
+        );
     }
 }
