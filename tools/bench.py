@@ -343,6 +343,48 @@ def scaling(args, ocv, backends):
             out["triangles"][b].append({"x": n, **r})
             print(f"scaling: {n} triangles, {b}: load {r['load']:.2f}s (BVH {r['bvh']:.2f}s), "
                   f"render {r['render']:.3f}s, peak {r['peak_rss'] / 2**20:.0f} MiB", file=sys.stderr)
+    out["rays"] = {}
+    if "rays" in series:
+        out["rays"] = ray_throughput(args, backends)
+    return out
+
+
+def ray_throughput(args, backends):
+    """Rays per second of each intersection backend alone (`examples/trace.rs`: camera rays,
+    diffuse bounces, shadow segments from every hit, checked against brute force where the
+    scene is small), per scene: {scene: [{backend, build, camera, bounce, shadow}]}."""
+    builtin = os.path.join(REPO, "scenes", "builtin")
+    cases = [("cbox", os.path.join(SHARED, "scenes", "cornell-box", "scene.xml"), ["-D", "integrator=path"]),
+             ("room", os.path.join(builtin, "room.xml"), []),
+             ("bunny", os.path.join(builtin, "buddha.xml"),
+              ["-D", "statue=" + os.path.join(SHARED, "meshes", "bunny.ply")])]
+    if args.smoke:
+        cases = cases[:1]
+    trace = os.path.join(REPO, "target", "release", "examples", "trace")
+    cmd = ["cargo", "build", "--release", "-q", "-p", "ocv-render", "--example", "trace"]
+    if "embree" in backends:
+        trace = os.path.join(REPO, "target", "embree", "release", "examples", "trace")
+        cmd += ["--features", "ocv-render/embree", "--target-dir", os.path.join(REPO, "target", "embree")]
+    if not args.no_build or not os.path.exists(trace):
+        subprocess.run(cmd, cwd=REPO, check=True)
+    out = {}
+    for name, file, extra in cases:
+        if not os.path.exists(file):
+            print(f"rays: skipping {name}: {file} is missing", file=sys.stderr)
+            continue
+        p = subprocess.run([trace, file, *extra, "--repeats", "1" if args.smoke else "5"],
+                           capture_output=True, text=True)
+        if p.returncode != 0:
+            sys.exit(f"examples/trace failed on {name}:\n{p.stdout}{p.stderr}")
+        rows = []
+        for line in p.stdout.splitlines():
+            m = re.match(r"^(\w+)\s+([0-9.]+) s\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)", line)
+            if m:
+                rows.append({"backend": m.group(1), "build": float(m.group(2)), "camera": float(m.group(3)),
+                             "bounce": float(m.group(4)), "shadow": float(m.group(5))})
+        out[name] = rows
+        print(f"rays: {name}: " + ", ".join(f"{r['backend']} {r['camera']:.2f} Mrays/s" for r in rows),
+              file=sys.stderr)
     return out
 
 
@@ -386,6 +428,17 @@ def scaling_markdown(sc, plot_name):
                          f"{r['bvh'] / r['x'] * 1e6:.2f} s | {r['render']:.3f} s | "
                          f"{r['peak_rss'] / 2**20:.0f} MiB | {per('peak_rss')} | "
                          f"{'—' if loaded != loaded else f'{loaded / 2**20:.0f} MiB'} | {per('loaded_rss')} |")
+    if sc.get("rays"):
+        lines += ["", "Rays per second of the intersection backends alone (`examples/trace.rs`, 1 thread, best of "
+                  "5; the camera rays of the film, a cosine-distributed bounce from every hit and a shadow "
+                  "segment from every hit to a random point in the scene's bounds; `brute` is the brute-force "
+                  "reference, run where the scene is small, and every backend's hit counts must equal its):", "",
+                  "| scene | backend | build | camera Mrays/s | bounce Mrays/s | shadow Mrays/s |",
+                  "|---|---|---:|---:|---:|---:|"]
+        for scene, rows in sc["rays"].items():
+            for r in rows:
+                lines.append(f"| {scene} | {r['backend']} | {r['build']:.3f} s | {r['camera']:.2f} | "
+                             f"{r['bounce']:.2f} | {r['shadow']:.2f} |")
     lines.append("")
     return "\n".join(lines)
 
@@ -449,7 +502,7 @@ def main():
     ap.add_argument("--part", choices=["all", "peers", "scaling"], default="all",
                     help="peers: the comparison with Mitsuba 3; scaling: ocv's scaling series")
     ap.add_argument("--scaling-repeats", type=int, default=3)
-    ap.add_argument("--series", default="pixels,spe,lights,triangles", help="which scaling series to run")
+    ap.add_argument("--series", default="pixels,spe,lights,triangles,rays", help="which scaling series to run")
     ap.add_argument("--embree", choices=["auto", "yes", "no"], default="auto",
                     help="also measure the Embree backend in the scaling series (auto: when libembree is installed)")
     ap.add_argument("--from-json", metavar="BENCH_JSON",
@@ -580,6 +633,10 @@ def check_smoke(report, variants, todo):
                     if not (r.get(k, -1) > 0 and r[k] < float("inf")):
                         bad.append(f"{row['scene']} {t} thread(s) {who}: {k} = {r.get(k)}")
     for series, rows in (report["scaling"] or {}).items():
+        if series == "rays":
+            if not rows or not all(r and all(x["camera"] > 0 and x["shadow"] > 0 for x in r) for r in rows.values()):
+                bad.append("scaling series rays is incomplete")
+            continue
         groups = rows.values() if isinstance(rows, dict) else [rows]
         if not all(g and all(r["render"] > 0 for r in g) for g in groups):
             bad.append(f"scaling series {series} is incomplete")
