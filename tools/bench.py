@@ -378,10 +378,11 @@ def ray_throughput(args, backends):
             sys.exit(f"examples/trace failed on {name}:\n{p.stdout}{p.stderr}")
         rows = []
         for line in p.stdout.splitlines():
-            m = re.match(r"^(\w+)\s+([0-9.]+) s\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)", line)
+            m = re.match(r"^(\w+)\s+([0-9.]+) s\s+([0-9.]+)\s+([0-9.]+)\s+([0-9.]+)\s+(\[[0-9, ]+\])(.*)$", line)
             if m:
                 rows.append({"backend": m.group(1), "build": float(m.group(2)), "camera": float(m.group(3)),
-                             "bounce": float(m.group(4)), "shadow": float(m.group(5))})
+                             "bounce": float(m.group(4)), "shadow": float(m.group(5)), "hits": m.group(6),
+                             "verdict": m.group(7).strip()})
         out[name] = rows
         print(f"rays: {name}: " + ", ".join(f"{r['backend']} {r['camera']:.2f} Mrays/s" for r in rows),
               file=sys.stderr)
@@ -432,13 +433,14 @@ def scaling_markdown(sc, plot_name):
         lines += ["", "Rays per second of the intersection backends alone (`examples/trace.rs`, 1 thread, best of "
                   "5; the camera rays of the film, a cosine-distributed bounce from every hit and a shadow "
                   "segment from every hit to a random point in the scene's bounds; `brute` is the brute-force "
-                  "reference, run where the scene is small, and every backend's hit counts must equal its):", "",
-                  "| scene | backend | build | camera Mrays/s | bounce Mrays/s | shadow Mrays/s |",
-                  "|---|---|---:|---:|---:|---:|"]
+                  "reference, run where the scene is small: obvhs's hit counts must equal its, Embree's are "
+                  "reported):", "",
+                  "| scene | backend | build | camera Mrays/s | bounce Mrays/s | shadow Mrays/s | hits (camera, bounce, shadow) |",
+                  "|---|---|---:|---:|---:|---:|---|"]
         for scene, rows in sc["rays"].items():
             for r in rows:
                 lines.append(f"| {scene} | {r['backend']} | {r['build']:.3f} s | {r['camera']:.2f} | "
-                             f"{r['bounce']:.2f} | {r['shadow']:.2f} |")
+                             f"{r['bounce']:.2f} | {r['shadow']:.2f} | {r.get('hits', '')} {r.get('verdict', '')} |")
     lines.append("")
     return "\n".join(lines)
 
@@ -708,7 +710,22 @@ def markdown(report, variants):
               "25%. Every step is scalar f64, one ray at a time; `llvm_ad_rgb` runs the whole integrator 8 "
               "rays wide in f32 over Embree, and `scalar_rgb` runs f32 over Embree. Closing the gap to "
               "`llvm_ad_rgb` needs that kind of redesign (packets or a wavefront of rays, f32 geometry with "
-              "error bounds), not a tweak.", ""]
+              "error bounds), not a tweak.", "",
+              "What was tried on 2026-12-17 (second session), measured by valgrind's instruction counts (the "
+              "machine's timings varied ±20% that evening) and by `examples/trace.rs`:", "",
+              "- *Kept:* a BSDF-sampled ray of `direct` and `dms` computes its hit's surface only when the hit "
+              "shape emits; the splat evaluates the filter's x weights once per sample; a sphere light's density "
+              "decides the direction without a square root. Images bit-identical; instructions per render "
+              "−2.2% (Cornell box, `direct`), −5.7% (veach-plates, `dms`), −0.6% (room, `dms`).", 
+              "- *Fixed:* obvhs lost hits within about 10⁻⁵ of a ray's origin (rays leaving a room's corner: 15 "
+              "of 786k bounce rays in the Cornell box escaped); its traversal now starts a little behind the "
+              "origin, and every ray of `examples/trace.rs` agrees with brute force.",
+              "- *Rejected:* our own 4-wide BVH with f32x4 slab tests (the `wide` crate), with and without a "
+              "conservative f32 pre-test of each leaf's four triangles: it agreed with brute force but traced "
+              "5–25% fewer rays per second than obvhs on the Cornell box, the room and the bunny, and built "
+              "1.5× slower (see ARCHITECTURE.md, choices rejected). Embree traces 1.2–2× more rays per second "
+              "than obvhs here (table below), which bounds what any scalar BVH change buys: intersection is "
+              "about half of a render.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""

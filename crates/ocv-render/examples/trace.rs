@@ -2,7 +2,9 @@
 //! the camera rays of every pixel (nearest hit), then from each hit a diffuse bounce
 //! (nearest hit) and a shadow segment towards a point inside the scene's bounds
 //! (occlusion), the ray mix of a `direct` render. The backends trace the same rays,
-//! taking turns; each figure is the best of the repeats.
+//! taking turns; each figure is the best of the repeats. Each backend's hit counts are
+//! compared with brute force's where the scene is small (at most 1000 primitives): obvhs
+//! must agree (the program fails otherwise); Embree's disagreements are reported.
 //!
 //! ```text
 //! cargo run --release -p ocv-render --example trace -- SCENE.xml [-D name=value]... [--repeats N]
@@ -147,19 +149,31 @@ fn main() -> ExitCode {
             }
         }
     }
-    println!("backend  build    camera Mrays/s  bounce Mrays/s  shadow Mrays/s  (hits)");
+    // The reference: brute force where it ran, else the default backend.
+    let reference = checks[checks.len() - 1];
+    let ref_name = backends[backends.len() - 1].0;
+    println!("backend  build    camera Mrays/s  bounce Mrays/s  shadow Mrays/s  hits (camera, bounce, shadow)");
     for (b, (name, _, build)) in backends.iter().enumerate() {
         let rate = |k: usize, n: usize| n as f64 / best[b][k] / 1e6;
+        let verdict = if b + 1 == backends.len() {
+            String::new()
+        } else if checks[b] == reference {
+            format!(" same as {ref_name}")
+        } else {
+            format!(" DIFFERS from {ref_name}")
+        };
         println!(
-            "{name:<8} {build:.3} s  {:>14.2}  {:>14.2}  {:>14.2}  ({:?})",
+            "{name:<8} {build:.3} s  {:>14.2}  {:>14.2}  {:>14.2}  {:?}{verdict}",
             rate(0, camera.len()),
             rate(1, bounce.len()),
             rate(2, shadow.len()),
             checks[b]
         );
     }
-    if checks.iter().any(|c| *c != checks[0]) {
-        eprintln!("error: the backends disagree on the number of hits");
+    // The default backend must find what brute force finds; Embree's own f32 answers
+    // (its occlusion has no f64 step) are reported, not fatal.
+    if triangles <= 1000 && checks[0] != reference {
+        eprintln!("error: obvhs disagrees with brute force on the number of hits");
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS
