@@ -314,13 +314,19 @@ def scaling(args, ocv, backends):
         r = timed(cbox, "direct", [], 16, n, n)
         out["pixels"].append({"x": n * n, **r})
         print(f"scaling: pixels {n}² {r['render']:.3f}s", file=sys.stderr)
-    out["spe"] = {}
-    for est in ("mis", "ocv"):
-        out["spe"][est] = []
-        for spe in ([1, 4] if args.smoke else [1, 4, 16, 64]) if "spe" in series else []:
-            r = timed(cbox, "dms", [f"estimator={est}", f"spe={spe}"], 4, 128, 128)
-            out["spe"][est].append({"x": spe, **r})
-            print(f"scaling: {est} spe {spe} {r['render']:.3f}s", file=sys.stderr)
+    out["spe"] = {"mis": [], "ocv": []}
+    for spe in ([1, 4] if args.smoke else [1, 4, 16, 64]) if "spe" in series else []:
+        # The two estimators take turns in every repeat, so that the shared machine's drift
+        # hits both alike (their ratio is OCV's overhead).
+        runs = {est: [] for est in out["spe"]}
+        for r in range(reps):
+            for est in runs:
+                runs[est].append(ocv_render(ocv, cbox, {}, "dms", [f"estimator={est}", f"spe={spe}"], 4, 128, 128,
+                                            1, r, img, ()))
+        for est, rs in runs.items():
+            m = {k: statistics.median(x[k] for x in rs) for k in rs[0]}
+            out["spe"][est].append({"x": spe, **m})
+            print(f"scaling: {est} spe {spe} {m['render']:.3f}s", file=sys.stderr)
     out["lights"] = {"direct": [], "dms (grouped, max_components 8)": [], "dms (one component per light)": []}
     # (max_components is at most 64: at 64 lights two of them share a component.)
     for n in ([1, 4] if args.smoke else [1, 2, 4, 8, 16, 32, 64]) if "lights" in series else []:
