@@ -371,8 +371,9 @@ def ray_throughput(args, backends):
     if "embree" in backends:
         trace = os.path.join(REPO, "target", "embree", "release", "examples", "trace")
         cmd += ["--features", "ocv-render/embree", "--target-dir", os.path.join(REPO, "target", "embree")]
-    if not args.no_build or not os.path.exists(trace):
-        subprocess.run(cmd, cwd=REPO, check=True)
+    # Built even with --no-build: cargo does nothing when it is up to date, and a stale
+    # binary from an older checkout would print another format.
+    subprocess.run(cmd, cwd=REPO, check=True)
     out = {}
     for name, file, extra in cases:
         if not os.path.exists(file):
@@ -389,6 +390,8 @@ def ray_throughput(args, backends):
                 rows.append({"backend": m.group(1), "build": float(m.group(2)), "camera": float(m.group(3)),
                              "bounce": float(m.group(4)), "shadow": float(m.group(5)), "hits": m.group(6),
                              "verdict": m.group(7).strip()})
+        if not rows:
+            sys.exit(f"examples/trace printed no backend line for {name}:\n{p.stdout}")
         out[name] = rows
         print(f"rays: {name}: " + ", ".join(f"{r['backend']} {r['camera']:.2f} Mrays/s" for r in rows),
               file=sys.stderr)
