@@ -16,17 +16,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use ocv_estimators::testbed::Rng;
 use ocv_render::accel::{BruteForce, Intersector, ObvhsBvh};
 use ocv_render::math::{Ray, Vec3};
+use ocv_render::sampling::square_to_cosine_hemisphere;
 use ocv_render::scene::{load_file, LoadOptions, Scene};
-
-/// A number in [0, 1) from `i` (splitmix64's finaliser).
-fn unit(i: u64) -> f64 {
-    let mut z = i.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    (z ^ (z >> 31)) as f64 / 2f64.powi(64)
-}
 
 /// The rays: camera rays (nearest hit), bounces (nearest hit), shadow segments.
 fn rays(scene: &Scene) -> (Vec<Ray>, Vec<Ray>, Vec<Ray>) {
@@ -40,12 +34,12 @@ fn rays(scene: &Scene) -> (Vec<Ray>, Vec<Ray>, Vec<Ray>) {
         }
     }
     let (mut camera, mut bounce, mut shadow) = (Vec::new(), Vec::new(), Vec::new());
+    let mut rng = Rng::new(1, 0);
     for y in 0..h {
         for x in 0..w {
-            let i = (y * w + x) as u64;
             let r = scene.camera.ray(
-                (x as f64 + unit(4 * i)) / w as f64,
-                (y as f64 + unit(4 * i + 1)) / h as f64,
+                (x as f64 + rng.uniform()) / w as f64,
+                (y as f64 + rng.uniform()) / h as f64,
             );
             camera.push(r);
             let Some(si) = scene.intersect(&r) else {
@@ -53,11 +47,9 @@ fn rays(scene: &Scene) -> (Vec<Ray>, Vec<Ray>, Vec<Ray>) {
             };
             let n = si.sp.ng * if si.sp.ng.dot(r.d) > 0.0 { -1.0 } else { 1.0 };
             let f = ocv_render::math::Frame::from_normal(n);
-            let (u1, u2) = (unit(4 * i + 2), unit(4 * i + 3));
-            let (s, phi) = (u1.sqrt(), 2.0 * std::f64::consts::PI * u2);
-            let local = Vec3::new(s * phi.cos(), s * phi.sin(), (1.0 - u1).sqrt());
+            let local = square_to_cosine_hemisphere([rng.uniform(), rng.uniform()]);
             bounce.push(Scene::spawn_ray(si.sp.p, si.sp.ng, f.to_world(local)));
-            let target = lo + (hi - lo) * Vec3::new(unit(7 * i), unit(7 * i + 1), unit(7 * i + 2));
+            let target = lo + (hi - lo) * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
             let mut seg = Scene::spawn_ray(si.sp.p, si.sp.ng, (target - si.sp.p).normalize());
             seg.t_max = (target - si.sp.p).length() * (1.0 - 1e-6);
             shadow.push(seg);

@@ -12,7 +12,7 @@ use embree::{
     Scene, TriangleMesh,
 };
 
-use crate::accel::{Hit, Intersector};
+use crate::accel::{traceable, Hit, Intersector};
 use crate::math::{Ray, Vec3};
 use crate::shape::Geometry;
 
@@ -27,10 +27,6 @@ pub struct EmbreeBvh {
 
 fn v32(v: Vec3) -> Vector3<f32> {
     Vector3::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
-fn traceable(ray: &Ray) -> bool {
-    ray.o.is_finite() && ray.d.is_finite() && ray.d.length_squared() > 0.0 && !ray.t_max.is_nan()
 }
 
 fn tfar(ray: &Ray) -> f32 {

@@ -8,9 +8,113 @@ use obvhs::cwbvh::{builder::build_cwbvh, CwBvh};
 use obvhs::ray::{Ray as BvhRay, RayHit};
 use obvhs::{Boundable, BvhBuildParams};
 
-use super::{padded_boxes, prims_in_order, t_bound, traceable, Hit, Intersector, Prim};
+use super::{traceable, Hit, Intersector};
 use crate::math::{Ray, Vec3};
 use crate::shape::Geometry;
+
+/// One BVH primitive as traversal reads it, in BVH order: a triangle's vertex indices
+/// (read straight from the mesh's positions, one load fewer than through its index
+/// array), or an analytic shape, tested through its [`Geometry`]. 20 bytes; copying each
+/// triangle's f64 vertices into the record instead (80 bytes) measured 0.77× on a
+/// 1M-triangle mesh (cache misses; shared vertices stay in cache). See ARCHITECTURE.md.
+#[derive(Clone, Copy)]
+struct Prim {
+    /// The triangle's vertex indices (unused for analytic shapes).
+    v: [u32; 3],
+    /// Shape index; the high bit marks an analytic shape.
+    shape: u32,
+    /// Primitive within the shape.
+    prim: u32,
+}
+
+const ANALYTIC: u32 = 1 << 31;
+
+impl Prim {
+    #[inline(always)]
+    fn hit(&self, shapes: &[Geometry], ray: &Ray) -> Option<f64> {
+        match &shapes[(self.shape & !ANALYTIC) as usize] {
+            Geometry::Mesh(m) if self.shape & ANALYTIC == 0 => {
+                m.intersect_indexed(self.v, ray, 0.0)
+            }
+            g => g.intersect(self.prim as usize, ray, 0.0),
+        }
+    }
+
+    #[inline(always)]
+    fn shape(&self) -> u32 {
+        self.shape & !ANALYTIC
+    }
+}
+
+/// A primitive's bounding box in f32, `(lo, hi)`, padded so that rounding never cuts the
+/// primitive off.
+type Box32 = ([f32; 3], [f32; 3]);
+
+/// The padded f32 box of every primitive of `shapes`, with its `(shape, primitive)`.
+///
+/// Each of the six sides gets its own pad, varied a little by a hash of the primitive's
+/// index: obvhs's PLOC merges mutual nearest neighbours, and among identical boxes (many
+/// copies of one triangle) every cost ties, each node picks its right-hand neighbour, one
+/// pair merges per sweep and the build is quadratic (40k copies took 55 s). Distinct sides
+/// keep the unions of merged clusters distinct too.
+fn padded_boxes(shapes: &[Geometry]) -> (Vec<Box32>, Vec<(u32, u32)>) {
+    let mut boxes = Vec::new();
+    let mut ids = Vec::new();
+    for (s, g) in shapes.iter().enumerate() {
+        for p in 0..g.primitive_count() {
+            let (lo, hi) = g.bounds(p);
+            let k = 6 * boxes.len() as u64;
+            let side = |v: Vec3, sign: f64, first: u64| {
+                let j = |a: u64| sign * (1.0 + 10.0 * hash_unit(k + first + a));
+                let jit = Vec3::new(j(0), j(1), j(2));
+                let v = v + v.map(f64::abs) * jit * 1e-6 + jit * 1e-7;
+                [v.x as f32, v.y as f32, v.z as f32]
+            };
+            boxes.push((side(lo, -1.0, 0), side(hi, 1.0, 3)));
+            ids.push((s as u32, p as u32));
+        }
+    }
+    (boxes, ids)
+}
+
+/// The primitives `order` (indices into `ids`) as traversal reads them.
+fn prims_in_order(shapes: &[Geometry], ids: &[(u32, u32)], order: &[u32]) -> Vec<Prim> {
+    order
+        .iter()
+        .map(|&i| {
+            let (s, p) = ids[i as usize];
+            match &shapes[s as usize] {
+                Geometry::Mesh(m) => Prim {
+                    v: m.indices[p as usize],
+                    shape: s,
+                    prim: p,
+                },
+                _ => Prim {
+                    v: [0; 3],
+                    shape: s | ANALYTIC,
+                    prim: p,
+                },
+            }
+        })
+        .collect()
+}
+
+/// A number in [0, 1) from `i` (splitmix64's finaliser).
+fn hash_unit(i: u64) -> f64 {
+    let mut z = i.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    (z ^ (z >> 31)) as f64 / 2f64.powi(64)
+}
+
+/// The f32 distance bound of a traversal that must not lose hits at `t` (f64).
+fn t_bound(t: f64) -> f32 {
+    if t.is_finite() {
+        (t as f32) * (1.0 + 1e-6) + 1e-6
+    } else {
+        f32::INFINITY
+    }
+}
 
 #[derive(Clone, Copy)]
 struct PrimBox(Aabb);

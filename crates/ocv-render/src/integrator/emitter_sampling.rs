@@ -117,15 +117,26 @@ pub struct RayHit {
 /// Traces `ray` and reports what it reaches ([`RayHit`]).
 pub fn trace(scene: &Scene, ray: &Ray) -> RayHit {
     let hit = scene.intersect(ray);
-    let emitter = match &hit {
-        Some(h) => scene.shapes[h.shape].emitter,
-        None => scene.environment,
-    };
-    let emission = emitter.and_then(|e| {
-        let le = scene.emitters[e].eval(hit.as_ref().map(|h| &h.sp), ray.d);
-        (!le.is_black()).then_some((e, le))
-    });
+    let emission = emitter_reached(scene, hit.as_ref().map(|h| h.shape))
+        .and_then(|e| radiance(scene, e, hit.as_ref(), ray.d));
     RayHit { hit, emission }
+}
+
+/// The emitter a ray meets on shape `shape`, or on leaving the scene (`None`).
+#[inline]
+fn emitter_reached(scene: &Scene, shape: Option<usize>) -> Option<usize> {
+    match shape {
+        Some(s) => scene.shapes[s].emitter,
+        None => scene.environment,
+    }
+}
+
+/// The radiance emitter `e` sends along `d` from the hit `si` (`None`: the environment),
+/// with `e`; `None` where it is black.
+#[inline]
+fn radiance(scene: &Scene, e: usize, si: Option<&Interaction>, d: Vec3) -> Option<(usize, Color)> {
+    let le = scene.emitters[e].eval(si.map(|h| &h.sp), d);
+    (!le.is_black()).then_some((e, le))
 }
 
 /// What `ray` reaches when only its emission matters: the emitter, its radiance along the
@@ -134,13 +145,9 @@ pub fn trace(scene: &Scene, ray: &Ray) -> RayHit {
 /// only when the shape emits, which saves that work on every other hit.
 pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<Interaction>)> {
     let hit = scene.accel.intersect(&scene.geometry, ray);
-    let emitter = match &hit {
-        Some(h) => scene.shapes[h.shape as usize].emitter,
-        None => scene.environment,
-    }?;
+    let e = emitter_reached(scene, hit.map(|h| h.shape as usize))?;
     let si = hit.map(|h| scene.interaction(ray, &h));
-    let le = scene.emitters[emitter].eval(si.as_ref().map(|h| &h.sp), ray.d);
-    (!le.is_black()).then_some((emitter, le, si))
+    radiance(scene, e, si.as_ref(), ray.d).map(|(e, le)| (e, le, si))
 }
 
 /// Mitsuba's `pdf_emitter_direction`: the density with which [`sample_emitter`] from `p`

@@ -61,12 +61,7 @@ impl Sphere {
     /// Nearest hit in `(t_min, t_max)`.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_min: f64) -> Option<f64> {
-        let oc = ray.o - self.center;
-        let a = ray.d.length_squared();
-        let b = oc.dot(ray.d);
-        // c computed as |oc|² − r² loses precision far away; use the projected distance.
-        let perp = oc - ray.d * (b / a);
-        let disc = self.radius * self.radius - perp.length_squared();
+        let (oc, a, b, disc) = self.chord(ray.o, ray.d);
         if disc < 0.0 || a == 0.0 {
             return None;
         }
@@ -84,12 +79,20 @@ impl Sphere {
     /// the centre lies ahead (`b < 0`; `b = 0` gives two crossings behind, as there).
     #[inline]
     pub fn hit_from_outside(&self, o: Vec3, d: Vec3) -> bool {
+        let (_, a, b, disc) = self.chord(o, d);
+        !(disc < 0.0 || a == 0.0) && b < 0.0
+    }
+
+    /// For the line `o + t·d`: `o − centre`, `|d|²`, `(o − centre)·d` and the
+    /// discriminant `r² − (distance of the line from the centre)²`, from the projected
+    /// distance because `|oc|² − r²` loses precision far away.
+    #[inline]
+    fn chord(&self, o: Vec3, d: Vec3) -> (Vec3, f64, f64, f64) {
         let oc = o - self.center;
         let a = d.length_squared();
         let b = oc.dot(d);
         let perp = oc - d * (b / a);
-        let disc = self.radius * self.radius - perp.length_squared();
-        !(disc < 0.0 || a == 0.0) && b < 0.0
+        (oc, a, b, self.radius * self.radius - perp.length_squared())
     }
 
     /// The surface point at `p` (projected onto the sphere).
@@ -148,14 +151,6 @@ impl Sphere {
 mod tests {
     use super::*;
 
-    /// A number in [0, 1) from `i`.
-    fn unit(i: u64) -> f64 {
-        let mut z = i.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        (z ^ (z >> 31)) as f64 / 2f64.powi(64)
-    }
-
     #[test]
     fn hit_from_outside_decides_as_intersect_does() {
         let s = Sphere {
@@ -165,19 +160,20 @@ mod tests {
             orientation: Transform::IDENTITY,
         };
         let (mut hits, mut grazing) = (0, 0);
+        let mut rng = ocv_estimators::testbed::Rng::new(11, 0);
         for i in 0..200_000u64 {
-            let u = |k: u64| unit(8 * i + k) * 2.0 - 1.0;
-            let o = s.center + Vec3::new(u(0), u(1), u(2)) * 3.0;
+            let mut u = || rng.uniform() * 2.0 - 1.0;
+            let o = s.center + Vec3::new(u(), u(), u()) * 3.0;
             if !s.is_outside(o) {
                 continue;
             }
             // Half the directions aimed near the silhouette, where the two could differ.
             let d = if i % 2 == 0 {
-                Vec3::new(u(3), u(4), u(5))
+                Vec3::new(u(), u(), u())
             } else {
                 let to = s.center - o;
-                let side = to.cross(Vec3::new(u(3), u(4), u(5))).normalize();
-                let edge = s.center + side * s.radius * (1.0 + 1e-9 * u(6)) - o;
+                let side = to.cross(Vec3::new(u(), u(), u())).normalize();
+                let edge = s.center + side * s.radius * (1.0 + 1e-9 * u()) - o;
                 grazing += 1;
                 edge
             };
