@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use ocv_render::image::write_all_atomic;
 use ocv_render::integrator::Integrator;
-use ocv_render::render::render_cancellable;
+use ocv_render::render::{render_pass, Pass};
 use ocv_render::scene::load_file;
 
 use crate::progress::Progress;
@@ -159,11 +159,20 @@ pub fn run(args: &Args) -> Result<(), String> {
     let cancel = crate::cancel::on_ctrl_c(
         "finishing the tiles in flight and writing what is done to OUTPUT.partial.exr",
     );
-    let r = render_cancellable(
+    // The AOVs cost a second splat per sample (and OCV's fit report): only with --aov.
+    let spp = scene.sampler.sample_count;
+    let pass = Pass {
+        first: 0,
+        spp,
+        count: spp,
+        stream: 0,
+        aov: args.aov,
+    };
+    let r = render_pass(
         &scene,
         &integrator,
+        &pass,
         args.threads,
-        0,
         &|d, t| progress.update(d, t),
         &cancel,
     )?;

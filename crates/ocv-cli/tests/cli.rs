@@ -365,6 +365,30 @@ fn dms_writes_coefficient_aovs() {
         assert!(img.data.iter().all(|v| v[0].is_finite()));
     }
     assert!(!dir.join("ocv_ocv_beta_light4.exr").exists());
+    // Without --aov the fit is not reported (no AOV is computed), and the image is the
+    // same to the bit.
+    let plain = dir.join("plain.exr");
+    let (ok, _, stderr) = ocv(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--estimator",
+        "ocv",
+        "--spe",
+        "16",
+        "--spp",
+        "1",
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "-o",
+        plain.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(!dir.join("plain_ocv_b0.exr").exists());
+    let a = ocv_render::image::Image::read_exr(&out).unwrap();
+    let b = ocv_render::image::Image::read_exr(&plain).unwrap();
+    assert_eq!(a.data, b.data);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -86,12 +86,56 @@ impl NormalEquations {
     }
 
     pub(crate) fn reset(&mut self) {
+        // Once per estimate: for small fits, fills of a known length (plain stores, not
+        // a `memset` call per array).
+        match self.d {
+            1 => self.reset_fixed::<1>(),
+            2 => self.reset_fixed::<2>(),
+            3 => self.reset_fixed::<3>(),
+            4 => self.reset_fixed::<4>(),
+            _ => self.reset_fixed::<0>(),
+        }
+    }
+
+    /// [`Self::reset`] with `d == D`, or any `d` for `D == 0`.
+    #[inline(always)]
+    fn reset_fixed<const D: usize>(&mut self) {
+        let (d, dd) = if D == 0 {
+            (self.d, self.d * self.d)
+        } else {
+            (D, D * D)
+        };
         self.n = 0.0;
-        self.sx.fill(0.0);
-        self.sxx.fill(0.0);
+        self.sx[..d].fill(0.0);
+        self.sxx[..dd].fill(0.0);
         self.sy = [0.0; 3];
         self.syy = [0.0; 3];
-        self.sxy.fill([0.0; 3]);
+        self.sxy[..d].fill([0.0; 3]);
+    }
+
+    /// The sums, borrowed.
+    fn sums(&self) -> Sums<'_> {
+        Sums {
+            d: self.d,
+            n: self.n,
+            sx: &self.sx,
+            sxx: &self.sxx,
+            sy: self.sy,
+            sxy: &self.sxy,
+        }
+    }
+
+    /// The sums, borrowed with lengths the compiler knows (`d == D`).
+    #[inline(always)]
+    fn sums_fixed<const D: usize>(&self) -> Sums<'_> {
+        Sums {
+            d: D,
+            n: self.n,
+            sx: &self.sx[..D],
+            sxx: &self.sxx[..D * D],
+            sy: self.sy,
+            sxy: &self.sxy[..D],
+        }
     }
 
     /// Adds the row of a sample: its controls `w_j` for the components in `columns`
@@ -204,50 +248,7 @@ impl NormalEquations {
 
     /// Mean residual `(1/n) Σ_i (y_i − Σ_k b_k x_ik)` of coefficients `beta` (zero rows: 0).
     pub(crate) fn residual_mean(&self, beta: &[Rgb]) -> Rgb {
-        if self.n == 0.0 {
-            return [0.0; 3];
-        }
-        let mut r = self.sy;
-        for (b, sx) in beta.iter().zip(&self.sx) {
-            for c in 0..3 {
-                r[c] -= b[c] * sx;
-            }
-        }
-        r.map(|v| v / self.n)
-    }
-
-    /// The centred normal equations with ridge `λ`: `(Sxx − sx sxᵀ/n + λI)` into `m`
-    /// (row-major, both triangles), `Sxy − sx syᵀ/n` into `rhs`, and per column the
-    /// magnitude a pivot is compared with into `reference`.
-    fn centred_system(
-        &self,
-        lambda: f64,
-        m: &mut Vec<f64>,
-        rhs: &mut Vec<Rgb>,
-        reference: &mut Vec<f64>,
-    ) {
-        let d = self.d;
-        let inv_n = 1.0 / self.n;
-        m.clear();
-        m.resize(d * d, 0.0);
-        rhs.clear();
-        reference.clear();
-        for k in 0..d {
-            for l in k..d {
-                let v = self.sxx[k * d + l] - self.sx[k] * self.sx[l] * inv_n;
-                m[k * d + l] = v;
-                m[l * d + k] = v;
-            }
-            m[k * d + k] += lambda;
-            // Centring cancels: a column is constant when its centred square sum is
-            // rounding noise next to the uncentred one.
-            reference.push(self.sxx[k * d + k] + lambda);
-            let mut r = self.sxy[k];
-            for c in 0..3 {
-                r[c] -= self.sx[k] * self.sy[c] * inv_n;
-            }
-            rhs.push(r);
-        }
+        self.sums().residual_mean(beta)
     }
 
     /// How far this problem's ridge slopes `β̂ = A g` (`A = (G + λI)⁻¹`, centred sums)
@@ -333,13 +334,57 @@ impl NormalEquations {
             out.beta.fill([0.0; 3]);
             return;
         }
-        self.centred_system(lambda + q, scratch, rhs, &mut out.reference);
-        for (r, p) in rhs.iter_mut().zip(prior) {
-            for c in 0..3 {
-                r[c] += q * p[c];
-            }
-        }
-        out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
+        // Fixed-size fast paths for the common small fits (one estimate per shading
+        // point): stack arrays, the loops unroll. The same operations in the same order
+        // as the general path, so the same result to the bit.
+        out.dropped = match d {
+            1 => self
+                .sums_fixed::<1>()
+                .toward_fixed::<1>(lambda, q, prior, &mut out.beta),
+            2 => self
+                .sums_fixed::<2>()
+                .toward_fixed::<2>(lambda, q, prior, &mut out.beta),
+            3 => self
+                .sums_fixed::<3>()
+                .toward_fixed::<3>(lambda, q, prior, &mut out.beta),
+            4 => self
+                .sums_fixed::<4>()
+                .toward_fixed::<4>(lambda, q, prior, &mut out.beta),
+            _ => self.toward_any(lambda, q, prior, scratch, rhs, out),
+        };
+    }
+
+    /// [`Self::solve_toward`] for any `d`, on the caller's scratch storage; returns the
+    /// columns dropped.
+    fn toward_any(
+        &self,
+        lambda: f64,
+        q: f64,
+        prior: &[Rgb],
+        scratch: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        out: &mut Solution,
+    ) -> usize {
+        let d = self.d;
+        scratch.clear();
+        scratch.resize(d * d, 0.0);
+        rhs.clear();
+        rhs.resize(d, [0.0; 3]);
+        out.reference.clear();
+        out.reference.resize(d, 0.0);
+        self.sums()
+            .centred_system(lambda + q, scratch, rhs, &mut out.reference);
+        add_prior(rhs, q, prior);
+        solve_psd(scratch, d, rhs, &out.reference, &mut out.beta)
+    }
+
+    /// The free-intercept fit for `D` regressors: [`Self::solve_toward`] with `q = 0`,
+    /// then the intercept (the mean residual).
+    #[inline(always)]
+    fn solve_free_fixed<const D: usize>(&self, lambda: f64, out: &mut Solution) {
+        let s = self.sums_fixed::<D>();
+        out.dropped = s.toward_fixed::<D>(lambda, 0.0, &[], &mut out.beta);
+        out.intercept = s.residual_mean(&out.beta[..D]);
     }
 
     /// Solves the ridge problem `min ‖y − b_0 − X b‖² + λ‖b‖²` (and `+ λ b_0²` when the
@@ -360,11 +405,17 @@ impl NormalEquations {
             return;
         }
         match intercept {
-            Intercept::Free => {
-                // The centred system with no prior: `solve_toward` with q = 0.
-                self.solve_toward(lambda, 0.0, &[], scratch, rhs, out);
-                out.intercept = self.residual_mean(&out.beta);
-            }
+            // The centred system with no prior: `solve_toward` with q = 0.
+            Intercept::Free => match d {
+                1 => self.solve_free_fixed::<1>(lambda, out),
+                2 => self.solve_free_fixed::<2>(lambda, out),
+                3 => self.solve_free_fixed::<3>(lambda, out),
+                4 => self.solve_free_fixed::<4>(lambda, out),
+                _ => {
+                    self.solve_toward(lambda, 0.0, &[], scratch, rhs, out);
+                    out.intercept = self.residual_mean(&out.beta);
+                }
+            },
             Intercept::Penalised => {
                 // Full system over (b_0, b): [[n, sxᵀ], [sx, Sxx]] + λI.
                 let e = d + 1;
@@ -408,6 +459,79 @@ impl NormalEquations {
                 out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
             }
         }
+    }
+}
+
+/// One problem's sums, borrowed from a [`NormalEquations`]: with slices of the lengths
+/// its `d` says, or ([`NormalEquations::sums_fixed`]) of lengths known at compile time, so
+/// that the small fits unroll with one copy of the arithmetic.
+#[derive(Debug, Clone, Copy)]
+struct Sums<'a> {
+    d: usize,
+    n: f64,
+    sx: &'a [f64],
+    sxx: &'a [f64],
+    sy: Rgb,
+    sxy: &'a [Rgb],
+}
+
+impl Sums<'_> {
+    /// Mean residual `(1/n) Σ_i (y_i − Σ_k b_k x_ik)` of coefficients `beta` (zero rows: 0).
+    #[inline(always)]
+    fn residual_mean(&self, beta: &[Rgb]) -> Rgb {
+        if self.n == 0.0 {
+            return [0.0; 3];
+        }
+        let mut r = self.sy;
+        for (b, sx) in beta.iter().zip(self.sx) {
+            for c in 0..3 {
+                r[c] -= b[c] * sx;
+            }
+        }
+        r.map(|v| v / self.n)
+    }
+
+    /// The centred normal equations with ridge `λ`: `(Sxx − sx sxᵀ/n + λI)` into `m`
+    /// (row-major `d × d`, both triangles), `Sxy − sx syᵀ/n` into `rhs` (`d` entries), and
+    /// per column the magnitude a pivot is compared with into `reference` (`d` entries).
+    #[inline(always)]
+    fn centred_system(&self, lambda: f64, m: &mut [f64], rhs: &mut [Rgb], reference: &mut [f64]) {
+        let d = self.d;
+        let inv_n = 1.0 / self.n;
+        for k in 0..d {
+            for l in k..d {
+                let v = self.sxx[k * d + l] - self.sx[k] * self.sx[l] * inv_n;
+                m[k * d + l] = v;
+                m[l * d + k] = v;
+            }
+            m[k * d + k] += lambda;
+            // Centring cancels: a column is constant when its centred square sum is
+            // rounding noise next to the uncentred one.
+            reference[k] = self.sxx[k * d + k] + lambda;
+            let mut r = self.sxy[k];
+            for c in 0..3 {
+                r[c] -= self.sx[k] * self.sy[c] * inv_n;
+            }
+            rhs[k] = r;
+        }
+    }
+
+    /// The slopes shrunk towards `prior` ([`NormalEquations::solve_toward`]) for `D`
+    /// regressors (`self.d == D`), on stack arrays; returns the columns dropped.
+    #[inline(always)]
+    fn toward_fixed<const D: usize>(
+        &self,
+        lambda: f64,
+        q: f64,
+        prior: &[Rgb],
+        beta: &mut [Rgb],
+    ) -> usize {
+        let mut m = [[0.0; D]; D];
+        let mut rhs = [[0.0; 3]; D];
+        let mut reference = [0.0; D];
+        self.centred_system(lambda + q, m.as_flattened_mut(), &mut rhs, &mut reference);
+        add_prior(&mut rhs, q, prior);
+        solve_psd(m.as_flattened_mut(), D, &rhs, &reference, &mut beta[..D])
     }
 }
 
@@ -596,6 +720,16 @@ impl NormalEquations {
 /// Relative size below which a Cholesky pivot counts as zero (the column is dependent).
 const PIVOT_TOLERANCE: f64 = 1e-10;
 
+/// `rhs += q · prior` (a prior shorter than `rhs`, e.g. none, adds nothing past its end).
+#[inline(always)]
+fn add_prior(rhs: &mut [Rgb], q: f64, prior: &[Rgb]) {
+    for (r, p) in rhs.iter_mut().zip(prior) {
+        for c in 0..3 {
+            r[c] += q * p[c];
+        }
+    }
+}
+
 /// Solves `M x = b` for a symmetric positive semi-definite `d × d` matrix `m` (row-major,
 /// both triangles filled; overwritten by its Cholesky factor) and three right-hand sides.
 ///
@@ -603,6 +737,7 @@ const PIVOT_TOLERANCE: f64 = 1e-10;
 /// (normally its diagonal; it is then a linear combination of earlier columns, or all
 /// zero) is fixed at `x_k = 0` and left out; the rest is solved exactly. Returns the number of columns left out. Never produces
 /// NaN from finite input.
+#[inline(always)]
 pub(crate) fn solve_psd(
     m: &mut [f64],
     d: usize,
@@ -710,6 +845,58 @@ fn invert_spd(m: &mut [f64; 256], d: usize) -> Option<[f64; 256]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fixed-size fits (d ≤ 4) give the general path's result to the bit, with and
+    /// without a prior, and with a dependent column dropped.
+    #[test]
+    fn fixed_size_fits_equal_the_general_path_bit_for_bit() {
+        let mut h = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            h ^= h << 13;
+            h ^= h >> 7;
+            h ^= h << 17;
+            (h >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for d in 1..=4 {
+            for case in 0..60 {
+                let mut eq = NormalEquations::new(d);
+                let n = 1 + case % 7;
+                for _ in 0..n {
+                    let mut x: Vec<f64> = (0..d).map(|_| 3.0 * next()).collect();
+                    if case % 5 == 0 && d > 1 {
+                        x[d - 1] = 2.0 * x[0]; // a dependent column
+                    }
+                    let y = [next(), 10.0 * next() - 5.0, 1e3 * next()];
+                    eq.add_any(&x, y);
+                }
+                let prior: Vec<Rgb> = (0..d).map(|_| [next(), next(), next()]).collect();
+                let (lambda, q) = ([0.0, 1.0, 0.37][case % 3], [0.0, 2.5][case % 2]);
+                let (mut m, mut r) = (Vec::new(), Vec::new());
+                let (mut fixed, mut any) = (Solution::new(d), Solution::new(d));
+                eq.solve_toward(lambda, q, &prior, &mut m, &mut r, &mut fixed);
+                any.dropped = eq.toward_any(lambda, q, &prior, &mut m, &mut r, &mut any);
+                assert_eq!(fixed.dropped, any.dropped, "d {d} case {case}");
+                for (a, b) in fixed.beta.iter().zip(&any.beta) {
+                    for c in 0..3 {
+                        assert_eq!(a[c].to_bits(), b[c].to_bits(), "d {d} case {case}");
+                    }
+                }
+                // The free-intercept fit: its fixed path against toward_any + the mean.
+                eq.solve(lambda, Intercept::Free, &mut m, &mut r, &mut fixed);
+                any.dropped = eq.toward_any(lambda, 0.0, &[], &mut m, &mut r, &mut any);
+                let intercept = eq.residual_mean(&any.beta);
+                for c in 0..3 {
+                    assert_eq!(fixed.intercept[c].to_bits(), intercept[c].to_bits());
+                    for (a, b) in fixed.beta.iter().zip(&any.beta) {
+                        assert_eq!(a[c].to_bits(), b[c].to_bits(), "d {d} case {case}");
+                    }
+                }
+                // Reset empties every sum, as a fresh problem.
+                eq.reset();
+                assert_eq!(eq, NormalEquations::new(d));
+            }
+        }
+    }
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
