@@ -593,29 +593,48 @@ impl PooledEquations {
     /// Adds one estimate's equations (`eq.d` must equal `self.d`; estimates without
     /// samples add nothing).
     pub(crate) fn absorb(&mut self, eq: &NormalEquations) {
-        let d = self.d;
-        if eq.d != d || eq.n == 0.0 {
+        if eq.d != self.d || eq.n == 0.0 {
             return;
         }
+        // Once per estimate: fixed sizes for the small fits, as in `NormalEquations::reset`.
+        match self.d {
+            1 => self.absorb_fixed::<1>(eq),
+            2 => self.absorb_fixed::<2>(eq),
+            3 => self.absorb_fixed::<3>(eq),
+            4 => self.absorb_fixed::<4>(eq),
+            _ => self.absorb_fixed::<0>(eq),
+        }
+    }
+
+    /// [`Self::absorb`] with `d == D`, or any `d` for `D == 0`.
+    #[inline(always)]
+    fn absorb_fixed<const D: usize>(&mut self, eq: &NormalEquations) {
+        let d = if D == 0 { self.d } else { D };
+        let (gxx, gxy, diag) = (
+            &mut self.gxx[..d * d],
+            &mut self.gxy[..d],
+            &mut self.diag[..d],
+        );
+        let (sx, sxx, sxy) = (&eq.sx[..d], &eq.sxx[..d * d], &eq.sxy[..d]);
         let inv_n = 1.0 / eq.n;
         for k in 0..d {
             for l in k..d {
-                let v = eq.sxx[k * d + l] - eq.sx[k] * eq.sx[l] * inv_n;
-                self.gxx[k * d + l] += v;
+                let v = sxx[k * d + l] - sx[k] * sx[l] * inv_n;
+                gxx[k * d + l] += v;
                 if l != k {
-                    self.gxx[l * d + k] += v;
+                    gxx[l * d + k] += v;
                 }
             }
-            self.diag[k] += eq.sxx[k * d + k];
+            diag[k] += sxx[k * d + k];
             for c in 0..3 {
-                self.gxy[k][c] += eq.sxy[k][c] - eq.sx[k] * eq.sy[c] * inv_n;
+                gxy[k][c] += sxy[k][c] - sx[k] * eq.sy[c] * inv_n;
             }
         }
         for c in 0..3 {
             self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
         }
         self.within += eq.n - 1.0;
-        self.total.add_sums(eq);
+        self.total.add_sums_fixed::<D>(eq);
         self.estimates += 1;
     }
 
@@ -663,37 +682,80 @@ impl PooledEquations {
             out.intercept = [0.0; 3];
             return;
         }
+        out.dropped = match d {
+            1 => self.solve_fixed::<1>(lambda, &mut out.beta),
+            2 => self.solve_fixed::<2>(lambda, &mut out.beta),
+            3 => self.solve_fixed::<3>(lambda, &mut out.beta),
+            4 => self.solve_fixed::<4>(lambda, &mut out.beta),
+            _ => self.solve_any(lambda, scratch, rhs, out),
+        };
+    }
+
+    /// [`Self::solve`]'s system for any `d`, on the caller's scratch storage; returns the
+    /// columns dropped.
+    fn solve_any(
+        &self,
+        lambda: f64,
+        scratch: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        out: &mut Solution,
+    ) -> usize {
         scratch.clear();
         scratch.extend_from_slice(&self.gxx);
-        for k in 0..d {
-            scratch[k * d + k] += lambda;
-        }
         rhs.clear();
         rhs.extend_from_slice(&self.gxy);
         out.reference.clear();
-        out.reference.extend(self.diag.iter().map(|v| v + lambda));
-        out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
+        out.reference.extend_from_slice(&self.diag);
+        self.ridge_system(lambda, scratch, &mut out.reference);
+        solve_psd(scratch, self.d, rhs, &out.reference, &mut out.beta)
+    }
+
+    /// [`Self::solve`]'s system for `D` regressors, on stack arrays; returns the columns
+    /// dropped.
+    #[inline(always)]
+    fn solve_fixed<const D: usize>(&self, lambda: f64, beta: &mut [Rgb]) -> usize {
+        let mut m = [[0.0; D]; D];
+        let mut rhs = [[0.0; 3]; D];
+        let mut reference = [0.0; D];
+        m.as_flattened_mut().copy_from_slice(&self.gxx[..D * D]);
+        rhs.copy_from_slice(&self.gxy[..D]);
+        reference.copy_from_slice(&self.diag[..D]);
+        self.ridge_system(lambda, m.as_flattened_mut(), &mut reference);
+        solve_psd(m.as_flattened_mut(), D, &rhs, &reference, &mut beta[..D])
+    }
+
+    /// Adds the ridge `λ` to the diagonal of `m` (a copy of `gxx`) and to the pivot
+    /// references (a copy of `diag`).
+    #[inline(always)]
+    fn ridge_system(&self, lambda: f64, m: &mut [f64], reference: &mut [f64]) {
+        let d = reference.len();
+        for k in 0..d {
+            m[k * d + k] += lambda;
+            reference[k] += lambda;
+        }
     }
 }
 
 impl NormalEquations {
-    /// Adds another problem's sums (same `d`).
-    pub(crate) fn add_sums(&mut self, o: &NormalEquations) {
+    /// Adds another problem's sums (same `d`), with `d == D`, or any `d` for `D == 0`.
+    #[inline(always)]
+    fn add_sums_fixed<const D: usize>(&mut self, o: &NormalEquations) {
         if o.d != self.d {
             return;
         }
+        let d = if D == 0 { self.d } else { D };
         self.n += o.n;
         for c in 0..3 {
             self.sy[c] += o.sy[c];
             self.syy[c] += o.syy[c];
         }
-        for (a, b) in self.sx.iter_mut().zip(&o.sx) {
+        for (a, b) in self.sx[..d].iter_mut().zip(&o.sx[..d]) {
             *a += b;
         }
-        for (a, b) in self.sxx.iter_mut().zip(&o.sxx) {
+        for (a, b) in self.sxx[..d * d].iter_mut().zip(&o.sxx[..d * d]) {
             *a += b;
         }
-        for (a, b) in self.sxy.iter_mut().zip(&o.sxy) {
+        for (a, b) in self.sxy[..d].iter_mut().zip(&o.sxy[..d]) {
             for c in 0..3 {
                 a[c] += b[c];
             }
@@ -888,6 +950,29 @@ mod tests {
                 for c in 0..3 {
                     assert_eq!(fixed.intercept[c].to_bits(), intercept[c].to_bits());
                     for (a, b) in fixed.beta.iter().zip(&any.beta) {
+                        assert_eq!(a[c].to_bits(), b[c].to_bits(), "d {d} case {case}");
+                    }
+                }
+                // The pooled sums: absorbed by the fixed and the general path, then solved.
+                let mut fixed_pool = PooledEquations::new(d);
+                let mut any_pool = PooledEquations::new(d);
+                for _ in 0..3 {
+                    fixed_pool.absorb(&eq);
+                    any_pool.absorb_fixed::<0>(&eq);
+                }
+                assert_eq!(fixed_pool, any_pool, "d {d} case {case}");
+                // (With one sample per estimate the pool solves its `total` instead.)
+                fixed_pool.solve(lambda, &mut m, &mut r, &mut fixed);
+                any.dropped = if n > 1 {
+                    any_pool.solve_any(lambda, &mut m, &mut r, &mut any)
+                } else {
+                    any_pool
+                        .total
+                        .toward_any(lambda, 0.0, &[], &mut m, &mut r, &mut any)
+                };
+                assert_eq!(fixed.dropped, any.dropped, "d {d} case {case}");
+                for (a, b) in fixed.beta.iter().zip(&any.beta) {
+                    for c in 0..3 {
                         assert_eq!(a[c].to_bits(), b[c].to_bits(), "d {d} case {case}");
                     }
                 }

@@ -60,11 +60,28 @@ use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 /// The pooled regression of earlier estimates that a pooled estimator fits its slopes on
 /// (opaque; one per pixel in a renderer). Starts empty and takes its size from the first
 /// estimator it is swapped into.
+///
+/// Boxed, so that swapping a pixel's pool in and out of an estimator moves a pointer, and
+/// an unused pool (`Pool::default()`, one per pixel before its first estimate) holds no
+/// storage.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Pool {
+pub struct Pool(Option<Box<PoolData>>);
+
+/// A sized pool's sums.
+#[derive(Debug, Clone, PartialEq)]
+struct PoolData {
     eq: PooledEquations,
     /// `ocv-shrink`'s moments of the scatter of estimates' own slopes about the pool's.
     scatter: Scatter,
+}
+
+impl PoolData {
+    fn new(d: usize) -> Box<Self> {
+        Box::new(Self {
+            eq: PooledEquations::new(d),
+            scatter: Scatter::default(),
+        })
+    }
 }
 
 /// Method-of-moments sums for the between-estimate variance `τ²` of the slopes (see
@@ -97,7 +114,7 @@ pub const SHRINK_MIN_ESTIMATES: u64 = 2;
 impl Pool {
     /// Estimates absorbed so far.
     pub fn estimates(&self) -> u64 {
-        self.eq.estimates
+        self.0.as_ref().map_or(0, |d| d.eq.estimates)
     }
 }
 
@@ -146,7 +163,7 @@ pub(crate) struct Pooled {
     columns: Vec<usize>,
     row: Vec<f64>,
     eq: NormalEquations,
-    pool: Pool,
+    pool: Box<PoolData>,
     sol: Solution,
     scratch: Vec<f64>,
     rhs: Vec<Rgb>,
@@ -164,10 +181,7 @@ impl Pooled {
             alphas: layout.alphas().to_vec(),
             row: vec![0.0; d],
             eq: NormalEquations::new(d),
-            pool: Pool {
-                eq: PooledEquations::new(d),
-                scatter: Scatter::default(),
-            },
+            pool: PoolData::new(d),
             sol: Solution::new(d),
             scratch: Vec::with_capacity(d * d),
             rhs: Vec::with_capacity(d),
@@ -248,12 +262,16 @@ impl Pooled {
     }
 
     fn swap(&mut self, pool: &mut Pool) {
-        if pool.eq.dim() != self.columns.len() {
+        let d = self.columns.len();
+        match &mut pool.0 {
+            Some(data) if data.eq.dim() == d => std::mem::swap(&mut self.pool, data),
             // A pool of another layout (or a fresh one): start it empty at this size.
-            pool.eq = PooledEquations::new(self.columns.len());
-            pool.scatter = Scatter::default();
+            _ => {
+                let mut fresh = PoolData::new(d);
+                std::mem::swap(&mut self.pool, &mut fresh);
+                pool.0 = Some(fresh);
+            }
         }
-        std::mem::swap(&mut self.pool, pool);
     }
 
     /// Empties the pool in place (no allocation: `dms` without per-pixel pools calls this
