@@ -14,13 +14,13 @@ use crate::Rgb;
 pub(crate) struct NormalEquations {
     d: usize,
     n: f64,
-    sx: Vec<f64>,
-    /// Row-major `d × d`, only `k <= l` is written.
-    sxx: Vec<f64>,
     sy: Rgb,
     /// Per channel `Σy²` (the residual variance of a fit).
     syy: Rgb,
-    sxy: Vec<Rgb>,
+    /// `Σx` (`d`), `Σxxᵀ` (row-major `d × d`, only `k <= l` is written) and `Σx yᵀ`
+    /// (`d` colours), in one allocation (a renderer keeps pools of these per pixel); see
+    /// [`Self::parts`].
+    buf: Vec<f64>,
 }
 
 /// How the ridge penalty treats the intercept `b_0`.
@@ -64,12 +64,29 @@ impl NormalEquations {
         Self {
             d,
             n: 0.0,
-            sx: vec![0.0; d],
-            sxx: vec![0.0; d * d],
             sy: [0.0; 3],
             syy: [0.0; 3],
-            sxy: vec![[0.0; 3]; d],
+            buf: vec![0.0; d + d * d + 3 * d],
         }
+    }
+
+    /// `(Σx, Σxxᵀ, Σx yᵀ)` for `d == D` regressors (any `d` for `D == 0`): slices of
+    /// lengths the compiler knows when `D` is given.
+    #[inline(always)]
+    fn parts<const D: usize>(&self) -> (&[f64], &[f64], &[Rgb]) {
+        let d = if D == 0 { self.d } else { D };
+        let (sx, rest) = self.buf.split_at(d);
+        let (sxx, sxy) = rest.split_at(d * d);
+        (sx, sxx, &sxy.as_chunks::<3>().0[..d])
+    }
+
+    /// [`Self::parts`], mutable.
+    #[inline(always)]
+    fn parts_mut<const D: usize>(&mut self) -> (&mut [f64], &mut [f64], &mut [Rgb]) {
+        let d = if D == 0 { self.d } else { D };
+        let (sx, rest) = self.buf.split_at_mut(d);
+        let (sxx, sxy) = rest.split_at_mut(d * d);
+        (sx, sxx, &mut sxy.as_chunks_mut::<3>().0[..d])
     }
 
     /// Samples added.
@@ -80,7 +97,7 @@ impl NormalEquations {
     /// Per regressor `1 − x̄_k` (the controls' expectation is 1), into `out`; zero
     /// without samples.
     pub(crate) fn control_deviations(&self, out: &mut [f64]) {
-        for (o, sx) in out.iter_mut().zip(&self.sx) {
+        for (o, sx) in out.iter_mut().zip(self.parts::<0>().0) {
             *o = if self.n > 0.0 { 1.0 - sx / self.n } else { 0.0 };
         }
     }
@@ -100,41 +117,34 @@ impl NormalEquations {
     /// [`Self::reset`] with `d == D`, or any `d` for `D == 0`.
     #[inline(always)]
     fn reset_fixed<const D: usize>(&mut self) {
-        let (d, dd) = if D == 0 {
-            (self.d, self.d * self.d)
+        let len = if D == 0 {
+            self.buf.len()
         } else {
-            (D, D * D)
+            D + D * D + 3 * D
         };
         self.n = 0.0;
-        self.sx[..d].fill(0.0);
-        self.sxx[..dd].fill(0.0);
         self.sy = [0.0; 3];
         self.syy = [0.0; 3];
-        self.sxy[..d].fill([0.0; 3]);
+        self.buf[..len].fill(0.0);
     }
 
     /// The sums, borrowed.
     fn sums(&self) -> Sums<'_> {
-        Sums {
-            d: self.d,
-            n: self.n,
-            sx: &self.sx,
-            sxx: &self.sxx,
-            sy: self.sy,
-            sxy: &self.sxy,
-        }
+        self.sums_fixed::<0>()
     }
 
-    /// The sums, borrowed with lengths the compiler knows (`d == D`).
+    /// The sums, borrowed with lengths the compiler knows (`d == D`; any `d` for
+    /// `D == 0`).
     #[inline(always)]
     fn sums_fixed<const D: usize>(&self) -> Sums<'_> {
+        let (sx, sxx, sxy) = self.parts::<D>();
         Sums {
-            d: D,
+            d: sx.len(),
             n: self.n,
-            sx: &self.sx[..D],
-            sxx: &self.sxx[..D * D],
+            sx,
+            sxx,
             sy: self.sy,
-            sxy: &self.sxy[..D],
+            sxy,
         }
     }
 
@@ -194,23 +204,20 @@ impl NormalEquations {
             }
             return;
         }
-        let (Some(x), Some(sx), Some(sxy), Some(sxx)) = (
-            x.first_chunk::<D>(),
-            self.sx.first_chunk_mut::<D>(),
-            self.sxy.first_chunk_mut::<D>(),
-            self.sxx
-                .as_mut_slice()
-                .as_chunks_mut::<D>()
-                .0
-                .first_chunk_mut::<D>(),
-        ) else {
-            return;
-        };
         self.n += 1.0;
         for c in 0..3 {
             self.sy[c] += y[c];
             self.syy[c] += y[c] * y[c];
         }
+        let (sx, sxx, sxy) = self.parts_mut::<D>();
+        let (Some(x), Some(sx), Some(sxy), Some(sxx)) = (
+            x.first_chunk::<D>(),
+            sx.first_chunk_mut::<D>(),
+            sxy.first_chunk_mut::<D>(),
+            sxx.as_chunks_mut::<D>().0.first_chunk_mut::<D>(),
+        ) else {
+            return;
+        };
         for k in 0..D {
             let xk = x[k];
             sx[k] += xk;
@@ -232,14 +239,15 @@ impl NormalEquations {
             self.sy[c] += y[c];
             self.syy[c] += y[c] * y[c];
         }
+        let (sx, sxx, sxy) = self.parts_mut::<0>();
         for k in 0..d {
             let xk = x[k];
-            self.sx[k] += xk;
-            let sxy = &mut self.sxy[k];
+            sx[k] += xk;
+            let sxy = &mut sxy[k];
             sxy[0] += xk * y[0];
             sxy[1] += xk * y[1];
             sxy[2] += xk * y[2];
-            let row = &mut self.sxx[k * d + k..k * d + d];
+            let row = &mut sxx[k * d + k..k * d + d];
             for (s, xl) in row.iter_mut().zip(&x[k..]) {
                 *s += xk * xl;
             }
@@ -265,18 +273,19 @@ impl NormalEquations {
             return None;
         }
         let inv_n = 1.0 / self.n;
+        let (sx, sxx, sxy) = self.parts::<0>();
         let mut g = [0.0f64; MAX * MAX];
         let mut m = [0.0f64; MAX * MAX];
         let mut r = [[0.0f64; 3]; MAX];
         for k in 0..d {
             for l in 0..d {
                 let (a, b) = (k.min(l), k.max(l));
-                let v = self.sxx[a * d + b] - self.sx[a] * self.sx[b] * inv_n;
+                let v = sxx[a * d + b] - sx[a] * sx[b] * inv_n;
                 g[k * d + l] = v;
                 m[k * d + l] = v + if k == l { lambda } else { 0.0 };
             }
             for c in 0..3 {
-                r[k][c] = self.sxy[k][c] - self.sx[k] * self.sy[c] * inv_n;
+                r[k][c] = sxy[k][c] - sx[k] * self.sy[c] * inv_n;
             }
         }
         for k in 0..d {
@@ -419,21 +428,22 @@ impl NormalEquations {
             Intercept::Penalised => {
                 // Full system over (b_0, b): [[n, sxᵀ], [sx, Sxx]] + λI.
                 let e = d + 1;
+                let (sx, sxx, sxy) = self.parts::<0>();
                 scratch.clear();
                 scratch.resize(e * e, 0.0);
                 rhs.clear();
                 scratch[0] = self.n + lambda;
                 rhs.push(self.sy);
                 for k in 0..d {
-                    scratch[k + 1] = self.sx[k];
-                    scratch[(k + 1) * e] = self.sx[k];
+                    scratch[k + 1] = sx[k];
+                    scratch[(k + 1) * e] = sx[k];
                     for l in k..d {
-                        let v = self.sxx[k * d + l];
+                        let v = sxx[k * d + l];
                         scratch[(k + 1) * e + l + 1] = v;
                         scratch[(l + 1) * e + k + 1] = v;
                     }
                     scratch[(k + 1) * e + k + 1] += lambda;
-                    rhs.push(self.sxy[k]);
+                    rhs.push(sxy[k]);
                 }
                 out.reference.clear();
                 out.reference.extend((0..e).map(|k| scratch[k * e + k]));
@@ -442,17 +452,18 @@ impl NormalEquations {
                 out.beta.copy_from_slice(&out.work[1..]);
             }
             Intercept::None => {
+                let (_, sxx, sxy) = self.parts::<0>();
                 scratch.clear();
                 scratch.resize(d * d, 0.0);
                 rhs.clear();
                 for k in 0..d {
                     for l in k..d {
-                        let v = self.sxx[k * d + l];
+                        let v = sxx[k * d + l];
                         scratch[k * d + l] = v;
                         scratch[l * d + k] = v;
                     }
                     scratch[k * d + k] += lambda;
-                    rhs.push(self.sxy[k]);
+                    rhs.push(sxy[k]);
                 }
                 out.reference.clear();
                 out.reference.extend((0..d).map(|k| scratch[k * d + k]));
@@ -546,13 +557,12 @@ pub(crate) struct PooledEquations {
     d: usize,
     /// Estimates absorbed.
     pub estimates: u64,
-    /// Row-major `d × d`, both triangles.
-    gxx: Vec<f64>,
-    gxy: Vec<Rgb>,
     /// Per channel `Σ_e (Syy − sy²/n)`.
     gyy: Rgb,
-    /// Per column, the uncentred square sum (the pivot tolerance's scale).
-    diag: Vec<f64>,
+    /// `gxx` (row-major `d × d`, both triangles), `gxy` (`d` colours) and `diag` (per
+    /// column, the uncentred square sum: the pivot tolerance's scale), in one allocation;
+    /// see [`Self::parts`].
+    buf: Vec<f64>,
     /// Degrees of freedom of the within-estimate sums, `Σ_e (n_e − 1)`.
     within: f64,
     /// Every sample's row, one shared intercept.
@@ -565,22 +575,36 @@ impl PooledEquations {
         Self {
             d,
             estimates: 0,
-            gxx: vec![0.0; d * d],
-            gxy: vec![[0.0; 3]; d],
             gyy: [0.0; 3],
-            diag: vec![0.0; d],
+            buf: vec![0.0; d * d + 3 * d + d],
             within: 0.0,
             total: NormalEquations::new(d),
         }
     }
 
+    /// `(gxx, gxy, diag)` for `d == D` regressors (any `d` for `D == 0`).
+    #[inline(always)]
+    fn parts<const D: usize>(&self) -> (&[f64], &[Rgb], &[f64]) {
+        let d = if D == 0 { self.d } else { D };
+        let (gxx, rest) = self.buf.split_at(d * d);
+        let (gxy, diag) = rest.split_at(3 * d);
+        (gxx, gxy.as_chunks::<3>().0, &diag[..d])
+    }
+
+    /// [`Self::parts`], mutable.
+    #[inline(always)]
+    fn parts_mut<const D: usize>(&mut self) -> (&mut [f64], &mut [Rgb], &mut [f64]) {
+        let d = if D == 0 { self.d } else { D };
+        let (gxx, rest) = self.buf.split_at_mut(d * d);
+        let (gxy, diag) = rest.split_at_mut(3 * d);
+        (gxx, gxy.as_chunks_mut::<3>().0, &mut diag[..d])
+    }
+
     /// Empties the sums, keeping the size and the storage.
     pub(crate) fn clear(&mut self) {
         self.estimates = 0;
-        self.gxx.fill(0.0);
-        self.gxy.fill([0.0; 3]);
+        self.buf.fill(0.0);
         self.gyy = [0.0; 3];
-        self.diag.fill(0.0);
         self.within = 0.0;
         self.total.reset();
     }
@@ -610,12 +634,8 @@ impl PooledEquations {
     #[inline(always)]
     fn absorb_fixed<const D: usize>(&mut self, eq: &NormalEquations) {
         let d = if D == 0 { self.d } else { D };
-        let (gxx, gxy, diag) = (
-            &mut self.gxx[..d * d],
-            &mut self.gxy[..d],
-            &mut self.diag[..d],
-        );
-        let (sx, sxx, sxy) = (&eq.sx[..d], &eq.sxx[..d * d], &eq.sxy[..d]);
+        let (gxx, gxy, diag) = self.parts_mut::<D>();
+        let (sx, sxx, sxy) = eq.parts::<D>();
         let inv_n = 1.0 / eq.n;
         for k in 0..d {
             for l in k..d {
@@ -647,13 +667,14 @@ impl PooledEquations {
         if !(dof >= 1.0) || beta.len() != d {
             return None;
         }
+        let (gxx, gxy, _) = self.parts::<0>();
         let mut rss = 0.0;
         for c in 0..3 {
             let mut r = self.gyy[c];
             for k in 0..d {
-                r -= 2.0 * beta[k][c] * self.gxy[k][c];
+                r -= 2.0 * beta[k][c] * gxy[k][c];
                 for l in 0..d {
-                    r += beta[k][c] * self.gxx[k * d + l] * beta[l][c];
+                    r += beta[k][c] * gxx[k * d + l] * beta[l][c];
                 }
             }
             rss += r.max(0.0);
@@ -700,12 +721,13 @@ impl PooledEquations {
         rhs: &mut Vec<Rgb>,
         out: &mut Solution,
     ) -> usize {
+        let (gxx, gxy, diag) = self.parts::<0>();
         scratch.clear();
-        scratch.extend_from_slice(&self.gxx);
+        scratch.extend_from_slice(gxx);
         rhs.clear();
-        rhs.extend_from_slice(&self.gxy);
+        rhs.extend_from_slice(gxy);
         out.reference.clear();
-        out.reference.extend_from_slice(&self.diag);
+        out.reference.extend_from_slice(diag);
         self.ridge_system(lambda, scratch, &mut out.reference);
         solve_psd(scratch, self.d, rhs, &out.reference, &mut out.beta)
     }
@@ -717,9 +739,10 @@ impl PooledEquations {
         let mut m = [[0.0; D]; D];
         let mut rhs = [[0.0; 3]; D];
         let mut reference = [0.0; D];
-        m.as_flattened_mut().copy_from_slice(&self.gxx[..D * D]);
-        rhs.copy_from_slice(&self.gxy[..D]);
-        reference.copy_from_slice(&self.diag[..D]);
+        let (gxx, gxy, diag) = self.parts::<D>();
+        m.as_flattened_mut().copy_from_slice(gxx);
+        rhs.copy_from_slice(gxy);
+        reference.copy_from_slice(diag);
         self.ridge_system(lambda, m.as_flattened_mut(), &mut reference);
         solve_psd(m.as_flattened_mut(), D, &rhs, &reference, &mut beta[..D])
     }
@@ -743,22 +766,18 @@ impl NormalEquations {
         if o.d != self.d {
             return;
         }
-        let d = if D == 0 { self.d } else { D };
+        let len = if D == 0 {
+            self.buf.len()
+        } else {
+            D + D * D + 3 * D
+        };
         self.n += o.n;
         for c in 0..3 {
             self.sy[c] += o.sy[c];
             self.syy[c] += o.syy[c];
         }
-        for (a, b) in self.sx[..d].iter_mut().zip(&o.sx[..d]) {
+        for (a, b) in self.buf[..len].iter_mut().zip(&o.buf[..len]) {
             *a += b;
-        }
-        for (a, b) in self.sxx[..d * d].iter_mut().zip(&o.sxx[..d * d]) {
-            *a += b;
-        }
-        for (a, b) in self.sxy[..d].iter_mut().zip(&o.sxy[..d]) {
-            for c in 0..3 {
-                a[c] += b[c];
-            }
         }
     }
 
@@ -1120,13 +1139,11 @@ mod tests {
             }
             assert_eq!(fixed.n, generic.n);
             assert_eq!(fixed.sy, generic.sy);
-            assert_eq!(fixed.sx, generic.sx, "d = {d}");
-            assert_eq!(fixed.sxy, generic.sxy, "d = {d}");
+            let ((fx, fxx, fxy), (gx, gxx, gxy)) = (fixed.parts::<0>(), generic.parts::<0>());
+            assert_eq!(fx, gx, "d = {d}");
+            assert_eq!(fxy, gxy, "d = {d}");
             for k in 0..d {
-                assert_eq!(
-                    fixed.sxx[k * d + k..(k + 1) * d],
-                    generic.sxx[k * d + k..(k + 1) * d]
-                );
+                assert_eq!(fxx[k * d + k..(k + 1) * d], gxx[k * d + k..(k + 1) * d]);
             }
         }
     }
