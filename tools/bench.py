@@ -314,7 +314,8 @@ def scaling(args, ocv, backends):
         r = timed(cbox, "direct", [], 16, n, n)
         out["pixels"].append({"x": n * n, **r})
         print(f"scaling: pixels {n}² {r['render']:.3f}s", file=sys.stderr)
-    out["spe"] = {"mis": [], "ocv": []}
+    # ocv-carry is dms's default estimator (unbiased at any SPE).
+    out["spe"] = {"mis": [], "ocv": [], "ocv-carry": []}
     for spe in ([1, 4] if args.smoke else [1, 4, 16, 64]) if "spe" in series else []:
         # The two estimators take turns in every repeat, so that the shared machine's drift
         # hits both alike (their ratio is OCV's overhead).
@@ -406,11 +407,18 @@ def scaling_markdown(sc, plot_name):
                   "| pixels | render | per megapixel |", "|---:|---:|---:|"]
     for r in sc["pixels"]:
         lines.append(f"| {r['x']} | {r['render']:.3f} s | {r['render'] / r['x'] * 1e6:.2f} s |")
-    if sc["spe"].get("mis"):
+    # Older runs timed mis and ocv only.
+    ests = [e for e in sc["spe"] if sc["spe"][e]]
+    if "mis" in ests:
+        others = [e for e in ests if e != "mis"]
         lines += ["", "Time against samples per estimate (`dms`, Cornell box 128², 4 spp), and OCV's overhead "
-                  "over balance MIS at equal samples:", "", "| SPE | mis | ocv | ocv / mis |", "|---:|---:|---:|---:|"]
-    for m, o in zip(sc["spe"]["mis"], sc["spe"]["ocv"]):
-        lines.append(f"| {m['x']} | {m['render']:.3f} s | {o['render']:.3f} s | {o['render'] / m['render']:.3f} |")
+                  "over balance MIS at equal samples:", "",
+                  "| SPE | " + " | ".join(ests) + " | " + " | ".join(f"{e} / mis" for e in others) + " |",
+                  "|---:|" + "---:|" * (len(ests) + len(others))]
+        for i, m in enumerate(sc["spe"]["mis"]):
+            rows = [sc["spe"][e][i] for e in others]
+            lines.append(f"| {m['x']} | " + " | ".join(f"{sc['spe'][e][i]['render']:.3f} s" for e in ests) + " | "
+                         + " | ".join(f"{r['render'] / m['render']:.3f}" for r in rows) + " |")
     names = list(sc["lights"])
     if sc["lights"][names[0]]:
         lines += ["", "Time against the number of lights (small sphere lights, 128², 4 spp; `dms` with SPE 16, "
