@@ -160,7 +160,11 @@ pub fn run(args: &Args) -> Result<(), String> {
     progress.finish();
     let mut c = c?;
     for (label, images) in &external {
-        c.add_external(label, images, args.images_spp.unwrap_or(u64::from(spp)))?;
+        c.add_external(
+            label,
+            images,
+            args.images_spp.unwrap_or_else(|| u64::from(spp)),
+        )?;
     }
     let out = args
         .out

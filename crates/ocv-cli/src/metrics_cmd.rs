@@ -66,7 +66,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             "{e} ({})",
             args.ref_variance
                 .as_deref()
-                .unwrap_or(Path::new(""))
+                .unwrap_or_else(|| Path::new(""))
                 .display()
         )
     })?;

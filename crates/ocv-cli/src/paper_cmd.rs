@@ -108,11 +108,10 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
         "ocv paper ({} preset): references cached in {}; buddha's statue: {}",
         preset.name,
         opts.cache.display(),
-        statue
-            .as_ref()
-            .map_or("procedural statue.ply".to_string(), |s| s
-                .display()
-                .to_string())
+        statue.as_ref().map_or_else(
+            || "procedural statue.ply".to_string(),
+            |s| s.display().to_string()
+        )
     );
     let cancel = crate::cancel::on_ctrl_c(
         "stopping after the pass in flight (references keep their finished passes)",

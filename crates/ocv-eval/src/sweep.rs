@@ -264,7 +264,11 @@ impl Sweep {
         }
         for e in &self.estimators {
             if let Some(b) = self.best(e) {
-                line(e.name, b.spe.map_or("—".into(), |v| v.to_string()), b);
+                line(
+                    e.name,
+                    b.spe.map_or_else(|| "—".into(), |v| v.to_string()),
+                    b,
+                );
             }
         }
         if !self.refused.is_empty() {

@@ -555,7 +555,7 @@ fn with_estimator<R>(
                 .map(|e| (plan.id, vec![e]));
         }
         let (_, cache) = cell.as_mut()?;
-        let counts = counts.unwrap_or(plan.layout.counts());
+        let counts = counts.unwrap_or_else(|| plan.layout.counts());
         let i = match cache.iter().position(|e| e.layout().counts() == counts) {
             Some(i) => i,
             None => {

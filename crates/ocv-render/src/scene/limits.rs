@@ -161,7 +161,7 @@ impl Exceeded {
             "if the input is meant to be this large, raise the limit: --limit {}={} (or more)",
             self.name,
             self.amount
-                .map_or(self.limit.saturating_mul(4), |a| a.max(self.limit + 1))
+                .map_or_else(|| self.limit.saturating_mul(4), |a| a.max(self.limit + 1))
         )
     }
 }

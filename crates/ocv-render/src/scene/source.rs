@@ -53,7 +53,7 @@ impl Loc {
 
     /// The directory of the file (for relative paths inside it).
     pub fn dir(&self) -> &Path {
-        self.source.path.parent().unwrap_or(Path::new(""))
+        self.source.path.parent().unwrap_or_else(|| Path::new(""))
     }
 }
 

@@ -96,7 +96,7 @@ fn upgrade_node(n: &mut Node) {
                 .iter()
                 .find(|c| name_of(c) == Some(key))
                 .and_then(|c| c.attr("value"))
-                .map_or(default.to_string(), |a| a.value.clone())
+                .map_or_else(|| default.to_string(), |a| a.value.clone())
         };
         let (uo, vo) = (value(n, "uoffset", "0"), value(n, "voffset", "0"));
         let (us, vs) = (value(n, "uscale", "1"), value(n, "vscale", "1"));

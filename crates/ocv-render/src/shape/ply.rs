@@ -178,6 +178,7 @@ pub fn parse(bytes: &[u8]) -> Result<MeshData, (PlyWhere, String)> {
         }
         let mut vals = vec![0.0; el.props.len()];
         let mut list = Vec::new();
+        let mut idx: Vec<u32> = Vec::new();
         for _ in 0..el.count {
             for (k, p) in el.props.iter().enumerate() {
                 match p {
@@ -218,19 +219,17 @@ pub fn parse(bytes: &[u8]) -> Result<MeshData, (PlyWhere, String)> {
                     ));
                 }
                 let nv = out.positions.len();
-                let idx: Vec<u32> = list
-                    .iter()
-                    .map(|&v| {
-                        if v >= 0.0 && (v as usize) < nv && v.fract() == 0.0 {
-                            Ok(v as u32)
-                        } else {
-                            Err((
-                                PlyWhere::Byte(reader.pos),
-                                format!("face index {v} out of range (have {nv} vertices)"),
-                            ))
-                        }
-                    })
-                    .collect::<Result<_, _>>()?;
+                // Into a buffer reused by every face (no allocation per face).
+                idx.clear();
+                for &v in &list {
+                    if !(v >= 0.0 && (v as usize) < nv && v.fract() == 0.0) {
+                        return Err((
+                            PlyWhere::Byte(reader.pos),
+                            format!("face index {v} out of range (have {nv} vertices)"),
+                        ));
+                    }
+                    idx.push(v as u32);
+                }
                 for k in 1..idx.len() - 1 {
                     out.indices.push([idx[0], idx[k], idx[k + 1]]);
                 }
@@ -255,10 +254,15 @@ fn header(bytes: &[u8]) -> Result<(Format, Vec<Element>, usize), (PlyWhere, Stri
     let mut format = None;
     let mut elements: Vec<Element> = Vec::new();
     loop {
-        let end = bytes[pos..].iter().position(|&b| b == b'\n').ok_or((
-            PlyWhere::Line(line_no + 1),
-            "the header has no end_header line".to_string(),
-        ))?;
+        let end = bytes[pos..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .ok_or_else(|| {
+                (
+                    PlyWhere::Line(line_no + 1),
+                    "the header has no end_header line".to_string(),
+                )
+            })?;
         let line = std::str::from_utf8(&bytes[pos..pos + end])
             .map_err(|_| {
                 (
@@ -325,10 +329,12 @@ fn header(bytes: &[u8]) -> Result<(Format, Vec<Element>, usize), (PlyWhere, Stri
             _ => return Err(err(format!("unexpected header line \"{line}\""))),
         }
     }
-    let format = format.ok_or((
-        PlyWhere::Line(line_no),
-        "the header has no format line".to_string(),
-    ))?;
+    let format = format.ok_or_else(|| {
+        (
+            PlyWhere::Line(line_no),
+            "the header has no format line".to_string(),
+        )
+    })?;
     Ok((format, elements, pos))
 }
 
@@ -357,13 +363,16 @@ impl Reader<'_> {
                 .map_err(|_| (PlyWhere::Byte(start), format!("\"{s}\" is not a number")));
         }
         let n = t.size();
-        let b = self.bytes.get(self.pos..self.pos + n).ok_or((
-            PlyWhere::Byte(self.pos),
-            format!(
-                "the file ends early (truncated at byte {})",
-                self.bytes.len()
-            ),
-        ))?;
+        // (`ok_or_else`: the message is formatted only on the error, not once per number.)
+        let b = self.bytes.get(self.pos..self.pos + n).ok_or_else(|| {
+            (
+                PlyWhere::Byte(self.pos),
+                format!(
+                    "the file ends early (truncated at byte {})",
+                    self.bytes.len()
+                ),
+            )
+        })?;
         self.pos += n;
         let mut a = [0u8; 8];
         a[..n].copy_from_slice(b);

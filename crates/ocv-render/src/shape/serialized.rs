@@ -106,7 +106,7 @@ pub fn parse(bytes: &[u8], index: usize) -> Result<MeshData, String> {
             u32_at(bytes, at).map(|o| o as usize)
         };
         off.filter(|&o| o + 4 <= n)
-            .ok_or(format!("mesh {index}'s offset points outside the file"))?
+            .ok_or_else(|| format!("mesh {index}'s offset points outside the file"))?
     };
     if u16_at(bytes, offset) != Some(FORMAT) {
         return Err(format!(
