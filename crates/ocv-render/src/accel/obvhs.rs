@@ -46,18 +46,15 @@ impl Prim {
     }
 }
 
-/// A primitive's bounding box in f32, `(lo, hi)`, padded so that rounding never cuts the
-/// primitive off.
-type Box32 = ([f32; 3], [f32; 3]);
-
-/// The padded f32 box of every primitive of `shapes`, with its `(shape, primitive)`.
+/// The padded f32 box of every primitive of `shapes` (padded so that rounding never cuts
+/// the primitive off), as obvhs builds from it, with its `(shape, primitive)`.
 ///
 /// Each of the six sides gets its own pad, varied a little by a hash of the primitive's
 /// index: obvhs's PLOC merges mutual nearest neighbours, and among identical boxes (many
 /// copies of one triangle) every cost ties, each node picks its right-hand neighbour, one
 /// pair merges per sweep and the build is quadratic (40k copies took 55 s). Distinct sides
 /// keep the unions of merged clusters distinct too.
-fn padded_boxes(shapes: &[Geometry]) -> (Vec<Box32>, Vec<(u32, u32)>) {
+fn padded_boxes(shapes: &[Geometry]) -> (Vec<PrimBox>, Vec<(u32, u32)>) {
     let mut boxes = Vec::new();
     let mut ids = Vec::new();
     for (s, g) in shapes.iter().enumerate() {
@@ -68,9 +65,11 @@ fn padded_boxes(shapes: &[Geometry]) -> (Vec<Box32>, Vec<(u32, u32)>) {
                 let j = |a: u64| sign * (1.0 + 10.0 * hash_unit(k + first + a));
                 let jit = Vec3::new(j(0), j(1), j(2));
                 let v = v + v.map(f64::abs) * jit * 1e-6 + jit * 1e-7;
-                [v.x as f32, v.y as f32, v.z as f32]
+                glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
             };
-            boxes.push((side(lo, -1.0, 0), side(hi, 1.0, 3)));
+            // Straight into obvhs's box type: a second array of boxes would add 24 bytes
+            // per primitive to the build's peak memory.
+            boxes.push(PrimBox(Aabb::new(side(lo, -1.0, 0), side(hi, 1.0, 3))));
             ids.push((s as u32, p as u32));
         }
     }
@@ -158,10 +157,6 @@ impl ObvhsBvh {
     /// Builds the BVH over every primitive of `shapes`.
     pub fn build(shapes: &[Geometry]) -> Self {
         let (boxes, ids) = padded_boxes(shapes);
-        let boxes: Vec<PrimBox> = boxes
-            .iter()
-            .map(|&(lo, hi)| PrimBox(Aabb::new(lo.into(), hi.into())))
-            .collect();
         let bvh = if boxes.is_empty() {
             CwBvh::default()
         } else {
