@@ -742,7 +742,28 @@ def markdown(report, variants):
               "5–25% fewer rays per second than obvhs on the Cornell box, the room and the bunny, and built "
               "1.5× slower (see ARCHITECTURE.md, choices rejected). Embree traces 1.2–2× more rays per second "
               "than obvhs here (table below), which bounds what any scalar BVH change buys: intersection is "
-              "about half of a render.", ""]
+              "about half of a render.", "",
+              "What was done on 2026-12-18 (images identical throughout):", "",
+              "- *OCV's per-estimate cost:* `ocv render` computed the AOVs (OCV's fitted coefficients, a second "
+              "splat per sample) on every render and dropped them without `--aov`: 2/3 of OCV's instruction "
+              "overhead over MIS at SPE 1. Now only with `--aov`. Fits of up to four regressors run on stack "
+              "arrays (the same operations in the same order; a unit test compares them with the general path "
+              "bit for bit), and a pixel's pool is boxed, its sums in 3 allocations instead of 7. Against the "
+              "binary before, same run, 9 repeats (SPE 64: 5), Cornell box `dms` 128², 4 spp: `ocv` / `mis` "
+              "1.197 / 1.088 / 1.037 / 1.022 → 1.032 / 1.022 / 1.014 / 1.013 at SPE 1 / 4 / 16 / 64, "
+              "`ocv-carry` / `mis` 1.328 / 1.161 / 1.067 / 1.024 → 1.194 / 1.102 / 1.043 / 1.032 (±1% is "
+              "noise). The SPE table below is bench.py's own run of the new binary. Holding the pool's sums "
+              "inline (no allocation per pixel) saved instructions but was slower (1.34× against 1.20× at "
+              "SPE 1): the larger pools cost more in page faults than the allocations they saved.",
+              "- *Loading:* the PLY reader formatted an error message for every number it read (`ok_or`'s "
+              "argument is evaluated on success too) and allocated a vector per face. Loading the "
+              "1.1M-triangle bunny scene without its BVH: 0.85 → 0.51 s (median of 5, alternating), "
+              "11.2 → 7.2 G instructions. `clippy::or_fun_call` is now on for the workspace.",
+              "- *BVH peak memory:* since the 2026-12-17 review the build held the padded boxes twice (338 MiB "
+              "peak on the 1M torus); once again now (315 MiB, the table below).",
+              "- *BVH build time:* this run, on a quiet machine, measured 0.76–0.87 s per million triangles at "
+              "1M and 10M; the 2026-12-17 run measured 1.37–1.50 with the same build code on a busier machine "
+              "(its 10M-triangle load took 23.4 s, this one 11.2 s).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
