@@ -116,7 +116,7 @@ impl Intersector for EmbreeBvh {
                 // Refine in f64; keep Embree's distance where f64 misses an edge it hit.
                 let t = shapes[shape as usize]
                     .intersect(prim as usize, &r, 0.0)
-                    .unwrap_or(f64::from(rh.ray.tfar));
+                    .unwrap_or_else(|| f64::from(rh.ray.tfar));
                 if t > 0.0 && t < r.t_max {
                     best = Some(Hit { t, shape, prim });
                 }
