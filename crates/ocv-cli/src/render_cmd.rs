@@ -160,14 +160,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         "finishing the tiles in flight and writing what is done to OUTPUT.partial.exr",
     );
     // The AOVs cost a second splat per sample (and OCV's fit report): only with --aov.
-    let spp = scene.sampler.sample_count;
-    let pass = Pass {
-        first: 0,
-        spp,
-        count: spp,
-        stream: 0,
-        aov: args.aov,
-    };
+    let pass = Pass::whole(scene.sampler.sample_count, 0, args.aov);
     let r = render_pass(
         &scene,
         &integrator,

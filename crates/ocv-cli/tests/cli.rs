@@ -332,26 +332,33 @@ fn an_interrupted_render_keeps_what_it_has() {
 fn dms_writes_coefficient_aovs() {
     let dir = std::env::temp_dir().join(format!("ocv-cli-aov-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join("ocv.exr");
     let scene = repo().join("scenes/crosscheck/lights.xml");
-    let (ok, _, stderr) = ocv(&[
-        "render",
-        scene.to_str().unwrap(),
-        "--estimator",
-        "ocv",
-        "--spe",
-        "16",
-        "--spp",
-        "1",
-        "--width",
-        "16",
-        "--height",
-        "12",
-        "--aov",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(ok, "{stderr}");
+    // The same OCV render into `out`, with or without --aov.
+    let render = |out: &std::path::Path, aov: bool| {
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "--estimator",
+            "ocv",
+            "--spe",
+            "16",
+            "--spp",
+            "1",
+            "--width",
+            "16",
+            "--height",
+            "12",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if aov {
+            args.push("--aov");
+        }
+        let (ok, _, stderr) = ocv(&args);
+        assert!(ok, "{stderr}");
+    };
+    let out = dir.join("ocv.exr");
+    render(&out, true);
     // lights.xml: BSDF + 5 lights → b0 and β of every component but the last.
     for name in [
         "ocv_b0",
@@ -368,23 +375,7 @@ fn dms_writes_coefficient_aovs() {
     // Without --aov the fit is not reported (no AOV is computed), and the image is the
     // same to the bit.
     let plain = dir.join("plain.exr");
-    let (ok, _, stderr) = ocv(&[
-        "render",
-        scene.to_str().unwrap(),
-        "--estimator",
-        "ocv",
-        "--spe",
-        "16",
-        "--spp",
-        "1",
-        "--width",
-        "16",
-        "--height",
-        "12",
-        "-o",
-        plain.to_str().unwrap(),
-    ]);
-    assert!(ok, "{stderr}");
+    render(&plain, false);
     assert!(!dir.join("plain_ocv_b0.exr").exists());
     let a = ocv_render::image::Image::read_exr(&out).unwrap();
     let b = ocv_render::image::Image::read_exr(&plain).unwrap();

@@ -336,31 +336,53 @@ impl NormalEquations {
         rhs: &mut Vec<Rgb>,
         out: &mut Solution,
     ) {
-        let d = self.d;
         out.intercept = [0.0; 3];
         out.dropped = 0;
         if self.n == 0.0 {
             out.beta.fill([0.0; 3]);
             return;
         }
-        // Fixed-size fast paths for the common small fits (one estimate per shading
-        // point): stack arrays, the loops unroll. The same operations in the same order
-        // as the general path, so the same result to the bit.
-        out.dropped = match d {
+        self.centred_fit(lambda, q, prior, false, scratch, rhs, out);
+    }
+
+    /// The slopes of [`Self::solve_toward`] (`n > 0`) and, with `intercept`, the mean
+    /// residual as the intercept. Fixed-size fast paths for the common small fits (one
+    /// estimate per shading point): stack arrays, the loops unroll. The same operations in
+    /// the same order as the general path, so the same result to the bit.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "solve_toward's arguments and whether to add the intercept"
+    )]
+    fn centred_fit(
+        &self,
+        lambda: f64,
+        q: f64,
+        prior: &[Rgb],
+        intercept: bool,
+        scratch: &mut Vec<f64>,
+        rhs: &mut Vec<Rgb>,
+        out: &mut Solution,
+    ) {
+        match self.d {
             1 => self
                 .sums_fixed::<1>()
-                .toward_fixed::<1>(lambda, q, prior, &mut out.beta),
+                .fit_fixed::<1>(lambda, q, prior, intercept, out),
             2 => self
                 .sums_fixed::<2>()
-                .toward_fixed::<2>(lambda, q, prior, &mut out.beta),
+                .fit_fixed::<2>(lambda, q, prior, intercept, out),
             3 => self
                 .sums_fixed::<3>()
-                .toward_fixed::<3>(lambda, q, prior, &mut out.beta),
+                .fit_fixed::<3>(lambda, q, prior, intercept, out),
             4 => self
                 .sums_fixed::<4>()
-                .toward_fixed::<4>(lambda, q, prior, &mut out.beta),
-            _ => self.toward_any(lambda, q, prior, scratch, rhs, out),
-        };
+                .fit_fixed::<4>(lambda, q, prior, intercept, out),
+            _ => {
+                out.dropped = self.toward_any(lambda, q, prior, scratch, rhs, out);
+                if intercept {
+                    out.intercept = self.residual_mean(&out.beta);
+                }
+            }
+        }
     }
 
     /// [`Self::solve_toward`] for any `d`, on the caller's scratch storage; returns the
@@ -387,15 +409,6 @@ impl NormalEquations {
         solve_psd(scratch, d, rhs, &out.reference, &mut out.beta)
     }
 
-    /// The free-intercept fit for `D` regressors: [`Self::solve_toward`] with `q = 0`,
-    /// then the intercept (the mean residual).
-    #[inline(always)]
-    fn solve_free_fixed<const D: usize>(&self, lambda: f64, out: &mut Solution) {
-        let s = self.sums_fixed::<D>();
-        out.dropped = s.toward_fixed::<D>(lambda, 0.0, &[], &mut out.beta);
-        out.intercept = s.residual_mean(&out.beta[..D]);
-    }
-
     /// Solves the ridge problem `min ‖y − b_0 − X b‖² + λ‖b‖²` (and `+ λ b_0²` when the
     /// intercept is penalised) into `out`, using `scratch` (`(d+1)²` entries) for the matrix.
     pub(crate) fn solve(
@@ -414,17 +427,8 @@ impl NormalEquations {
             return;
         }
         match intercept {
-            // The centred system with no prior: `solve_toward` with q = 0.
-            Intercept::Free => match d {
-                1 => self.solve_free_fixed::<1>(lambda, out),
-                2 => self.solve_free_fixed::<2>(lambda, out),
-                3 => self.solve_free_fixed::<3>(lambda, out),
-                4 => self.solve_free_fixed::<4>(lambda, out),
-                _ => {
-                    self.solve_toward(lambda, 0.0, &[], scratch, rhs, out);
-                    out.intercept = self.residual_mean(&out.beta);
-                }
-            },
+            // The centred system with no prior (q = 0), and the mean residual.
+            Intercept::Free => self.centred_fit(lambda, 0.0, &[], true, scratch, rhs, out),
             Intercept::Penalised => {
                 // Full system over (b_0, b): [[n, sxᵀ], [sx, Sxx]] + λI.
                 let e = d + 1;
@@ -527,22 +531,27 @@ impl Sums<'_> {
         }
     }
 
-    /// The slopes shrunk towards `prior` ([`NormalEquations::solve_toward`]) for `D`
-    /// regressors (`self.d == D`), on stack arrays; returns the columns dropped.
+    /// [`NormalEquations::centred_fit`] for `D` regressors (`self.d == D`), on stack
+    /// arrays.
     #[inline(always)]
-    fn toward_fixed<const D: usize>(
+    fn fit_fixed<const D: usize>(
         &self,
         lambda: f64,
         q: f64,
         prior: &[Rgb],
-        beta: &mut [Rgb],
-    ) -> usize {
+        intercept: bool,
+        out: &mut Solution,
+    ) {
         let mut m = [[0.0; D]; D];
         let mut rhs = [[0.0; 3]; D];
         let mut reference = [0.0; D];
         self.centred_system(lambda + q, m.as_flattened_mut(), &mut rhs, &mut reference);
         add_prior(&mut rhs, q, prior);
-        solve_psd(m.as_flattened_mut(), D, &rhs, &reference, &mut beta[..D])
+        let beta = &mut out.beta[..D];
+        out.dropped = solve_psd(m.as_flattened_mut(), D, &rhs, &reference, beta);
+        if intercept {
+            out.intercept = self.residual_mean(beta);
+        }
     }
 }
 

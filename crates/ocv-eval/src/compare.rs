@@ -736,13 +736,10 @@ fn equal_time_passes(
 ) -> Result<(), String> {
     if runs.iter().any(|r| r.acc.spp == 0) {
         for run in runs.iter_mut().filter(|r| r.acc.spp == 0) {
-            run.queue.extend((0..PROBE_PASSES).map(|k| Pass {
-                first: 0,
-                spp: run.pass_spp,
-                count: run.pass_spp,
-                stream: SAMPLES_STREAM + 1 + u64::from(k),
-                aov: false,
-            }));
+            run.queue.extend(
+                (0..PROBE_PASSES)
+                    .map(|k| Pass::whole(run.pass_spp, SAMPLES_STREAM + 1 + u64::from(k), false)),
+            );
         }
         render_queues(
             exec,

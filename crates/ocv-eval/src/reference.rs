@@ -182,13 +182,7 @@ pub fn ensure_on(
             work: work.clone(),
             integrator: integrator.clone(),
             fingerprint,
-            pass: Pass {
-                first: 0,
-                spp: pass_spp,
-                count: pass_spp,
-                stream: REFERENCE_STREAM_BASE + u64::from(p),
-                aov: false,
-            },
+            pass: Pass::whole(pass_spp, REFERENCE_STREAM_BASE + u64::from(p), false),
             chain: None,
         })
         .collect();

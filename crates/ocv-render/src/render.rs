@@ -88,14 +88,7 @@ pub fn render_cancellable(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
 ) -> Result<Rendered, String> {
-    let spp = scene.sampler.sample_count;
-    let pass = Pass {
-        first: 0,
-        spp,
-        count: spp,
-        stream,
-        aov: true,
-    };
+    let pass = Pass::whole(scene.sampler.sample_count, stream, true);
     render_pass(scene, integrator, &pass, threads, progress, cancel)
 }
 
@@ -115,6 +108,19 @@ pub struct Pass {
     /// Compute the integrator's auxiliary outputs (off: timings measure the radiance
     /// estimate alone).
     pub aov: bool,
+}
+
+impl Pass {
+    /// All `spp` samples of one set in one pass.
+    pub fn whole(spp: u32, stream: u64, aov: bool) -> Self {
+        Self {
+            first: 0,
+            spp,
+            count: spp,
+            stream,
+            aov,
+        }
+    }
 }
 
 /// [`render_cancellable`] for one pass of a progressive render: the samples
