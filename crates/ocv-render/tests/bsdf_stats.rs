@@ -275,6 +275,50 @@ fn sampled_pdf_and_weight_agree_with_pdf_and_eval() {
     }
 }
 
+/// `eval_pdf` is the fused form of `eval` and `pdf` (one half vector, one `D(m)`, one
+/// perturbed frame): it must return their values bit for bit, on directions the BSDF
+/// samples and on directions all over the sphere (zero values, the other side).
+#[test]
+fn eval_pdf_is_eval_and_pdf_bit_for_bit() {
+    let mut checked = 0;
+    for (name, bsdf) in cases() {
+        for wo in wos() {
+            let mut rng = Rng::new(11, 0);
+            for i in 0..4000 {
+                let at = ShadingPoint::flat([rng.uniform(), rng.uniform()]);
+                let wi = if i % 2 == 0 {
+                    match bsdf.sample(&at, wo, rng.uniform(), [rng.uniform(), rng.uniform()]) {
+                        Some(s) => s.wi,
+                        None => continue,
+                    }
+                } else {
+                    common::dir(
+                        2.0 * rng.uniform() - 1.0,
+                        std::f64::consts::TAU * rng.uniform(),
+                    )
+                };
+                let (f, p) = bsdf.eval_pdf(&at, wo, wi);
+                let (f1, p1) = (bsdf.eval(&at, wo, wi), bsdf.pdf(&at, wo, wi));
+                assert_eq!(
+                    p.to_bits(),
+                    p1.to_bits(),
+                    "{name}: pdf {p} vs {p1} at wo {wo:?} wi {wi:?}"
+                );
+                for c in 0..3 {
+                    assert_eq!(
+                        f[c].to_bits(),
+                        f1[c].to_bits(),
+                        "{name}: eval {f:?} vs {f1:?} at wo {wo:?} wi {wi:?}"
+                    );
+                }
+                checked += usize::from(p > 0.0);
+            }
+        }
+    }
+    // Most pairs must have a density, or the comparison says little.
+    assert!(checked > 50_000, "only {checked} pairs with a density");
+}
+
 #[test]
 fn white_furnace() {
     for (name, bsdf) in cases() {

@@ -82,6 +82,13 @@ impl BsdfPlugin for Blend {
         self.b0.pdf(at, wo, wi) * (1.0 - w) + self.b1.pdf(at, wo, wi) * w
     }
 
+    fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+        let w = self.w(at.uv);
+        let (f0, p0) = self.b0.eval_pdf(at, wo, wi);
+        let (f1, p1) = self.b1.eval_pdf(at, wo, wi);
+        (f0 * (1.0 - w) + f1 * w, p0 * (1.0 - w) + p1 * w)
+    }
+
     fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
         u1: f64,
@@ -106,7 +113,8 @@ impl BsdfPlugin for Blend {
                 ..s
             });
         }
-        super::smooth_sample(s.wi, self.pdf(at, wo, s.wi), self.eval(at, wo, s.wi))
+        let (value, pdf) = self.eval_pdf(at, wo, s.wi);
+        super::smooth_sample(s.wi, pdf, value)
     }
 
     fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {

@@ -75,6 +75,12 @@ impl BsdfPlugin for Mask {
         self.nested.pdf(at, wo, wi) * self.opacity_at(at)
     }
 
+    fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+        let a = self.opacity_at(at);
+        let (f, p) = self.nested.eval_pdf(at, wo, wi);
+        (f * a, p * a)
+    }
+
     fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
         let a = self.opacity_at(at);
         if u1 < a {

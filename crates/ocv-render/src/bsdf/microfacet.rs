@@ -108,6 +108,12 @@ impl Microfacet {
 
     /// Density of `sample_normal` producing `m` (solid angle of normals).
     pub fn normal_pdf(&self, wo: Vec3, m: Vec3) -> f64 {
+        self.normal_pdf_given_d(wo, m, self.d(m))
+    }
+
+    /// [`normal_pdf`](Self::normal_pdf) given `d = self.d(m)`, for a caller that has it.
+    #[inline]
+    pub fn normal_pdf_given_d(&self, wo: Vec3, m: Vec3, d: f64) -> f64 {
         if self.visible() {
             if wo.z <= 0.0 {
                 return 0.0;
@@ -118,9 +124,9 @@ impl Microfacet {
                 Kind::Beckmann => self.g1_beckmann_exact(wo, m),
                 Kind::Ggx => self.g1(wo, m),
             };
-            g1 * wo.dot(m).abs() * self.d(m) / wo.z
+            g1 * wo.dot(m).abs() * d / wo.z
         } else {
-            self.d(m) * m.z
+            d * m.z
         }
     }
 

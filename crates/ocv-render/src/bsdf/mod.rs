@@ -76,6 +76,16 @@ pub(crate) fn smooth_sample(wi: Vec3, pdf: f64, value: Color) -> Option<BsdfSamp
     })
 }
 
+/// `x`, or 0 when it is not finite (a density or value at a degenerate configuration).
+#[inline]
+pub(crate) fn finite_or_zero(x: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
 /// What every BSDF plugin provides. Directions are in the local shading frame.
 pub trait BsdfPlugin: Sized {
     /// The Mitsuba plugin name (`type="..."`).
@@ -86,6 +96,11 @@ pub trait BsdfPlugin: Sized {
     fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color;
     /// Density of `sample` producing `wi` (zero for Dirac lobes).
     fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64;
+    /// `(eval, pdf)` at once, bit for bit what the two calls return: a plugin whose two
+    /// share work (the half vector, `D(m)`, textures, a perturbed frame) computes it once.
+    fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+        (self.eval(at, wo, wi), self.pdf(at, wo, wi))
+    }
     /// Draws `wi` given `wo`; `None` when the draw fails.
     fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample>;
     /// Calls `f(wi, weight)` for every Dirac lobe at `wo` (see [`Bsdf::delta_lobes`]).
@@ -111,6 +126,28 @@ pub trait BsdfPlugin: Sized {
         Color::ZERO
     }
 }
+
+/// The `eval`, `pdf` and `eval_pdf` methods of a plugin whose
+/// `evaluate::<EVAL, PDF>(at, wo, wi) -> (Color, f64)` computes the value when `EVAL` and
+/// the density when `PDF`: one body, so the fused call and the two single ones do the
+/// same operations in the same order (bit-identical), and each single one skips the other's
+/// work.
+macro_rules! fused_eval_methods {
+    () => {
+        fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
+            self.evaluate::<true, false>(at, wo, wi).0
+        }
+
+        fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
+            self.evaluate::<false, true>(at, wo, wi).1
+        }
+
+        fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+            self.evaluate::<true, true>(at, wo, wi)
+        }
+    };
+}
+pub(crate) use fused_eval_methods;
 
 macro_rules! bsdfs {
     ($($(#[$doc:meta])* $variant:ident($module:ident::$ty:ident)),* $(,)?) => {
@@ -138,6 +175,14 @@ macro_rules! bsdfs {
             pub fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
                 match self {
                     $(Self::$variant(b) => b.pdf(at, wo, wi),)*
+                }
+            }
+
+            /// `(eval, pdf)` at once, bit for bit the two calls' values (cheaper for the
+            /// rough BSDFs and the wrappers: see [`BsdfPlugin::eval_pdf`]).
+            pub fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+                match self {
+                    $(Self::$variant(b) => b.eval_pdf(at, wo, wi),)*
                 }
             }
 

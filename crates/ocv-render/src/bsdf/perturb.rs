@@ -70,6 +70,10 @@ macro_rules! perturbed_bsdf_methods {
             self.perturbed(at, wo).pdf(at, wo, wi)
         }
 
+        fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+            self.perturbed(at, wo).eval_pdf(at, wo, wi)
+        }
+
         fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
             self.perturbed(at, wo).sample(at, wo, u1, u2)
         }
@@ -128,6 +132,18 @@ impl Perturbed<'_> {
         }
         self.bsdf
             .pdf(&nested_point(&self.f, at), self.f.to_local(wo), pwi)
+    }
+
+    /// `(eval, pdf)` of the nested BSDF, rotated (one call to the nested BSDF).
+    pub fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+        let pwi = self.f.to_local(wi);
+        if !(wi.z * pwi.z > 0.0) {
+            return (Color::ZERO, 0.0);
+        }
+        let (v, p) = self
+            .bsdf
+            .eval_pdf(&nested_point(&self.f, at), self.f.to_local(wo), pwi);
+        (v * self.shadow(wi), p)
     }
 
     /// A draw of the nested BSDF, rotated back; a direction on the wrong side fails.

@@ -44,6 +44,36 @@ impl RoughConductor {
     fn dist(&self, at: &ShadingPoint) -> Microfacet {
         self.distribution.at(self.alpha_textures.as_deref(), at.uv)
     }
+
+    /// `(eval, pdf)`, each only when asked for (see [`super::fused_eval_methods`]).
+    #[inline(always)]
+    fn evaluate<const EVAL: bool, const PDF: bool>(
+        &self,
+        at: &ShadingPoint,
+        wo: Vec3,
+        wi: Vec3,
+    ) -> (Color, f64) {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return (Color::ZERO, 0.0);
+        }
+        let m = (wo + wi).normalize();
+        let dist = self.dist(at);
+        let d = dist.d(m);
+        let value = if EVAL && d != 0.0 {
+            let g = dist.g(wo, wi, m);
+            let f = self.ior.fresnel(wo.dot(m)) * self.specular_reflectance.eval(at.uv);
+            f * (d * g / (4.0 * wo.z))
+        } else {
+            Color::ZERO
+        };
+        let pdf = if PDF {
+            let p = dist.normal_pdf_given_d(wo, m, d) / (4.0 * wo.dot(m).abs());
+            super::finite_or_zero(p)
+        } else {
+            0.0
+        };
+        (value, pdf)
+    }
 }
 
 impl BsdfPlugin for RoughConductor {
@@ -59,32 +89,7 @@ impl BsdfPlugin for RoughConductor {
         })
     }
 
-    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Color::ZERO;
-        }
-        let m = (wo + wi).normalize();
-        let d = self.dist(at).d(m);
-        if d == 0.0 {
-            return Color::ZERO;
-        }
-        let g = self.dist(at).g(wo, wi, m);
-        let f = self.ior.fresnel(wo.dot(m)) * self.specular_reflectance.eval(at.uv);
-        f * (d * g / (4.0 * wo.z))
-    }
-
-    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let m = (wo + wi).normalize();
-        let p = self.dist(at).normal_pdf(wo, m) / (4.0 * wo.dot(m).abs());
-        if p.is_finite() {
-            p
-        } else {
-            0.0
-        }
-    }
+    super::fused_eval_methods!();
 
     fn sample(&self, at: &ShadingPoint, wo: Vec3, _u1: f64, u: [f64; 2]) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
@@ -95,6 +100,7 @@ impl BsdfPlugin for RoughConductor {
         if wi.z <= 0.0 || wo.dot(m) <= 0.0 {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(at, wo, wi), self.eval(at, wo, wi))
+        let (value, pdf) = self.evaluate::<true, true>(at, wo, wi);
+        super::smooth_sample(wi, pdf, value)
     }
 }

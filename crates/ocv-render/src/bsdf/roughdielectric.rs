@@ -83,6 +83,54 @@ impl RoughDielectric {
     fn dist(&self, at: &ShadingPoint) -> Microfacet {
         self.distribution.at(self.alpha_textures.as_deref(), at.uv)
     }
+
+    /// `(eval, pdf)`, each only when asked for (see [`super::fused_eval_methods`]).
+    #[inline(always)]
+    fn evaluate<const EVAL: bool, const PDF: bool>(
+        &self,
+        at: &ShadingPoint,
+        wo: Vec3,
+        wi: Vec3,
+    ) -> (Color, f64) {
+        let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
+            return (Color::ZERO, 0.0);
+        };
+        let dist = self.dist(at);
+        let d = dist.d(m);
+        let (om, im) = (wo.dot(m), wi.dot(m));
+        let f = fresnel::dielectric(om, self.eta);
+        let value = if EVAL && d != 0.0 {
+            let g = dist.g(wo, wi, m);
+            if reflect {
+                self.specular_reflectance.eval(at.uv) * (f * d * g / (4.0 * wo.z.abs()))
+            } else {
+                let denom = om + eta * im;
+                let v = ((1.0 - f) * d * g * om * im / (wo.z * denom * denom)).abs();
+                if v.is_finite() {
+                    self.specular_transmittance.eval(at.uv) * v
+                } else {
+                    Color::ZERO
+                }
+            }
+        } else {
+            Color::ZERO
+        };
+        let pdf = if PDF {
+            let jacobian = if reflect {
+                1.0 / (4.0 * im)
+            } else {
+                let denom = om + eta * im;
+                eta * eta * im / (denom * denom)
+            };
+            let up = if wo.z < 0.0 { -wo } else { wo };
+            let lobe = if reflect { f } else { 1.0 - f };
+            let p = (dist.normal_pdf_given_d(up, m, d) * lobe * jacobian).abs();
+            super::finite_or_zero(p)
+        } else {
+            0.0
+        };
+        (value, pdf)
+    }
 }
 
 impl BsdfPlugin for RoughDielectric {
@@ -102,51 +150,7 @@ impl BsdfPlugin for RoughDielectric {
         })
     }
 
-    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
-        let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
-            return Color::ZERO;
-        };
-        let d = self.dist(at).d(m);
-        if d == 0.0 {
-            return Color::ZERO;
-        }
-        let f = fresnel::dielectric(wo.dot(m), self.eta);
-        let g = self.dist(at).g(wo, wi, m);
-        if reflect {
-            self.specular_reflectance.eval(at.uv) * (f * d * g / (4.0 * wo.z.abs()))
-        } else {
-            let (om, im) = (wo.dot(m), wi.dot(m));
-            let denom = om + eta * im;
-            let v = ((1.0 - f) * d * g * om * im / (wo.z * denom * denom)).abs();
-            if v.is_finite() {
-                self.specular_transmittance.eval(at.uv) * v
-            } else {
-                Color::ZERO
-            }
-        }
-    }
-
-    fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
-        let Some(Half { m, reflect, eta }) = self.half(wo, wi) else {
-            return 0.0;
-        };
-        let (om, im) = (wo.dot(m), wi.dot(m));
-        let jacobian = if reflect {
-            1.0 / (4.0 * im)
-        } else {
-            let denom = om + eta * im;
-            eta * eta * im / (denom * denom)
-        };
-        let up = if wo.z < 0.0 { -wo } else { wo };
-        let f = fresnel::dielectric(om, self.eta);
-        let lobe = if reflect { f } else { 1.0 - f };
-        let p = (self.dist(at).normal_pdf(up, m) * lobe * jacobian).abs();
-        if p.is_finite() {
-            p
-        } else {
-            0.0
-        }
-    }
+    super::fused_eval_methods!();
 
     fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample> {
         if wo.z == 0.0 {
@@ -176,6 +180,7 @@ impl BsdfPlugin for RoughDielectric {
         if (wi.z * wo.z > 0.0) != reflect {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(at, wo, wi), self.eval(at, wo, wi))
+        let (value, pdf) = self.evaluate::<true, true>(at, wo, wi);
+        super::smooth_sample(wi, pdf, value)
     }
 }

@@ -174,7 +174,11 @@ impl RoughPlastic {
     }
 
     fn prob_specular(&self, cos_o: f64) -> f64 {
-        let t = self.t(cos_o);
+        self.prob_specular_given(self.t(cos_o))
+    }
+
+    /// [`prob_specular`](Self::prob_specular) given `T(cos θ_o)`.
+    fn prob_specular_given(&self, t: f64) -> f64 {
         let ps = (1.0 - t) * self.specular_weight;
         let pd = t * (1.0 - self.specular_weight);
         if ps + pd > 0.0 {
@@ -182,6 +186,55 @@ impl RoughPlastic {
         } else {
             0.0
         }
+    }
+}
+
+impl RoughPlastic {
+    /// `(eval, pdf)`, each only when asked for (see [`super::fused_eval_methods`]).
+    #[inline(always)]
+    fn evaluate<const EVAL: bool, const PDF: bool>(
+        &self,
+        at: &ShadingPoint,
+        wo: Vec3,
+        wi: Vec3,
+    ) -> (Color, f64) {
+        if wo.z <= 0.0 || wi.z <= 0.0 {
+            return (Color::ZERO, 0.0);
+        }
+        let m = (wo + wi).normalize();
+        // D and G do not depend on `sample_visible` (only the sampling does).
+        let d = self.distribution.d(m);
+        let t_o = self.t(wo.z);
+        let value = if EVAL {
+            let spec = if d > 0.0 {
+                self.specular_reflectance.eval(at.uv)
+                    * (fresnel::dielectric(wo.dot(m), self.eta)
+                        * d
+                        * self.distribution.g(wo, wi, m)
+                        / (4.0 * wo.z))
+            } else {
+                Color::ZERO
+            };
+            let r = self.diffuse_reflectance.eval(at.uv);
+            let r = if self.nonlinear {
+                r.map(|v| v / (1.0 - v * self.internal_reflectance))
+            } else {
+                r / (1.0 - self.internal_reflectance)
+            };
+            spec + r * (FRAC_1_PI * wi.z * t_o * self.t(wi.z) / (self.eta * self.eta))
+        } else {
+            Color::ZERO
+        };
+        let pdf = if PDF {
+            let ps = self.prob_specular_given(t_o);
+            let spec = self.distribution.normal_pdf_given_d(wo, m, d) / (4.0 * wo.dot(m).abs());
+            let p = ps * if spec.is_finite() { spec } else { 0.0 }
+                + (1.0 - ps) * cosine_hemisphere_pdf(wi);
+            super::finite_or_zero(p)
+        } else {
+            0.0
+        };
+        (value, pdf)
     }
 }
 
@@ -200,46 +253,7 @@ impl BsdfPlugin for RoughPlastic {
         ))
     }
 
-    fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return Color::ZERO;
-        }
-        let m = (wo + wi).normalize();
-        let dist = Microfacet {
-            sample_visible: false,
-            ..self.distribution
-        };
-        let d = dist.d(m);
-        let spec = if d > 0.0 {
-            self.specular_reflectance.eval(at.uv)
-                * (fresnel::dielectric(wo.dot(m), self.eta) * d * dist.g(wo, wi, m) / (4.0 * wo.z))
-        } else {
-            Color::ZERO
-        };
-        let r = self.diffuse_reflectance.eval(at.uv);
-        let r = if self.nonlinear {
-            r.map(|v| v / (1.0 - v * self.internal_reflectance))
-        } else {
-            r / (1.0 - self.internal_reflectance)
-        };
-        spec + r * (FRAC_1_PI * wi.z * self.t(wo.z) * self.t(wi.z) / (self.eta * self.eta))
-    }
-
-    fn pdf(&self, _at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
-        if wo.z <= 0.0 || wi.z <= 0.0 {
-            return 0.0;
-        }
-        let ps = self.prob_specular(wo.z);
-        let m = (wo + wi).normalize();
-        let spec = self.distribution.normal_pdf(wo, m) / (4.0 * wo.dot(m).abs());
-        let p =
-            ps * if spec.is_finite() { spec } else { 0.0 } + (1.0 - ps) * cosine_hemisphere_pdf(wi);
-        if p.is_finite() {
-            p
-        } else {
-            0.0
-        }
-    }
+    super::fused_eval_methods!();
 
     fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
@@ -258,7 +272,8 @@ impl BsdfPlugin for RoughPlastic {
         if wi.z <= 0.0 {
             return None;
         }
-        super::smooth_sample(wi, self.pdf(at, wo, wi), self.eval(at, wo, wi))
+        let (value, pdf) = self.evaluate::<true, true>(at, wo, wi);
+        super::smooth_sample(wi, pdf, value)
     }
 
     fn diffuse_reflectance(&self, at: &ShadingPoint, _wo: Vec3) -> Color {

@@ -70,6 +70,14 @@ impl BsdfPlugin for TwoSided {
         }
     }
 
+    fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+        if wo.z >= 0.0 {
+            self.front.eval_pdf(at, wo, wi)
+        } else {
+            self.back.eval_pdf(at, flip(wo), flip(wi))
+        }
+    }
+
     fn sample(&self, at: &ShadingPoint,
         wo: Vec3,
         u1: f64,

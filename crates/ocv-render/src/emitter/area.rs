@@ -40,7 +40,13 @@ impl AreaLight {
 
     /// Radiance leaving `q` towards the viewer, the ray travelling along `d`.
     pub fn eval(&self, q: &SurfacePoint, d: Vec3) -> Color {
-        if q.ns.dot(-d) > 0.0 {
+        self.radiance_towards(q.ns, d)
+    }
+
+    /// Radiance leaving a point of normal `n` towards the viewer (one-sided, uniform).
+    #[inline]
+    fn radiance_towards(&self, n: Vec3, d: Vec3) -> Color {
+        if n.dot(-d) > 0.0 {
             self.radiance
         } else {
             Color::ZERO
@@ -64,15 +70,17 @@ impl AreaLight {
                 // Intersect the sampled direction with the sphere (nearest point).
                 let ray = crate::math::Ray::new(p, d);
                 let t = s.intersect(&ray, 0.0).unwrap_or(dc * cos_max);
-                let q = s.surface(ray.at(t));
+                // The radiance is uniform: the point and normal suffice (no uv).
+                let (q, n) = s.point_normal(ray.at(t));
                 let pdf = uniform_cone_pdf(cos_max);
+                let le = self.radiance_towards(n, d);
                 return Some(DirectionSample {
                     d,
                     dist: t,
-                    p: q.p,
-                    n: q.ng,
+                    p: q,
+                    n,
                     pdf,
-                    weight: self.eval(&q, d) / pdf,
+                    weight: le / pdf,
                     delta: false,
                 });
             }

@@ -91,11 +91,11 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
                 continue;
             };
             let wi = si.frame.to_local(es.d);
-            let f = bsdf.eval(&at, wo, wi);
-            let mis = if es.delta {
-                1.0
+            let (f, mis) = if es.delta {
+                (bsdf.eval(&at, wo, wi), 1.0)
             } else {
-                power_heuristic(es.pdf * frac_lum, bsdf.pdf(&at, wo, wi) * frac_bsdf)
+                let (f, pdf) = bsdf.eval_pdf(&at, wo, wi);
+                (f, power_heuristic(es.pdf * frac_lum, pdf * frac_bsdf))
             };
             result += f * es.value * (mis / f64::from(s.emitter_samples));
         }

@@ -850,7 +850,7 @@ pub(crate) fn shade(
                 continue;
             };
             let wi = si.frame.to_local(d);
-            let fb = bsdf.eval(&at, wo, wi);
+            let (fb, pdf_bsdf) = bsdf.eval_pdf(&at, wo, wi);
             let f = if fb.is_black() {
                 Color::ZERO
             } else if let (true, Some(Some(Some(c)))) = (keep, continuation.as_deref_mut()) {
@@ -861,7 +861,7 @@ pub(crate) fn shade(
             } else {
                 fb * incident(scene, si, d)
             };
-            pdfs[0] = bsdf.pdf(&at, wo, wi);
+            pdfs[0] = pdf_bsdf;
             for (c, g) in plan.groups.iter().enumerate() {
                 pdfs[1 + c] = g.pdf(scene, si.sp.p, d);
             }

@@ -92,15 +92,15 @@ pub fn emitter_contribution(
     es: &EmitterSample,
 ) -> Color {
     let wi = si.frame.to_local(es.d);
-    let f = bsdf.eval(at, wo, wi);
+    let (f, mis) = if es.delta {
+        (bsdf.eval(at, wo, wi), 1.0)
+    } else {
+        let (f, pdf) = bsdf.eval_pdf(at, wo, wi);
+        (f, power_heuristic(es.pdf, pdf))
+    };
     if f.is_black() {
         return Color::ZERO;
     }
-    let mis = if es.delta {
-        1.0
-    } else {
-        power_heuristic(es.pdf, bsdf.pdf(at, wo, wi))
-    };
     f * es.value * mis
 }
 

@@ -95,6 +95,15 @@ impl Sphere {
         (oc, a, b, self.radius * self.radius - perp.length_squared())
     }
 
+    /// The point at `p` projected onto the sphere and its outward normal (inward when
+    /// flipped): what an area light's sample needs, without `surface`'s uv and derivatives.
+    #[inline]
+    pub fn point_normal(&self, p: Vec3) -> (Vec3, Vec3) {
+        let n = (p - self.center).normalize();
+        let p = self.center + n * self.radius;
+        (p, if self.flip { -n } else { n })
+    }
+
     /// The surface point at `p` (projected onto the sphere).
     pub fn surface(&self, p: Vec3) -> SurfacePoint {
         let mut n = (p - self.center).normalize();
