@@ -1,13 +1,21 @@
 //! Random numbers as a pure function of `(seed, pixel, sample, dimension)`.
 //!
 //! Two samplers, as Mitsuba names them: `independent` (uniform, independent numbers) and
-//! `stratified` (every dimension of a pixel's `sample_count` samples is stratified into
-//! `sample_count` strata, visited in a per-pixel, per-dimension random permutation, with a
-//! random jitter inside the stratum, or at its centre with `jitter` false). Mitsuba 3's
-//! `stratified` puts a 2D draw on a jittered √n × √n grid instead; see `docs/benchmarks.md`
-//! for what that changes and why it is not done yet. Neither sampler depends on thread
-//! scheduling, so an image is bit-identical for any thread count, and estimators compared
-//! with the same seed see the same numbers (common random numbers).
+//! `stratified`. With `stratified`, a 1D draw of a pixel's `sample_count` = n samples is
+//! stratified into n strata, visited in a per-pixel, per-draw random permutation, with a
+//! random jitter inside the stratum (or at its centre with `jitter` false). A 2D draw
+//! (film position, light and BSDF directions), when n = m² is a square above 1, is
+//! *multi-jittered* (Chiu, Shirley and Wang 1994, built as Kensler 2013's correlated
+//! multi-jittered sampling): one sample in each cell of the m × m grid, as Mitsuba 3's
+//! `stratified`, **and** one in each of the n strata of either axis, as two separately
+//! stratified numbers. Mitsuba's grid alone has only m strata per axis, which is worse
+//! where the integrand varies along one axis (an axis-aligned light's edge in a pixel:
+//! the image mean of a 24 × 24 Cornell box at 4 spp varied 1.7× as much across seeds);
+//! two separately stratified numbers leave the 2D cells unstratified (1.8–2× Mitsuba's
+//! relMSE on glossy and textured scenes). Other counts stratify a 2D draw's two numbers
+//! separately. Neither sampler depends on thread scheduling, so an image is bit-identical
+//! for any thread count, and estimators compared with the same seed see the same numbers
+//! (common random numbers).
 
 use crate::scene::props::Props;
 use crate::scene::xml::Node;
@@ -18,7 +26,8 @@ use crate::scene::{SceneError, SceneResult};
 pub enum SamplerKind {
     /// Independent uniform numbers.
     Independent,
-    /// Per-dimension stratified, permuted, jittered.
+    /// Stratified per draw (1D strata; 2D multi-jittered when the count is a square),
+    /// permuted, jittered.
     Stratified,
 }
 
@@ -45,6 +54,8 @@ pub struct PixelSampler {
     key: u64,
     sample: u32,
     count: u32,
+    /// √count when the count is a square above 1 (2D draws are multi-jittered), else 0.
+    side: u32,
     dim: u32,
 }
 
@@ -97,6 +108,16 @@ fn permute(mut i: u32, n: u32, key: u32) -> u32 {
     (i.wrapping_add(key)) % n
 }
 
+/// √n when `n` is a square above 1, else 0.
+fn square_side(n: u32) -> u32 {
+    let m = f64::from(n).sqrt().round() as u32;
+    if m > 1 && m.checked_mul(m) == Some(n) {
+        m
+    } else {
+        0
+    }
+}
+
 impl PixelSampler {
     /// The stream of sample `sample` (of `spec.sample_count`) of pixel `pixel`, with a
     /// `stream` index to separate independent uses (e.g. several passes).
@@ -111,6 +132,7 @@ impl PixelSampler {
             key,
             sample,
             count: spec.sample_count.max(1),
+            side: square_side(spec.sample_count),
             dim: 0,
         }
     }
@@ -141,10 +163,41 @@ impl PixelSampler {
         }
     }
 
-    /// The next two numbers (each stratified on its own with the stratified sampler).
+    /// The next two numbers. With the stratified sampler and a square count n = m², a
+    /// point of the pixel's multi-jittered pattern for this draw: the pixel's samples are
+    /// assigned to its n points in a random permutation; point `(i, j)` lies in grid cell
+    /// `(i, j)`, at fine stratum `sy(j)` of the cell's width in x and `sx(i)` of its height
+    /// in y (`sx`, `sy` random permutations of `0..m`), so that every cell and every one
+    /// of the n strata of either axis holds one point. Otherwise two stratified numbers.
+    /// A 2D draw uses two dimensions either way.
     #[inline]
     pub fn next_2d(&mut self) -> [f64; 2] {
-        [self.next_1d(), self.next_1d()]
+        if self.kind != SamplerKind::Stratified || self.side == 0 {
+            return [self.next_1d(), self.next_1d()];
+        }
+        let d = self.dim;
+        self.dim += 2;
+        let dim_key = mix(self.key ^ u64::from(d).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let m = self.side;
+        let point = permute(self.sample, self.count, dim_key as u32);
+        let (i, j) = (point % m, point / m);
+        let shuffles = mix(dim_key ^ 0x2545_f491_4f6c_dd1d);
+        let sx = permute(i, m, shuffles as u32);
+        let sy = permute(j, m, (shuffles >> 32) as u32);
+        let (jx, jy) = if self.jitter {
+            let s = u64::from(self.sample) << 32;
+            (
+                to_unit(mix(dim_key ^ (s | 0xffff))),
+                to_unit(mix(dim_key ^ (s | 0xfffe))),
+            )
+        } else {
+            (0.5, 0.5)
+        };
+        let (m, n) = (f64::from(m), f64::from(self.count));
+        [
+            ((f64::from(i) * m + f64::from(sy) + jx) / n).min(1.0 - f64::EPSILON),
+            ((f64::from(j) * m + f64::from(sx) + jy) / n).min(1.0 - f64::EPSILON),
+        ]
     }
 }
 
@@ -236,8 +289,61 @@ mod tests {
     }
 
     #[test]
+    fn stratified_2d_is_multi_jittered_for_square_counts() {
+        // Every draw of a square count puts one of the pixel's samples in each cell of the
+        // √n × √n grid and one in each of the n strata of either axis; the same numbers
+        // again for the same (pixel, sample, draw).
+        for n in [4u32, 16, 64, 256] {
+            let m = (n as f64).sqrt() as usize;
+            let spec = SamplerSpec {
+                kind: SamplerKind::Stratified,
+                sample_count: n,
+                seed: 5,
+                jitter: true,
+            };
+            for draw in 0..4 {
+                let (mut cells, mut xs, mut ys) = (
+                    vec![0; n as usize],
+                    vec![0; n as usize],
+                    vec![0; n as usize],
+                );
+                for s in 0..n {
+                    let at = |s| {
+                        let mut p = PixelSampler::new(&spec, 12, s, 3);
+                        p.next_1d();
+                        let mut v = [0.0; 2];
+                        for _ in 0..=draw {
+                            v = p.next_2d();
+                        }
+                        v
+                    };
+                    let v = at(s);
+                    assert_eq!(v.map(f64::to_bits), at(s).map(f64::to_bits));
+                    assert!(v.iter().all(|c| (0.0..1.0).contains(c)), "{v:?}");
+                    let (cx, cy) = ((v[0] * m as f64) as usize, (v[1] * m as f64) as usize);
+                    cells[cy * m + cx] += 1;
+                    xs[(v[0] * f64::from(n)) as usize] += 1;
+                    ys[(v[1] * f64::from(n)) as usize] += 1;
+                }
+                assert!(
+                    cells.iter().all(|c| *c == 1),
+                    "n {n} draw {draw}: cells {cells:?}"
+                );
+                assert!(
+                    xs.iter().all(|c| *c == 1),
+                    "n {n} draw {draw}: x strata {xs:?}"
+                );
+                assert!(
+                    ys.iter().all(|c| *c == 1),
+                    "n {n} draw {draw}: y strata {ys:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn stratified_2d_stratifies_each_number() {
-        // Each number of a 2D draw is stratified on its own.
+        // A count that is not a square: each number of a 2D draw is stratified on its own.
         let spec = SamplerSpec {
             kind: SamplerKind::Stratified,
             sample_count: 8,
@@ -265,16 +371,26 @@ mod tests {
             jitter: true,
         };
         let mut bins = [0u32; 100];
+        // Independent draws: the two numbers of a pixel's draw and its jitter are not
+        // tied to one another (their correlation over all points is near 0).
+        let (mut sxy, mut sx, mut sy, mut count) = (0.0, 0.0, 0.0, 0.0);
         for px in 0..1250u64 {
             for s in 0..16 {
                 let mut p = PixelSampler::new(&spec, px, s, 0);
                 p.next_1d();
                 let v = p.next_2d();
                 bins[(v[1] * 10.0) as usize * 10 + (v[0] * 10.0) as usize] += 1;
+                sxy += v[0] * v[1];
+                sx += v[0];
+                sy += v[1];
+                count += 1.0;
             }
         }
         let chi2 = chi_square(&bins, 200.0);
         assert!(chi2 < 148.2, "{chi2}");
+        // Correlation of x and y: its standard error is 1/√20000 = 0.007.
+        let cov = sxy / count - (sx / count) * (sy / count);
+        assert!((cov * 12.0).abs() < 0.03, "correlation {}", cov * 12.0);
     }
 
     #[test]

@@ -180,8 +180,17 @@ fn mean_lum(img: &Image) -> f64 {
 
 #[test]
 fn converges_to_path_as_the_accuracy_parameter_falls() {
+    // Emitters hidden from the camera in both: at 4 spp, how many camera samples land on
+    // the small light's edge pixels moved the image mean by 3.5-4.7% from stream to
+    // stream (measured over 8 streams), more than the 2% checked below; hidden, by 0.7%.
+    // What is left is the cache's own error.
     let reference_scene = cbox(24, 2048);
-    let path = Integrator::build(&reference_scene, "path", &[]).unwrap();
+    let path = Integrator::build(
+        &reference_scene,
+        "path",
+        &params(&[("hide_emitters", "true")]),
+    )
+    .unwrap();
     let (reference, _) = render(&reference_scene, &path, 2, 99, &|_, _| {}).unwrap();
     let scene = cbox(24, 4);
     let mut errors = Vec::new();
@@ -195,6 +204,7 @@ fn converges_to_path_as_the_accuracy_parameter_falls() {
                 ("estimator", "mis"),
                 ("spe", "32"),
                 ("indirect_samples", "128"),
+                ("hide_emitters", "true"),
             ]),
         )
         .unwrap();
