@@ -700,12 +700,16 @@ def markdown(report, variants):
         f"{report['repeats']} repeats, the renderers taking turns; render time only (loading and",
         "Mitsuba's kernel compilation are in their own columns). relMSE is against an `ocv` reference",
         f"at {report['ref_factor']}× the samples (same estimator, so the errors should agree).",
+        "*ocv at equal error* is the speed-up once the image's error is counted too: Mitsuba's",
+        "render time × relMSE over `ocv`'s (relMSE falls as 1/time, so this is the ratio of the",
+        "times each needs for the same relMSE; above 1, `ocv` gets there first).",
         "",
         "| scene | spp | threads | ocv render | " + " | ".join(f"{v} render" for v in variants)
         + " | " + " | ".join(f"ocv speed-up vs {v}" for v in variants)
+        + " | " + " | ".join(f"ocv at equal error vs {v}" for v in variants)
         + " | ocv load | " + " | ".join(f"{v} load / first" for v in variants)
         + " | relMSE ocv | " + " | ".join(f"relMSE {v}" for v in variants) + " |",
-        "|" + "---|" * (6 + 4 * len(variants)),
+        "|" + "---|" * (6 + 5 * len(variants)),
     ]
     if not report["results"]:
         lines = lines[:3] + ["", "(The comparison with Mitsuba 3 was not run.)", ""]
@@ -715,6 +719,9 @@ def markdown(report, variants):
             cells = [row["scene"], str(row["spp"]), str(t), f"{o:.3f} s"]
             cells += [f"{med(runs[v], 'render'):.3f} s" for v in variants]
             cells += [f"**{med(runs[v], 'render') / o:.2f}×**" for v in variants]
+            err = runs["ocv"][0]["rel_mse"]
+            cells += [f"**{med(runs[v], 'render') * runs[v][0]['rel_mse'] / (o * err):.2f}×**"
+                      for v in variants]
             cells.append(f"{med(runs['ocv'], 'load'):.2f} s")
             cells += [f"{fmt(med(runs[v], 'load'))} / {fmt(med(runs[v], 'first'))}" for v in variants]
             cells.append(f"{runs['ocv'][0]['rel_mse']:.3g}")
@@ -763,7 +770,25 @@ def markdown(report, variants):
               "peak on the 1M torus); once again now (315 MiB, the table below).",
               "- *BVH build time:* this run, on a quiet machine, measured 0.76–0.87 s per million triangles at "
               "1M and 10M; the 2026-12-17 run measured 1.37–1.50 with the same build code on a busier machine "
-              "(its 10M-triangle load took 23.4 s, this one 11.2 s).", ""]
+              "(its 10M-triangle load took 23.4 s, this one 11.2 s).", "",
+              "What was done on 2026-12-18 (second session):", "",
+              "- *The stratified sampler's 2D draws are multi-jittered* (Kensler 2013's construction): one "
+              "sample per cell of the √n × √n grid Mitsuba 3 uses and one per each of the n strata of either "
+              "axis. The Mitsuba comparison above is this session's run: on bunny, checkers and bunny-1m `ocv`'s "
+              "relMSE is 0.47–0.61× Mitsuba's at equal spp (before: 1.8–2×, when the two numbers of a 2D draw "
+              "were stratified separately; Mitsuba's grid alone, tried on 2026-12-17, matched Mitsuba but has "
+              "only √n strata per axis, and the image mean of a 24 × 24 Cornell box at 4 spp, set by the "
+              "light's axis-aligned edge pixels, varied 1.7× as much across 24 seeds: std 0.0109 against 0.0063; "
+              "multi-jittered 0.0071). That is what the *ocv at equal error* columns show: ahead of `scalar_rgb` "
+              "on those three scenes.",
+              "- *Per sample (images bit-identical):* x86-64-v2 code (SSE4.1's `roundsd` makes `floor` one "
+              "instruction; `.cargo/config.toml`), a BSDF's value and density in one call (`eval_pdf`: the "
+              "rough BSDFs share the half vector, `D(m)`, `T(cos θ)` and textured roughness, wrappers call "
+              "their nested BSDF once), and sphere lights sampled without uv. Instructions of whole runs "
+              "(1 spp, loading included), against the binary before: checkers `direct` 1.242 → 1.137 G, "
+              "veach-plates `dms` 4.347 → 3.875 G, bunny `direct` 1.558 → 1.449 G, Cornell box `direct` "
+              "526 → 494 M. `target-cpu=native` (AVX2, FMA) would take 8% more but stops on CPUs without "
+              "them.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""

@@ -175,6 +175,11 @@ impl PixelSampler {
         if self.kind != SamplerKind::Stratified || self.side == 0 {
             return [self.next_1d(), self.next_1d()];
         }
+        self.multi_jittered()
+    }
+
+    /// The multi-jittered 2D draw of [`next_2d`](Self::next_2d) (stratified, square count).
+    fn multi_jittered(&mut self) -> [f64; 2] {
         let d = self.dim;
         self.dim += 2;
         let dim_key = mix(self.key ^ u64::from(d).wrapping_mul(0x9e37_79b9_7f4a_7c15));
