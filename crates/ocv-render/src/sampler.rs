@@ -40,8 +40,9 @@ pub struct SamplerSpec {
     pub sample_count: u32,
     /// Seed.
     pub seed: u64,
-    /// Stratified: jitter inside each stratum (false: stratum centres, as Mitsuba's
-    /// `jitter`).
+    /// Stratified: jitter inside each stratum (false: stratum centres, Mitsuba's `jitter`;
+    /// a multi-jittered 2D draw then sits at the centres of the n strata of either axis,
+    /// where Mitsuba's grid puts it at the centre of its cell).
     pub jitter: bool,
 }
 
