@@ -187,9 +187,7 @@ impl RoughPlastic {
             0.0
         }
     }
-}
 
-impl RoughPlastic {
     /// `(eval, pdf)`, each only when asked for (see [`super::fused_eval_methods`]).
     #[inline(always)]
     fn evaluate<const EVAL: bool, const PDF: bool>(
@@ -228,8 +226,7 @@ impl RoughPlastic {
         let pdf = if PDF {
             let ps = self.prob_specular_given(t_o);
             let spec = self.distribution.normal_pdf_given_d(wo, m, d) / (4.0 * wo.dot(m).abs());
-            let p = ps * if spec.is_finite() { spec } else { 0.0 }
-                + (1.0 - ps) * cosine_hemisphere_pdf(wi);
+            let p = ps * super::finite_or_zero(spec) + (1.0 - ps) * cosine_hemisphere_pdf(wi);
             super::finite_or_zero(p)
         } else {
             0.0
