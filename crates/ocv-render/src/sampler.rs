@@ -4,17 +4,17 @@
 //! `stratified`. With `stratified`, a 1D draw of a pixel's `sample_count` = n samples is
 //! stratified into n strata, visited in a per-pixel, per-draw random permutation, with a
 //! random jitter inside the stratum (or at its centre with `jitter` false). A 2D draw
-//! (film position, light and BSDF directions), when n = m² is a square above 1, is
-//! *multi-jittered* (Chiu, Shirley and Wang 1994, built as Kensler 2013's correlated
-//! multi-jittered sampling): one sample in each cell of the m × m grid, as Mitsuba 3's
-//! `stratified`, **and** one in each of the n strata of either axis, as two separately
-//! stratified numbers. Mitsuba's grid alone has only m strata per axis, which is worse
-//! where the integrand varies along one axis (an axis-aligned light's edge in a pixel:
-//! the image mean of a 24 × 24 Cornell box at 4 spp varied 1.7× as much across seeds);
-//! two separately stratified numbers leave the 2D cells unstratified (1.8–2× Mitsuba's
-//! relMSE on glossy and textured scenes). Other counts stratify a 2D draw's two numbers
-//! separately. Neither sampler depends on thread scheduling, so an image is bit-identical
-//! for any thread count, and estimators compared with the same seed see the same numbers
+//! (film position, light and BSDF directions) of n ≥ 2 samples is *multi-jittered* (Chiu,
+//! Shirley and Wang 1994, built as Kensler 2013's correlated multi-jittered sampling, for
+//! any n): one sample in each of the n strata of y, none two in one stratum of x, and one
+//! in each cell of an m × k grid (m = ⌊√n⌋, k = ⌈n/m⌉, filled row by row; a square count
+//! gives Mitsuba 3's √n × √n grid with n strata on either axis). Mitsuba's grid alone has
+//! only √n strata per axis, which is worse where the integrand varies along one axis (an
+//! axis-aligned light's edge in a pixel: the image mean of a 24 × 24 Cornell box at 4 spp
+//! varied 1.7× as much across seeds); two separately stratified numbers leave the 2D cells
+//! unstratified (1.8–2× Mitsuba's relMSE on glossy and textured scenes). Neither sampler
+//! depends on thread scheduling, so an image is bit-identical for any thread count, and
+//! estimators compared with the same seed see the same numbers
 //! (common random numbers).
 
 use crate::scene::props::Props;
@@ -26,8 +26,7 @@ use crate::scene::{SceneError, SceneResult};
 pub enum SamplerKind {
     /// Independent uniform numbers.
     Independent,
-    /// Stratified per draw (1D strata; 2D multi-jittered when the count is a square),
-    /// permuted, jittered.
+    /// Stratified per draw (1D strata, 2D multi-jittered), permuted, jittered.
     Stratified,
 }
 
@@ -41,8 +40,8 @@ pub struct SamplerSpec {
     /// Seed.
     pub seed: u64,
     /// Stratified: jitter inside each stratum (false: stratum centres, Mitsuba's `jitter`;
-    /// a multi-jittered 2D draw then sits at the centres of the n strata of either axis,
-    /// where Mitsuba's grid puts it at the centre of its cell).
+    /// a multi-jittered 2D draw then sits at the centres of its strata of x and y, where
+    /// Mitsuba's grid puts it at the centre of its cell).
     pub jitter: bool,
 }
 
@@ -55,8 +54,8 @@ pub struct PixelSampler {
     key: u64,
     sample: u32,
     count: u32,
-    /// √count when the count is a square above 1 (2D draws are multi-jittered), else 0.
-    side: u32,
+    /// The grid of the multi-jittered 2D draws.
+    grid: MjGrid,
     dim: u32,
 }
 
@@ -109,16 +108,6 @@ fn permute(mut i: u32, n: u32, key: u32) -> u32 {
     (i.wrapping_add(key)) % n
 }
 
-/// √n when `n` is a square above 1, else 0.
-fn square_side(n: u32) -> u32 {
-    let m = f64::from(n).sqrt().round() as u32;
-    if m > 1 && m.checked_mul(m) == Some(n) {
-        m
-    } else {
-        0
-    }
-}
-
 impl PixelSampler {
     /// The stream of sample `sample` (of `spec.sample_count`) of pixel `pixel`, with a
     /// `stream` index to separate independent uses (e.g. several passes).
@@ -133,7 +122,7 @@ impl PixelSampler {
             key,
             sample,
             count: spec.sample_count.max(1),
-            side: square_side(spec.sample_count),
+            grid: MjGrid::new(spec.sample_count.max(1)),
             dim: 0,
         }
     }
@@ -164,32 +153,31 @@ impl PixelSampler {
         }
     }
 
-    /// The next two numbers. With the stratified sampler and a square count n = m², a
-    /// point of the pixel's multi-jittered pattern for this draw: the pixel's samples are
-    /// assigned to its n points in a random permutation; point `(i, j)` lies in grid cell
-    /// `(i, j)`, at fine stratum `sy(j)` of the cell's width in x and `sx(i)` of its height
-    /// in y (`sx`, `sy` random permutations of `0..m`), so that every cell and every one
-    /// of the n strata of either axis holds one point. Otherwise two stratified numbers.
-    /// A 2D draw uses two dimensions either way.
+    /// The next two numbers. With the stratified sampler, a point of the pixel's
+    /// multi-jittered pattern for this draw (see [`MjGrid`]): the pixel's n samples are
+    /// assigned to the pattern's points in a random permutation; the pattern has one point
+    /// in each of the n strata of y, one in each cell of its m × k grid and no two in one
+    /// of the m·k strata of x. With the independent sampler (or one sample), two
+    /// independent numbers. A 2D draw uses two dimensions either way.
     #[inline]
     pub fn next_2d(&mut self) -> [f64; 2] {
-        if self.kind != SamplerKind::Stratified || self.side == 0 {
+        if self.kind != SamplerKind::Stratified || self.grid.m == 0 {
             return [self.next_1d(), self.next_1d()];
         }
         self.multi_jittered()
     }
 
-    /// The multi-jittered 2D draw of [`next_2d`](Self::next_2d) (stratified, square count).
+    /// The multi-jittered 2D draw of [`next_2d`](Self::next_2d) (stratified sampler).
     fn multi_jittered(&mut self) -> [f64; 2] {
         let d = self.dim;
         self.dim += 2;
         let dim_key = mix(self.key ^ u64::from(d).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let m = self.side;
-        let point = permute(self.sample, self.count, dim_key as u32);
+        let MjGrid { m, k } = self.grid;
+        let n = self.count;
+        let point = permute(self.sample, n, dim_key as u32);
         let (i, j) = (point % m, point / m);
         let shuffles = mix(dim_key ^ 0x2545_f491_4f6c_dd1d);
-        let sx = permute(i, m, shuffles as u32);
-        let sy = permute(j, m, (shuffles >> 32) as u32);
+        let sy = permute(j, k, (shuffles >> 32) as u32);
         let (jx, jy) = if self.jitter {
             let s = u64::from(self.sample) << 32;
             (
@@ -199,11 +187,62 @@ impl PixelSampler {
         } else {
             (0.5, 0.5)
         };
-        let (m, n) = (f64::from(m), f64::from(self.count));
+        let cells = m * k;
+        let (column, sub_y) = if cells == n {
+            // A full grid: every column holds k points and every row m.
+            (i, permute(i, m, shuffles as u32))
+        } else {
+            // The last row holds only r = n − (k − 1)·m points: the columns are shuffled so
+            // that each point's x is uniform (they hold k or k − 1 points), and the last
+            // row's points take the r strata of y left to it.
+            let column = permute(i, m, (shuffles >> 16) as u32);
+            if j + 1 < k {
+                (column, permute(i, m, shuffles as u32))
+            } else {
+                let r = n - (k - 1) * m;
+                (column, permute(i, r, (shuffles >> 8) as u32))
+            }
+        };
         [
-            ((f64::from(i) * m + f64::from(sy) + jx) / n).min(1.0 - f64::EPSILON),
-            ((f64::from(j) * m + f64::from(sx) + jy) / n).min(1.0 - f64::EPSILON),
+            ((f64::from(column * k + sy) + jx) / f64::from(cells)).min(1.0 - f64::EPSILON),
+            ((f64::from(j * m + sub_y) + jy) / f64::from(n)).min(1.0 - f64::EPSILON),
         ]
+    }
+}
+
+/// The grid of a pixel's multi-jittered 2D pattern of n samples: m = ⌊√n⌋ columns and
+/// k = ⌈n / m⌉ rows, filled row by row, so every row but perhaps the last is full. Point
+/// `(i, j)` (column i, row j) has x in column i at sub-stratum `sy(j)` of the column's k,
+/// and y in row j (of height m/n) at sub-stratum `sx(i)` of the row's m, for random
+/// permutations `sx`, `sy` (Kensler 2013's correlated multi-jittered sampling); a square
+/// count is both Mitsuba's √n × √n grid and n strata on either axis. When the last row is
+/// not full, the columns are shuffled (so each point's x stays uniform) and x has m·k > n
+/// strata, some empty; y always has exactly n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct MjGrid {
+    /// Columns; 0 when there is no 2D pattern (one sample).
+    m: u32,
+    /// Rows.
+    k: u32,
+}
+
+impl MjGrid {
+    fn new(n: u32) -> Self {
+        if n < 2 {
+            return Self { m: 0, k: 0 };
+        }
+        let mut m = f64::from(n).sqrt() as u32;
+        // Guard the float square root at the edges of exact squares.
+        while m * m > n {
+            m -= 1;
+        }
+        while (m + 1) * (m + 1) <= n {
+            m += 1;
+        }
+        Self {
+            m,
+            k: n.div_ceil(m),
+        }
     }
 }
 
@@ -295,12 +334,17 @@ mod tests {
     }
 
     #[test]
-    fn stratified_2d_is_multi_jittered_for_square_counts() {
-        // Every draw of a square count puts one of the pixel's samples in each cell of the
-        // √n × √n grid and one in each of the n strata of either axis; the same numbers
-        // again for the same (pixel, sample, draw).
-        for n in [4u32, 16, 64, 256] {
-            let m = (n as f64).sqrt() as usize;
+    fn stratified_2d_is_multi_jittered_for_any_count() {
+        // Every draw puts one of the pixel's n samples in each of the n strata of y, no two
+        // in one of the m·k strata of x (all of them when the grid is full), and one in each
+        // cell of the m × k grid's full rows and at most one in a cell of the last; a
+        // square count has n strata on either axis and fills Mitsuba's √n × √n grid. The
+        // same numbers again for the same (pixel, sample, draw).
+        for n in [2u32, 3, 4, 5, 7, 8, 12, 16, 63, 64, 128, 256, 380] {
+            let MjGrid { m, k } = MjGrid::new(n);
+            assert!(m * m <= n && (m + 1) * (m + 1) > n && m * k >= n && m * (k - 1) < n);
+            let (m, k) = (m as usize, k as usize);
+            let full = m * k == n as usize;
             let spec = SamplerSpec {
                 kind: SamplerKind::Stratified,
                 sample_count: n,
@@ -308,11 +352,8 @@ mod tests {
                 jitter: true,
             };
             for draw in 0..4 {
-                let (mut cells, mut xs, mut ys) = (
-                    vec![0; n as usize],
-                    vec![0; n as usize],
-                    vec![0; n as usize],
-                );
+                let (mut cells, mut xs, mut ys) =
+                    (vec![0; m * k], vec![0; m * k], vec![0; n as usize]);
                 for s in 0..n {
                     let at = |s| {
                         let mut p = PixelSampler::new(&spec, 12, s, 3);
@@ -326,77 +367,63 @@ mod tests {
                     let v = at(s);
                     assert_eq!(v.map(f64::to_bits), at(s).map(f64::to_bits));
                     assert!(v.iter().all(|c| (0.0..1.0).contains(c)), "{v:?}");
-                    let (cx, cy) = ((v[0] * m as f64) as usize, (v[1] * m as f64) as usize);
-                    cells[cy * m + cx] += 1;
-                    xs[(v[0] * f64::from(n)) as usize] += 1;
-                    ys[(v[1] * f64::from(n)) as usize] += 1;
+                    let y_stratum = (v[1] * f64::from(n)) as usize;
+                    let (column, row) = ((v[0] * m as f64) as usize, y_stratum / m);
+                    cells[row * m + column] += 1;
+                    xs[(v[0] * (m * k) as f64) as usize] += 1;
+                    ys[y_stratum] += 1;
                 }
+                let what = format!("n {n} ({m} x {k}) draw {draw}");
+                assert!(ys.iter().all(|c| *c == 1), "{what}: y strata {ys:?}");
+                assert!(xs.iter().all(|c| *c <= 1), "{what}: x strata {xs:?}");
+                assert!(!full || xs.iter().all(|c| *c == 1), "{what}: x {xs:?}");
+                assert!(cells.iter().all(|c| *c <= 1), "{what}: cells {cells:?}");
                 assert!(
-                    cells.iter().all(|c| *c == 1),
-                    "n {n} draw {draw}: cells {cells:?}"
-                );
-                assert!(
-                    xs.iter().all(|c| *c == 1),
-                    "n {n} draw {draw}: x strata {xs:?}"
-                );
-                assert!(
-                    ys.iter().all(|c| *c == 1),
-                    "n {n} draw {draw}: y strata {ys:?}"
+                    cells[..m * (k - 1)].iter().all(|c| *c == 1),
+                    "{what}: cells {cells:?}"
                 );
             }
         }
-    }
-
-    #[test]
-    fn stratified_2d_stratifies_each_number() {
-        // A count that is not a square: each number of a 2D draw is stratified on its own.
-        let spec = SamplerSpec {
-            kind: SamplerKind::Stratified,
-            sample_count: 8,
-            seed: 5,
-            jitter: true,
-        };
-        let (mut xs, mut ys) = (vec![0; 8], vec![0; 8]);
-        for s in 0..8 {
-            let v = PixelSampler::new(&spec, 12, s, 0).next_2d();
-            xs[(v[0] * 8.0) as usize] += 1;
-            ys[(v[1] * 8.0) as usize] += 1;
-        }
-        assert!(xs.iter().chain(&ys).all(|c| *c == 1), "{xs:?} {ys:?}");
     }
 
     #[test]
     fn stratified_2d_is_uniform_over_pixels() {
-        // Over many pixels (independent permutations and jitters), a 2D draw is uniform:
-        // chi-square over a 10 × 10 histogram (99 degrees of freedom; 148.2 is the 0.999
-        // quantile).
-        let spec = SamplerSpec {
-            kind: SamplerKind::Stratified,
-            sample_count: 16,
-            seed: 9,
-            jitter: true,
-        };
-        let mut bins = [0u32; 100];
-        // Independent draws: the two numbers of a pixel's draw and its jitter are not
-        // tied to one another (their correlation over all points is near 0).
-        let (mut sxy, mut sx, mut sy, mut count) = (0.0, 0.0, 0.0, 0.0);
-        for px in 0..1250u64 {
-            for s in 0..16 {
-                let mut p = PixelSampler::new(&spec, px, s, 0);
-                p.next_1d();
-                let v = p.next_2d();
-                bins[(v[1] * 10.0) as usize * 10 + (v[0] * 10.0) as usize] += 1;
-                sxy += v[0] * v[1];
-                sx += v[0];
-                sy += v[1];
-                count += 1.0;
+        // Over many pixels (independent permutations and jitters), a 2D draw is uniform,
+        // also when the grid's last row is not full (5, 7, 128): chi-square over a 10 × 10
+        // histogram (99 degrees of freedom; 148.2 is the 0.999 quantile).
+        for n in [16u32, 5, 7, 128] {
+            let spec = SamplerSpec {
+                kind: SamplerKind::Stratified,
+                sample_count: n,
+                seed: 9,
+                jitter: true,
+            };
+            let mut bins = [0u32; 100];
+            // Independent draws: the two numbers of a pixel's draw and its jitter are not
+            // tied to one another (their correlation over all points is near 0).
+            let (mut sxy, mut sx, mut sy, mut count) = (0.0, 0.0, 0.0, 0.0);
+            for px in 0..u64::from(20_000 / n) {
+                for s in 0..n {
+                    let mut p = PixelSampler::new(&spec, px, s, 0);
+                    p.next_1d();
+                    let v = p.next_2d();
+                    bins[(v[1] * 10.0) as usize * 10 + (v[0] * 10.0) as usize] += 1;
+                    sxy += v[0] * v[1];
+                    sx += v[0];
+                    sy += v[1];
+                    count += 1.0;
+                }
             }
+            let chi2 = chi_square(&bins, count / 100.0);
+            assert!(chi2 < 148.2, "n {n}: {chi2}");
+            // Correlation of x and y: its standard error is 1/√20000 = 0.007.
+            let cov = sxy / count - (sx / count) * (sy / count);
+            assert!(
+                (cov * 12.0).abs() < 0.03,
+                "n {n}: correlation {}",
+                cov * 12.0
+            );
         }
-        let chi2 = chi_square(&bins, 200.0);
-        assert!(chi2 < 148.2, "{chi2}");
-        // Correlation of x and y: its standard error is 1/√20000 = 0.007.
-        let cov = sxy / count - (sx / count) * (sy / count);
-        assert!((cov * 12.0).abs() < 0.03, "correlation {}", cov * 12.0);
     }
 
     #[test]
