@@ -76,12 +76,8 @@ fn permute(mut i: u32, n: u32, key: u32) -> u32 {
     if n <= 1 {
         return 0;
     }
-    let mut w = n - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
+    // The smallest all-ones mask covering n − 1.
+    let w = u32::MAX >> (n - 1).leading_zeros();
     loop {
         i ^= key;
         i = i.wrapping_mul(0xe170_893d);
