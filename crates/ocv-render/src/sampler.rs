@@ -129,6 +129,54 @@ impl PixelSampler {
         self.pixel
     }
 
+    /// A group of `members` draws that every sample of the pixel makes at the same step
+    /// (the shading samples of one technique in an estimate), read from `shared_dim`
+    /// dimensions on: see [`group_member`](Self::group_member).
+    pub fn draw_group(&self, members: u32, shared_dim: u32) -> DrawGroup {
+        match self.count.checked_mul(members).filter(|n| *n <= 1 << 30) {
+            Some(n) => DrawGroup {
+                members,
+                count: n,
+                grid: MjGrid::new(n),
+                shared_dim,
+            },
+            None => DrawGroup {
+                members: 0,
+                count: 0,
+                grid: MjGrid { m: 0, k: 0 },
+                shared_dim,
+            },
+        }
+    }
+
+    /// The stream of member `member` of `group`. With the stratified sampler the group's
+    /// draws of all the pixel's samples form **one** stratified set of `count × members`
+    /// points (every member reads the same dimensions), where separate dimensions per
+    /// member would stratify each member only across the pixel's `count` samples. With
+    /// the independent sampler, independent numbers either way. A set too large for the
+    /// sampler's index (over 2³⁰ points) falls back to dimensions `own_dim` on. The caller
+    /// then [`skip`](Self::skip)s the dimensions the group spans, so later draws keep their
+    /// dimensions.
+    #[inline]
+    pub fn group_member(&self, group: &DrawGroup, member: u32, own_dim: u32) -> Self {
+        let mut s = self.clone();
+        if member < group.members {
+            s.sample = self.sample * group.members + member;
+            s.count = group.count;
+            s.grid = group.grid;
+            s.dim += group.shared_dim;
+        } else {
+            s.dim += own_dim;
+        }
+        s
+    }
+
+    /// Skips `dims` dimensions (those a group of [`group_member`](Self::group_member)
+    /// streams spanned).
+    pub fn skip(&mut self, dims: u32) {
+        self.dim += dims;
+    }
+
     /// The next number in `[0, 1)`.
     #[inline]
     pub fn next_1d(&mut self) -> f64 {
@@ -204,6 +252,18 @@ impl PixelSampler {
             ((f64::from(j * m + sub_y) + jy) / f64::from(n)).min(1.0 - f64::EPSILON),
         ]
     }
+}
+
+/// A group of draws sharing dimensions ([`PixelSampler::draw_group`]): its members per
+/// pixel sample and the stratified set they make.
+#[derive(Debug, Clone, Copy)]
+pub struct DrawGroup {
+    /// Members per pixel sample; 0 when the set would be too large (own dimensions).
+    members: u32,
+    /// Points of the set: the pixel's samples × `members`.
+    count: u32,
+    grid: MjGrid,
+    shared_dim: u32,
 }
 
 /// The grid of a pixel's multi-jittered 2D pattern of n samples: m = ⌊√n⌋ columns and
@@ -380,6 +440,43 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_group_of_draws_is_one_stratified_set_over_the_pixel() {
+        // 5 camera samples, each with 3 members of a group (an estimate's samples of one
+        // technique): their 2D draws are one multi-jittered set of 15, their 1D draws one
+        // stratified set of 15; the draws after the group are the pixel's own again.
+        let spec = SamplerSpec {
+            kind: SamplerKind::Stratified,
+            sample_count: 5,
+            seed: 2,
+            jitter: true,
+        };
+        let (n, members) = (15usize, 3u32);
+        let (mut ys, mut ones, mut after) = (vec![0; n], vec![0; n], vec![0; 5]);
+        for s in 0..5 {
+            let mut p = PixelSampler::new(&spec, 41, s, 1);
+            p.next_2d();
+            for j in 0..members {
+                let mut m = p.group_member(&p.draw_group(members, 0), j, 3 * j);
+                let u = m.next_1d();
+                let v = m.next_2d();
+                ones[(u * n as f64) as usize] += 1;
+                ys[(v[1] * n as f64) as usize] += 1;
+            }
+            p.skip(3 * members);
+            after[(p.next_1d() * 5.0) as usize] += 1;
+        }
+        assert!(ones.iter().all(|c| *c == 1), "1D {ones:?}");
+        assert!(ys.iter().all(|c| *c == 1), "2D y strata {ys:?}");
+        assert!(after.iter().all(|c| *c == 1), "after the group {after:?}");
+        // Too large a set for the index: each member on its own dimensions.
+        let p = PixelSampler::new(&spec, 41, 0, 1);
+        let mut a = p.group_member(&p.draw_group(1 << 29, 0), 1, 3);
+        let mut b = p.clone();
+        b.skip(3);
+        assert_eq!(a.next_1d().to_bits(), b.next_1d().to_bits());
     }
 
     #[test]

@@ -348,6 +348,14 @@ fn every_estimator_renders_every_scene() {
         .chain([("mis", "0")])
         .collect();
     for path in &scenes {
+        // On veach-plates' small lights the BSDF alone (`single`, `cs`) is the method's
+        // bad case: at 2 spp its image mean varied by about 37% per render (8 seeds), so a
+        // factor of 2 was 1.4σ; 16 spp makes it about 4σ.
+        let spp = if path.ends_with("veach-plates.xml") {
+            16
+        } else {
+            2
+        };
         let mut means = Vec::new();
         for (e, bsdf_weight) in all.iter().copied() {
             let opts = LoadOptions {
@@ -359,7 +367,7 @@ fn every_estimator_renders_every_scene() {
                         ("bsdf_weight".into(), bsdf_weight.into()),
                     ],
                 )),
-                spp: Some(2),
+                spp: Some(spp),
                 width: Some(24),
                 height: Some(16),
                 ..Default::default()

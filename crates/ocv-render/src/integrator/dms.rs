@@ -812,12 +812,41 @@ pub(crate) fn shade(
             );
         }
         let mut pdfs = [0.0; MAX_COMPONENTS];
-        for i in 0..est.layout().samples() {
-            // A random layout picks the component with one more number.
-            let t = est.layout().technique(i, || sampler.next_1d());
-            // Always three numbers per sample: common random numbers across estimators.
-            let u1 = sampler.next_1d();
-            let u2 = sampler.next_2d();
+        // The shading samples' numbers: a random layout picks the component with one more
+        // number; always three more per sample (common random numbers across estimators).
+        // Every technique's samples of all the pixel's camera samples are one stratified
+        // set, when its count is the same for all of them; not for a random layout, nor
+        // for weights the pixel learns: then each sample has its own dimensions, stratified
+        // across the camera samples (one set of all the samples, techniques mixed, was
+        // 1.5× worse for `mis-adapt` on checkers: no technique's samples stratified).
+        let spe = est.layout().samples();
+        let random = est.layout().is_random();
+        let per_sample = if random { 4 } else { 3 };
+        let by_technique = !(random || (s.estimator.adapts && first));
+        let techniques = est.layout().components().min(MAX_COMPONENTS);
+        let mut slots = [0usize; MAX_COMPONENTS];
+        slots[..techniques].copy_from_slice(&est.layout().counts()[..techniques]);
+        // The technique of sample i and its first sample (the layout is component by
+        // component).
+        let (mut tech, mut tech_first) = (0, 0);
+        // Each sample its own dimensions (stratified across the camera samples) unless
+        // `by_technique`: then the group of the technique's samples.
+        let own_dims = sampler.draw_group(0, 0);
+        let mut group = own_dims;
+        for i in 0..spe {
+            while by_technique && tech < techniques && i >= tech_first + slots[tech] {
+                tech_first += slots[tech];
+                tech += 1;
+                group = own_dims;
+            }
+            if by_technique && i == tech_first && tech < techniques {
+                group = sampler.draw_group(slots[tech] as u32, (per_sample * tech_first) as u32);
+            }
+            let member = (i - tech_first) as u32;
+            let mut slot = sampler.group_member(&group, member, (per_sample * i) as u32);
+            let t = est.layout().technique(i, || slot.next_1d());
+            let u1 = slot.next_1d();
+            let u2 = slot.next_2d();
             // The first BSDF draw continues the path (when asked): traced here once.
             let mut keep = false;
             let dir = if t == 0 {
@@ -875,6 +904,7 @@ pub(crate) fn shade(
                 l.add(f.to_array(), &pdfs[..m], est.layout().alphas());
             }
         }
+        sampler.skip((per_sample * spe) as u32);
         let value = est.finish().ok().map(|e| Color::from_array(e.value));
         if value.is_some() {
             for (o, c) in controls.iter_mut().zip(est.controls()) {
