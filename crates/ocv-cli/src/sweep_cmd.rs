@@ -173,8 +173,10 @@ pub fn run(args: &Args, remote: Option<&dyn crate::Remote>) -> Result<(), String
     let summary = s.summary_markdown();
     let figures = s.write_plots(&out)?;
     let intro = format!(
-        "Scene `{}`; every configuration rendered for {:.2} s (equal time), in independent \
-         passes of about {} shading samples per pixel; luminance scale {} cd/m² per unit. \
+        "Scene `{}`; every configuration given {:.2} s of rendering (equal time): two small \
+         timing sets, then one complete stratified set planned to end near the budget, \
+         rendered in passes of about {} shading samples per pixel (parts of that set, so \
+         the bias z-scores are conservative); luminance scale {} cd/m² per unit. \
          Best configuration per estimator (highest efficiency 1/(E²t)), with its error \
          ratios to plain `direct` (below 1: better than what renderers do today) and its \
          measured bias (mean signed error and z-score over the image and the worst of \
