@@ -6,9 +6,11 @@
 //! random jitter inside the stratum (or at its centre with `jitter` false). A 2D draw
 //! (film position, light and BSDF directions) of n ≥ 2 samples is *multi-jittered* (Chiu,
 //! Shirley and Wang 1994, built as Kensler 2013's correlated multi-jittered sampling, for
-//! any n): one sample in each of the n strata of y, none two in one stratum of x, and one
-//! in each cell of an m × k grid (m = ⌊√n⌋, k = ⌈n/m⌉, filled row by row; a square count
-//! gives Mitsuba 3's √n × √n grid with n strata on either axis). Mitsuba's grid alone has
+//! any n): one sample in each of n strata along the grid's rows, none two in one stratum
+//! across them, and one in each cell of an m × k grid (m = ⌊√n⌋, k = ⌈n/m⌉, filled row by
+//! row; a square count gives Mitsuba 3's √n × √n grid with n strata on either axis). The
+//! first number always has the n strata, so a choice made from it (the emitter, from
+//! `u[0]`, which is then rescaled) is stratified as a 1D number's. Mitsuba's grid alone has
 //! only √n strata per axis, which is worse where the integrand varies along one axis (an
 //! axis-aligned light's edge in a pixel: the image mean of a 24 × 24 Cornell box at 4 spp
 //! varied 1.7× as much across seeds); two separately stratified numbers leave the 2D cells
@@ -131,42 +133,38 @@ impl PixelSampler {
 
     /// A group of `members` draws that every sample of the pixel makes at the same step
     /// (the shading samples of one technique in an estimate), read from `shared_dim`
-    /// dimensions on: see [`group_member`](Self::group_member).
-    pub fn draw_group(&self, members: u32, shared_dim: u32) -> DrawGroup {
-        match self.count.checked_mul(members).filter(|n| *n <= 1 << 30) {
-            Some(n) => DrawGroup {
-                members,
-                count: n,
-                grid: MjGrid::new(n),
-                shared_dim,
-            },
-            None => DrawGroup {
-                members: 0,
-                count: 0,
-                grid: MjGrid { m: 0, k: 0 },
-                shared_dim,
-            },
-        }
+    /// dimensions on: see [`group_member`](Self::group_member). `None` when the set would
+    /// be too large for the sampler's index (over 2³⁰ points): each member then reads its
+    /// own dimensions.
+    pub fn draw_group(&self, members: u32, shared_dim: u32) -> Option<DrawGroup> {
+        let count = self.count.checked_mul(members).filter(|n| *n <= 1 << 30)?;
+        Some(DrawGroup {
+            members,
+            count,
+            grid: MjGrid::new(count),
+            shared_dim,
+        })
     }
 
     /// The stream of member `member` of `group`. With the stratified sampler the group's
     /// draws of all the pixel's samples form **one** stratified set of `count × members`
     /// points (every member reads the same dimensions), where separate dimensions per
     /// member would stratify each member only across the pixel's `count` samples. With
-    /// the independent sampler, independent numbers either way. A set too large for the
-    /// sampler's index (over 2³⁰ points) falls back to dimensions `own_dim` on. The caller
-    /// then [`skip`](Self::skip)s the dimensions the group spans, so later draws keep their
+    /// the independent sampler, independent numbers either way. Without a group (or for
+    /// a member past its count) the stream reads dimensions `own_dim` on. The caller then
+    /// [`skip`](Self::skip)s the dimensions the group spans, so later draws keep their
     /// dimensions.
     #[inline]
-    pub fn group_member(&self, group: &DrawGroup, member: u32, own_dim: u32) -> Self {
+    pub fn group_member(&self, group: Option<&DrawGroup>, member: u32, own_dim: u32) -> Self {
         let mut s = self.clone();
-        if member < group.members {
-            s.sample = self.sample * group.members + member;
-            s.count = group.count;
-            s.grid = group.grid;
-            s.dim += group.shared_dim;
-        } else {
-            s.dim += own_dim;
+        match group {
+            Some(g) if member < g.members => {
+                s.sample = self.sample * g.members + member;
+                s.count = g.count;
+                s.grid = g.grid;
+                s.dim += g.shared_dim;
+            }
+            _ => s.dim += own_dim,
         }
         s
     }
@@ -200,8 +198,10 @@ impl PixelSampler {
     /// The next two numbers. With the stratified sampler, a point of the pixel's
     /// multi-jittered pattern for this draw (see [`MjGrid`]): the pixel's n samples are
     /// assigned to the pattern's points in a random permutation; the pattern has one point
-    /// in each of the n strata of y, one in each cell of its m × k grid and no two in one
-    /// of the m·k strata of x. With the independent sampler (or one sample), two
+    /// in each of the n strata along its rows, one in each cell of its m × k grid and no
+    /// two in one of the m·k strata across the rows. The rows run along y when the grid is
+    /// full (then both axes have n strata) and along x otherwise, so the first number
+    /// always has n strata. With the independent sampler (or one sample), two
     /// independent numbers. A 2D draw uses two dimensions either way.
     #[inline]
     pub fn next_2d(&mut self) -> [f64; 2] {
@@ -247,10 +247,17 @@ impl PixelSampler {
                 (column, permute(i, r, (shuffles >> 8) as u32))
             }
         };
-        [
-            ((f64::from(column * k + sy) + jx) / f64::from(cells)).min(1.0 - f64::EPSILON),
-            ((f64::from(j * m + sub_y) + jy) / f64::from(n)).min(1.0 - f64::EPSILON),
-        ]
+        let across = ((f64::from(column * k + sy) + jx) / f64::from(cells)).min(1.0 - f64::EPSILON);
+        let along = ((f64::from(j * m + sub_y) + jy) / f64::from(n)).min(1.0 - f64::EPSILON);
+        if cells == n {
+            [across, along]
+        } else {
+            // The first number is the one with exactly n strata: a choice made from it (an
+            // emitter from L, `u[0] · L`) then gives each choice ⌊n/L⌋ or ⌈n/L⌉ samples,
+            // exactly n/L when L divides n, as a 1D stratified number would; with the m·k
+            // strata some empty, 5 lamps at 40 spp got 8 ± 1 each (relMSE 3.4x).
+            [along, across]
+        }
     }
 }
 
@@ -258,7 +265,7 @@ impl PixelSampler {
 /// pixel sample and the stratified set they make.
 #[derive(Debug, Clone, Copy)]
 pub struct DrawGroup {
-    /// Members per pixel sample; 0 when the set would be too large (own dimensions).
+    /// Members per pixel sample.
     members: u32,
     /// Points of the set: the pixel's samples × `members`.
     count: u32,
@@ -272,8 +279,9 @@ pub struct DrawGroup {
 /// and y in row j (of height m/n) at sub-stratum `sx(i)` of the row's m, for random
 /// permutations `sx`, `sy` (Kensler 2013's correlated multi-jittered sampling); a square
 /// count is both Mitsuba's √n × √n grid and n strata on either axis. When the last row is
-/// not full, the columns are shuffled (so each point's x stays uniform) and x has m·k > n
-/// strata, some empty; y always has exactly n.
+/// not full, the columns are shuffled (so each point's x stays uniform), x has m·k > n
+/// strata, some empty, and y exactly n; the draw then returns (y, x), so that its first
+/// number has the n strata.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct MjGrid {
     /// Columns; 0 when there is no 2D pattern (one sample).
@@ -391,11 +399,13 @@ mod tests {
 
     #[test]
     fn stratified_2d_is_multi_jittered_for_any_count() {
-        // Every draw puts one of the pixel's n samples in each of the n strata of y, no two
-        // in one of the m·k strata of x (all of them when the grid is full), and one in each
-        // cell of the m × k grid's full rows and at most one in a cell of the last; a
-        // square count has n strata on either axis and fills Mitsuba's √n × √n grid. The
-        // same numbers again for the same (pixel, sample, draw).
+        // Every draw puts one of the pixel's n samples in each of the n strata along the
+        // grid's rows, no two in one of the m·k strata across them (all of them when the
+        // grid is full), and one in each cell of the m × k grid's full rows and at most one
+        // in a cell of the last; a square count has n strata on either axis and fills
+        // Mitsuba's √n × √n grid. The first number always has the n strata (the rows run
+        // along it when the last row is not full), so a choice made from it is stratified
+        // as a 1D number's. The same numbers again for the same (pixel, sample, draw).
         for n in [2u32, 3, 4, 5, 7, 8, 12, 16, 63, 64, 128, 256, 380] {
             let MjGrid { m, k } = MjGrid::new(n);
             assert!(m * m <= n && (m + 1) * (m + 1) > n && m * k >= n && m * (k - 1) < n);
@@ -408,8 +418,12 @@ mod tests {
                 jitter: true,
             };
             for draw in 0..4 {
-                let (mut cells, mut xs, mut ys) =
-                    (vec![0; m * k], vec![0; m * k], vec![0; n as usize]);
+                let (mut cells, mut xs, mut ys, mut firsts) = (
+                    vec![0; m * k],
+                    vec![0; m * k],
+                    vec![0; n as usize],
+                    vec![0; n as usize],
+                );
                 for s in 0..n {
                     let at = |s| {
                         let mut p = PixelSampler::new(&spec, 12, s, 3);
@@ -423,13 +437,17 @@ mod tests {
                     let v = at(s);
                     assert_eq!(v.map(f64::to_bits), at(s).map(f64::to_bits));
                     assert!(v.iter().all(|c| (0.0..1.0).contains(c)), "{v:?}");
-                    let y_stratum = (v[1] * f64::from(n)) as usize;
-                    let (column, row) = ((v[0] * m as f64) as usize, y_stratum / m);
+                    firsts[(v[0] * f64::from(n)) as usize] += 1;
+                    // (across, along) the rows.
+                    let (x, y) = if full { (v[0], v[1]) } else { (v[1], v[0]) };
+                    let y_stratum = (y * f64::from(n)) as usize;
+                    let (column, row) = ((x * m as f64) as usize, y_stratum / m);
                     cells[row * m + column] += 1;
-                    xs[(v[0] * (m * k) as f64) as usize] += 1;
+                    xs[(x * (m * k) as f64) as usize] += 1;
                     ys[y_stratum] += 1;
                 }
                 let what = format!("n {n} ({m} x {k}) draw {draw}");
+                assert!(firsts.iter().all(|c| *c == 1), "{what}: u[0] {firsts:?}");
                 assert!(ys.iter().all(|c| *c == 1), "{what}: y strata {ys:?}");
                 assert!(xs.iter().all(|c| *c <= 1), "{what}: x strata {xs:?}");
                 assert!(!full || xs.iter().all(|c| *c == 1), "{what}: x {xs:?}");
@@ -458,8 +476,10 @@ mod tests {
         for s in 0..5 {
             let mut p = PixelSampler::new(&spec, 41, s, 1);
             p.next_2d();
+            let group = p.draw_group(members, 0);
+            assert!(group.is_some());
             for j in 0..members {
-                let mut m = p.group_member(&p.draw_group(members, 0), j, 3 * j);
+                let mut m = p.group_member(group.as_ref(), j, 3 * j);
                 let u = m.next_1d();
                 let v = m.next_2d();
                 ones[(u * n as f64) as usize] += 1;
@@ -473,7 +493,9 @@ mod tests {
         assert!(after.iter().all(|c| *c == 1), "after the group {after:?}");
         // Too large a set for the index: each member on its own dimensions.
         let p = PixelSampler::new(&spec, 41, 0, 1);
-        let mut a = p.group_member(&p.draw_group(1 << 29, 0), 1, 3);
+        let group = p.draw_group(1 << 29, 0);
+        assert!(group.is_none());
+        let mut a = p.group_member(group.as_ref(), 1, 3);
         let mut b = p.clone();
         b.skip(3);
         assert_eq!(a.next_1d().to_bits(), b.next_1d().to_bits());

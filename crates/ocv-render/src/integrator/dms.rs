@@ -831,19 +831,18 @@ pub(crate) fn shade(
         let (mut tech, mut tech_first) = (0, 0);
         // Each sample its own dimensions (stratified across the camera samples) unless
         // `by_technique`: then the group of the technique's samples.
-        let own_dims = sampler.draw_group(0, 0);
-        let mut group = own_dims;
+        let mut group = None;
         for i in 0..spe {
             while by_technique && tech < techniques && i >= tech_first + slots[tech] {
                 tech_first += slots[tech];
                 tech += 1;
-                group = own_dims;
+                group = None;
             }
             if by_technique && i == tech_first && tech < techniques {
                 group = sampler.draw_group(slots[tech] as u32, (per_sample * tech_first) as u32);
             }
             let member = (i - tech_first) as u32;
-            let mut slot = sampler.group_member(&group, member, (per_sample * i) as u32);
+            let mut slot = sampler.group_member(group.as_ref(), member, (per_sample * i) as u32);
             let t = est.layout().technique(i, || slot.next_1d());
             let u1 = slot.next_1d();
             let u2 = slot.next_2d();
