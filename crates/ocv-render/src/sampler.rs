@@ -131,6 +131,15 @@ impl PixelSampler {
         self.pixel
     }
 
+    /// Strata per number across the pixel's samples: the sample count with the
+    /// stratified sampler, 1 with the independent one.
+    pub fn strata(&self) -> u32 {
+        match self.kind {
+            SamplerKind::Stratified => self.count,
+            SamplerKind::Independent => 1,
+        }
+    }
+
     /// A group of `members` draws that every sample of the pixel makes at the same step
     /// (the shading samples of one technique in an estimate), read from `shared_dim`
     /// dimensions on: see [`group_member`](Self::group_member). `None` when the set would
@@ -196,7 +205,7 @@ impl PixelSampler {
     }
 
     /// The next two numbers. With the stratified sampler, a point of the pixel's
-    /// multi-jittered pattern for this draw (see [`MjGrid`]): the pixel's n samples are
+    /// multi-jittered pattern for this draw (see `MjGrid`): the pixel's n samples are
     /// assigned to the pattern's points in a random permutation; the pattern has one point
     /// in each of the n strata along its rows, one in each cell of its m × k grid and no
     /// two in one of the m·k strata across the rows. The rows run along y when the grid is

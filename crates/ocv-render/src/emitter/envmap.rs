@@ -193,7 +193,7 @@ impl EnvmapLight {
         top * (1.0 - fy) + bottom * fy
     }
 
-    /// Solid-angle density of [`sample_direction`](Self::sample_direction) at `d`.
+    /// Solid-angle density of `sample_direction` at `d`.
     pub fn pdf(&self, d: Vec3) -> f64 {
         let total = self.cdf.last().copied().unwrap_or(0.0);
         if !(total > 0.0) {

@@ -7,8 +7,8 @@
 //! | `shading_samples` | integer | sets both |
 //! | `hide_emitters` | boolean: camera rays pass through area emitters and see no environment (Mitsuba ≥ 3.6) | false |
 //!
-//! At the first hit: `emitter_samples` emitter samples (one emitter chosen uniformly per
-//! sample, visibility tested) and `bsdf_samples` BSDF samples, combined with the power
+//! At the first hit: `emitter_samples` emitter samples (one emitter chosen per sample,
+//! uniformly or stratified by emitter, see [`EmitterChoice`]; visibility tested) and `bsdf_samples` BSDF samples, combined with the power
 //! heuristic (β = 2) on densities scaled by the sample fractions, each weighted by
 //! 1/count; non-finite weights become 0. Camera rays that hit an emitter add its radiance.
 //!
@@ -16,7 +16,9 @@
 //! <integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>
 //! ```
 
-use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace_emission};
+use super::emitter_sampling::{
+    emitter_pdf, power_heuristic, sample_emitter, trace_emission, EmitterChoice,
+};
 use super::IntegratorPlugin;
 use crate::math::{Color, Ray};
 use crate::sampler::PixelSampler;
@@ -85,9 +87,10 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
     let at = si.shading_point();
     let wo = si.frame.to_local(-ray.d);
 
+    let choice = EmitterChoice::new(scene.emitters.len(), sampler.strata());
     if !scene.emitters.is_empty() {
         for _ in 0..s.emitter_samples {
-            let Some(es) = sample_emitter(scene, &si, sampler.next_2d()) else {
+            let Some(es) = sample_emitter(scene, &choice, &si, sampler.next_2d()) else {
                 continue;
             };
             let wi = si.frame.to_local(es.d);
@@ -116,7 +119,7 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
         let emitter_pdf = if bs.delta {
             0.0
         } else {
-            emitter_pdf(scene, si.sp.p, d, emitter, hit.as_ref())
+            emitter_pdf(scene, &choice, si.sp.p, d, emitter, hit.as_ref())
         };
         let mis = power_heuristic(bs.pdf * frac_bsdf, emitter_pdf * frac_lum);
         result += bs.weight * le * (mis / f64::from(s.bsdf_samples));

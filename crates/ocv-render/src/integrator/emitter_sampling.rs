@@ -1,8 +1,18 @@
-//! Mitsuba 3's light sampling for `direct` and `path`: one emitter chosen uniformly per
-//! emitter sample (`Scene::sample_emitter_direction`), its density including the choice
+//! Mitsuba 3's light sampling for `direct` and `path`: one emitter chosen per emitter
+//! sample (`Scene::sample_emitter_direction`), its density including the choice
 //! (`Scene::pdf_emitter_direction`), the emitter a BSDF-sampled ray reaches, and the power
 //! heuristic that combines the two. (`dms` samples lights as mixture components instead,
 //! see [`super::lights`].)
+//!
+//! The choice ([`EmitterChoice`]) is Mitsuba's uniform one, except that with the
+//! stratified sampler it is **stratified by emitter**: the first number's n strata are
+//! dealt out to the L emitters in contiguous runs of ⌊n/L⌋ or ⌈n/L⌉, and emitter i is
+//! chosen with the probability of its run, c_i/n. Every sample's choice is still a random
+//! draw with a fixed density (so each sample is unbiased on its own and the power
+//! heuristic sees the density it was drawn with), but a pixel's n samples give emitter i
+//! exactly c_i of them, where a uniform choice from stratified numbers gives it c_i or
+//! c_i ± 1 whenever L does not divide n: room's five lamps at 64 spp (12 or 13 each)
+//! made `direct` worse than at 50 spp.
 
 use crate::bsdf::{Bsdf, ShadingPoint};
 use crate::emitter::DirectionSample;
@@ -34,12 +44,70 @@ pub struct EmitterSample {
     pub delta: bool,
 }
 
-/// One emitter sample from the shading point `si`: an emitter chosen uniformly by `u[0]`
-/// (the rescaled `u[0]` and `u[1]` then place the point on it, as Mitsuba reuses the one
-/// 2-D sample), visibility tested. `None` when the scene has no emitter, the draw fails or
-/// the emitter is occluded.
-pub fn sample_emitter(scene: &Scene, si: &Interaction, u: [f64; 2]) -> Option<EmitterSample> {
-    sample_emitter_through(scene, si, u, |ds| {
+/// How an emitter sample chooses its emitter: of `emitters`, by runs of `n` strata of the
+/// first number (see the module's notes); `n` = L (a uniform choice, Mitsuba's) when the
+/// sampler is not stratified, has fewer samples than there are emitters, or there is one
+/// emitter.
+#[derive(Debug, Clone, Copy)]
+pub struct EmitterChoice {
+    emitters: u64,
+    strata: u64,
+}
+
+impl EmitterChoice {
+    /// The choice among a scene's `emitters` for a pixel whose stream has `strata` strata
+    /// per number ([`PixelSampler::strata`](crate::sampler::PixelSampler::strata)).
+    pub fn new(emitters: usize, strata: u32) -> Self {
+        let emitters = emitters as u64;
+        let strata = u64::from(strata);
+        Self {
+            emitters,
+            strata: if emitters > 1 && strata >= emitters {
+                strata
+            } else {
+                emitters
+            },
+        }
+    }
+
+    /// The first stratum of emitter `i`'s run.
+    #[inline]
+    fn first(&self, i: u64) -> u64 {
+        (i * self.strata).div_ceil(self.emitters)
+    }
+
+    /// The emitter `u` chooses, the probability of that choice and `u` rescaled to
+    /// `[0, 1)` within the emitter's run.
+    #[inline]
+    pub fn choose(&self, u: f64) -> (usize, f64, f64) {
+        let n = self.strata as f64;
+        let stratum = ((u * n) as u64).min(self.strata - 1);
+        let i = stratum * self.emitters / self.strata;
+        let (first, count) = (self.first(i), self.first(i + 1) - self.first(i));
+        let c = count as f64;
+        let rescaled = ((u * n - first as f64) / c).clamp(0.0, 1.0 - f64::EPSILON);
+        (i as usize, c / n, rescaled)
+    }
+
+    /// `x` times the probability with which emitter `e` is chosen.
+    #[inline]
+    pub fn times_probability(&self, x: f64, e: usize) -> f64 {
+        let e = e as u64;
+        x * (self.first(e + 1) - self.first(e)) as f64 / self.strata as f64
+    }
+}
+
+/// One emitter sample from the shading point `si`: an emitter chosen by `u[0]` (see
+/// [`EmitterChoice`]; the rescaled `u[0]` and `u[1]` then place the point on it, as
+/// Mitsuba reuses the one 2-D sample), visibility tested. `None` when the scene has no
+/// emitter, the draw fails or the emitter is occluded.
+pub fn sample_emitter(
+    scene: &Scene,
+    choice: &EmitterChoice,
+    si: &Interaction,
+    u: [f64; 2],
+) -> Option<EmitterSample> {
+    sample_emitter_through(scene, choice, si, u, |ds| {
         if scene.unoccluded(si.sp.p, si.sp.ng, ds) {
             Color::ONE
         } else {
@@ -53,16 +121,16 @@ pub fn sample_emitter(scene: &Scene, si: &Interaction, u: [f64; 2]) -> Option<Em
 /// surfaces, for `volpath`); `None` also when that is black.
 pub fn sample_emitter_through(
     scene: &Scene,
+    choice: &EmitterChoice,
     si: &Interaction,
     mut u: [f64; 2],
     transmittance: impl FnOnce(&DirectionSample) -> Color,
 ) -> Option<EmitterSample> {
-    let n = scene.emitters.len();
-    if n == 0 {
+    if scene.emitters.is_empty() {
         return None;
     }
-    let idx = ((u[0] * n as f64) as usize).min(n - 1);
-    u[0] = (u[0] * n as f64 - idx as f64).clamp(0.0, 1.0 - f64::EPSILON);
+    let (idx, select, rescaled) = choice.choose(u[0]);
+    u[0] = rescaled;
     let ds = scene.emitters[idx].sample_direction(&scene.geometry, si.sp.p, u)?;
     if ds.weight.is_black() {
         return None;
@@ -71,7 +139,6 @@ pub fn sample_emitter_through(
     if tr.is_black() {
         return None;
     }
-    let select = 1.0 / n as f64;
     Some(EmitterSample {
         d: ds.d,
         value: ds.weight * tr / select,
@@ -152,8 +219,98 @@ pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<
 
 /// Mitsuba's `pdf_emitter_direction`: the density with which [`sample_emitter`] from `p`
 /// produces direction `d` reaching emitter `e` (at `q` on an area light; `None` for the
-/// environment), the uniform choice of the emitter included.
-pub fn emitter_pdf(scene: &Scene, p: Vec3, d: Vec3, e: usize, q: Option<&Interaction>) -> f64 {
-    scene.emitters[e].pdf_direction(&scene.geometry, p, d, q.map(|h| &h.sp))
-        / scene.emitters.len() as f64
+/// environment), the choice of the emitter included.
+pub fn emitter_pdf(
+    scene: &Scene,
+    choice: &EmitterChoice,
+    p: Vec3,
+    d: Vec3,
+    e: usize,
+    q: Option<&Interaction>,
+) -> f64 {
+    choice.times_probability(
+        scene.emitters[e].pdf_direction(&scene.geometry, p, d, q.map(|h| &h.sp)),
+        e,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EmitterChoice;
+
+    #[test]
+    fn the_choice_deals_the_strata_out_by_emitter() {
+        // Over the n strata of u (one point each), emitter i is chosen exactly c_i times,
+        // c_i = ⌊n/L⌋ or ⌈n/L⌉, with probability c_i/n, and its rescaled numbers are one
+        // per each of its c_i strata; so Σ g(i, u') / p_i over the strata is exactly
+        // n · Σ_i ∫ g(i, u) du for g linear in u (here g = (i + 1)(1 + u)).
+        for (emitters, n) in [
+            (5usize, 64u32),
+            (5, 36),
+            (5, 45),
+            (2, 7),
+            (3, 3),
+            (64, 100),
+            (7, 1000),
+        ] {
+            let c = EmitterChoice::new(emitters, n);
+            let mut hits = vec![Vec::new(); emitters];
+            let mut sum = 0.0;
+            for k in 0..n {
+                let u = (f64::from(k) + 0.5) / f64::from(n);
+                let (i, p, r) = c.choose(u);
+                assert!((0.0..1.0).contains(&r), "{r}");
+                assert_eq!(p.to_bits(), c.times_probability(1.0, i).to_bits());
+                hits[i].push(r);
+                sum += (i + 1) as f64 * (1.0 + r) / p;
+            }
+            let (lo, hi) = (n as usize / emitters, (n as usize).div_ceil(emitters));
+            let mut total = 0.0;
+            for (i, h) in hits.iter().enumerate() {
+                let what = format!("L {emitters} n {n} emitter {i}");
+                assert!((lo..=hi).contains(&h.len()), "{what}: {} samples", h.len());
+                let p = c.times_probability(1.0, i);
+                assert!(
+                    (p - h.len() as f64 / f64::from(n)).abs() < 1e-15,
+                    "{what}: {p}"
+                );
+                total += p;
+                let mut strata: Vec<usize> =
+                    h.iter().map(|r| (r * h.len() as f64) as usize).collect();
+                strata.sort_unstable();
+                assert!(strata.iter().copied().eq(0..h.len()), "{what}: {strata:?}");
+            }
+            assert!((total - 1.0).abs() < 1e-12, "L {emitters} n {n}: {total}");
+            let exact: f64 = (1..=emitters).map(|i| i as f64 * 1.5).sum();
+            assert!(
+                (sum / f64::from(n) - exact).abs() < 1e-9 * exact,
+                "L {emitters} n {n}: {} against {exact}",
+                sum / f64::from(n)
+            );
+        }
+    }
+
+    #[test]
+    fn without_strata_the_choice_is_uniform() {
+        // Independent sampler (1 stratum), fewer samples than emitters, or one emitter:
+        // Mitsuba's uniform choice, u[0] · L split into the emitter and the rest.
+        for (emitters, strata) in [(5usize, 1u32), (5, 4), (1, 64)] {
+            let c = EmitterChoice::new(emitters, strata);
+            for k in 0..97 {
+                let u = (f64::from(k) + 0.37) / 97.0;
+                let (i, p, r) = c.choose(u);
+                let l = emitters as f64;
+                let idx = ((u * l) as usize).min(emitters - 1);
+                assert_eq!(i, idx);
+                assert_eq!(p.to_bits(), (1.0 / l).to_bits());
+                assert_eq!(
+                    r.to_bits(),
+                    (u * l - idx as f64)
+                        .clamp(0.0, 1.0 - f64::EPSILON)
+                        .to_bits()
+                );
+                assert_eq!(c.times_probability(3.0, i).to_bits(), (3.0 / l).to_bits());
+            }
+        }
+    }
 }

@@ -26,7 +26,7 @@
 //! ```
 
 use super::emitter_sampling::{
-    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter, trace,
+    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter, trace, EmitterChoice,
 };
 use super::IntegratorPlugin;
 use crate::math::{Color, Ray, Vec3};
@@ -144,13 +144,14 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
     let mut wo_world = -ray.d;
     let mut throughput = Color::splat(1.0);
     let mut depth = 0;
+    let choice = EmitterChoice::new(scene.emitters.len(), sampler.strata());
     while !last_vertex(s.max_depth, depth) {
         let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
         let at = si.shading_point();
         let wo = si.frame.to_local(wo_world);
 
         if !bsdf.is_delta() {
-            if let Some(es) = sample_emitter(scene, &si, sampler.next_2d()) {
+            if let Some(es) = sample_emitter(scene, &choice, &si, sampler.next_2d()) {
                 result += throughput * emitter_contribution(bsdf, &at, &si, wo, &es);
             }
         }
@@ -169,7 +170,7 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
             } else {
                 power_heuristic(
                     bs.pdf,
-                    emitter_pdf(scene, si.sp.p, d, e, reached.hit.as_ref()),
+                    emitter_pdf(scene, &choice, si.sp.p, d, e, reached.hit.as_ref()),
                 )
             };
             result += throughput * le * mis;

@@ -36,7 +36,7 @@
 //! ```
 
 use super::emitter_sampling::{
-    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter_through,
+    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter_through, EmitterChoice,
 };
 use super::path::{depth_props, last_vertex};
 use super::IntegratorPlugin;
@@ -99,6 +99,7 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
     let mut ray = *ray;
     // Scattering vertices so far (null crossings do not count).
     let mut depth: u32 = 0;
+    let choice = EmitterChoice::new(scene.emitters.len(), sampler.strata());
     // Every vertex since the camera was Dirac or null: emitters reached count fully.
     let mut specular_chain = !s.hide_emitters;
     // The last real scattering vertex and the density of its BSDF sample.
@@ -133,7 +134,10 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
                 let mis = if depth == 0 || specular_chain {
                     1.0
                 } else {
-                    power_heuristic(last_pdf, emitter_pdf(scene, last_p, ray.d, e, hit.as_ref()))
+                    power_heuristic(
+                        last_pdf,
+                        emitter_pdf(scene, &choice, last_p, ray.d, e, hit.as_ref()),
+                    )
                 };
                 result += throughput * le * mis;
             }
@@ -146,7 +150,7 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
         let wo = si.frame.to_local(-ray.d);
 
         if !bsdf.is_delta() && !last_vertex(s.max_depth, depth) {
-            let es = sample_emitter_through(scene, &si, sampler.next_2d(), |ds| {
+            let es = sample_emitter_through(scene, &choice, &si, sampler.next_2d(), |ds| {
                 scene.transmittance(si.sp.p, si.sp.ng, ds, &s.null_bsdfs)
             });
             if let Some(es) = es {
