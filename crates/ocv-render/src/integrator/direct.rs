@@ -8,9 +8,10 @@
 //! | `hide_emitters` | boolean: camera rays pass through area emitters and see no environment (Mitsuba ≥ 3.6) | false |
 //!
 //! At the first hit: `emitter_samples` emitter samples (one emitter chosen per sample,
-//! uniformly or stratified by emitter, see [`EmitterChoice`]; visibility tested) and `bsdf_samples` BSDF samples, combined with the power
-//! heuristic (β = 2) on densities scaled by the sample fractions, each weighted by
-//! 1/count; non-finite weights become 0. Camera rays that hit an emitter add its radiance.
+//! uniformly or stratified by emitter, see [`EmitterChoice`]; visibility tested) and
+//! `bsdf_samples` BSDF samples, combined with the power heuristic (β = 2) on densities
+//! scaled by the sample fractions, each weighted by 1/count; non-finite weights become 0.
+//! Camera rays that hit an emitter add its radiance.
 //!
 //! ```xml
 //! <integrator type="direct"><integer name="emitter_samples" value="4"/></integrator>

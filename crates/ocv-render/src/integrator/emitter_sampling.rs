@@ -83,8 +83,8 @@ impl EmitterChoice {
         let n = self.strata as f64;
         let stratum = ((u * n) as u64).min(self.strata - 1);
         let i = stratum * self.emitters / self.strata;
-        let (first, count) = (self.first(i), self.first(i + 1) - self.first(i));
-        let c = count as f64;
+        let first = self.first(i);
+        let c = (self.first(i + 1) - first) as f64;
         let rescaled = ((u * n - first as f64) / c).clamp(0.0, 1.0 - f64::EPSILON);
         (i as usize, c / n, rescaled)
     }
