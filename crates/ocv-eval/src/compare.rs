@@ -400,7 +400,7 @@ pub const PROBE_PASSES: u32 = 2;
 /// [`PROBE_PASSES`], its equal-time set [`TIME_STREAM`].
 const SAMPLES_STREAM: u64 = 0;
 /// Random stream of a method's first equal-time set (the next ones follow).
-const TIME_STREAM: u64 = 1 + PROBE_PASSES as u64;
+pub const TIME_STREAM: u64 = 1 + PROBE_PASSES as u64;
 
 /// The `parts` passes of `part_spp` camera samples that make one stratified set of
 /// `parts · part_spp` samples of `stream`: together exactly one render of that set.
@@ -416,8 +416,9 @@ fn set_passes(parts: u32, part_spp: u32, stream: u64) -> impl Iterator<Item = Pa
 
 /// Passes of `pass_spp` camera samples that fill `remaining` seconds at `seconds_per_spp`:
 /// the parts of one complete set whose size is the nearest multiple of `pass_spp` (none
-/// when that is 0).
-fn plan_set(remaining: f64, seconds_per_spp: f64, pass_spp: u32) -> u32 {
+/// when that is 0). Public so that a test can check a comparison's rendered sets against
+/// the plan its own recorded timings give.
+pub fn plan_set(remaining: f64, seconds_per_spp: f64, pass_spp: u32) -> u32 {
     if !(remaining > 0.0 && seconds_per_spp > 0.0) {
         return 0;
     }
@@ -826,7 +827,7 @@ fn replay_passes(
 
 /// Complete sets at most a method renders at equal time after its equal-samples or
 /// timing sets (each planned for the time still left).
-const TIME_SETS: u32 = 3;
+pub const TIME_SETS: u32 = 3;
 
 /// One warning per scene, for the error the reference's noise affects most (when it
 /// would raise the uncorrected error by more than 1%).

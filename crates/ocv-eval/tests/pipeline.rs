@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use ocv_eval::compare::{compare, CompareSpec};
+use ocv_eval::compare::{self, compare, CompareSpec};
 use ocv_eval::method::parse_methods;
 use ocv_eval::metrics::{errors, Reference};
 use ocv_eval::reference::{ensure, ReferenceSpec};
@@ -226,9 +226,14 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
         assert!((e - r.errors.perceptual / p.errors.perceptual * t.sqrt()).abs() < 1e-12);
         assert!((rel - r.errors.rel_mse / p.errors.rel_mse * t).abs() < 1e-12 * rel.abs().max(1.0));
     }
-    // Equal time: the equal-samples set, then one more complete set planned to fill the
-    // budget (3× the first method's equal-samples time), so the time lands near it.
+    // Equal time: the equal-samples set, then complete sets each planned from the method's
+    // own time per camera sample so far to fill what is left of the budget (3× the first
+    // method's equal-samples time). Checked against the recorded timings, not the clock
+    // (a loaded machine makes any wall-clock bound flaky): set k of a method is stream
+    // TIME_STREAM + k, has exactly plan_set's count of passes, and the sets stop when the
+    // plan gives none or after TIME_SETS.
     let budget = c.budget.unwrap();
+    assert!((budget - 3.0 * c.methods[0].samples.as_ref().unwrap().acc.seconds).abs() < 1e-12);
     for m in &c.methods {
         let t = m.time.as_ref().unwrap();
         println!(
@@ -237,12 +242,46 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
             t.acc.seconds,
             t.acc.spp
         );
-        assert!(
-            t.acc.seconds < 2.0 * budget,
-            "{}: {} s",
-            m.label(),
-            t.acc.seconds
-        );
+        let mut i = m.samples.as_ref().unwrap().acc.passes as usize;
+        let mut sets = 0;
+        loop {
+            let before = m.curve[i - 1];
+            let per_spp = before.seconds / before.spp as f64;
+            let want = compare::plan_set(budget - before.seconds, per_spp, m.pass_spp) as usize;
+            if sets == compare::TIME_SETS || want == 0 {
+                assert_eq!(
+                    i,
+                    m.passes.len(),
+                    "{}: a set after the plan ended",
+                    m.label()
+                );
+                break;
+            }
+            let stream = compare::TIME_STREAM + u64::from(sets);
+            let got = m.passes[i..]
+                .iter()
+                .take_while(|p| p.stream == stream)
+                .count();
+            assert_eq!(
+                got,
+                want,
+                "{}: set {sets} at {:.3} s",
+                m.label(),
+                before.seconds
+            );
+            // One complete set: its passes cover its samples once, in order.
+            for (k, p) in m.passes[i..i + got].iter().enumerate() {
+                assert_eq!((p.first, p.spp), (k as u32 * m.pass_spp, m.pass_spp));
+                assert_eq!(p.count, got as u32 * m.pass_spp);
+            }
+            // Planned to end within half a pass of the budget, at the rate measured.
+            let planned = before.seconds + (got as u32 * m.pass_spp) as f64 * per_spp;
+            assert!((planned - budget).abs() <= 0.5 * f64::from(m.pass_spp) * per_spp + 1e-12);
+            i += got;
+            sets += 1;
+        }
+        assert!(sets >= 1, "{}: no equal-time set", m.label());
+        assert_eq!(t.acc.passes as usize, m.passes.len());
     }
     // The scene still describes its own integrator (ocv): the comparison built its own.
     match Integrator::from_scene(&scene).unwrap() {
