@@ -73,6 +73,8 @@
 
 use std::cell::RefCell;
 
+use arrayvec::ArrayVec;
+
 use ocv_estimators::adaptive::AlphaLearner;
 use ocv_estimators::{
     Draws, Estimator, EstimatorInfo, EstimatorKind, EstimatorOptions, MixtureLayout, OcvOptions,
@@ -779,17 +781,20 @@ pub(crate) fn shade(
 
     let m = plan.layout.components();
     // Adaptive weights: the sample counts the pixel's earlier samples ask for.
-    let mut counts = [0usize; MAX_COMPONENTS];
+    // Per-call scratch of m entries, not MAX_COMPONENTS (see below).
+    let mut counts = ArrayVec::<usize, MAX_COMPONENTS>::new();
+    counts.extend(std::iter::repeat_n(0, m));
     let adapted = state
         .as_deref()
         .filter(|_| first)
         .and_then(|st| st.alpha.as_ref())
         .is_some_and(|learner| {
-            let mut w = [0.0; MAX_COMPONENTS];
-            learner.weights(&mut w[..m]);
-            MixtureLayout::counts_into(&w[..m], plan.layout.samples(), &mut counts[..m]).is_ok()
+            let mut w = ArrayVec::<f64, MAX_COMPONENTS>::new();
+            w.extend(std::iter::repeat_n(0.0, m));
+            learner.weights(&mut w);
+            MixtureLayout::counts_into(&w, plan.layout.samples(), &mut counts).is_ok()
         });
-    let estimate = with_estimator(plan, adapted.then_some(&counts[..m]), |est| {
+    let estimate = with_estimator(plan, adapted.then_some(&counts[..]), |est| {
         match state.as_deref_mut() {
             Some(st) => est.swap_pool(st.pool_at(first)),
             None if s.estimator.pooled => est.reset_pool(),
@@ -811,7 +816,8 @@ pub(crate) fn shade(
                 (rho * super::control::light_integral(scene, si.sp.p, si.frame.n)).to_array(),
             );
         }
-        let mut pdfs = [0.0; MAX_COMPONENTS];
+        let mut pdfs = ArrayVec::<f64, MAX_COMPONENTS>::new();
+        pdfs.extend(std::iter::repeat_n(0.0, m));
         // The shading samples' numbers: a random layout picks the component with one more
         // number; always three more per sample (common random numbers across estimators).
         // Every technique's samples of all the pixel's camera samples are one stratified
@@ -824,8 +830,6 @@ pub(crate) fn shade(
         let per_sample = if random { 4 } else { 3 };
         let by_technique = !(random || (s.estimator.adapts && first));
         let techniques = est.layout().components().min(MAX_COMPONENTS);
-        let mut slots = [0usize; MAX_COMPONENTS];
-        slots[..techniques].copy_from_slice(&est.layout().counts()[..techniques]);
         // The technique of sample i and its first sample (the layout is component by
         // component).
         let (mut tech, mut tech_first) = (0, 0);
@@ -833,13 +837,18 @@ pub(crate) fn shade(
         // `by_technique`: then the group of the technique's samples.
         let mut group = None;
         for i in 0..spe {
-            while by_technique && tech < techniques && i >= tech_first + slots[tech] {
-                tech_first += slots[tech];
+            // (The layout's counts are read where used: a copy of them, with the other
+            // per-call arrays of MAX_COMPONENTS entries, was zeroed on every call, 4.7% of
+            // a `dms` render's instructions on the Cornell box at SPE 1.)
+            while by_technique && tech < techniques && i >= tech_first + est.layout().counts()[tech]
+            {
+                tech_first += est.layout().counts()[tech];
                 tech += 1;
                 group = None;
             }
             if by_technique && i == tech_first && tech < techniques {
-                group = sampler.draw_group(slots[tech] as u32, (per_sample * tech_first) as u32);
+                let members = est.layout().counts()[tech] as u32;
+                group = sampler.draw_group(members, (per_sample * tech_first) as u32);
             }
             let member = (i - tech_first) as u32;
             let mut slot = sampler.group_member(group.as_ref(), member, (per_sample * i) as u32);
