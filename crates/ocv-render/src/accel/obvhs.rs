@@ -1,10 +1,10 @@
-//! The CWBVH of the `obvhs` crate as an [`Intersector`] (`--accel obvhs`): the backend
-//! before [`super::WideBvh`], kept as a second opinion and for comparison.
-
-use std::time::Duration;
+//! The CWBVH of the `obvhs` crate as an [`Intersector`] (`--accel obvhs`, the default
+//! backend): f32 nodes, our own f64 primitive tests.
 
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::{builder::build_cwbvh, CwBvh};
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, CwBvh};
+use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray as BvhRay, RayHit};
 use obvhs::{Boundable, BvhBuildParams};
 
@@ -47,17 +47,17 @@ impl Prim {
 }
 
 /// The padded f32 box of every primitive of `shapes` (padded so that rounding never cuts
-/// the primitive off), as obvhs builds from it, with its `(shape, primitive)`.
+/// the primitive off), as obvhs builds from it, shape by shape in primitive order.
 ///
 /// Each of the six sides gets its own pad, varied a little by a hash of the primitive's
 /// index: obvhs's PLOC merges mutual nearest neighbours, and among identical boxes (many
 /// copies of one triangle) every cost ties, each node picks its right-hand neighbour, one
 /// pair merges per sweep and the build is quadratic (40k copies took 55 s). Distinct sides
 /// keep the unions of merged clusters distinct too.
-fn padded_boxes(shapes: &[Geometry]) -> (Vec<PrimBox>, Vec<(u32, u32)>) {
-    let mut boxes = Vec::new();
-    let mut ids = Vec::new();
-    for (s, g) in shapes.iter().enumerate() {
+fn padded_boxes(shapes: &[Geometry]) -> Vec<PrimBox> {
+    let total = shapes.iter().map(Geometry::primitive_count).sum();
+    let mut boxes = Vec::with_capacity(total);
+    for g in shapes {
         for p in 0..g.primitive_count() {
             let (lo, hi) = g.bounds(p);
             let k = 6 * boxes.len() as u64;
@@ -70,27 +70,37 @@ fn padded_boxes(shapes: &[Geometry]) -> (Vec<PrimBox>, Vec<(u32, u32)>) {
             // Straight into obvhs's box type: a second array of boxes would add 24 bytes
             // per primitive to the build's peak memory.
             boxes.push(PrimBox(Aabb::new(side(lo, -1.0, 0), side(hi, 1.0, 3))));
-            ids.push((s as u32, p as u32));
         }
     }
-    (boxes, ids)
+    boxes
 }
 
-/// The primitives `order` (indices into `ids`) as traversal reads them.
-fn prims_in_order(shapes: &[Geometry], ids: &[(u32, u32)], order: &[u32]) -> Vec<Prim> {
+/// The primitives `order` (indices into [`padded_boxes`]'s order: shape by shape) as
+/// traversal reads them. The `(shape, primitive)` of an index comes from the shapes'
+/// first indices (a table of 8 bytes per primitive held through the build was 2.5% of
+/// its peak).
+fn prims_in_order(shapes: &[Geometry], order: &[u32]) -> Vec<Prim> {
+    let mut starts = Vec::with_capacity(shapes.len());
+    let mut next = 0u32;
+    for g in shapes {
+        starts.push(next);
+        next += g.primitive_count() as u32;
+    }
     order
         .iter()
         .map(|&i| {
-            let (s, p) = ids[i as usize];
-            match &shapes[s as usize] {
+            // The last shape starting at or before i that holds primitives.
+            let s = starts.partition_point(|&first| first <= i) - 1;
+            let p = i - starts[s];
+            match &shapes[s] {
                 Geometry::Mesh(m) => Prim {
                     v: m.indices[p as usize],
-                    shape: s,
+                    shape: s as u32,
                     prim: p,
                 },
                 _ => Prim {
                     v: [0; 3],
-                    shape: s | ANALYTIC,
+                    shape: s as u32 | ANALYTIC,
                     prim: p,
                 },
             }
@@ -154,19 +164,32 @@ pub struct ObvhsBvh {
 }
 
 impl ObvhsBvh {
-    /// Builds the BVH over every primitive of `shapes`.
+    /// Builds the BVH over every primitive of `shapes`: obvhs's `build_cwbvh` (PLOC,
+    /// reinsertion, conversion to the 8-wide CWBVH, with `medium_build`'s settings), done
+    /// here step by step so that the boxes are freed before the conversion, the build's
+    /// peak (its table of decisions alone is 56 bytes per binary node).
     pub fn build(shapes: &[Geometry]) -> Self {
-        let (boxes, ids) = padded_boxes(shapes);
-        let bvh = if boxes.is_empty() {
-            CwBvh::default()
-        } else {
-            build_cwbvh(
-                &boxes,
-                BvhBuildParams::medium_build(),
-                &mut Duration::default(),
-            )
-        };
-        let prims = prims_in_order(shapes, &ids, &bvh.primitive_indices);
+        let boxes = padded_boxes(shapes);
+        if boxes.is_empty() {
+            return Self {
+                bvh: CwBvh::default(),
+                prims: Vec::new(),
+            };
+        }
+        let config = BvhBuildParams::medium_build();
+        let n = boxes.len() as u32;
+        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+            config.ploc_search_distance,
+            &boxes,
+            (0..n).collect(),
+            config.sort_precision,
+            config.search_depth_threshold,
+        );
+        drop(boxes);
+        ReinsertionOptimizer::default().run(&mut bvh2, config.reinsertion_batch_ratio, None);
+        let bvh = bvh2_to_cwbvh(&bvh2, config.max_prims_per_leaf.clamp(1, 3), true, false);
+        drop(bvh2);
+        let prims = prims_in_order(shapes, &bvh.primitive_indices);
         Self { bvh, prims }
     }
 
@@ -242,5 +265,45 @@ impl Intersector for ObvhsBvh {
 
     fn name(&self) -> &'static str {
         "obvhs-cwbvh"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Transform;
+    use crate::shape::mesh::{Mesh, MeshData};
+
+    fn mesh(triangles: u32) -> Geometry {
+        let positions = (0..triangles + 2)
+            .map(|i| Vec3::new(f64::from(i), f64::from(i % 2), 0.0))
+            .collect();
+        let indices = (0..triangles).map(|t| [t, t + 1, t + 2]).collect();
+        let data = MeshData {
+            positions,
+            indices,
+            ..MeshData::default()
+        };
+        Geometry::Mesh(Mesh::new(data, &Transform::IDENTITY, false, true))
+    }
+
+    /// A BVH index names the right (shape, primitive) with empty shapes anywhere, as the
+    /// boxes were laid out: shape by shape.
+    #[test]
+    fn primitive_indices_map_to_their_shapes_past_empty_ones() {
+        let shapes = [mesh(0), mesh(2), mesh(0), mesh(0), mesh(3), mesh(0)];
+        assert_eq!(padded_boxes(&shapes).len(), 5);
+        let prims = prims_in_order(&shapes, &[4, 0, 3, 1, 2]);
+        let got: Vec<_> = prims.iter().map(|p| (p.shape(), p.prim, p.v)).collect();
+        assert_eq!(
+            got,
+            [
+                (4, 2, [2, 3, 4]),
+                (1, 0, [0, 1, 2]),
+                (4, 1, [1, 2, 3]),
+                (1, 1, [1, 2, 3]),
+                (4, 0, [0, 1, 2]),
+            ]
+        );
     }
 }
