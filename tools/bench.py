@@ -788,7 +788,34 @@ def markdown(report, variants):
               "(1 spp, loading included), against the binary before: checkers `direct` 1.242 → 1.137 G, "
               "veach-plates `dms` 4.347 → 3.875 G, bunny `direct` 1.558 → 1.449 G, Cornell box `direct` "
               "526 → 494 M. `target-cpu=native` (AVX2, FMA) would take 8% more but stops on CPUs without "
-              "them.", ""]
+              "them.", "",
+              "What was done on 2026-12-18 (third session):", "",
+              "- *The Mitsuba comparison above is this session's run*, after `direct` and `path` began choosing "
+              "their emitters stratified by emitter and partial multi-jittered grids were fixed. Its references "
+              "were rendered again (16× the spp, this binary). `ocv` is 0.62–0.90× `scalar_rgb` and "
+              "0.19–0.57× `llvm_ad_rgb` per sample, and at equal error ahead of `scalar_rgb` on bunny, checkers "
+              "and bunny-1m (1.06–1.68×). Its `ocv` renders ran 5–15% slower than the same binary alone "
+              "(checkers 5.2–5.7 s in the run, 4.86–4.90 s alone). The four binaries since the previous "
+              "comparison (c9e07eb, 84389e5, 8d21a58 and this one) take the same time alone on checkers "
+              "(4.84–4.90 s, 3 alternating repeats each). So checkers' drop from 0.75× to 0.64× `scalar_rgb` "
+              "is the machine, not the code, and the stratified emitter choice costs nothing measurable.",
+              "- *Where checkers' time goes* (`perf record`, `direct`, 1 thread): the rough plastic's "
+              "`eval_pdf` 12%, the multi-jittered sampler 11%, the BVH (traversal and f64 triangle tests, "
+              "nearest and shadow rays) 22%, emitter sampling 10%, splatting 4%. A division-free sampler "
+              "(Lemire's exact remainder for the grid's four sizes) measured 1.045× slower and was not kept: "
+              "32-bit division is cheap on this CPU, and setting up the divisors for every sample was not.",
+              "- *BVH peak memory:* the build runs obvhs's steps itself (PLOC, reinsertion, conversion, with "
+              "the same settings, so the same BVH). It frees the primitive boxes before the conversion and "
+              "keeps no (shape, primitive) table. 10M-triangle torus: peak 3024 → 2754 MiB (316 → 288 B per "
+              "triangle); 1M: 315 → 307 MiB. Where the rest goes at 1M triangles (valgrind's massif):\n"
+              "  - the conversion's decision table, 112 MB (56 B per binary node);\n"
+              "  - the binary BVH, 96 MB;\n"
+              "  - PLOC's two node buffers and its Morton codes, about 100 MB;\n"
+              "  - the mesh, 44 B per triangle (f64 positions and normals, indices, the area CDF).\n"
+              "  ≤ 100 B per triangle at the peak needs a builder of our own, or a build in chunks: no "
+              "setting of obvhs gets there. The table's Embree rows are the previous run's.",
+              "- *`dms`:* no per-call zeroing of 64-entry arrays. −1.3% of a render's instructions; the time "
+              "change is within the noise.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
