@@ -6,6 +6,8 @@
 //!   `face_normals` is set, which shades with the geometric normal.
 //! - `flip_normals` flips both.
 
+use std::sync::OnceLock;
+
 use super::SurfacePoint;
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::{sample_discrete, square_to_triangle};
@@ -26,8 +28,11 @@ pub struct Mesh {
     pub indices: Vec<[u32; 3]>,
     /// Flip the normals (Mitsuba `flip_normals`).
     pub flip: bool,
-    /// Running sum of triangle areas (for area sampling).
-    cdf: Vec<f64>,
+    /// Total area.
+    area: f64,
+    /// Running sum of triangle areas, for area sampling: built on the first sample, so a
+    /// mesh that emits nothing does not hold it (8 bytes per triangle).
+    cdf: OnceLock<Vec<f64>>,
 }
 
 /// Raw mesh data as read from a file, in object space.
@@ -61,26 +66,31 @@ impl Mesh {
             Some(smooth_normals(&positions, &data.indices))
         };
         let uvs = (data.uvs.len() == positions.len() && !data.uvs.is_empty()).then_some(data.uvs);
-        let mut cdf = Vec::with_capacity(data.indices.len());
-        let mut total = 0.0;
-        for tri in &data.indices {
-            let [a, b, c] = tri.map(|i| positions[i as usize]);
-            total += 0.5 * (b - a).cross(c - a).length();
-            cdf.push(total);
-        }
-        Self {
+        let mut mesh = Self {
             positions,
             normals,
             uvs,
             indices: data.indices,
             flip,
-            cdf,
-        }
+            area: 0.0,
+            cdf: OnceLock::new(),
+        };
+        mesh.area = mesh.running_areas().last().unwrap_or(0.0);
+        mesh
+    }
+
+    /// The running sum of the triangles' areas, triangle by triangle.
+    fn running_areas(&self) -> impl Iterator<Item = f64> + '_ {
+        self.indices.iter().scan(0.0, |total, tri| {
+            let [a, b, c] = tri.map(|i| self.positions[i as usize]);
+            *total += 0.5 * (b - a).cross(c - a).length();
+            Some(*total)
+        })
     }
 
     /// Total area.
     pub fn area(&self) -> f64 {
-        self.cdf.last().copied().unwrap_or(0.0)
+        self.area
     }
 
     #[inline]
@@ -191,7 +201,8 @@ impl Mesh {
 
     /// A point uniform by area.
     pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
-        let (i, u0) = sample_discrete(&self.cdf, u[0]);
+        let cdf = self.cdf.get_or_init(|| self.running_areas().collect());
+        let (i, u0) = sample_discrete(cdf, u[0]);
         let b = square_to_triangle([u0, u[1]]);
         self.point_at(i, [1.0 - b[0] - b[1], b[0], b[1]])
     }
