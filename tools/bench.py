@@ -817,7 +817,16 @@ def markdown(report, variants):
               "  ≤ 100 B per triangle at the peak needs a builder of our own, or a build in chunks: no "
               "setting of obvhs gets there. The table's Embree rows are the previous run's.",
               "- *`dms`:* no per-call zeroing of 64-entry arrays. −1.3% of a render's instructions; the time "
-              "change is within the noise.", ""]
+              "change is within the noise.",
+              "- *How much is the intersector:* `ocv --accel embree` against `ocv` (obvhs), same binary "
+              "otherwise, 1 thread, alternating, median of 3, outside the table's run. Embree was faster by "
+              "1.105× on cbox, 1.216× on bunny, 1.010× on veach-plates, 1.014× on checkers, 1.311× on "
+              "bunny-1m and 1.146× on cbox-path. Set against this table's `scalar_rgb` times (another run, "
+              "so an estimate), `ocv` over Embree would be about 0.77× (checkers) to 0.99× (cbox) "
+              "`scalar_rgb`, which also traces with Embree. So the rest of the gap is shading, sampling "
+              "and splatting in scalar f64, not the BVH.",
+              "- *Tried, not kept:* deferring the division of the f64 triangle test past a clear miss "
+              "(bit-identical; bunny 0.999×).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
