@@ -165,9 +165,10 @@ pub struct ObvhsBvh {
 
 impl ObvhsBvh {
     /// Builds the BVH over every primitive of `shapes`: obvhs's `build_cwbvh` (PLOC,
-    /// reinsertion, conversion to the 8-wide CWBVH, with `medium_build`'s settings), done
-    /// here step by step so that the boxes are freed before the conversion, the build's
-    /// peak (its table of decisions alone is 56 bytes per binary node).
+    /// reinsertion, conversion to the 8-wide CWBVH, with `medium_build`'s settings, and in
+    /// debug builds its validation), done here step by step so that a release build frees
+    /// the boxes before the conversion, the build's peak (its table of decisions alone is
+    /// 56 bytes per binary node).
     pub fn build(shapes: &[Geometry]) -> Self {
         let boxes = padded_boxes(shapes);
         if boxes.is_empty() {
@@ -185,9 +186,17 @@ impl ObvhsBvh {
             config.sort_precision,
             config.search_depth_threshold,
         );
-        drop(boxes);
         ReinsertionOptimizer::default().run(&mut bvh2, config.reinsertion_batch_ratio, None);
+        // Debug builds check both BVHs against the boxes, as `build_cwbvh` does (its
+        // validation is compiled in debug builds only), so the boxes live through the
+        // conversion there; release builds free them first.
+        #[cfg(debug_assertions)]
+        bvh2.validate(&boxes, false, config.pre_split);
+        #[cfg(not(debug_assertions))]
+        drop(boxes);
         let bvh = bvh2_to_cwbvh(&bvh2, config.max_prims_per_leaf.clamp(1, 3), true, false);
+        #[cfg(debug_assertions)]
+        bvh.validate(&boxes, false);
         drop(bvh2);
         let prims = prims_in_order(shapes, &bvh.primitive_indices);
         Self { bvh, prims }
