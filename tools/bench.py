@@ -790,12 +790,17 @@ def markdown(report, variants):
               "526 → 494 M. `target-cpu=native` (AVX2, FMA) would take 8% more but stops on CPUs without "
               "them.", "",
               "What was done on 2026-12-18 (third session):", "",
-              "- *The Mitsuba comparison above is this session's run*, after `direct` and `path` began choosing "
-              "their emitters stratified by emitter and partial multi-jittered grids were fixed. Its references "
-              "were rendered again (16× the spp, this binary). `ocv` is 0.62–0.90× `scalar_rgb` and "
-              "0.19–0.57× `llvm_ad_rgb` per sample, and at equal error ahead of `scalar_rgb` on bunny, checkers "
-              "and bunny-1m (1.06–1.68×). Its `ocv` renders ran 5–15% slower than the same binary alone "
-              "(checkers 5.2–5.7 s in the run, 4.86–4.90 s alone). The four binaries since the previous "
+              "- *The Mitsuba comparison above is this session's second run*, after `direct` and `path` began "
+              "choosing their emitters stratified by emitter and partial multi-jittered grids were fixed. Its "
+              "references were rendered again (16× the spp, this binary). `ocv` is 0.62–0.90× `scalar_rgb` and "
+              "0.20–0.49× `llvm_ad_rgb` per sample, and at equal error ahead of `scalar_rgb` on bunny, checkers "
+              "and bunny-1m (1.04–1.61×). The first run, an hour earlier (`2026-12-18-peers3.json`), gave "
+              "0.62–0.90×, 0.19–0.57× and 1.06–1.68×; its `ocv` renders ran 5–15% slower than the same binary "
+              "alone (checkers 5.2–5.7 s in the run, 4.86–4.90 s alone), and so did Mitsuba's (checkers "
+              "`scalar_rgb` 3.69 s there, 3.37 s in the second run): the machine, not the code, and not "
+              "Dr.Jit's thread pool (an `ocv` render right after an `llvm_ad_rgb` one takes the same time as "
+              "after a 2 s pause: Cornell box 3.715 against 3.729 s, checkers 4.884 against 4.880 s, medians "
+              "of 5–6 alternating repeats). The four binaries since the previous "
               "comparison (c9e07eb, 84389e5, 8d21a58 and this one) take the same time alone on checkers "
               "(4.84–4.90 s, 3 alternating repeats each). So checkers' drop from 0.75× to 0.64× `scalar_rgb` "
               "is the machine, not the code, and the stratified emitter choice costs nothing measurable.",
@@ -822,7 +827,7 @@ def markdown(report, variants):
               "otherwise, 1 thread, alternating, median of 3, outside the table's run. Embree was faster by "
               "1.105× on cbox, 1.216× on bunny, 1.010× on veach-plates, 1.014× on checkers, 1.311× on "
               "bunny-1m and 1.146× on cbox-path. Set against this table's `scalar_rgb` times (another run, "
-              "so an estimate), `ocv` over Embree would be about 0.77× (checkers) to 0.99× (cbox) "
+              "so an estimate), `ocv` over Embree would be about 0.70× (checkers) to 0.99× (cbox) "
               "`scalar_rgb`, which also traces with Embree. So the rest of the gap is shading, sampling "
               "and splatting in scalar f64, not the BVH.",
               "- *Tried, not kept:* deferring the division of the f64 triangle test past a clear miss "
