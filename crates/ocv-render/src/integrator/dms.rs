@@ -781,7 +781,8 @@ pub(crate) fn shade(
 
     let m = plan.layout.components();
     // Adaptive weights: the sample counts the pixel's earlier samples ask for.
-    // Per-call scratch of m entries, not MAX_COMPONENTS (see below).
+    // Scratch of the plan's m components (ArrayVec: nothing beyond m is zeroed per call;
+    // zeroing MAX_COMPONENTS-entry arrays was 4.7% of a `dms` render's instructions).
     let mut counts = ArrayVec::<usize, MAX_COMPONENTS>::new();
     counts.extend(std::iter::repeat_n(0, m));
     let adapted = state
@@ -837,18 +838,16 @@ pub(crate) fn shade(
         // `by_technique`: then the group of the technique's samples.
         let mut group = None;
         for i in 0..spe {
-            // (The layout's counts are read where used: a copy of them, with the other
-            // per-call arrays of MAX_COMPONENTS entries, was zeroed on every call, 4.7% of
-            // a `dms` render's instructions on the Cornell box at SPE 1.)
-            while by_technique && tech < techniques && i >= tech_first + est.layout().counts()[tech]
-            {
-                tech_first += est.layout().counts()[tech];
+            // The technique's sample count, read from the layout (not copied: `est` is
+            // borrowed mutably below).
+            let count = |tech: usize| est.layout().counts()[tech];
+            while by_technique && tech < techniques && i >= tech_first + count(tech) {
+                tech_first += count(tech);
                 tech += 1;
                 group = None;
             }
             if by_technique && i == tech_first && tech < techniques {
-                let members = est.layout().counts()[tech] as u32;
-                group = sampler.draw_group(members, (per_sample * tech_first) as u32);
+                group = sampler.draw_group(count(tech) as u32, (per_sample * tech_first) as u32);
             }
             let member = (i - tech_first) as u32;
             let mut slot = sampler.group_member(group.as_ref(), member, (per_sample * i) as u32);
