@@ -20,6 +20,20 @@ use ocv_render::math::{Ray, Vec3};
 fn check(xml: &str, rays: usize, label: &str) {
     let scene = common::scene(xml);
     check_backend(&scene, &ObvhsBvh::build(&scene.geometry), rays, label);
+    // The chunked build (meant for scenes of 2^18 primitives and more) on small chunks:
+    // the chunks' trees grafted under the top's leaves must find the same hits.
+    check_backend(
+        &scene,
+        &ObvhsBvh::build_chunked(&scene.geometry, 5),
+        rays,
+        &format!("{label}, chunks of 5"),
+    );
+    check_backend(
+        &scene,
+        &ObvhsBvh::build_chunked(&scene.geometry, 4096),
+        rays,
+        &format!("{label}, chunks of 4096"),
+    );
     #[cfg(feature = "embree")]
     check_backend(
         &scene,
@@ -90,6 +104,18 @@ fn check_backend(
             b.is_some(),
             "{label}: ray {i} occlusion"
         );
+        if let Some(b) = b {
+            // Every hit on the nearest hit's shape, as mesh lights' densities need.
+            let all = |x: &dyn Intersector| {
+                let mut ts = Vec::new();
+                x.for_each_hit(&scene.geometry, &ray, b.shape, &mut |h| {
+                    ts.push((h.prim, h.t))
+                });
+                ts.sort_by_key(|p| p.0);
+                ts
+            };
+            assert_eq!(all(bvh), all(&brute), "{label}: ray {i}: every hit");
+        }
     }
     println!("{label}: {hits} of {rays} rays hit; {same} on the identical primitive (others: ties at equal t)");
     assert!(hits > rays / 10, "{label}: too few hits to test anything");
@@ -228,6 +254,13 @@ fn identical_triangles_build_a_shallow_bvh() {
     );
     let miss = Ray::new(Vec3::new(0.8, 0.8, 1.0), Vec3::new(0.0, 0.0, -1.0));
     assert!(bvh.intersect(&shapes, &miss).is_none());
+    // Chunked, the equal Morton codes are cut by count, and the top over the chunks
+    // stays shallow too.
+    let chunked = ObvhsBvh::build_chunked(&shapes, 1000);
+    let depth = chunked.depth();
+    assert!(depth <= 24, "chunked CWBVH depth {depth}");
+    assert_eq!(chunked.intersect(&shapes, &ray).map(|h| h.t), Some(hit.t));
+    assert!(chunked.intersect(&shapes, &miss).is_none());
 }
 
 /// Rays leaving a wall of a closed room near its corners, as every bounce and shadow ray

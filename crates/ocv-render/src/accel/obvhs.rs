@@ -3,7 +3,7 @@
 
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
-use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, CwBvh};
+use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, node::CwBvhNode, CwBvh};
 use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray as BvhRay, RayHit};
 use obvhs::{Boundable, BvhBuildParams};
@@ -46,52 +46,66 @@ impl Prim {
     }
 }
 
-/// The padded f32 box of every primitive of `shapes` (padded so that rounding never cuts
-/// the primitive off), as obvhs builds from it, shape by shape in primitive order.
-///
-/// Each of the six sides gets its own pad, varied a little by a hash of the primitive's
-/// index: obvhs's PLOC merges mutual nearest neighbours, and among identical boxes (many
-/// copies of one triangle) every cost ties, each node picks its right-hand neighbour, one
-/// pair merges per sweep and the build is quadratic (40k copies took 55 s). Distinct sides
-/// keep the unions of merged clusters distinct too.
-fn padded_boxes(shapes: &[Geometry]) -> Vec<PrimBox> {
-    let total = shapes.iter().map(Geometry::primitive_count).sum();
-    let mut boxes = Vec::with_capacity(total);
-    for g in shapes {
-        for p in 0..g.primitive_count() {
-            let (lo, hi) = g.bounds(p);
-            let k = 6 * boxes.len() as u64;
-            let side = |v: Vec3, sign: f64, first: u64| {
-                let j = |a: u64| sign * (1.0 + 10.0 * hash_unit(k + first + a));
-                let jit = Vec3::new(j(0), j(1), j(2));
-                let v = v + v.map(f64::abs) * jit * 1e-6 + jit * 1e-7;
-                glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
-            };
-            // Straight into obvhs's box type: a second array of boxes would add 24 bytes
-            // per primitive to the build's peak memory.
-            boxes.push(PrimBox(Aabb::new(side(lo, -1.0, 0), side(hi, 1.0, 3))));
-        }
-    }
-    boxes
-}
-
-/// The primitives `order` (indices into [`padded_boxes`]'s order: shape by shape) as
-/// traversal reads them. The `(shape, primitive)` of an index comes from the shapes'
-/// first indices (a table of 8 bytes per primitive held through the build was 2.5% of
-/// its peak).
-fn prims_in_order(shapes: &[Geometry], order: &[u32]) -> Vec<Prim> {
+/// Where each shape's primitives start in the global primitive numbering (shape by
+/// shape, in primitive order), and the total.
+fn shape_starts(shapes: &[Geometry]) -> (Vec<u32>, u32) {
     let mut starts = Vec::with_capacity(shapes.len());
     let mut next = 0u32;
     for g in shapes {
         starts.push(next);
         next += g.primitive_count() as u32;
     }
-    order
-        .iter()
+    (starts, next)
+}
+
+/// The (shape, primitive) of global primitive `i`: the last shape starting at or before
+/// `i` that holds primitives (a table of 8 bytes per primitive held through the build was
+/// 2.5% of its peak).
+fn locate(starts: &[u32], i: u32) -> (usize, u32) {
+    let s = starts.partition_point(|&first| first <= i) - 1;
+    (s, i - starts[s])
+}
+
+/// The padded f32 box of primitive `p` of `g`, global primitive `i`, as obvhs builds from
+/// it (padded so that rounding never cuts the primitive off).
+///
+/// Each of the six sides gets its own pad, varied a little by a hash of the primitive's
+/// index: obvhs's PLOC merges mutual nearest neighbours, and among identical boxes (many
+/// copies of one triangle) every cost ties, each node picks its right-hand neighbour, one
+/// pair merges per sweep and the build is quadratic (40k copies took 55 s). Distinct sides
+/// keep the unions of merged clusters distinct too.
+fn padded_box(g: &Geometry, p: u32, i: u32) -> PrimBox {
+    let (lo, hi) = g.bounds(p as usize);
+    let k = 6 * u64::from(i);
+    let side = |v: Vec3, sign: f64, first: u64| {
+        let j = |a: u64| sign * (1.0 + 10.0 * hash_unit(k + first + a));
+        let jit = Vec3::new(j(0), j(1), j(2));
+        let v = v + v.map(f64::abs) * jit * 1e-6 + jit * 1e-7;
+        glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
+    };
+    PrimBox(Aabb::new(side(lo, -1.0, 0), side(hi, 1.0, 3)))
+}
+
+/// The padded boxes of the global primitives `ids`, in that order. Straight into obvhs's
+/// box type: a second array of boxes would add 24 bytes per primitive to the peak.
+fn padded_boxes(shapes: &[Geometry], starts: &[u32], ids: &[u32]) -> Vec<PrimBox> {
+    ids.iter()
         .map(|&i| {
-            // The last shape starting at or before i that holds primitives.
-            let s = starts.partition_point(|&first| first <= i) - 1;
-            let p = i - starts[s];
+            let (s, p) = locate(starts, i);
+            padded_box(&shapes[s], p, i)
+        })
+        .collect()
+}
+
+/// The global primitives `order` as traversal reads them.
+fn prims_in_order(
+    shapes: &[Geometry],
+    starts: &[u32],
+    order: impl Iterator<Item = u32>,
+) -> Vec<Prim> {
+    order
+        .map(|i| {
+            let (s, p) = locate(starts, i);
             match &shapes[s] {
                 Geometry::Mesh(m) => Prim {
                     v: m.indices[p as usize],
@@ -106,6 +120,145 @@ fn prims_in_order(shapes: &[Geometry], order: &[u32]) -> Vec<Prim> {
             }
         })
         .collect()
+}
+
+/// Scenes of this many primitives or more are built in chunks (see [`ObvhsBvh::build`]).
+/// Below it a chunked build saves little memory in all (under 60 MB) and costs traversal
+/// speed (the bunny's 69k triangles in chunks traced 3-5% slower).
+pub const CHUNKED_FROM: usize = 1 << 18;
+
+/// At most this many primitives per chunk of a chunked build: the build's peak memory
+/// over what it keeps grows with it (a 1M-triangle torus peaked at 93, 98 and 122 MiB
+/// with chunks of 2^15, 2^16 and 2^17), and traversal speed falls as it shrinks.
+pub const CHUNK_PRIMS: usize = 1 << 15;
+
+/// A primitive is *large* when its box is longer, along some axis, than this fraction of
+/// the scene's: such primitives are built into chunks of their own, so that a floor
+/// under a fine mesh does not stretch one chunk's box over the whole scene.
+const LARGE: f64 = 1.0 / 32.0;
+
+/// The global primitives in chunks of at most `chunk` each: large primitives first, then
+/// the others, each group in Morton order of the primitives' box centres (10 bits per
+/// axis over the centres' bounds) and cut into Morton cells ([`morton_cells`]; cutting
+/// the order into runs of `chunk` instead traced a 1M-triangle mesh 6% slower, the runs'
+/// boxes overlapping more). Holds 8 bytes per primitive while it sorts.
+fn chunk_order(shapes: &[Geometry], chunk: usize) -> (Vec<u32>, Vec<std::ops::Range<usize>>) {
+    let n: usize = shapes.iter().map(Geometry::primitive_count).sum();
+    let (mut clo, mut chi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+    let (mut slo, mut shi) = (clo, chi);
+    for g in shapes {
+        for p in 0..g.primitive_count() {
+            let (lo, hi) = g.bounds(p);
+            let c = (lo + hi) * 0.5;
+            clo = clo.zip(c, f64::min);
+            chi = chi.zip(c, f64::max);
+            slo = slo.zip(lo, f64::min);
+            shi = shi.zip(hi, f64::max);
+        }
+    }
+    let large_side = (shi - slo) * LARGE;
+    let scale = (chi - clo).map(|e| if e > 0.0 { 1023.0 / e } else { 0.0 });
+    // Key: large bit, then the Morton code, then the primitive (so the order is total).
+    let mut keys = Vec::with_capacity(n);
+    let mut i = 0u64;
+    for g in shapes {
+        for p in 0..g.primitive_count() {
+            let (lo, hi) = g.bounds(p);
+            let q = ((lo + hi) * 0.5 - clo) * scale;
+            let cell = |v: f64| (v.clamp(0.0, 1023.0) as u32).min(1023);
+            let code = morton3(cell(q.x), cell(q.y), cell(q.z));
+            let ext = hi - lo;
+            let large = ext.x > large_side.x || ext.y > large_side.y || ext.z > large_side.z;
+            let small = u64::from(!large) << 62;
+            keys.push(small | u64::from(code) << 32 | i);
+            i += 1;
+        }
+    }
+    keys.sort_unstable();
+    let large = keys.partition_point(|&k| k >> 62 == 0);
+    let mut ranges = Vec::new();
+    morton_cells(&keys, 0..large, 61, chunk, &mut ranges);
+    morton_cells(&keys, large..n, 61, chunk, &mut ranges);
+    let order = keys.into_iter().map(|k| k as u32).collect();
+    (order, ranges)
+}
+
+/// Cuts the sorted `keys[range]`, which agree on the bits above `bit`, into Morton cells
+/// of at most `chunk` keys: split where `bit` turns on, down to bit 32 (the Morton
+/// code's lowest); a run of equal codes longer than `chunk` is cut by count.
+fn morton_cells(
+    keys: &[u64],
+    range: std::ops::Range<usize>,
+    bit: u32,
+    chunk: usize,
+    out: &mut Vec<std::ops::Range<usize>>,
+) {
+    if range.is_empty() {
+        return;
+    }
+    if range.len() <= chunk {
+        out.push(range);
+        return;
+    }
+    if bit < 32 {
+        let mut s = range.start;
+        while s < range.end {
+            let e = (s + chunk).min(range.end);
+            out.push(s..e);
+            s = e;
+        }
+        return;
+    }
+    let mid = range.start + keys[range.clone()].partition_point(|&k| k >> bit & 1 == 0);
+    morton_cells(keys, range.start..mid, bit - 1, chunk, out);
+    morton_cells(keys, mid..range.end, bit - 1, chunk, out);
+}
+
+/// Interleaves the low 10 bits of `x`, `y`, `z` into a 30-bit Morton code.
+fn morton3(x: u32, y: u32, z: u32) -> u32 {
+    fn spread(mut v: u32) -> u32 {
+        v &= 0x3ff;
+        v = (v | v << 16) & 0x0300_00ff;
+        v = (v | v << 8) & 0x0300_f00f;
+        v = (v | v << 4) & 0x030c_30c3;
+        (v | v << 2) & 0x0924_9249
+    }
+    spread(x) << 2 | spread(y) << 1 | spread(z)
+}
+
+/// obvhs's `build_cwbvh` over `boxes` (PLOC, reinsertion, conversion to the 8-wide CWBVH,
+/// with `medium_build`'s settings, and in debug builds its validation), done here step by
+/// step so that a release build frees the boxes before the conversion (its table of
+/// decisions alone is 56 bytes per binary node). `max_leaf` primitives at most per leaf.
+fn cwbvh(boxes: Vec<PrimBox>, max_leaf: u32) -> CwBvh {
+    let config = BvhBuildParams::medium_build();
+    let n = boxes.len() as u32;
+    let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+        config.ploc_search_distance,
+        &boxes,
+        (0..n).collect(),
+        config.sort_precision,
+        config.search_depth_threshold,
+    );
+    ReinsertionOptimizer::default().run(&mut bvh2, config.reinsertion_batch_ratio, None);
+    // Debug builds check both BVHs against the boxes, as `build_cwbvh` does (its
+    // validation is compiled in debug builds only), so the boxes live through the
+    // conversion there; release builds free them first.
+    #[cfg(debug_assertions)]
+    bvh2.validate(&boxes, false, config.pre_split);
+    #[cfg(not(debug_assertions))]
+    drop(boxes);
+    let mut bvh = bvh2_to_cwbvh(
+        &bvh2,
+        max_leaf.min(config.max_prims_per_leaf).max(1),
+        true,
+        false,
+    );
+    #[cfg(debug_assertions)]
+    bvh.validate(&boxes, false);
+    // The conversion reserves a node per primitive; far fewer are used.
+    bvh.nodes.shrink_to_fit();
+    bvh
 }
 
 /// A number in [0, 1) from `i` (splitmix64's finaliser).
@@ -138,7 +291,9 @@ fn to_f32(v: Vec3) -> glam::Vec3A {
     glam::Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
-fn bvh_ray(ray: &Ray) -> BvhRay {
+/// The f32 traversal ray of `ray`, and how far behind `ray`'s origin it starts (a hit
+/// at `t` along `ray` lies at `t + back` along it).
+fn bvh_ray(ray: &Ray) -> (BvhRay, f64) {
     // Negative zeros become positive ones: obvhs's CWBVH picks the traversal octant from
     // the sign bits, and a direction such as (−0, −0, 1) (the negation of an axis-aligned
     // light direction) then missed everything.
@@ -148,57 +303,101 @@ fn bvh_ray(ray: &Ray) -> BvhRay {
     // wall when it lay within about 10⁻⁵ (rays leaving a room's corner; 15 of 786k bounce
     // rays in the Cornell box). The primitives are still tested on `ray` itself, in f64.
     let back = 1e-4 * (1.0 + ray.o.map(f64::abs).max_component()) / ray.d.length();
-    BvhRay::new(
+    let br = BvhRay::new(
         to_f32(ray.o - ray.d * back),
         d,
         0.0,
         t_bound(ray.t_max + back),
-    )
+    );
+    (br, back)
 }
 
 /// The `obvhs` CWBVH backend.
 pub struct ObvhsBvh {
     bvh: CwBvh,
-    /// The primitives, in BVH order.
+    /// The primitives, in BVH order (leaf slot `id` is `prims[id]`).
     prims: Vec<Prim>,
 }
 
 impl ObvhsBvh {
-    /// Builds the BVH over every primitive of `shapes`: obvhs's `build_cwbvh` (PLOC,
-    /// reinsertion, conversion to the 8-wide CWBVH, with `medium_build`'s settings, and in
-    /// debug builds its validation), done here step by step so that a release build frees
-    /// the boxes before the conversion, the build's peak (its table of decisions alone is
-    /// 56 bytes per binary node).
+    /// Builds the BVH over every primitive of `shapes`.
+    ///
+    /// Under [`CHUNKED_FROM`] primitives, one obvhs build over all of them. From there, the
+    /// build is chunked to bound its memory (PLOC and the conversion each hold about 240
+    /// bytes per primitive while they run, several times what the finished BVH keeps):
+    /// the primitives are sorted in Morton order (large ones apart, see [`LARGE`]) and
+    /// cut into cells of at most [`CHUNK_PRIMS`]; each chunk is built on its own, a small
+    /// CWBVH is built over the chunks' boxes, and the chunks' trees are grafted under its
+    /// leaves, so that traversal sees one CWBVH. The hits are the same either way: every
+    /// candidate primitive is tested exactly, in f64.
     pub fn build(shapes: &[Geometry]) -> Self {
-        let boxes = padded_boxes(shapes);
-        if boxes.is_empty() {
+        let n: usize = shapes.iter().map(Geometry::primitive_count).sum();
+        let chunk = if n < CHUNKED_FROM { n } else { CHUNK_PRIMS };
+        Self::build_chunked(shapes, chunk)
+    }
+
+    /// [`ObvhsBvh::build`] with chunks of at most `chunk` primitives (at least 1): for
+    /// tests, and to trade build memory against traversal speed.
+    pub fn build_chunked(shapes: &[Geometry], chunk: usize) -> Self {
+        let chunk = chunk.max(1);
+        let (starts, n) = shape_starts(shapes);
+        if n == 0 {
             return Self {
                 bvh: CwBvh::default(),
                 prims: Vec::new(),
             };
         }
-        let config = BvhBuildParams::medium_build();
-        let n = boxes.len() as u32;
-        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
-            config.ploc_search_distance,
-            &boxes,
-            (0..n).collect(),
-            config.sort_precision,
-            config.search_depth_threshold,
-        );
-        ReinsertionOptimizer::default().run(&mut bvh2, config.reinsertion_batch_ratio, None);
-        // Debug builds check both BVHs against the boxes, as `build_cwbvh` does (its
-        // validation is compiled in debug builds only), so the boxes live through the
-        // conversion there; release builds free them first.
-        #[cfg(debug_assertions)]
-        bvh2.validate(&boxes, false, config.pre_split);
-        #[cfg(not(debug_assertions))]
-        drop(boxes);
-        let bvh = bvh2_to_cwbvh(&bvh2, config.max_prims_per_leaf.clamp(1, 3), true, false);
-        #[cfg(debug_assertions)]
-        bvh.validate(&boxes, false);
-        drop(bvh2);
-        let prims = prims_in_order(shapes, &bvh.primitive_indices);
+        if n as usize <= chunk {
+            let all: Vec<u32> = (0..n).collect();
+            let mut bvh = cwbvh(padded_boxes(shapes, &starts, &all), 3);
+            drop(all);
+            let prims = prims_in_order(shapes, &starts, bvh.primitive_indices.iter().copied());
+            // Traversal names leaf slots, which index `prims`: the map is not needed.
+            bvh.primitive_indices = Vec::new();
+            return Self { bvh, prims };
+        }
+        let (order, ranges) = chunk_order(shapes, chunk);
+        // The chunks one after the other (each PLOC is parallel inside), so that one
+        // chunk's build memory is alive at a time. Their nodes but the roots go straight
+        // into the final array, after a place kept for the top's root; the roots are
+        // kept apart, to be copied under the top's leaves.
+        let mut prims = Vec::with_capacity(n as usize);
+        let mut nodes = vec![CwBvhNode::default()];
+        let mut roots = Vec::with_capacity(ranges.len());
+        let mut chunk_boxes = Vec::with_capacity(ranges.len());
+        for r in ranges {
+            let ids = &order[r];
+            let bvh = cwbvh(padded_boxes(shapes, &starts, ids), 3);
+            let first = prims.len() as u32;
+            prims.extend(prims_in_order(
+                shapes,
+                &starts,
+                bvh.primitive_indices
+                    .iter()
+                    .map(|&local| ids[local as usize]),
+            ));
+            // Chunk node j (j ≥ 1) lands at nodes.len() + j − 1.
+            let shift = nodes.len() as u32 - 1;
+            let moved = |mut node: CwBvhNode| {
+                node.child_base_idx += shift;
+                node.primitive_base_idx += first;
+                node
+            };
+            roots.push(moved(bvh.nodes[0]));
+            nodes.extend(bvh.nodes[1..].iter().copied().map(moved));
+            chunk_boxes.push(PrimBox(bvh.total_aabb));
+        }
+        drop(order);
+        let top = cwbvh(chunk_boxes, 1);
+        graft(&top, 0, 0, &roots, &mut nodes);
+        nodes.shrink_to_fit();
+        let bvh = CwBvh {
+            nodes,
+            primitive_indices: Vec::new(),
+            total_aabb: top.total_aabb,
+            exact_node_aabbs: None,
+            uses_spatial_splits: false,
+        };
         Self { bvh, prims }
     }
 
@@ -207,11 +406,62 @@ impl ObvhsBvh {
     pub fn depth(&self) -> usize {
         let parents = self.bvh.compute_parents();
         let mut depth = vec![0usize; parents.len()];
-        // Children are stored after their parents, so one forward sweep suffices.
-        for i in 1..parents.len() {
-            depth[i] = depth[parents[i] as usize] + 1;
+        let mut deepest = 0;
+        // The root's parent is itself; every other node's depth follows its parent's.
+        // Nodes may be stored before their parents (a chunked build's), so follow the
+        // chain, memoised.
+        for i in 0..parents.len() {
+            let mut chain = Vec::new();
+            let mut j = i;
+            while j != 0 && depth[j] == 0 {
+                chain.push(j);
+                j = parents[j] as usize;
+            }
+            let mut d = depth[j];
+            for &k in chain.iter().rev() {
+                d += 1;
+                depth[k] = d;
+            }
+            deepest = deepest.max(depth[i]);
         }
-        depth.iter().max().map_or(0, |d| d + 1)
+        if parents.is_empty() {
+            0
+        } else {
+            deepest + 1
+        }
+    }
+}
+
+/// Lays out node `old` of `top` at `at` of `nodes`, its children in one new block at the
+/// end of `nodes`, recursively; a leaf of `top` (one chunk each) becomes an inner child,
+/// the chunk's root `roots[chunk]`. CWBVH keeps a node's inner children contiguous in slot
+/// order, and marks an inner child in slot i by bit i of `imask` and meta `(24 + i) | 32`.
+fn graft(top: &CwBvh, old: usize, at: usize, roots: &[CwBvhNode], nodes: &mut Vec<CwBvhNode>) {
+    let mut node = top.nodes[old];
+    let base = nodes.len();
+    let mut inner = Vec::new();
+    node.imask = 0;
+    for slot in 0..8 {
+        if node.is_child_empty(slot) {
+            continue;
+        }
+        let here = base + usize::from(node.imask.count_ones() as u8);
+        if top.nodes[old].is_leaf(slot) {
+            let (first, count) = top.nodes[old].child_primitives(slot);
+            debug_assert_eq!(count, 1, "the top's leaves hold one chunk each");
+            nodes.push(roots[top.primitive_indices[first as usize] as usize]);
+        } else {
+            nodes.push(CwBvhNode::default());
+            inner.push((top.nodes[old].child_node_index(slot) as usize, here));
+        }
+        node.imask |= 1 << slot;
+        node.child_meta[slot] = (24 + slot as u8) | 0b0010_0000;
+    }
+    node.child_base_idx = base as u32;
+    node.primitive_base_idx = 0;
+    nodes[at] = node;
+    for (child, here) in inner {
+        graft(top, child, here, roots, nodes);
     }
 }
 
@@ -223,7 +473,8 @@ impl Intersector for ObvhsBvh {
         let mut best: Option<Hit> = None;
         let mut r = *ray;
         let mut rh = RayHit::none();
-        self.bvh.ray_traverse(bvh_ray(ray), &mut rh, |_, id| {
+        let (br, back) = bvh_ray(ray);
+        self.bvh.ray_traverse(br, &mut rh, |_, id| {
             let prim = &self.prims[id];
             match prim.hit(shapes, &r) {
                 Some(t) => {
@@ -233,7 +484,7 @@ impl Intersector for ObvhsBvh {
                         shape: prim.shape(),
                         prim: prim.prim,
                     });
-                    t_bound(t)
+                    t_bound(t + back)
                 }
                 None => f32::INFINITY,
             }
@@ -245,7 +496,7 @@ impl Intersector for ObvhsBvh {
         if self.prims.is_empty() || !traceable(ray) {
             return false;
         }
-        !self.bvh.ray_traverse_miss(bvh_ray(ray), |_, id| {
+        !self.bvh.ray_traverse_miss(bvh_ray(ray).0, |_, id| {
             if self.prims[id].hit(shapes, ray).is_some() {
                 0.0
             } else {
@@ -258,7 +509,7 @@ impl Intersector for ObvhsBvh {
         if self.prims.is_empty() || !traceable(ray) {
             return;
         }
-        self.bvh.ray_traverse_anyhit(bvh_ray(ray), |_, id| {
+        self.bvh.ray_traverse_anyhit(bvh_ray(ray).0, |_, id| {
             let prim = &self.prims[id];
             if prim.shape() == shape {
                 if let Some(t) = prim.hit(shapes, ray) {
@@ -301,8 +552,9 @@ mod tests {
     #[test]
     fn primitive_indices_map_to_their_shapes_past_empty_ones() {
         let shapes = [mesh(0), mesh(2), mesh(0), mesh(0), mesh(3), mesh(0)];
-        assert_eq!(padded_boxes(&shapes).len(), 5);
-        let prims = prims_in_order(&shapes, &[4, 0, 3, 1, 2]);
+        let (starts, n) = shape_starts(&shapes);
+        assert_eq!(n, 5);
+        let prims = prims_in_order(&shapes, &starts, [4, 0, 3, 1, 2].into_iter());
         let got: Vec<_> = prims.iter().map(|p| (p.shape(), p.prim, p.v)).collect();
         assert_eq!(
             got,
@@ -313,6 +565,117 @@ mod tests {
                 (1, 1, [1, 2, 3]),
                 (4, 0, [0, 1, 2]),
             ]
+        );
+    }
+
+    /// Morton cells cover the keys in order, hold at most `chunk` each, and are cells:
+    /// each range's codes share their bits above the highest bit in which its first and
+    /// last differ, and no neighbouring range shares that prefix. Runs of one code longer
+    /// than a chunk are cut by count.
+    #[test]
+    fn morton_cells_partition_the_keys_into_cells() {
+        let mut keys: Vec<u64> = (0..5000u64)
+            .map(|i| {
+                let code = u64::from(morton3(
+                    (hash_unit(3 * i) * 1024.0) as u32,
+                    (hash_unit(3 * i + 1) * 64.0) as u32,
+                    3,
+                ));
+                1 << 62 | code << 32 | i
+            })
+            .collect();
+        keys.extend((5000..5300).map(|i| 1 << 62 | 7 << 32 | i));
+        keys.sort_unstable();
+        let mut ranges = Vec::new();
+        morton_cells(&keys, 0..keys.len(), 61, 100, &mut ranges);
+        let mut next = 0;
+        for r in &ranges {
+            assert_eq!(r.start, next, "ranges cover the keys in order");
+            assert!(!r.is_empty() && r.len() <= 100, "{r:?}");
+            next = r.end;
+        }
+        assert_eq!(next, keys.len());
+        let code = |k: u64| (k >> 32) & ((1 << 30) - 1);
+        let mut by_count = 0;
+        for w in ranges.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            if code(keys[a.start]) == code(keys[b.end - 1]) {
+                by_count += 1; // one code over several chunks
+                continue;
+            }
+            // The cell of `a`: the prefix its codes share; `b`'s first code is outside it.
+            let diff = code(keys[a.start]) ^ code(keys[a.end - 1]);
+            let cell_bits = 64 - diff.leading_zeros();
+            assert_ne!(
+                code(keys[a.start]) >> cell_bits,
+                code(keys[b.start]) >> cell_bits,
+                "{a:?} and {b:?} split a cell"
+            );
+        }
+        assert!(by_count >= 2, "the 300 equal codes are cut by count");
+        assert!(ranges.len() > 50);
+    }
+
+    /// A chunked build keeps every primitive once, large ones in chunks of their own,
+    /// and finds the same nearest hits as one build.
+    #[test]
+    fn chunked_build_keeps_every_primitive_and_its_hits() {
+        let mut shapes = vec![mesh(3000), mesh(0), mesh(40)];
+        // A large triangle under the others.
+        let big = MeshData {
+            positions: vec![
+                Vec3::new(-5000.0, -1.0, -5000.0),
+                Vec3::new(5000.0, -1.0, -5000.0),
+                Vec3::new(0.0, -1.0, 5000.0),
+            ],
+            indices: vec![[0, 1, 2]],
+            ..MeshData::default()
+        };
+        shapes.push(Geometry::Mesh(Mesh::new(
+            big,
+            &Transform::IDENTITY,
+            false,
+            true,
+        )));
+        let (order, ranges) = chunk_order(&shapes, 64);
+        assert!(ranges.len() > 40, "{} chunks", ranges.len());
+        assert_eq!(
+            order[ranges[0].clone()],
+            [3040],
+            "the large triangle alone, first"
+        );
+        let bvh = ObvhsBvh::build_chunked(&shapes, 64);
+        let mut seen: Vec<_> = bvh.prims.iter().map(|p| (p.shape(), p.prim)).collect();
+        seen.sort_unstable();
+        let want: Vec<_> = (0..3000)
+            .map(|p| (0, p))
+            .chain((0..40).map(|p| (2, p)))
+            .chain([(3, 0)])
+            .collect();
+        assert_eq!(seen, want);
+        let one = ObvhsBvh::build_chunked(&shapes, usize::MAX);
+        let mut hits = [0; 2];
+        for i in 0..500 {
+            let x = f64::from(i) * 6.1;
+            // Half the rays onto the strips, half past them onto the large triangle.
+            let dy = if i % 2 == 0 { -0.1 } else { -0.3 };
+            let ray = Ray::new(
+                Vec3::new(x, 0.5, 3.0),
+                Vec3::new(0.01, dy, -1.0).normalize(),
+            );
+            let got = bvh.intersect(&shapes, &ray);
+            assert_eq!(
+                got.map(|h| h.t),
+                one.intersect(&shapes, &ray).map(|h| h.t),
+                "ray {i}"
+            );
+            if let Some(h) = got {
+                hits[usize::from(h.shape == 3)] += 1;
+            }
+        }
+        assert!(
+            hits[0] > 100 && hits[1] > 100,
+            "hits on the strips, the large one: {hits:?}"
         );
     }
 }
