@@ -831,7 +831,25 @@ def markdown(report, variants):
               "`scalar_rgb`, which also traces with Embree. So the rest of the gap is shading, sampling "
               "and splatting in scalar f64, not the BVH.",
               "- *Tried, not kept:* deferring the division of the f64 triangle test past a clear miss "
-              "(bit-identical; bunny 0.999×).", ""]
+              "(bit-identical; bunny 0.999×).", "",
+              "What was done on 2026-12-18 (fourth session):", "",
+              "- *A chunked BVH build for large scenes* (6a6002a). From 2¹⁸ primitives, the primitives are "
+              "sorted by the Morton code of their box centres (large ones, over 1/32 of the scene along an "
+              "axis, apart) and cut into Morton cells of at most 2¹⁵. Each cell is built alone with obvhs's "
+              "steps, its nodes appended to the final array, and a small CWBVH over the cells' boxes is laid "
+              "out on top with each leaf replaced by its cell's root, so traversal still walks one CWBVH. "
+              "The conversion's node array, reserved at one node per primitive, is shrunk to what it uses. "
+              "The triangle table below is this run (its Embree rows are the earlier run's). Peak of the "
+              "whole process over triangles: 1M torus 299 → 92 MiB (304 → 97 B per triangle), 10M 2678 → "
+              "669 MiB (280 → 70 B); the table's growth over the smallest mesh reads 86 and 69 B, so the "
+              "≤ 100 B target is met from 1M triangles. Below 2¹⁸ the build is as before (100k triangles: "
+              "274 B per triangle, 36 MiB in all). The BVH also builds faster in chunks: 0.45–0.47 s per "
+              "million triangles. Images bit-identical (1M and 10M torus, 100k). The cost is traversal: "
+              "render time 1.035× on the 1.1M-triangle bunny and 1.063× on the 1M torus (`direct`, 1 "
+              "thread, medians of 5 alternating repeats). Cutting the Morton order into runs of 2¹⁵ instead "
+              "of cells cost 1.107× and 1.111×; with cells of at most 2¹⁵, 2¹⁷ and 2¹⁹ the torus took 1.05×, "
+              "1.06× and 1.07× (one run of 3), so the loss is the level the cells add above the triangles, "
+              "not their number. `--accel embree` remains the faster backend on large meshes.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
