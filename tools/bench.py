@@ -849,7 +849,11 @@ def markdown(report, variants):
               "thread, medians of 5 alternating repeats). Cutting the Morton order into runs of 2¹⁵ instead "
               "of cells cost 1.107× and 1.111×; with cells of at most 2¹⁵, 2¹⁷ and 2¹⁹ the torus took 1.05×, "
               "1.06× and 1.07× (one run of 3), so the loss is the level the cells add above the triangles, "
-              "not their number. `--accel embree` remains the faster backend on large meshes.", ""]
+              "not their number. In instructions of the intersection calls alone (callgrind, 1M torus, "
+              "128², 2 spp): one build 127.7 M, chunked 142.7 M (+11.7%), the whole scene as one cell "
+              "grafted under a one-leaf top 143.5 M (+12.3%). Removing that level needs one conversion "
+              "across the cells' boundary (their upper binary levels stitched into the top's tree); not "
+              "done. `--accel embree` remains the faster backend on large meshes.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
