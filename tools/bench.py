@@ -851,9 +851,10 @@ def markdown(report, variants):
               "1.06× and 1.07× (one run of 3), so the loss is the level the cells add above the triangles, "
               "not their number. In instructions of the intersection calls alone (callgrind, 1M torus, "
               "128², 2 spp): one build 127.7 M, chunked 142.7 M (+11.7%), the whole scene as one cell "
-              "grafted under a one-leaf top 143.5 M (+12.3%). Removing that level needs one conversion "
-              "across the cells' boundary (their upper binary levels stitched into the top's tree); not "
-              "done. `--accel embree` remains the faster backend on large meshes.", ""]
+              "grafted under a one-leaf top 143.5 M (+12.3%). Stitching each cell's upper three binary "
+              "levels into the top's tree before one conversion, the subtrees below converted apart, was "
+              "worse (158.2 M, +24%: many of those subtrees are small and each costs a node) and was not "
+              "kept. `--accel embree` remains the faster backend on large meshes.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
