@@ -2,7 +2,9 @@
 //! backend): f32 nodes, our own f64 primitive tests.
 
 use obvhs::aabb::Aabb;
+use obvhs::bvh2::node::Bvh2Node;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, node::CwBvhNode, CwBvh};
 use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray as BvhRay, RayHit};
@@ -123,8 +125,9 @@ fn prims_in_order(
 }
 
 /// Scenes of this many primitives or more are built in chunks (see [`ObvhsBvh::build`]).
-/// Below it a chunked build saves little memory in all (under 60 MB) and costs traversal
-/// speed (the bunny's 69k triangles in chunks traced 3-5% slower).
+/// Below it a chunked build saves little memory in all (under 60 MB) and costs some
+/// traversal speed (the cells' boundaries: 1.8% more intersection instructions on a 1M
+/// torus, 4.2% on the 1.1M bunny).
 pub const CHUNKED_FROM: usize = 1 << 18;
 
 /// At most this many primitives per chunk of a chunked build: the build's peak memory
@@ -231,34 +234,199 @@ fn morton3(x: u32, y: u32, z: u32) -> u32 {
 /// step so that a release build frees the boxes before the conversion (its table of
 /// decisions alone is 56 bytes per binary node). `max_leaf` primitives at most per leaf.
 fn cwbvh(boxes: Vec<PrimBox>, max_leaf: u32) -> CwBvh {
+    let bvh2 = binary(&boxes);
+    #[cfg(not(debug_assertions))]
+    drop(boxes);
+    let bvh = convert(&bvh2, max_leaf);
+    #[cfg(debug_assertions)]
+    bvh.validate(&boxes, false);
+    bvh
+}
+
+/// obvhs's binary BVH over `boxes`: PLOC and reinsertion with `medium_build`'s settings
+/// (validated against the boxes in debug builds, as `build_cwbvh` does).
+fn binary(boxes: &[PrimBox]) -> Bvh2 {
     let config = BvhBuildParams::medium_build();
     let n = boxes.len() as u32;
     let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
         config.ploc_search_distance,
-        &boxes,
+        boxes,
         (0..n).collect(),
         config.sort_precision,
         config.search_depth_threshold,
     );
     ReinsertionOptimizer::default().run(&mut bvh2, config.reinsertion_batch_ratio, None);
-    // Debug builds check both BVHs against the boxes, as `build_cwbvh` does (its
-    // validation is compiled in debug builds only), so the boxes live through the
-    // conversion there; release builds free them first.
     #[cfg(debug_assertions)]
-    bvh2.validate(&boxes, false, config.pre_split);
-    #[cfg(not(debug_assertions))]
-    drop(boxes);
+    bvh2.validate(boxes, false, config.pre_split);
+    bvh2
+}
+
+/// obvhs's conversion of `bvh2` to the CWBVH, at most `max_leaf` primitives per leaf.
+fn convert(bvh2: &Bvh2, max_leaf: u32) -> CwBvh {
+    let config = BvhBuildParams::medium_build();
     let mut bvh = bvh2_to_cwbvh(
-        &bvh2,
+        bvh2,
         max_leaf.min(config.max_prims_per_leaf).max(1),
         true,
         false,
     );
-    #[cfg(debug_assertions)]
-    bvh.validate(&boxes, false);
     // The conversion reserves a node per primitive; far fewer are used.
     bvh.nodes.shrink_to_fit();
     bvh
+}
+
+/// A node of the binary tree a chunked build converts last (see [`ObvhsBvh::build`]): the
+/// top's tree over the chunks and each chunk's levels above its items, in one arena.
+#[derive(Clone, Copy)]
+struct Upper {
+    aabb: Aabb,
+    /// Children (arena indices), or `None` for an item.
+    kids: Option<[u32; 2]>,
+    /// The item of a leaf: a subtree's index in the converted subtrees' roots, or
+    /// [`PRIM_ITEM`] with a global primitive.
+    item: u32,
+}
+
+/// Marks an [`Upper`] item that is one primitive (its global index in the low bits).
+const PRIM_ITEM: u32 = 1 << 31;
+
+/// A chunk's binary subtrees of at most this many primitives are converted to CWBVHs of
+/// their own (the items); the levels above them are converted together with the other
+/// chunks' and the top's. Measured on the 1M torus and the 1.1M bunny (intersection
+/// instructions): 512, 1024, 2048, 4096 and 8192 within 0.5% of each other.
+const ITEM_PRIMS: u32 = 2048;
+
+/// Subtrees of at most this many primitives are not items but single primitives, leaves
+/// of the levels above: an item costs a node of its own, too much for a few primitives
+/// (a chunk of large primitives, a small sibling of a large subtree).
+const SMALL_ITEM: u32 = 8;
+
+/// `out[node]`: the primitives under each node of `bvh2` from `node`; returns `node`'s.
+fn sizes(bvh2: &Bvh2, node: usize, out: &mut [u32]) -> u32 {
+    let nd = bvh2.nodes[node];
+    let n = if nd.is_leaf() {
+        nd.prim_count
+    } else {
+        sizes(bvh2, nd.first_index as usize, out) + sizes(bvh2, nd.first_index as usize + 1, out)
+    };
+    out[node] = n;
+    n
+}
+
+/// One chunk's binary tree as [`cut`] splits it into items and the levels above.
+struct Chunk<'a> {
+    bvh2: &'a Bvh2,
+    /// Primitives under each node.
+    size: &'a [u32],
+    /// Global primitive of each of the chunk's primitives.
+    ids: &'a [u32],
+    /// The first item's index.
+    item_base: u32,
+}
+
+/// Pushes the levels of `c`'s tree above its items from `node` onto `arena`: a subtree of
+/// at most [`ITEM_PRIMS`] primitives is an item (its node pushed onto `items`), one of at
+/// most [`SMALL_ITEM`] is split down to its primitives; returns `node`'s arena index.
+fn cut(c: &Chunk, node: usize, arena: &mut Vec<Upper>, items: &mut Vec<usize>) -> u32 {
+    let nd = c.bvh2.nodes[node];
+    let size = c.size[node];
+    let up = if nd.is_leaf() && size <= SMALL_ITEM {
+        debug_assert_eq!(nd.prim_count, 1, "PLOC's leaves hold one primitive");
+        let local = c.bvh2.primitive_indices[nd.first_index as usize];
+        Upper {
+            aabb: nd.aabb,
+            kids: None,
+            item: PRIM_ITEM | c.ids[local as usize],
+        }
+    } else if size <= ITEM_PRIMS && size > SMALL_ITEM {
+        items.push(node);
+        Upper {
+            aabb: nd.aabb,
+            kids: None,
+            item: c.item_base + items.len() as u32 - 1,
+        }
+    } else {
+        let a = cut(c, nd.first_index as usize, arena, items);
+        let b = cut(c, nd.first_index as usize + 1, arena, items);
+        Upper {
+            aabb: nd.aabb,
+            kids: Some([a, b]),
+            item: 0,
+        }
+    };
+    arena.push(up);
+    arena.len() as u32 - 1
+}
+
+/// The subtree of `bvh2` under `root` as a binary BVH of its own (siblings adjacent, as
+/// obvhs lays them out), its primitive indices those of `bvh2`.
+fn subtree(bvh2: &Bvh2, root: usize) -> Bvh2 {
+    let mut out = Bvh2::default();
+    out.nodes.push(bvh2.nodes[root]);
+    let mut todo = vec![(root, 0usize)];
+    while let Some((from, to)) = todo.pop() {
+        let nd = bvh2.nodes[from];
+        if nd.is_leaf() {
+            let first = out.primitive_indices.len() as u32;
+            let prims = nd.first_index as usize..(nd.first_index + nd.prim_count) as usize;
+            out.primitive_indices
+                .extend_from_slice(&bvh2.primitive_indices[prims]);
+            out.nodes[to].first_index = first;
+        } else {
+            let at = out.nodes.len();
+            let l = nd.first_index as usize;
+            out.nodes.extend_from_slice(&bvh2.nodes[l..l + 2]);
+            out.nodes[to].first_index = at as u32;
+            todo.push((l, at));
+            todo.push((l + 1, at + 1));
+        }
+    }
+    out
+}
+
+/// The arena's tree under `root` as a binary BVH whose leaves hold one item each.
+fn upper_bvh2(arena: &[Upper], root: u32) -> Bvh2 {
+    let mut out = Bvh2::default();
+    let node = |u: &Upper| Bvh2Node::new(u.aabb, 0, 0);
+    out.nodes.push(node(&arena[root as usize]));
+    let mut todo = vec![(root, 0usize)];
+    while let Some((from, to)) = todo.pop() {
+        let u = arena[from as usize];
+        match u.kids {
+            None => {
+                out.nodes[to].prim_count = 1;
+                out.nodes[to].first_index = out.primitive_indices.len() as u32;
+                out.primitive_indices.push(u.item);
+            }
+            Some([a, b]) => {
+                let at = out.nodes.len();
+                out.nodes.push(node(&arena[a as usize]));
+                out.nodes.push(node(&arena[b as usize]));
+                out.nodes[to].first_index = at as u32;
+                todo.push((a, at));
+                todo.push((b, at + 1));
+            }
+        }
+    }
+    out
+}
+
+/// Pushes the top's binary tree over the chunks from `node` onto `arena`, each leaf
+/// (chunk `c`) replaced by the chunk's levels `chunk_roots[c]`; returns its arena index.
+fn top_levels(top: &Bvh2, node: usize, chunk_roots: &[u32], arena: &mut Vec<Upper>) -> u32 {
+    let nd = top.nodes[node];
+    if nd.is_leaf() {
+        debug_assert_eq!(nd.prim_count, 1, "PLOC's leaves hold one box");
+        return chunk_roots[top.primitive_indices[nd.first_index as usize] as usize];
+    }
+    let a = top_levels(top, nd.first_index as usize, chunk_roots, arena);
+    let b = top_levels(top, nd.first_index as usize + 1, chunk_roots, arena);
+    arena.push(Upper {
+        aabb: nd.aabb,
+        kids: Some([a, b]),
+        item: 0,
+    });
+    arena.len() as u32 - 1
 }
 
 /// A number in [0, 1) from `i` (splitmix64's finaliser).
@@ -326,10 +494,13 @@ impl ObvhsBvh {
     /// build is chunked to bound its memory (PLOC and the conversion each hold about 240
     /// bytes per primitive while they run, several times what the finished BVH keeps):
     /// the primitives are sorted in Morton order (large ones apart, see [`LARGE`]) and
-    /// cut into cells of at most [`CHUNK_PRIMS`]; each chunk is built on its own, a small
-    /// CWBVH is built over the chunks' boxes, and the chunks' trees are grafted under its
-    /// leaves, so that traversal sees one CWBVH. The hits are the same either way: every
-    /// candidate primitive is tested exactly, in f64.
+    /// cut into cells of at most [`CHUNK_PRIMS`]. Each chunk's binary tree is built on its
+    /// own and cut into items, subtrees of at most [`ITEM_PRIMS`] primitives, each
+    /// converted to a CWBVH alone. A binary tree over the chunks' boxes, with each chunk's
+    /// levels above its items under its leaves, is converted last, in one piece, and the
+    /// items' roots grafted under its leaves: traversal sees one CWBVH, laid out across
+    /// the chunks' boundaries. The hits are the same either way: every candidate
+    /// primitive is tested exactly, in f64.
     pub fn build(shapes: &[Geometry]) -> Self {
         let n: usize = shapes.iter().map(Geometry::primitive_count).sum();
         let chunk = if n < CHUNKED_FROM { n } else { CHUNK_PRIMS };
@@ -358,38 +529,69 @@ impl ObvhsBvh {
         }
         let (order, ranges) = chunk_order(shapes, chunk);
         // The chunks one after the other (each PLOC is parallel inside), so that one
-        // chunk's build memory is alive at a time. Their nodes but the roots go straight
-        // into the final array, after a place kept for the top's root; the roots are
-        // kept apart, to be copied under the top's leaves.
+        // chunk's build memory is alive at a time. Each chunk's binary tree is cut into
+        // items (subtrees of at most ITEM_PRIMS) and the levels above; each item is
+        // converted alone, its nodes but the root going straight into the final array
+        // after a place kept for the root (the roots are kept apart). The levels above
+        // all items, the top's included, are converted last, together, and the items'
+        // roots grafted under its leaves: one conversion lays out the nodes across the
+        // chunks' boundaries, so the chunks add no level of their own.
         let mut prims = Vec::with_capacity(n as usize);
         let mut nodes = vec![CwBvhNode::default()];
-        let mut roots = Vec::with_capacity(ranges.len());
+        let mut roots = Vec::new();
+        let mut arena = Vec::new();
+        let mut chunk_roots = Vec::with_capacity(ranges.len());
         let mut chunk_boxes = Vec::with_capacity(ranges.len());
         for r in ranges {
             let ids = &order[r];
-            let bvh = cwbvh(padded_boxes(shapes, &starts, ids), 3);
-            let first = prims.len() as u32;
-            prims.extend(prims_in_order(
-                shapes,
-                &starts,
-                bvh.primitive_indices
-                    .iter()
-                    .map(|&local| ids[local as usize]),
-            ));
-            // Chunk node j (j ≥ 1) lands at nodes.len() + j − 1.
-            let shift = nodes.len() as u32 - 1;
-            let moved = |mut node: CwBvhNode| {
-                node.child_base_idx += shift;
-                node.primitive_base_idx += first;
-                node
+            let bvh2 = binary(&padded_boxes(shapes, &starts, ids));
+            let mut size = vec![0u32; bvh2.nodes.len()];
+            sizes(&bvh2, 0, &mut size);
+            let c = Chunk {
+                bvh2: &bvh2,
+                size: &size,
+                ids,
+                item_base: roots.len() as u32,
             };
-            roots.push(moved(bvh.nodes[0]));
-            nodes.extend(bvh.nodes[1..].iter().copied().map(moved));
-            chunk_boxes.push(PrimBox(bvh.total_aabb));
+            let mut items = Vec::new();
+            chunk_roots.push(cut(&c, 0, &mut arena, &mut items));
+            chunk_boxes.push(PrimBox(bvh2.nodes[0].aabb));
+            for item in items {
+                let bvh = convert(&subtree(&bvh2, item), 3);
+                let first = prims.len() as u32;
+                prims.extend(prims_in_order(
+                    shapes,
+                    &starts,
+                    bvh.primitive_indices
+                        .iter()
+                        .map(|&local| ids[local as usize]),
+                ));
+                // Item node j (j ≥ 1) lands at nodes.len() + j − 1.
+                let shift = nodes.len() as u32 - 1;
+                let moved = |mut node: CwBvhNode| {
+                    node.child_base_idx += shift;
+                    node.primitive_base_idx += first;
+                    node
+                };
+                roots.push(moved(bvh.nodes[0]));
+                nodes.extend(bvh.nodes[1..].iter().copied().map(moved));
+            }
         }
         drop(order);
-        let top = cwbvh(chunk_boxes, 1);
-        graft(&top, 0, 0, &roots, &mut nodes);
+        let top2 = binary(&chunk_boxes);
+        let root = top_levels(&top2, 0, &chunk_roots, &mut arena);
+        drop(top2);
+        let top = convert(&upper_bvh2(&arena, root), 1);
+        drop(arena);
+        let mut one = |g| prims_in_order(shapes, &starts, std::iter::once(g))[0];
+        let mut graft = Graft {
+            top: &top,
+            roots: &roots,
+            prim: &mut one,
+            nodes: &mut nodes,
+            prims: &mut prims,
+        };
+        graft.node(0, 0);
         nodes.shrink_to_fit();
         let bvh = CwBvh {
             nodes,
@@ -432,36 +634,63 @@ impl ObvhsBvh {
     }
 }
 
-/// Lays out node `old` of `top` at `at` of `nodes`, its children in one new block at the
-/// end of `nodes`, recursively; a leaf of `top` (one chunk each) becomes an inner child,
-/// the chunk's root `roots[chunk]`. CWBVH keeps a node's inner children contiguous in slot
-/// order, and marks an inner child in slot i by bit i of `imask` and meta `(24 + i) | 32`.
-fn graft(top: &CwBvh, old: usize, at: usize, roots: &[CwBvhNode], nodes: &mut Vec<CwBvhNode>) {
-    let mut node = top.nodes[old];
-    let base = nodes.len();
-    let mut inner = Vec::new();
-    node.imask = 0;
-    for slot in 0..8 {
-        if node.is_child_empty(slot) {
-            continue;
+/// The conversion of a chunked build's levels above its items, laid out into the final
+/// node array with the items' roots under its leaves.
+struct Graft<'a> {
+    top: &'a CwBvh,
+    /// The items' roots (already moved to their place in `nodes`).
+    roots: &'a [CwBvhNode],
+    /// The traversal record of a global primitive.
+    prim: &'a mut dyn FnMut(u32) -> Prim,
+    nodes: &'a mut Vec<CwBvhNode>,
+    prims: &'a mut Vec<Prim>,
+}
+
+impl Graft<'_> {
+    /// Lays out node `old` of `top` at `at`, its inner children in one new block at the
+    /// end of `nodes`, recursively. A leaf of `top` holding an item becomes an inner
+    /// child, the item's root; one holding a primitive stays a leaf, its primitive
+    /// appended to `prims`. CWBVH keeps a node's inner children contiguous in slot order
+    /// (inner child in slot i: bit i of `imask`, meta `(24 + i) | 32`) and its leaves'
+    /// primitives at `primitive_base_idx` + the offset in their meta's low 5 bits.
+    fn node(&mut self, old: usize, at: usize) {
+        let src = self.top.nodes[old];
+        let mut node = src;
+        let base = self.nodes.len();
+        let first_prim = self.prims.len();
+        let mut inner = Vec::new();
+        node.imask = 0;
+        let mut count = 0;
+        for slot in 0..8 {
+            if src.is_child_empty(slot) {
+                continue;
+            }
+            if src.is_leaf(slot) {
+                let (first, n) = src.child_primitives(slot);
+                debug_assert_eq!(n, 1, "the top's leaves hold one item each");
+                let item = self.top.primitive_indices[first as usize];
+                if item & PRIM_ITEM != 0 {
+                    let offset = (self.prims.len() - first_prim) as u8;
+                    node.child_meta[slot] = src.child_meta[slot] & 0b1110_0000 | offset;
+                    let p = (self.prim)(item & !PRIM_ITEM);
+                    self.prims.push(p);
+                    continue;
+                }
+                self.nodes.push(self.roots[item as usize]);
+            } else {
+                self.nodes.push(CwBvhNode::default());
+                inner.push((src.child_node_index(slot) as usize, base + count));
+            }
+            count += 1;
+            node.imask |= 1 << slot;
+            node.child_meta[slot] = (24 + slot as u8) | 0b0010_0000;
         }
-        let here = base + usize::from(node.imask.count_ones() as u8);
-        if top.nodes[old].is_leaf(slot) {
-            let (first, count) = top.nodes[old].child_primitives(slot);
-            debug_assert_eq!(count, 1, "the top's leaves hold one chunk each");
-            nodes.push(roots[top.primitive_indices[first as usize] as usize]);
-        } else {
-            nodes.push(CwBvhNode::default());
-            inner.push((top.nodes[old].child_node_index(slot) as usize, here));
+        node.child_base_idx = base as u32;
+        node.primitive_base_idx = first_prim as u32;
+        self.nodes[at] = node;
+        for (child, here) in inner {
+            self.node(child, here);
         }
-        node.imask |= 1 << slot;
-        node.child_meta[slot] = (24 + slot as u8) | 0b0010_0000;
-    }
-    node.child_base_idx = base as u32;
-    node.primitive_base_idx = 0;
-    nodes[at] = node;
-    for (child, here) in inner {
-        graft(top, child, here, roots, nodes);
     }
 }
 
