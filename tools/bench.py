@@ -854,7 +854,21 @@ def markdown(report, variants):
               "grafted under a one-leaf top 143.5 M (+12.3%). Stitching each cell's upper three binary "
               "levels into the top's tree before one conversion, the subtrees below converted apart, was "
               "worse (158.2 M, +24%: many of those subtrees are small and each costs a node) and was not "
-              "kept. `--accel embree` remains the faster backend on large meshes.", ""]
+              "kept. `--accel embree` remains the faster backend on large meshes.",
+              "- *The chunks' level removed* (later the same session). Each cell's binary tree is cut into "
+              "items, subtrees of at most 2048 primitives (at most 8: single primitives instead), each "
+              "converted alone; the binary tree over the cells' boxes, with each cell's levels above its "
+              "items under its leaves, is converted last in one piece and the items' roots grafted under "
+              "its leaves. Intersection instructions (callgrind, as above): 1M torus 127.7 M (one build) → "
+              "130.3 M (+1.8%; the grafted cells: 142.7 M); bunny-1m, 128×256, 1 spp: 216.2 M → 225.3 M "
+              "(+4.2%; grafted: 236.0 M, +9.2%). Item sizes 512 to 8192 are within 0.5%, so what is left "
+              "is the cells' boundaries. Render time against the build before chunking (5 alternating "
+              "repeats, a busy machine): bunny-1m 0.94×, torus 1.03×, within that run's noise. Images "
+              "bit-identical (1M and 10M torus, bunny-1m). The triangle table below is this build's, run "
+              "on a busy machine (its 1000-triangle render took 0.098 s against 0.058 s in the run before, "
+              "so its times are about 1.7× high: BVH 0.73 and 0.82 s per million triangles there); peak "
+              "memory is unaffected: 92 MiB at 1M, 664 MiB at 10M. Loading the 10M torus alternately with "
+              "the first chunked version: 10.41/11.62, 10.15/11.08, 9.55/9.03 s, within the noise.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
