@@ -99,29 +99,30 @@ fn padded_boxes(shapes: &[Geometry], starts: &[u32], ids: &[u32]) -> Vec<PrimBox
         .collect()
 }
 
+/// Global primitive `i` as traversal reads it.
+fn prim_of(shapes: &[Geometry], starts: &[u32], i: u32) -> Prim {
+    let (s, p) = locate(starts, i);
+    match &shapes[s] {
+        Geometry::Mesh(m) => Prim {
+            v: m.indices[p as usize],
+            shape: s as u32,
+            prim: p,
+        },
+        _ => Prim {
+            v: [0; 3],
+            shape: s as u32 | ANALYTIC,
+            prim: p,
+        },
+    }
+}
+
 /// The global primitives `order` as traversal reads them.
 fn prims_in_order(
     shapes: &[Geometry],
     starts: &[u32],
     order: impl Iterator<Item = u32>,
 ) -> Vec<Prim> {
-    order
-        .map(|i| {
-            let (s, p) = locate(starts, i);
-            match &shapes[s] {
-                Geometry::Mesh(m) => Prim {
-                    v: m.indices[p as usize],
-                    shape: s as u32,
-                    prim: p,
-                },
-                _ => Prim {
-                    v: [0; 3],
-                    shape: s as u32 | ANALYTIC,
-                    prim: p,
-                },
-            }
-        })
-        .collect()
+    order.map(|i| prim_of(shapes, starts, i)).collect()
 }
 
 /// Scenes of this many primitives or more are built in chunks (see [`ObvhsBvh::build`]).
@@ -583,11 +584,11 @@ impl ObvhsBvh {
         drop(top2);
         let top = convert(&upper_bvh2(&arena, root), 1);
         drop(arena);
-        let mut one = |g| prims_in_order(shapes, &starts, std::iter::once(g))[0];
         let mut graft = Graft {
             top: &top,
             roots: &roots,
-            prim: &mut one,
+            shapes,
+            starts: &starts,
             nodes: &mut nodes,
             prims: &mut prims,
         };
@@ -606,31 +607,19 @@ impl ObvhsBvh {
     /// The number of CWBVH levels (0 when empty): a balanced tree over n primitives has
     /// about log₈ n; a degenerate build shows as a deep one.
     pub fn depth(&self) -> usize {
-        let parents = self.bvh.compute_parents();
-        let mut depth = vec![0usize; parents.len()];
-        let mut deepest = 0;
-        // The root's parent is itself; every other node's depth follows its parent's.
-        // Nodes may be stored before their parents (a chunked build's), so follow the
-        // chain, memoised.
-        for i in 0..parents.len() {
-            let mut chain = Vec::new();
-            let mut j = i;
-            while j != 0 && depth[j] == 0 {
-                chain.push(j);
-                j = parents[j] as usize;
-            }
-            let mut d = depth[j];
-            for &k in chain.iter().rev() {
-                d += 1;
-                depth[k] = d;
-            }
-            deepest = deepest.max(depth[i]);
+        if self.bvh.nodes.is_empty() {
+            return 0;
         }
-        if parents.is_empty() {
-            0
-        } else {
-            deepest + 1
+        // Down from the root (a chunked build stores nodes before their parents).
+        let (mut deepest, mut todo) = (0, vec![(0usize, 1usize)]);
+        while let Some((i, d)) = todo.pop() {
+            deepest = deepest.max(d);
+            let node = &self.bvh.nodes[i];
+            for slot in (0..8).filter(|&c| !node.is_child_empty(c) && !node.is_leaf(c)) {
+                todo.push((node.child_node_index(slot) as usize, d + 1));
+            }
         }
+        deepest
     }
 }
 
@@ -640,8 +629,9 @@ struct Graft<'a> {
     top: &'a CwBvh,
     /// The items' roots (already moved to their place in `nodes`).
     roots: &'a [CwBvhNode],
-    /// The traversal record of a global primitive.
-    prim: &'a mut dyn FnMut(u32) -> Prim,
+    /// What [`prim_of`] reads a primitive-leaf's record from.
+    shapes: &'a [Geometry],
+    starts: &'a [u32],
     nodes: &'a mut Vec<CwBvhNode>,
     prims: &'a mut Vec<Prim>,
 }
@@ -672,7 +662,7 @@ impl Graft<'_> {
                 if item & PRIM_ITEM != 0 {
                     let offset = (self.prims.len() - first_prim) as u8;
                     node.child_meta[slot] = src.child_meta[slot] & 0b1110_0000 | offset;
-                    let p = (self.prim)(item & !PRIM_ITEM);
+                    let p = prim_of(self.shapes, self.starts, item & !PRIM_ITEM);
                     self.prims.push(p);
                     continue;
                 }
