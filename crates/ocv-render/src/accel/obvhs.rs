@@ -48,14 +48,29 @@ impl Prim {
     }
 }
 
+/// Which shapes a BVH is built over (by index in the scene's shapes).
+type Selected<'a> = &'a dyn Fn(usize) -> bool;
+
+/// Every shape.
+const ALL: Selected<'static> = &|_| true;
+
+/// The primitives shape `s` of `g` brings to a BVH over the `selected` shapes.
+fn selected_count(selected: Selected<'_>, s: usize, g: &Geometry) -> usize {
+    if selected(s) {
+        g.primitive_count()
+    } else {
+        0
+    }
+}
+
 /// Where each shape's primitives start in the global primitive numbering (shape by
-/// shape, in primitive order), and the total.
-fn shape_starts(shapes: &[Geometry]) -> (Vec<u32>, u32) {
+/// shape, in primitive order; a shape not `selected` holds none), and the total.
+fn shape_starts(shapes: &[Geometry], selected: Selected<'_>) -> (Vec<u32>, u32) {
     let mut starts = Vec::with_capacity(shapes.len());
     let mut next = 0u32;
-    for g in shapes {
+    for (s, g) in shapes.iter().enumerate() {
         starts.push(next);
-        next += g.primitive_count() as u32;
+        next += selected_count(selected, s, g) as u32;
     }
     (starts, next)
 }
@@ -146,12 +161,19 @@ const LARGE: f64 = 1.0 / 32.0;
 /// axis over the centres' bounds) and cut into Morton cells ([`morton_cells`]; cutting
 /// the order into runs of `chunk` instead traced a 1M-triangle mesh 6% slower, the runs'
 /// boxes overlapping more). Holds 8 bytes per primitive while it sorts.
-fn chunk_order(shapes: &[Geometry], chunk: usize) -> (Vec<u32>, Vec<std::ops::Range<usize>>) {
-    let n: usize = shapes.iter().map(Geometry::primitive_count).sum();
+fn chunk_order(
+    shapes: &[Geometry],
+    selected: Selected<'_>,
+    chunk: usize,
+) -> (Vec<u32>, Vec<std::ops::Range<usize>>) {
+    let counts: Vec<usize> = (shapes.iter().enumerate())
+        .map(|(s, g)| selected_count(selected, s, g))
+        .collect();
+    let n: usize = counts.iter().sum();
     let (mut clo, mut chi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
     let (mut slo, mut shi) = (clo, chi);
-    for g in shapes {
-        for p in 0..g.primitive_count() {
+    for (g, &count) in shapes.iter().zip(&counts) {
+        for p in 0..count {
             let (lo, hi) = g.bounds(p);
             let c = (lo + hi) * 0.5;
             clo = clo.zip(c, f64::min);
@@ -165,8 +187,8 @@ fn chunk_order(shapes: &[Geometry], chunk: usize) -> (Vec<u32>, Vec<std::ops::Ra
     // Key: large bit, then the Morton code, then the primitive (so the order is total).
     let mut keys = Vec::with_capacity(n);
     let mut i = 0u64;
-    for g in shapes {
-        for p in 0..g.primitive_count() {
+    for (g, &count) in shapes.iter().zip(&counts) {
+        for p in 0..count {
             let (lo, hi) = g.bounds(p);
             let q = ((lo + hi) * 0.5 - clo) * scale;
             let cell = |v: f64| (v.clamp(0.0, 1023.0) as u32).min(1023);
@@ -503,16 +525,29 @@ impl ObvhsBvh {
     /// the chunks' boundaries. The hits are the same either way: every candidate
     /// primitive is tested exactly, in f64.
     pub fn build(shapes: &[Geometry]) -> Self {
-        let n: usize = shapes.iter().map(Geometry::primitive_count).sum();
+        Self::build_selected(shapes, ALL)
+    }
+
+    /// [`ObvhsBvh::build`] over the primitives of the shapes `selected` picks alone (by
+    /// index in `shapes`); its hits name shapes by that index, and it is traced against
+    /// the same `shapes`.
+    pub fn build_selected(shapes: &[Geometry], selected: Selected<'_>) -> Self {
+        let n: usize = (shapes.iter().enumerate())
+            .map(|(s, g)| selected_count(selected, s, g))
+            .sum();
         let chunk = if n < CHUNKED_FROM { n } else { CHUNK_PRIMS };
-        Self::build_chunked(shapes, chunk)
+        Self::build_chunked_selected(shapes, selected, chunk)
     }
 
     /// [`ObvhsBvh::build`] with chunks of at most `chunk` primitives (at least 1): for
     /// tests, and to trade build memory against traversal speed.
     pub fn build_chunked(shapes: &[Geometry], chunk: usize) -> Self {
+        Self::build_chunked_selected(shapes, ALL, chunk)
+    }
+
+    fn build_chunked_selected(shapes: &[Geometry], selected: Selected<'_>, chunk: usize) -> Self {
         let chunk = chunk.max(1);
-        let (starts, n) = shape_starts(shapes);
+        let (starts, n) = shape_starts(shapes, selected);
         if n == 0 {
             return Self {
                 bvh: CwBvh::default(),
@@ -528,7 +563,7 @@ impl ObvhsBvh {
             bvh.primitive_indices = Vec::new();
             return Self { bvh, prims };
         }
-        let (order, ranges) = chunk_order(shapes, chunk);
+        let (order, ranges) = chunk_order(shapes, selected, chunk);
         // The chunks one after the other (each PLOC is parallel inside), so that one
         // chunk's build memory is alive at a time. Each chunk's binary tree is cut into
         // items (subtrees of at most ITEM_PRIMS) and the levels above; each item is
@@ -766,12 +801,82 @@ mod tests {
         Geometry::Mesh(Mesh::new(data, &Transform::IDENTITY, false, true))
     }
 
+    /// A BVH over some of the shapes (the emitters' BVH) holds their primitives alone,
+    /// names them by their index among all shapes, and finds each ray's nearest hit among
+    /// them, in one build and in chunks.
+    #[test]
+    fn a_bvh_over_some_shapes_finds_their_hits_alone() {
+        // Strips of triangles in the planes z = 0, 1, 2, 3; every second one selected.
+        let at = |z: f64, triangles: u32| match mesh(triangles) {
+            Geometry::Mesh(m) => {
+                let data = MeshData {
+                    positions: m
+                        .positions
+                        .iter()
+                        .map(|p| *p + Vec3::new(0.0, 0.0, z))
+                        .collect(),
+                    indices: m.indices.clone(),
+                    ..MeshData::default()
+                };
+                Geometry::Mesh(Mesh::new(data, &Transform::IDENTITY, false, true))
+            }
+            _ => unreachable!(),
+        };
+        let shapes = [at(0.0, 40), at(1.0, 30), at(2.0, 0), at(3.0, 50)];
+        let selected: Selected<'_> = &|s| s % 2 == 1;
+        for chunk in [5, usize::MAX] {
+            let mut hits = 0;
+            let bvh = ObvhsBvh::build_chunked_selected(&shapes, selected, chunk);
+            assert_eq!(bvh.prims.len(), 80, "chunks of {chunk}");
+            assert!(bvh.prims.iter().all(|p| p.shape() == 1 || p.shape() == 3));
+            for k in 0..200 {
+                // Down from above every plane, and up from below.
+                let x = 0.5 + f64::from(k) * 0.2;
+                let (z, dz) = if k % 2 == 0 { (5.0, -1.0) } else { (-1.0, 1.0) };
+                let ray = Ray::new(Vec3::new(x, 0.4, z), Vec3::new(0.0, 0.0, dz));
+                let got = bvh.intersect(&shapes, &ray);
+                // Brute force over the selected shapes alone.
+                let mut want: Option<Hit> = None;
+                let mut r = ray;
+                for s in [1usize, 3] {
+                    for p in 0..shapes[s].primitive_count() {
+                        if let Some(t) = shapes[s].intersect(p, &r, 0.0) {
+                            r.t_max = t;
+                            want = Some(Hit {
+                                t,
+                                shape: s as u32,
+                                prim: p as u32,
+                            });
+                        }
+                    }
+                }
+                assert_eq!(
+                    got.map(|h| (h.t, h.shape)),
+                    want.map(|h| (h.t, h.shape)),
+                    "ray {k}, chunks of {chunk}"
+                );
+                assert_eq!(bvh.occluded(&shapes, &ray), want.is_some());
+                hits += usize::from(want.is_some());
+            }
+            assert!(hits > 100, "{hits} of 200 rays hit");
+        }
+        // Nothing selected: an empty BVH that hits nothing.
+        let none = ObvhsBvh::build_selected(&shapes, &|_| false);
+        assert!(none.prims.is_empty());
+        assert!(none
+            .intersect(
+                &shapes,
+                &Ray::new(Vec3::new(1.0, 0.4, 5.0), Vec3::new(0.0, 0.0, -1.0))
+            )
+            .is_none());
+    }
+
     /// A BVH index names the right (shape, primitive) with empty shapes anywhere, as the
     /// boxes were laid out: shape by shape.
     #[test]
     fn primitive_indices_map_to_their_shapes_past_empty_ones() {
         let shapes = [mesh(0), mesh(2), mesh(0), mesh(0), mesh(3), mesh(0)];
-        let (starts, n) = shape_starts(&shapes);
+        let (starts, n) = shape_starts(&shapes, ALL);
         assert_eq!(n, 5);
         let prims = prims_in_order(&shapes, &starts, [4, 0, 3, 1, 2].into_iter());
         let got: Vec<_> = prims.iter().map(|p| (p.shape(), p.prim, p.v)).collect();
@@ -856,7 +961,7 @@ mod tests {
             false,
             true,
         )));
-        let (order, ranges) = chunk_order(&shapes, 64);
+        let (order, ranges) = chunk_order(&shapes, ALL, 64);
         assert!(ranges.len() > 40, "{} chunks", ranges.len());
         assert_eq!(
             order[ranges[0].clone()],

@@ -14,6 +14,7 @@
 //! c_i ± 1 whenever L does not divide n: room's five lamps at 64 spp (12 or 13 each)
 //! made `direct` worse than at 50 spp.
 
+use crate::accel::Intersector;
 use crate::bsdf::{Bsdf, ShadingPoint};
 use crate::emitter::DirectionSample;
 use crate::math::{Color, Ray, Vec3};
@@ -208,10 +209,33 @@ fn radiance(scene: &Scene, e: usize, si: Option<&Interaction>, d: Vec3) -> Optio
 
 /// What `ray` reaches when only its emission matters: the emitter, its radiance along the
 /// ray and the hit on it (`None` for the environment); `None` when no emitter is reached
-/// or its radiance is black. The same as [`trace`], but the surface of a hit is computed
-/// only when the shape emits, which saves that work on every other hit.
+/// or its radiance is black. The same as [`trace`], found another way: the nearest
+/// emitting surface along the ray comes from the BVH over the emitters alone
+/// ([`Scene::emitter_accel`]), and one occlusion test up to it (to infinity for the
+/// environment) decides whether it is the ray's first hit. A ray that meets no emitter
+/// (most of them, when the lights are small) is then not traced through the scene at all,
+/// and the surface of a hit is computed only when it emits.
+///
+/// Both ways test the same primitives with the same f64 arithmetic, so they agree but for
+/// a tie: another surface at exactly the emitter's distance, which this way never counts
+/// as in front.
 pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<Interaction>)> {
-    let hit = scene.accel.intersect(&scene.geometry, ray);
+    let hit = match scene.emitter_accel.intersect(&scene.geometry, ray) {
+        Some(h) => {
+            let before = Ray { t_max: h.t, ..*ray };
+            if scene.accel.occluded(&scene.geometry, &before) {
+                return None;
+            }
+            Some(h)
+        }
+        None => {
+            scene.environment?;
+            if scene.accel.occluded(&scene.geometry, ray) {
+                return None;
+            }
+            None
+        }
+    };
     let e = emitter_reached(scene, hit.map(|h| h.shape as usize))?;
     let si = hit.map(|h| scene.interaction(ray, &h));
     radiance(scene, e, si.as_ref(), ray.d).map(|(e, le)| (e, le, si))

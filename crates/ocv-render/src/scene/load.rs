@@ -183,6 +183,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
             ))
         }
     };
+    let emitter_accel = ObvhsBvh::build_selected(&l.geometry, &|s| l.shapes[s].emitter.is_some());
     let scene = Scene {
         path: path.to_path_buf(),
         geometry: l.geometry,
@@ -196,6 +197,7 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
         integrator_node,
         root_loc: root.loc.clone(),
         accel,
+        emitter_accel,
         accel_build_seconds: build_start.elapsed().as_secs_f64(),
         content_hash,
         inputs,

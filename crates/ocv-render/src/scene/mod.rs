@@ -71,6 +71,11 @@ pub struct Scene {
     pub root_loc: source::Loc,
     /// Ray intersection.
     pub accel: Box<dyn Intersector>,
+    /// A BVH over the emitting shapes alone (empty when none emits): a ray that only
+    /// looks for emission finds its nearest emitter here, and then needs one occlusion
+    /// test up to it instead of a nearest hit among everything
+    /// ([`trace_emission`](crate::integrator::emitter_sampling::trace_emission)).
+    pub emitter_accel: crate::accel::ObvhsBvh,
     /// Seconds the intersection backend took to build (part of the load).
     pub accel_build_seconds: f64,
     /// A hash of what the scene was loaded from: the resolved element tree (defaults,
