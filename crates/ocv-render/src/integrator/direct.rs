@@ -91,17 +91,17 @@ pub fn li(s: &DirectSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampl
     let choice = EmitterChoice::new(scene.emitters.len(), sampler.strata());
     if !scene.emitters.is_empty() {
         for _ in 0..s.emitter_samples {
-            let Some(es) = sample_emitter(scene, &choice, &si, sampler.next_2d()) else {
+            let u = sampler.next_2d();
+            let Some(lit) = sample_emitter(scene, &choice, &si, u, (bsdf, &at, wo)) else {
                 continue;
             };
-            let wi = si.frame.to_local(es.d);
-            let (f, mis) = if es.delta {
-                (bsdf.eval(&at, wo, wi), 1.0)
+            let es = &lit.es;
+            let mis = if es.delta {
+                1.0
             } else {
-                let (f, pdf) = bsdf.eval_pdf(&at, wo, wi);
-                (f, power_heuristic(es.pdf * frac_lum, pdf * frac_bsdf))
+                power_heuristic(es.pdf * frac_lum, lit.bsdf_pdf * frac_bsdf)
             };
-            result += f * es.value * (mis / f64::from(s.emitter_samples));
+            result += lit.f * es.value * (mis / f64::from(s.emitter_samples));
         }
     }
 

@@ -98,17 +98,21 @@ impl EmitterChoice {
     }
 }
 
-/// One emitter sample from the shading point `si`: an emitter chosen by `u[0]` (see
-/// [`EmitterChoice`]; the rescaled `u[0]` and `u[1]` then place the point on it, as
-/// Mitsuba reuses the one 2-D sample), visibility tested. `None` when the scene has no
-/// emitter, the draw fails or the emitter is occluded.
+/// One emitter sample from the shading point `si` with BSDF `bsdf` (at `at`, seen from
+/// `wo` in the local frame): an emitter chosen by `u[0]` (see [`EmitterChoice`]; the
+/// rescaled `u[0]` and `u[1]` then place the point on it, as Mitsuba reuses the one 2-D
+/// sample), the BSDF's value and density towards it, and visibility tested **only where
+/// that value is not black**: a light behind an opaque surface, or outside a glossy lobe,
+/// costs no shadow ray (Mitsuba traces it first). `None` when the scene has no emitter,
+/// the draw fails, the BSDF sends nothing towards it or the emitter is occluded.
 pub fn sample_emitter(
     scene: &Scene,
     choice: &EmitterChoice,
     si: &Interaction,
     u: [f64; 2],
-) -> Option<EmitterSample> {
-    sample_emitter_through(scene, choice, si, u, |ds| {
+    shading: (&Bsdf, &ShadingPoint, Vec3),
+) -> Option<LitSample> {
+    sample_emitter_through(scene, choice, si, u, shading, |ds| {
         if scene.unoccluded(si.sp.p, si.sp.ng, ds) {
             Color::ONE
         } else {
@@ -117,16 +121,43 @@ pub fn sample_emitter(
     })
 }
 
+/// An emitter sample at a vertex and what the vertex's BSDF does with it.
+#[derive(Debug, Clone, Copy)]
+pub struct LitSample {
+    /// The sample (visible).
+    pub es: EmitterSample,
+    /// The BSDF's value towards it (not black).
+    pub f: Color,
+    /// The BSDF's solid-angle density of its direction (0 for a point light: unused).
+    pub bsdf_pdf: f64,
+}
+
+impl LitSample {
+    /// `f · value`, weighted by the power heuristic against the BSDF's density (weight 1
+    /// for a point light): what `path` and `volpath` add per vertex.
+    #[inline]
+    pub fn contribution(&self) -> Color {
+        let mis = if self.es.delta {
+            1.0
+        } else {
+            power_heuristic(self.es.pdf, self.bsdf_pdf)
+        };
+        self.f * self.es.value * mis
+    }
+}
+
 /// [`sample_emitter`] with the visibility test replaced by `transmittance`, the fraction
 /// of the sampled light that reaches `si` (e.g. [`Scene::transmittance`] through null
-/// surfaces, for `volpath`); `None` also when that is black.
+/// surfaces, for `volpath`), asked only where the BSDF is not black; `None` also when
+/// that is black.
 pub fn sample_emitter_through(
     scene: &Scene,
     choice: &EmitterChoice,
     si: &Interaction,
     mut u: [f64; 2],
+    (bsdf, at, wo): (&Bsdf, &ShadingPoint, Vec3),
     transmittance: impl FnOnce(&DirectionSample) -> Color,
-) -> Option<EmitterSample> {
+) -> Option<LitSample> {
     if scene.emitters.is_empty() {
         return None;
     }
@@ -136,40 +167,26 @@ pub fn sample_emitter_through(
     if ds.weight.is_black() {
         return None;
     }
+    let wi = si.frame.to_local(ds.d);
+    let (f, bsdf_pdf) = if ds.delta {
+        (bsdf.eval(at, wo, wi), 0.0)
+    } else {
+        bsdf.eval_pdf(at, wo, wi)
+    };
+    if f.is_black() {
+        return None;
+    }
     let tr = transmittance(&ds);
     if tr.is_black() {
         return None;
     }
-    Some(EmitterSample {
+    let es = EmitterSample {
         d: ds.d,
         value: ds.weight * tr / select,
         pdf: ds.pdf * select,
         delta: ds.delta,
-    })
-}
-
-/// The contribution of emitter sample `es` at the vertex `si` seen from `wo` (local) with
-/// BSDF `bsdf` at `at`: `f · value`, weighted by the power heuristic against the BSDF's
-/// density (weight 1 for a point light). What `path` and `volpath` add per vertex.
-#[inline]
-pub fn emitter_contribution(
-    bsdf: &Bsdf,
-    at: &ShadingPoint,
-    si: &Interaction,
-    wo: Vec3,
-    es: &EmitterSample,
-) -> Color {
-    let wi = si.frame.to_local(es.d);
-    let (f, mis) = if es.delta {
-        (bsdf.eval(at, wo, wi), 1.0)
-    } else {
-        let (f, pdf) = bsdf.eval_pdf(at, wo, wi);
-        (f, power_heuristic(es.pdf, pdf))
     };
-    if f.is_black() {
-        return Color::ZERO;
-    }
-    f * es.value * mis
+    Some(LitSample { es, f, bsdf_pdf })
 }
 
 /// What a ray leaving a surface sees first: the next surface (if any) and the radiance
@@ -334,6 +351,47 @@ mod tests {
                         .to_bits()
                 );
                 assert_eq!(c.times_probability(3.0, i).to_bits(), (3.0 / l).to_bits());
+            }
+        }
+    }
+
+    /// The BSDF is evaluated before the visibility test, and a light it sends nothing
+    /// towards (behind an opaque surface) gets no shadow ray: the visibility closure is
+    /// never called. A light in front gets one, and the same value as without the check.
+    #[test]
+    fn no_visibility_test_towards_a_light_the_bsdf_does_not_see() {
+        #![allow(clippy::unwrap_used, clippy::panic, reason = "test code")]
+        use super::{sample_emitter_through, Color, Ray, Vec3};
+        use crate::scene::{load_str, LoadOptions};
+        for (z, faces) in [(-1.0, false), (1.0, true)] {
+            let xml = format!(
+                r#"<scene version="3.0.0"><shape type="rectangle"/>
+                <emitter type="point"><point name="position" x="0.2" y="0" z="{z}"/><rgb name="intensity" value="1"/></emitter></scene>"#
+            );
+            let scene =
+                load_str(std::path::Path::new("t.xml"), &xml, &LoadOptions::default()).unwrap();
+            let ray = Ray::new(Vec3::new(0.0, 0.0, 2.0), Vec3::new(0.0, 0.0, -1.0));
+            let si = scene.intersect(&ray).unwrap();
+            let bsdf = &scene.bsdfs[scene.shapes[si.shape].bsdf];
+            let at = si.shading_point();
+            let wo = si.frame.to_local(-ray.d);
+            let choice = EmitterChoice::new(1, 1);
+            let mut asked = false;
+            let lit =
+                sample_emitter_through(&scene, &choice, &si, [0.5, 0.5], (bsdf, &at, wo), |_| {
+                    asked = true;
+                    Color::ONE
+                });
+            assert_eq!(asked, faces, "light at z = {z}: visibility asked");
+            assert_eq!(lit.is_some(), faces, "light at z = {z}");
+            if let Some(lit) = lit {
+                // Lambertian albedo 0.5 (Mitsuba's default), cosine 1/sqrt(1.04) at distance² 1.04.
+                let want = 0.5 / std::f64::consts::PI * (1.0 / 1.04f64.sqrt()) / 1.04;
+                let got = lit.contribution();
+                assert!(
+                    (got.to_array()[0] - want).abs() < 1e-12,
+                    "{got:?} against {want}"
+                );
             }
         }
     }

@@ -25,9 +25,7 @@
 //! <integrator type="path"><integer name="max_depth" value="8"/></integrator>
 //! ```
 
-use super::emitter_sampling::{
-    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter, trace, EmitterChoice,
-};
+use super::emitter_sampling::{emitter_pdf, power_heuristic, sample_emitter, trace, EmitterChoice};
 use super::IntegratorPlugin;
 use crate::math::{Color, Ray, Vec3};
 use crate::sampler::PixelSampler;
@@ -151,8 +149,9 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
         let wo = si.frame.to_local(wo_world);
 
         if !bsdf.is_delta() {
-            if let Some(es) = sample_emitter(scene, &choice, &si, sampler.next_2d()) {
-                result += throughput * emitter_contribution(bsdf, &at, &si, wo, &es);
+            let u = sampler.next_2d();
+            if let Some(lit) = sample_emitter(scene, &choice, &si, u, (bsdf, &at, wo)) {
+                result += throughput * lit.contribution();
             }
         }
 

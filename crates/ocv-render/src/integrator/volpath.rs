@@ -36,7 +36,7 @@
 //! ```
 
 use super::emitter_sampling::{
-    emitter_contribution, emitter_pdf, power_heuristic, sample_emitter_through, EmitterChoice,
+    emitter_pdf, power_heuristic, sample_emitter_through, EmitterChoice,
 };
 use super::path::{depth_props, last_vertex};
 use super::IntegratorPlugin;
@@ -150,11 +150,12 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
         let wo = si.frame.to_local(-ray.d);
 
         if !bsdf.is_delta() && !last_vertex(s.max_depth, depth) {
-            let es = sample_emitter_through(scene, &choice, &si, sampler.next_2d(), |ds| {
+            let u = sampler.next_2d();
+            let lit = sample_emitter_through(scene, &choice, &si, u, (bsdf, &at, wo), |ds| {
                 scene.transmittance(si.sp.p, si.sp.ng, ds, &s.null_bsdfs)
             });
-            if let Some(es) = es {
-                result += throughput * emitter_contribution(bsdf, &at, &si, wo, &es);
+            if let Some(lit) = lit {
+                result += throughput * lit.contribution();
             }
         }
 
