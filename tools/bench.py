@@ -868,7 +868,36 @@ def markdown(report, variants):
               "on a busy machine (its 1000-triangle render took 0.098 s against 0.058 s in the run before, "
               "so its times are about 1.7× high: BVH 0.73 and 0.82 s per million triangles there); peak "
               "memory is unaffected: 92 MiB at 1M, 664 MiB at 10M. Loading the 10M torus alternately with "
-              "the first chunked version: 10.41/11.62, 10.15/11.08, 9.55/9.03 s, within the noise.", ""]
+              "the first chunked version: 10.41/11.62, 10.15/11.08, 9.55/9.03 s, within the noise.", "",
+              "What was done on 2026-12-18 (fifth session; images bit-identical throughout; every table on "
+              "this page is this session's one run, `2026-12-18-full5.json`):", "",
+              "- *Emission-only rays look among the emitters first.* A BSDF-sampled ray of `direct` and `dms` "
+              "matters only if its first hit emits. It now finds the nearest emitter in a small BVH over the "
+              "emitting shapes alone, then asks the scene's BVH one occlusion question up to it (to infinity "
+              "under an environment; no ray at all with neither), instead of a nearest hit among everything: "
+              "a ray that meets no light is never traced through the scene. Only while the emitters hold at "
+              "most 256 primitives (`dms` on a 60k-triangle emissive statue took 1.09× the time that way). "
+              "`tests/trace_emission.rs` compares both ways bit for bit on 76k rays. Against the binary "
+              "before, `direct`, 1 thread, 3 alternating repeats: Cornell box 1.14×, bunny 1.19×, "
+              "veach-plates 1.11×, checkers 1.02×; Cornell box instructions 502.0 → 439.3 M.",
+              "- *No shadow ray towards a light the BSDF does not see.* An emitter sample of `direct`, `path` "
+              "and `volpath` evaluates the BSDF first and tests visibility only where it is not black "
+              "(Mitsuba traces the shadow ray first). On top of the above: `direct` Cornell box 1.025×, "
+              "bunny 1.04×, checkers 1.026×; `path` Cornell box 1.04×.",
+              "- *Against Mitsuba 3* (the table above): per sample 0.71–1.08× `scalar_rgb` (was 0.62–0.90×), "
+              "ahead of it on the Cornell box (1.03× and 1.08×, 1 and 2 threads), and 0.21–0.50× "
+              "`llvm_ad_rgb` (was 0.20–0.49×): the `llvm_ad_rgb` target is still missed. At equal error "
+              "ahead of `scalar_rgb` on the Cornell box, bunny, checkers and bunny-1m (1.04–1.72×).",
+              "- *OCV's overhead grew as the renderer got faster*, as the issue foresaw: `ocv` / `mis` "
+              "1.053 / 1.031 / 1.007 / 1.017 at SPE 1 / 4 / 16 / 64 (was 1.032 / 1.029 / 1.018 / 1.020), "
+              "`ocv-carry` / `mis` 1.228 / 1.110 / 1.037 / 1.029. The ≤ 3% target holds from SPE 16 "
+              "(`ocv`) and SPE 64 (`ocv-carry`).",
+              "- *Tried, not kept* (see ARCHITECTURE.md, choices rejected): vertices renumbered in BVH "
+              "order (bunny-1m 0.982× the time, but +1.4 s to the 10M torus's load in place, or +88 MiB "
+              "peak with a copy); per-pixel pool sums inline (1.6% fewer instructions, 1.11× the time: "
+              "larger pools); the pool's shared-intercept sums allocated lazily (0.3% fewer instructions, "
+              "same time); mimalloc (1.2% fewer instructions for `ocv-carry` only); `-C "
+              "target-cpu=x86-64-v3` (1.01×).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""

@@ -2,8 +2,9 @@
 //! emitters alone, then one occlusion test up to it) finds exactly what a full trace
 //! finds: the same emitter, radiance and hit, bit for bit, on rays from anywhere and on
 //! rays leaving surfaces as `direct` and `dms` spawn them. Scenes with area lights behind
-//! occluders, sphere and disk lights, an emissive mesh, an environment, point lights
-//! only, and nothing that emits.
+//! occluders, sphere and disk lights, a small emissive mesh, an environment, point lights
+//! only, the built-in scenes, and a mesh light too large to be looked for first (then
+//! the full trace, whose light densities are checked against every triangle).
 
 #![allow(
     clippy::unwrap_used,
@@ -144,9 +145,12 @@ fn scene(body: &str) -> Scene {
     common::scene(&format!(r#"<scene version="3.0.0">{body}</scene>"#))
 }
 
-/// [`check`] on the occluders with `lights` (XML) among them.
+/// [`check`] on the occluders with `lights` (XML) among them, which are small enough to
+/// be looked for first.
 fn check_among_occluders(lights: &str, rays: usize, label: &str) -> Outcomes {
-    check(&scene(&format!("{OCCLUDERS}{lights}")), rays, label)
+    let scene = scene(&format!("{OCCLUDERS}{lights}"));
+    assert!(scene.emitter_accel.is_some(), "{label}: emitters first");
+    check(&scene, rays, label)
 }
 
 const ENVIRONMENT: &str =
@@ -197,4 +201,61 @@ fn the_builtin_scenes() {
         let s = check(&scene, 5_000, name);
         assert!(s.surface > 0, "{name}: {s:?}: no ray reached a light");
     }
+}
+
+/// A light too large to be looked for first (more than `EMITTERS_FIRST` primitives):
+/// emission-only tracing is the full trace, and the light's density (every crossing of
+/// the light along a direction, `Scene::emitter_pdf`, through the scene's BVH) is the
+/// same sum as over every one of its triangles.
+#[test]
+fn a_mesh_lights_density_counts_every_crossing() {
+    let statue = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/builtin/statue.ply");
+    let scene = scene(&format!(
+        r#"{OCCLUDERS}<shape type="ply"><string name="filename" value="{}"/>
+            <transform name="to_world"><scale value="0.5"/><translate x="0.6" y="0.3"/></transform>
+            <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>"#,
+        statue.display()
+    ));
+    let s = scene.shapes.len() - 1;
+    let e = scene.shapes[s].emitter.expect("the statue emits");
+    assert!(
+        scene.emitter_accel.is_none(),
+        "a light this large is found by one nearest hit among everything"
+    );
+    // Emission-only tracing then is the full trace.
+    let seen = check(&scene, 4_000, "large mesh light");
+    assert!(seen.surface > 100, "{seen:?}");
+    let g = &scene.geometry[s];
+    assert!(g.primitive_count() > 1000, "a large mesh light");
+    let mut rng = Rng::new(5, 0);
+    let mut crossed = 0;
+    for i in 0..400 {
+        let p = Vec3::new(rng.uniform() * 4.0 - 2.0, rng.uniform() * 4.0 - 2.0, 2.0);
+        let q = g.sample_area([rng.uniform(), rng.uniform()]).p;
+        let d = (q - p).normalize();
+        let got = scene.emitter_pdf(e, p, d);
+        // Every triangle of the light, in order.
+        let ray = Ray::new(p, d);
+        let mut want = 0.0;
+        let mut crossings = 0;
+        for prim in 0..g.primitive_count() {
+            if let Some(t) = g.intersect(prim, &ray, 1e-9) {
+                let cos = g.surface(prim, &ray, t).ng.dot(d).abs();
+                let pdf = t * t / (cos * g.area());
+                if pdf.is_finite() {
+                    want += pdf;
+                    crossings += 1;
+                }
+            }
+        }
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "direction {i}: {got} against {want} over {crossings} crossings"
+        );
+        crossed += usize::from(crossings >= 2);
+    }
+    assert!(
+        crossed > 100,
+        "{crossed} directions crossed the statue twice or more"
+    );
 }

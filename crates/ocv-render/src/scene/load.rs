@@ -13,7 +13,7 @@ use super::props::{transform_of, Props};
 use super::resolve::{resolve, Params};
 use super::source::{SceneError, SceneResult};
 use super::xml::{parse_file, parse_str, Node};
-use super::{Scene, ShapeInfo};
+use super::{Scene, ShapeInfo, EMITTERS_FIRST};
 use crate::accel::ObvhsBvh;
 use crate::bsdf::{Bsdf, Diffuse, BSDF_TYPES};
 use crate::camera::{FovAxis, Perspective};
@@ -183,7 +183,13 @@ fn build(path: &Path, root: Node, opts: &LoadOptions) -> SceneResult<Scene> {
             ))
         }
     };
-    let emitter_accel = ObvhsBvh::build_selected(&l.geometry, &|s| l.shapes[s].emitter.is_some());
+    let emits = |s: usize| l.shapes[s].emitter.is_some();
+    let emitting: usize = (0..l.geometry.len())
+        .filter(|&s| emits(s))
+        .map(|s| l.geometry[s].primitive_count())
+        .sum();
+    let emitter_accel =
+        (emitting <= EMITTERS_FIRST).then(|| ObvhsBvh::build_selected(&l.geometry, &emits));
     let scene = Scene {
         path: path.to_path_buf(),
         geometry: l.geometry,

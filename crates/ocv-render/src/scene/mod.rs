@@ -43,6 +43,13 @@ pub struct ShapeInfo {
     pub emitter: Option<usize>,
 }
 
+/// Emission-only rays look among the emitters first (`Scene::emitter_accel`) when the
+/// emitting shapes hold at most this many primitives. Beyond it, a ray aimed at a large
+/// emissive mesh would pay two traversals of comparable cost (the emitters', then the
+/// occlusion test), where one nearest hit does: `dms` on a 60k-triangle emissive statue
+/// took 1.09× the time that way.
+pub const EMITTERS_FIRST: usize = 256;
+
 /// A loaded scene.
 pub struct Scene {
     /// The file it came from.
@@ -71,11 +78,12 @@ pub struct Scene {
     pub root_loc: source::Loc,
     /// Ray intersection.
     pub accel: Box<dyn Intersector>,
-    /// A BVH over the emitting shapes alone (empty when none emits): a ray that only
-    /// looks for emission finds its nearest emitter here, and then needs one occlusion
-    /// test up to it instead of a nearest hit among everything
+    /// A BVH over the emitting shapes alone (empty when none emits), when they hold at
+    /// most [`EMITTERS_FIRST`] primitives: a ray that only looks for emission finds its
+    /// nearest emitter here, and then needs one occlusion test up to it instead of a
+    /// nearest hit among everything
     /// ([`trace_emission`](crate::integrator::emitter_sampling::trace_emission)).
-    pub emitter_accel: crate::accel::ObvhsBvh,
+    pub emitter_accel: Option<crate::accel::ObvhsBvh>,
     /// Seconds the intersection backend took to build (part of the load).
     pub accel_build_seconds: f64,
     /// A hash of what the scene was loaded from: the resolved element tree (defaults,
