@@ -229,37 +229,34 @@ fn radiance(scene: &Scene, e: usize, si: Option<&Interaction>, d: Vec3) -> Optio
 /// or its radiance is black. The same as [`trace`], found another way where the emitters
 /// are small ([`crate::scene::EMITTERS_FIRST`]): the nearest emitting surface along the
 /// ray comes from the BVH over the emitters alone ([`Scene::emitter_accel`]), and one
-/// occlusion test up to it (to infinity for the
-/// environment) decides whether it is the ray's first hit. A ray that meets no emitter
-/// (most of them, when the lights are small) is then not traced through the scene at all,
-/// and the surface of a hit is computed only when it emits.
+/// occlusion test up to it (to infinity for the environment) decides whether it is the
+/// ray's first hit. A ray that meets no emitter (most of them, when the lights are small)
+/// is then not traced through the scene at all. Either way the surface of a hit is
+/// computed only when it emits.
 ///
 /// Both ways test the same primitives with the same f64 arithmetic, so they agree but for
 /// a tie: another surface at exactly the emitter's distance, which this way never counts
 /// as in front.
 pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<Interaction>)> {
-    let Some(emitters) = &scene.emitter_accel else {
+    let hit = match &scene.emitter_accel {
         // Large emitters: one nearest hit among everything.
-        let hit = scene.accel.intersect(&scene.geometry, ray);
-        let e = emitter_reached(scene, hit.map(|h| h.shape as usize))?;
-        let si = hit.map(|h| scene.interaction(ray, &h));
-        return radiance(scene, e, si.as_ref(), ray.d).map(|(e, le)| (e, le, si));
-    };
-    let hit = match emitters.intersect(&scene.geometry, ray) {
-        Some(h) => {
-            let before = Ray { t_max: h.t, ..*ray };
-            if scene.accel.occluded(&scene.geometry, &before) {
-                return None;
+        None => scene.accel.intersect(&scene.geometry, ray),
+        Some(emitters) => match emitters.intersect(&scene.geometry, ray) {
+            Some(h) => {
+                let before = Ray { t_max: h.t, ..*ray };
+                if scene.accel.occluded(&scene.geometry, &before) {
+                    return None;
+                }
+                Some(h)
             }
-            Some(h)
-        }
-        None => {
-            scene.environment?;
-            if scene.accel.occluded(&scene.geometry, ray) {
-                return None;
+            None => {
+                scene.environment?;
+                if scene.accel.occluded(&scene.geometry, ray) {
+                    return None;
+                }
+                None
             }
-            None
-        }
+        },
     };
     let e = emitter_reached(scene, hit.map(|h| h.shape as usize))?;
     let si = hit.map(|h| scene.interaction(ray, &h));
