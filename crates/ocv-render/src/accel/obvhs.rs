@@ -54,15 +54,6 @@ type Selected<'a> = &'a dyn Fn(usize) -> bool;
 /// Every shape.
 const ALL: Selected<'static> = &|_| true;
 
-/// The primitives shape `s` of `g` brings to a BVH over the `selected` shapes.
-fn selected_count(selected: Selected<'_>, s: usize, g: &Geometry) -> usize {
-    if selected(s) {
-        g.primitive_count()
-    } else {
-        0
-    }
-}
-
 /// Where each shape's primitives start in the global primitive numbering (shape by
 /// shape, in primitive order; a shape not `selected` holds none), and the total.
 fn shape_starts(shapes: &[Geometry], selected: Selected<'_>) -> (Vec<u32>, u32) {
@@ -70,9 +61,17 @@ fn shape_starts(shapes: &[Geometry], selected: Selected<'_>) -> (Vec<u32>, u32) 
     let mut next = 0u32;
     for (s, g) in shapes.iter().enumerate() {
         starts.push(next);
-        next += selected_count(selected, s, g) as u32;
+        if selected(s) {
+            next += g.primitive_count() as u32;
+        }
     }
     (starts, next)
+}
+
+/// The primitives each shape brings, from [`shape_starts`]'s `(starts, n)`.
+fn shape_counts<'a>(starts: &'a [u32], n: u32) -> impl Iterator<Item = usize> + 'a {
+    let ends = starts.iter().skip(1).copied().chain(std::iter::once(n));
+    starts.iter().zip(ends).map(|(&a, b)| (b - a) as usize)
 }
 
 /// The (shape, primitive) of global primitive `i`: the last shape starting at or before
@@ -163,13 +162,11 @@ const LARGE: f64 = 1.0 / 32.0;
 /// boxes overlapping more). Holds 8 bytes per primitive while it sorts.
 fn chunk_order(
     shapes: &[Geometry],
-    selected: Selected<'_>,
+    (starts, n): (&[u32], u32),
     chunk: usize,
 ) -> (Vec<u32>, Vec<std::ops::Range<usize>>) {
-    let counts: Vec<usize> = (shapes.iter().enumerate())
-        .map(|(s, g)| selected_count(selected, s, g))
-        .collect();
-    let n: usize = counts.iter().sum();
+    let counts: Vec<usize> = shape_counts(starts, n).collect();
+    let n = n as usize;
     let (mut clo, mut chi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
     let (mut slo, mut shi) = (clo, chi);
     for (g, &count) in shapes.iter().zip(&counts) {
@@ -532,9 +529,7 @@ impl ObvhsBvh {
     /// index in `shapes`); its hits name shapes by that index, and it is traced against
     /// the same `shapes`.
     pub fn build_selected(shapes: &[Geometry], selected: Selected<'_>) -> Self {
-        let n: usize = (shapes.iter().enumerate())
-            .map(|(s, g)| selected_count(selected, s, g))
-            .sum();
+        let n = shape_starts(shapes, selected).1 as usize;
         let chunk = if n < CHUNKED_FROM { n } else { CHUNK_PRIMS };
         Self::build_chunked_selected(shapes, selected, chunk)
     }
@@ -563,7 +558,7 @@ impl ObvhsBvh {
             bvh.primitive_indices = Vec::new();
             return Self { bvh, prims };
         }
-        let (order, ranges) = chunk_order(shapes, selected, chunk);
+        let (order, ranges) = chunk_order(shapes, (&starts, n), chunk);
         // The chunks one after the other (each PLOC is parallel inside), so that one
         // chunk's build memory is alive at a time. Each chunk's binary tree is cut into
         // items (subtrees of at most ITEM_PRIMS) and the levels above; each item is
@@ -961,7 +956,8 @@ mod tests {
             false,
             true,
         )));
-        let (order, ranges) = chunk_order(&shapes, ALL, 64);
+        let (starts, n) = shape_starts(&shapes, ALL);
+        let (order, ranges) = chunk_order(&shapes, (&starts, n), 64);
         assert!(ranges.len() > 40, "{} chunks", ranges.len());
         assert_eq!(
             order[ranges[0].clone()],
