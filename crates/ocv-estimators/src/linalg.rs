@@ -18,9 +18,61 @@ pub(crate) struct NormalEquations {
     /// Per channel `Σy²` (the residual variance of a fit).
     syy: Rgb,
     /// `Σx` (`d`), `Σxxᵀ` (row-major `d × d`, only `k <= l` is written) and `Σx yᵀ`
-    /// (`d` colours), in one allocation (a renderer keeps pools of these per pixel); see
+    /// (`d` colours), in one [`Store`] (a renderer keeps pools of these per pixel); see
     /// [`Self::parts`].
-    buf: Vec<f64>,
+    buf: Store,
+}
+
+/// Numbers of one fit's sums a one-regressor problem needs: `Σx`, `Σx²` and `Σx yᵀ` of
+/// [`NormalEquations`], or `gxx`, `gxy` and `diag` of [`PooledEquations`] (5 either way).
+const INLINE: usize = 5;
+
+/// The storage of a problem's sums: held inline when they are [`INLINE`] numbers (the
+/// one-regressor fits of a two-technique mixture: a pixel's pool is then one allocation
+/// instead of three, 48 bytes smaller), on the heap otherwise. The length never changes.
+#[derive(Debug, Clone, PartialEq)]
+enum Store {
+    Inline([f64; INLINE]),
+    Heap(Vec<f64>),
+}
+
+impl Store {
+    /// `len` zeros.
+    fn zeros(len: usize) -> Self {
+        if len == INLINE {
+            Self::Inline([0.0; INLINE])
+        } else {
+            Self::Heap(vec![0.0; len])
+        }
+    }
+}
+
+impl std::ops::Deref for Store {
+    type Target = [f64];
+
+    #[inline(always)]
+    fn deref(&self) -> &[f64] {
+        match self {
+            Self::Inline(a) => a,
+            Self::Heap(v) => v,
+        }
+    }
+}
+
+impl std::ops::DerefMut for Store {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut [f64] {
+        match self {
+            Self::Inline(a) => a,
+            Self::Heap(v) => v,
+        }
+    }
+}
+
+impl Default for Store {
+    fn default() -> Self {
+        Self::Heap(Vec::new())
+    }
 }
 
 /// How the ridge penalty treats the intercept `b_0`.
@@ -66,7 +118,7 @@ impl NormalEquations {
             n: 0.0,
             sy: [0.0; 3],
             syy: [0.0; 3],
-            buf: vec![0.0; d + d * d + 3 * d],
+            buf: Store::zeros(d + d * d + 3 * d),
         }
     }
 
@@ -569,9 +621,9 @@ pub(crate) struct PooledEquations {
     /// Per channel `Σ_e (Syy − sy²/n)`.
     gyy: Rgb,
     /// `gxx` (row-major `d × d`, both triangles), `gxy` (`d` colours) and `diag` (per
-    /// column, the uncentred square sum: the pivot tolerance's scale), in one allocation;
+    /// column, the uncentred square sum: the pivot tolerance's scale), in one [`Store`];
     /// see [`Self::parts`].
-    buf: Vec<f64>,
+    buf: Store,
     /// Degrees of freedom of the within-estimate sums, `Σ_e (n_e − 1)`.
     within: f64,
     /// Every sample's row, one shared intercept.
@@ -585,7 +637,7 @@ impl PooledEquations {
             d,
             estimates: 0,
             gyy: [0.0; 3],
-            buf: vec![0.0; d * d + 3 * d + d],
+            buf: Store::zeros(d * d + 3 * d + d),
             within: 0.0,
             total: NormalEquations::new(d),
         }
@@ -1008,6 +1060,62 @@ mod tests {
                 eq.reset();
                 assert_eq!(eq, NormalEquations::new(d));
             }
+        }
+    }
+
+    /// One-regressor sums are held inline (a pixel's pool in one allocation) and give the
+    /// same fits as the same sums on the heap; larger ones are on the heap.
+    #[test]
+    fn one_regressor_sums_are_inline_and_fit_as_on_the_heap() {
+        assert!(matches!(NormalEquations::new(1).buf, Store::Inline(_)));
+        assert!(matches!(PooledEquations::new(1).buf, Store::Inline(_)));
+        assert!(matches!(
+            PooledEquations::new(1).total.buf,
+            Store::Inline(_)
+        ));
+        for d in [0, 2, 3] {
+            assert!(
+                matches!(NormalEquations::new(d).buf, Store::Heap(_)),
+                "d {d}"
+            );
+            assert!(
+                matches!(PooledEquations::new(d).buf, Store::Heap(_)),
+                "d {d}"
+            );
+        }
+        let heap = |mut eq: NormalEquations| {
+            eq.buf = Store::Heap(eq.buf.to_vec());
+            eq
+        };
+        let (mut inline, mut on_heap) = (NormalEquations::new(1), heap(NormalEquations::new(1)));
+        let (mut pool_inline, mut pool_heap) = (PooledEquations::new(1), PooledEquations::new(1));
+        pool_heap.buf = Store::Heap(pool_heap.buf.to_vec());
+        pool_heap.total = heap(pool_heap.total.clone());
+        let (mut m, mut r) = (Vec::new(), Vec::new());
+        let (mut a, mut b) = (Solution::new(1), Solution::new(1));
+        for e in 0..5 {
+            for i in 0..=e {
+                let x = [0.5 + 0.3 * f64::from(i) - 0.1 * f64::from(e)];
+                let y = [
+                    f64::from(i * i),
+                    2.0 - f64::from(e),
+                    0.25 * f64::from(i + e),
+                ];
+                inline.add_any(&x, y);
+                on_heap.add_any(&x, y);
+            }
+            pool_inline.absorb(&inline);
+            pool_heap.absorb(&on_heap);
+            inline.solve(1.0, Intercept::Free, &mut m, &mut r, &mut a);
+            on_heap.solve(1.0, Intercept::Free, &mut m, &mut r, &mut b);
+            assert_eq!(a, b, "estimate {e}");
+            pool_inline.solve(0.5, &mut m, &mut r, &mut a);
+            pool_heap.solve(0.5, &mut m, &mut r, &mut b);
+            assert_eq!(a, b, "pool after estimate {e}");
+            assert_eq!(*pool_inline.buf, *pool_heap.buf);
+            assert!(e == 0 || a.beta[0][0] != 0.0, "a real fit");
+            inline.reset();
+            on_heap.reset();
         }
     }
 

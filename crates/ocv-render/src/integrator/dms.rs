@@ -156,8 +156,9 @@ pub struct PixelPools(std::sync::Arc<Vec<std::sync::Mutex<PixelState>>>);
 pub struct PixelState {
     /// The pooled estimators' regression.
     pub pool: Pool,
-    /// The adaptive estimators' weights.
-    pub alpha: Option<AlphaLearner>,
+    /// The adaptive estimators' weights (boxed: every pixel holds a state, and most
+    /// estimators learn no weights).
+    pub alpha: Option<Box<AlphaLearner>>,
     /// The pooled estimators' regression at the deeper vertices of paths (`max_depth`
     /// above 2): their integrands differ from the camera hits', so they do not share a fit.
     pub indirect: Pool,
@@ -182,7 +183,7 @@ impl PixelPools {
                 .map(|_| {
                     std::sync::Mutex::new(PixelState {
                         pool: Pool::default(),
-                        alpha: base.map(AlphaLearner::new),
+                        alpha: base.map(|b| Box::new(AlphaLearner::new(b))),
                         indirect: Pool::default(),
                     })
                 })
