@@ -760,8 +760,8 @@ impl PooledEquations {
             return;
         }
         if self.within == 0.0 {
-            self.total.solve(lambda, Intercept::Free, scratch, rhs, out);
-            out.intercept = [0.0; 3];
+            // The free-intercept fit's slopes (its intercept is not needed).
+            self.total.solve_toward(lambda, 0.0, &[], scratch, rhs, out);
             return;
         }
         out.dropped = match d {
