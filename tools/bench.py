@@ -897,7 +897,28 @@ def markdown(report, variants):
               "peak with a copy); per-pixel pool sums inline (1.6% fewer instructions, 1.11× the time: "
               "larger pools); the pool's shared-intercept sums allocated lazily (0.3% fewer instructions, "
               "same time); mimalloc (1.2% fewer instructions for `ocv-carry` only); `-C "
-              "target-cpu=x86-64-v3` (1.01×).", ""]
+              "target-cpu=x86-64-v3` (1.01×).", "",
+              "What was done on 2026-12-23 (images bit-identical throughout; the tables on this page are "
+              "still the 2026-12-18 run):", "",
+              "- *A pooled estimator's memory per pixel.* A one-regressor pool (two techniques) holds its "
+              "sums inline: one allocation of 240 bytes per pixel instead of three (304 bytes with their "
+              "headers); the pixel state holds the adaptive estimators' weight learner boxed (32 bytes "
+              "per pixel, was 104). At 4 spp a pooled estimator's cost over MIS is mostly this fresh "
+              "memory: `ocv-carry` / `mis` at SPE 1 was 1.22 at 4 spp and 1.10 at 64 spp (Cornell box "
+              "`dms`, 256² and 64², 9 alternating repeats). Render instructions (64², 4 spp, SPE 1): "
+              "124.2 → 121.8 M, MIS 110.9 M. `tools/bench.py --part scaling --series spe` on the new "
+              "binary: `ocv` / `mis` 1.053 / 1.031 / 1.025 / 1.011 and `ocv-carry` / `mis` 1.193 / 1.102 "
+              "/ 1.047 / 1.024 at SPE 1 / 4 / 16 / 64 (the 2026-12-18 run: 1.228 / 1.110 / 1.037 / "
+              "1.029). The ≤ 3% target is still missed below SPE 16.",
+              "- *Tile blocks reused in bands of 256.* A pass held every tile's block (with the filter's "
+              "margins, about 1.6× the pixels) until it ended, all fresh memory. Now a band's blocks are "
+              "added to the film in tile order, as before, and handed to the next band's tiles. Cornell "
+              "box `direct` 512², 4 spp: peak 62 → 41 MB, page faults 23.9k → 15.5k; 2 threads 0.470 → "
+              "0.442 s (median of 9 alternating, 1.06×), 1 thread the same (0.868 against 0.870 s).",
+              "- *Tried, not kept:* `ocv` at one sample per estimate skipping the solve (its slopes are "
+              "exactly 0): 0.2% fewer instructions, the fixed-size solve was already cheap; at most 1 or 2 "
+              "primitives per BVH leaf instead of 3 (bunny, checkers within 0.03% of the instructions, "
+              "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""

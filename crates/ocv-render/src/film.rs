@@ -131,6 +131,19 @@ impl Block {
         b
     }
 
+    /// This block's storage made into an empty block like [`Self::with_aov`]'s (no fresh
+    /// memory where it is as large).
+    pub fn reuse(mut self, x0: i64, y0: i64, w: usize, h: usize, k: usize) -> Self {
+        (self.x0, self.y0, self.w, self.h, self.aov_channels) = (x0, y0, w, h, k);
+        self.data.clear();
+        self.data.resize(w * h, [0.0; 8]);
+        self.aov.clear();
+        if k > 0 {
+            self.aov.resize(w * h * (k + 1), 0.0);
+        }
+        self
+    }
+
     /// An empty block covering pixels `[x0, x0+w) × [y0, y0+h)`.
     pub fn new(x0: i64, y0: i64, w: usize, h: usize) -> Self {
         Self {

@@ -16,6 +16,11 @@ use crate::scene::Scene;
 /// Tile edge in pixels.
 pub const TILE: usize = 16;
 
+/// Tiles rendered between two additions to a pass's film: their blocks (about 1.6× the
+/// pixels they cover, with the filter's margins) are alive together. Enough that the
+/// threads rarely wait for a band's last tile.
+const BAND: usize = 256;
+
 /// What a render did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RenderStats {
@@ -134,6 +139,19 @@ pub fn render_pass(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
 ) -> Result<Rendered, String> {
+    render_in_bands(scene, integrator, pass, threads, progress, cancel, BAND)
+}
+
+/// [`render_pass`] with `band` tiles between two additions to the film.
+fn render_in_bands(
+    scene: &Scene,
+    integrator: &Integrator,
+    pass: &Pass,
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+    band: usize,
+) -> Result<Rendered, String> {
     if pass.spp == 0
         || pass
             .first
@@ -164,20 +182,6 @@ pub fn render_pass(
         .num_threads(threads)
         .build()
         .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
-    let blocks: Vec<Option<(Block, RenderStats)>> = pool.install(|| {
-        integrator.begin_pass(scene, pass.stream, cancel);
-        tiles
-            .par_iter()
-            .map(|&(tx, ty)| {
-                if cancel.load(Ordering::Relaxed) {
-                    return None;
-                }
-                let r = render_tile(scene, integrator, tx, ty, pass, k);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                Some(r)
-            })
-            .collect()
-    });
     let mut film = Block::with_aov(0, 0, w, h, aov_names.len());
     let mut stats = RenderStats {
         samples: 0,
@@ -185,12 +189,36 @@ pub fn render_pass(
         tiles_done: 0,
         tiles_total: total,
     };
-    for (b, s) in blocks.iter().flatten() {
-        film.add(b);
-        stats.samples += s.samples;
-        stats.invalid += s.invalid;
-        stats.tiles_done += 1;
-    }
+    pool.install(|| {
+        integrator.begin_pass(scene, pass.stream, cancel);
+        // The tiles in bands of `band`, each band's blocks added to the film in tile order
+        // (so the sums, and the image, are the same for any thread count), then handed to
+        // the next band's tiles: a pass touches fresh memory for one band's blocks, not
+        // for every tile's.
+        let spare = std::sync::Mutex::new(Vec::<Block>::new());
+        for band in tiles.chunks(band.max(1)) {
+            let blocks: Vec<Option<(Block, RenderStats)>> = band
+                .par_iter()
+                .map(|&(tx, ty)| {
+                    if cancel.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let old = spare.lock().ok().and_then(|mut s| s.pop());
+                    let r = render_tile(scene, integrator, (tx, ty), pass, k, old);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                    Some(r)
+                })
+                .collect();
+            let mut spare = spare.lock().unwrap_or_else(|e| e.into_inner());
+            for (b, s) in blocks.into_iter().flatten() {
+                film.add(&b);
+                stats.samples += s.samples;
+                stats.invalid += s.invalid;
+                stats.tiles_done += 1;
+                spare.push(b);
+            }
+        }
+    });
     Ok(Rendered {
         image: Image {
             width: w,
@@ -208,13 +236,14 @@ pub fn render_pass(
     })
 }
 
+/// Renders tile `(tx, ty)` of `pass` into a block (`old`'s storage, where given).
 fn render_tile(
     scene: &Scene,
     integrator: &Integrator,
-    tx: usize,
-    ty: usize,
+    (tx, ty): (usize, usize),
     pass: &Pass,
     k: usize,
+    old: Option<Block>,
 ) -> (Block, RenderStats) {
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
     let filter = scene.film.filter;
@@ -222,13 +251,12 @@ fn render_tile(
     let (x0, y0) = (tx * TILE, ty * TILE);
     let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
     let mut aov = vec![f64::NAN; k];
-    let mut block = Block::with_aov(
-        x0 as i64 - margin as i64,
-        y0 as i64 - margin as i64,
-        x1 - x0 + 2 * margin,
-        y1 - y0 + 2 * margin,
-        k,
-    );
+    let (bx, by) = (x0 as i64 - margin as i64, y0 as i64 - margin as i64);
+    let (bw, bh) = (x1 - x0 + 2 * margin, y1 - y0 + 2 * margin);
+    let mut block = match old {
+        Some(b) => b.reuse(bx, by, bw, bh, k),
+        None => Block::with_aov(bx, by, bw, bh, k),
+    };
     let mut stats = RenderStats {
         samples: 0,
         invalid: 0,
@@ -309,5 +337,73 @@ fn splat(
     block.splat(filter, px, py, l.to_array());
     if !aov.is_empty() && aov.iter().all(|a| a.is_finite()) {
         block.splat_aov(filter, px, py, aov);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code: a failure is a test failure")]
+
+    use super::*;
+
+    /// Rendering in bands, with each band's blocks reused by the next (edge tiles of other
+    /// sizes among them), gives the film of one band holding every tile, bit for bit, for
+    /// any thread count; and the AOVs too.
+    #[test]
+    fn bands_give_the_film_of_one_band() {
+        // 21 × 15 tiles (the last column and row narrower), a Gaussian filter's wide
+        // margins, an emitter in view and a diffuse floor.
+        let xml = r#"<scene version="3.0.0">
+            <integrator type="dms"><string name="estimator" value="ocv"/><integer name="spe" value="2"/></integrator>
+            <sensor type="perspective"><float name="fov" value="60"/>
+                <transform name="to_world"><lookat origin="0,-4,2" target="0,0,0" up="0,0,1"/></transform>
+                <film type="hdrfilm"><integer name="width" value="329"/><integer name="height" value="233"/><rfilter type="gaussian"/></film>
+                <sampler type="independent"><integer name="sample_count" value="1"/></sampler></sensor>
+            <shape type="rectangle"><transform name="to_world"><scale value="3"/></transform>
+                <bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.5, 0.4"/></bsdf></shape>
+            <shape type="sphere"><point name="center" x="0.5" y="0" z="1"/><float name="radius" value="0.4"/>
+                <emitter type="area"><rgb name="radiance" value="4"/></emitter></shape>
+        </scene>"#;
+        let scene = crate::scene::load_str(
+            std::path::Path::new("bands.xml"),
+            xml,
+            &crate::scene::LoadOptions::default(),
+        )
+        .unwrap();
+        let integrator = Integrator::from_scene(&scene).unwrap();
+        let pass = Pass::whole(1, 7, true);
+        let cancel = AtomicBool::new(false);
+        let run = |threads, band| {
+            render_in_bands(
+                &scene,
+                &integrator,
+                &pass,
+                threads,
+                &|_, _| {},
+                &cancel,
+                band,
+            )
+            .unwrap()
+        };
+        let one = run(1, usize::MAX);
+        assert_eq!(one.stats.tiles_done, 21 * 15);
+        assert!(one.film.data.iter().filter(|c| c[0] > 0.0).count() > 329 * 233 / 2);
+        assert!(!one.film.aov.is_empty());
+        let bits = |b: &Block| -> Vec<u64> {
+            b.data
+                .iter()
+                .flatten()
+                .chain(&b.aov)
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        for (threads, band) in [(1, 7), (2, 7), (3, 50), (2, BAND)] {
+            let r = run(threads, band);
+            assert_eq!(r.stats.tiles_done, 21 * 15);
+            assert!(
+                bits(&r.film) == bits(&one.film),
+                "{threads} threads, bands of {band}"
+            );
+        }
     }
 }
