@@ -915,8 +915,12 @@ def markdown(report, variants):
               "added to the film in tile order, as before, and handed to the next band's tiles. Cornell "
               "box `direct` 512², 4 spp: peak 62 → 41 MB, page faults 23.9k → 15.5k; 2 threads 0.470 → "
               "0.442 s (median of 9 alternating, 1.06×), 1 thread the same (0.868 against 0.870 s).",
-              "- *Tried, not kept:* `ocv` at one sample per estimate skipping the solve (its slopes are "
-              "exactly 0): 0.2% fewer instructions, the fixed-size solve was already cheap; at most 1 or 2 "
+              "- *`ocv` of one sample per estimate (SPE 1) is held, not summed:* its free-intercept fit "
+              "is exact without sums (slopes exactly 0, the estimate is the sample's value), written as "
+              "the solver would, bit for bit. Render instructions, Cornell box `dms` 64², 4 spp: "
+              "`ocv` / `mis` 1.045 → 1.022 (113.4 against 110.9 M). Skipping only the solve had saved "
+              "0.2%.",
+              "- *Tried, not kept:* at most 1 or 2 "
               "primitives per BVH leaf instead of 3 (bunny, checkers within 0.03% of the instructions, "
               "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", ""]
     lines += ["", "Scenes:", ""]

@@ -860,7 +860,7 @@ impl NormalEquations {
 }
 
 /// Relative size below which a Cholesky pivot counts as zero (the column is dependent).
-const PIVOT_TOLERANCE: f64 = 1e-10;
+pub(crate) const PIVOT_TOLERANCE: f64 = 1e-10;
 
 /// `rhs += q · prior` (a prior shorter than `rhs`, e.g. none, adds nothing past its end).
 #[inline(always)]

@@ -32,7 +32,7 @@
 use crate::core::{
     check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,
 };
-use crate::linalg::{Intercept, NormalEquations, Solution};
+use crate::linalg::{Intercept, NormalEquations, Solution, PIVOT_TOLERANCE};
 use crate::sample::Prepared;
 use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 
@@ -49,6 +49,11 @@ pub(crate) struct Ocv {
     sol: Solution,
     scratch: Vec<f64>,
     rhs: Vec<Rgb>,
+    /// One sample per estimate (a random layout of one sample) with a free intercept: the
+    /// estimate's one sample is held here (its controls in `row`) instead of summed.
+    one_sample: bool,
+    /// The held sample's `y`.
+    pending: Option<Rgb>,
 }
 
 /// The active components of `layout` but the last: the regressors of an OCV fit.
@@ -82,7 +87,50 @@ impl Ocv {
             scratch: Vec::with_capacity((d + 1) * (d + 1)),
             rhs: Vec::with_capacity(d + 1),
             columns,
+            one_sample: layout.samples() == 1 && intercept_mode(options) == Intercept::Free,
+            pending: None,
         }
+    }
+
+    /// The fit of the one held sample (`y`, controls in `row`) without sums or a solve:
+    /// its centred sums are exactly zero (`x x − x x · 1`), so the solver's slopes are
+    /// exactly `+0`, its pivots exactly `λ`, its intercept `y`. Writes the solution the
+    /// solver would, bit for bit (the same operations on the same values), and returns the
+    /// estimate; `None` (nothing written) where some `x y` is not finite (NaN slopes).
+    fn one_sample_fit(&mut self, y: Rgb) -> Option<Rgb> {
+        let lambda = self.lambda;
+        // The sums of one row, as `NormalEquations` would hold them.
+        let sy = y.map(|v| 0.0 + v);
+        if !self
+            .row
+            .iter()
+            .all(|x| sy.iter().all(|v| (0.0 + x * v).is_finite()))
+        {
+            return None;
+        }
+        let mut dropped = 0;
+        let mut intercept = sy;
+        for (x, b) in self.row.iter().zip(&mut self.sol.beta) {
+            // `solve_psd`'s test of the pivot `λ` against its reference `x² + λ`.
+            let floor = PIVOT_TOLERANCE * ((0.0 + x * x) + lambda).max(lambda);
+            if !(lambda.is_finite() && lambda > floor && lambda > f64::MIN_POSITIVE) {
+                dropped += 1;
+            }
+            *b = [0.0; 3];
+            for c in 0..3 {
+                intercept[c] -= 0.0 * (0.0 + x);
+            }
+        }
+        let intercept = intercept.map(|v| v / 1.0);
+        self.sol.intercept = intercept;
+        self.sol.dropped = dropped;
+        let mut v = intercept;
+        for b in &self.sol.beta {
+            for c in 0..3 {
+                v[c] += b[c];
+            }
+        }
+        Some(v)
     }
 }
 
@@ -118,11 +166,26 @@ impl Accumulator for Ocv {
 
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
+        if self.one_sample && self.pending.is_none() && self.eq.count() == 0.0 {
+            s.controls(&self.columns, &self.alphas, &mut self.row);
+            self.pending = Some(s.y());
+            return;
+        }
+        // A second sample after all: the held one is summed first.
+        if let Some(y) = self.pending.take() {
+            self.eq.add_any(&self.row, y);
+        }
         self.eq
             .add_sample::<false>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
     fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {
+        if let Some(y) = self.pending.take() {
+            if let Some(v) = self.one_sample_fit(y) {
+                return v;
+            }
+            self.eq.add_any(&self.row, y);
+        }
         self.eq.solve(
             self.lambda,
             self.intercept,
@@ -154,5 +217,78 @@ impl Accumulator for Ocv {
             components: &self.columns,
             dropped: self.sol.dropped,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code: a failure is a test failure")]
+
+    use super::*;
+
+    /// One sample per estimate, held instead of summed, gives the summed fit's estimate
+    /// and solution bit for bit: awkward values (huge, tiny, zero, non-finite products),
+    /// λ of 0, 1 and near the smallest float, one and two regressors, null samples; and a
+    /// second sample after all falls back to the sums.
+    #[test]
+    fn one_sample_estimates_equal_the_summed_fit() {
+        let values: [f64; 7] = [0.7, 0.0, 1e160, 1e-170, 3.5e200, -0.0, 2.0];
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        let mut held = 0;
+        for weights in [vec![0.5, 0.5], vec![0.2, 0.3, 0.5]] {
+            let layout = MixtureLayout::random(&weights, 1).unwrap();
+            for lambda in [0.0, 1.0, 1e-300, 5e-324] {
+                let options = OcvOptions {
+                    lambda,
+                    ..OcvOptions::default()
+                };
+                for (i, &f) in values
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(i, _)| values.iter().map(move |f| (i, f)))
+                {
+                    for samples in [1, 2] {
+                        let (mut fast, mut summed) =
+                            (Ocv::new(&layout, &options), Ocv::new(&layout, &options));
+                        assert!(fast.one_sample);
+                        summed.one_sample = false;
+                        for k in 0..samples {
+                            let pdfs: Vec<f64> = (0..weights.len())
+                                .map(|j| values[(i + 2 * j + k) % values.len()].abs())
+                                .collect();
+                            let p_alpha: f64 = pdfs.iter().zip(&weights).map(|(p, a)| p * a).sum();
+                            let null = !(1.0f64 / p_alpha).is_finite();
+                            let s = Prepared {
+                                f: [f, 1.0, -2.5],
+                                g: [0.0; 3],
+                                technique: k % weights.len(),
+                                index: 0,
+                                pdfs: &pdfs,
+                                null,
+                                inv_p_alpha: if null { 0.0 } else { 1.0 / p_alpha },
+                            };
+                            fast.add(&s);
+                            summed.add(&s);
+                        }
+                        held += usize::from(samples == 1 && fast.pending.is_some());
+                        let (a, b) = (fast.finish(&layout), summed.finish(&layout));
+                        let case = format!("w {weights:?} λ {lambda} f {f} samples {samples}");
+                        assert!((0..3).all(|c| same(a[c], b[c])), "{case}: {a:?} {b:?}");
+                        assert_eq!(fast.sol.dropped, summed.sol.dropped, "{case}");
+                        for c in 0..3 {
+                            assert!(
+                                same(fast.sol.intercept[c], summed.sol.intercept[c]),
+                                "{case}"
+                            );
+                            for (x, y) in fast.sol.beta.iter().zip(&summed.sol.beta) {
+                                assert!(same(x[c], y[c]), "{case}");
+                            }
+                        }
+                        assert!(fast.pending.is_none() && fast.eq.count() == 0.0);
+                    }
+                }
+            }
+        }
+        assert_eq!(held, 2 * 4 * values.len() * values.len());
     }
 }
