@@ -860,7 +860,15 @@ impl NormalEquations {
 }
 
 /// Relative size below which a Cholesky pivot counts as zero (the column is dependent).
-pub(crate) const PIVOT_TOLERANCE: f64 = 1e-10;
+const PIVOT_TOLERANCE: f64 = 1e-10;
+
+/// Whether [`solve_psd`] keeps a column whose pivot is `s`: finite, and above
+/// `PIVOT_TOLERANCE` times the larger of the column's `reference` magnitude and its
+/// `diagonal` entry (and above the smallest normal float).
+#[inline(always)]
+pub(crate) fn pivot_kept(s: f64, reference: f64, diagonal: f64) -> bool {
+    s.is_finite() && s > PIVOT_TOLERANCE * reference.max(diagonal) && s > f64::MIN_POSITIVE
+}
 
 /// `rhs += q · prior` (a prior shorter than `rhs`, e.g. none, adds nothing past its end).
 #[inline(always)]
@@ -895,8 +903,7 @@ pub(crate) fn solve_psd(
         for j in 0..k {
             s -= m[k * d + j] * m[k * d + j];
         }
-        let floor = PIVOT_TOLERANCE * reference[k].max(m[k * d + k]);
-        if !(s.is_finite() && s > floor && s > f64::MIN_POSITIVE) {
+        if !pivot_kept(s, reference[k], m[k * d + k]) {
             dropped += 1;
             for j in 0..d {
                 m[k * d + j] = 0.0;

@@ -32,7 +32,7 @@
 use crate::core::{
     check_ocv, wrong_kind, Accumulator, Draws, EstimatorInfo, EstimatorKind, Fit, FitNames,
 };
-use crate::linalg::{Intercept, NormalEquations, Solution, PIVOT_TOLERANCE};
+use crate::linalg::{pivot_kept, Intercept, NormalEquations, Solution};
 use crate::sample::Prepared;
 use crate::{EstimatorError, MixtureLayout, OcvOptions, Rgb};
 
@@ -111,9 +111,8 @@ impl Ocv {
         let mut dropped = 0;
         let mut intercept = sy;
         for (x, b) in self.row.iter().zip(&mut self.sol.beta) {
-            // `solve_psd`'s test of the pivot `λ` against its reference `x² + λ`.
-            let floor = PIVOT_TOLERANCE * ((0.0 + x * x) + lambda).max(lambda);
-            if !(lambda.is_finite() && lambda > floor && lambda > f64::MIN_POSITIVE) {
+            // The solver's pivot is `λ`, its reference `x² + λ`, its diagonal `λ`.
+            if !pivot_kept(lambda, (0.0 + x * x) + lambda, lambda) {
                 dropped += 1;
             }
             *b = [0.0; 3];

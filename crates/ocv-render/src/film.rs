@@ -121,18 +121,25 @@ pub struct Block {
 impl Block {
     /// An empty block with `k` auxiliary channels.
     pub fn with_aov(x0: i64, y0: i64, w: usize, h: usize, k: usize) -> Self {
-        let mut b = Self::new(x0, y0, w, h);
-        b.aov_channels = k;
-        b.aov = if k > 0 {
-            vec![0.0; w * h * (k + 1)]
-        } else {
-            Vec::new()
-        };
-        b
+        // Zeroed allocations (`vec!`), not zeros written: a large film's untouched pages
+        // cost nothing.
+        Self {
+            x0,
+            y0,
+            w,
+            h,
+            data: vec![[0.0; 8]; w * h],
+            aov_channels: k,
+            aov: if k > 0 {
+                vec![0.0; w * h * (k + 1)]
+            } else {
+                Vec::new()
+            },
+        }
     }
 
-    /// This block's storage made into an empty block like [`Self::with_aov`]'s (no fresh
-    /// memory where it is as large).
+    /// This block's storage made into an empty block covering `[x0, x0+w) × [y0, y0+h)`
+    /// with `k` auxiliary channels (no fresh memory where it is as large).
     pub fn reuse(mut self, x0: i64, y0: i64, w: usize, h: usize, k: usize) -> Self {
         (self.x0, self.y0, self.w, self.h, self.aov_channels) = (x0, y0, w, h, k);
         self.data.clear();
@@ -146,15 +153,7 @@ impl Block {
 
     /// An empty block covering pixels `[x0, x0+w) × [y0, y0+h)`.
     pub fn new(x0: i64, y0: i64, w: usize, h: usize) -> Self {
-        Self {
-            x0,
-            y0,
-            w,
-            h,
-            data: vec![[0.0; 8]; w * h],
-            aov_channels: 0,
-            aov: Vec::new(),
-        }
+        Self::with_aov(x0, y0, w, h, 0)
     }
 
     /// Calls `f(index, weight)` for every pixel of this block within the filter's reach

@@ -351,25 +351,26 @@ mod tests {
     /// any thread count; and the AOVs too.
     #[test]
     fn bands_give_the_film_of_one_band() {
-        // 21 × 15 tiles (the last column and row narrower), a Gaussian filter's wide
-        // margins, an emitter in view and a diffuse floor.
-        let xml = r#"<scene version="3.0.0">
-            <integrator type="dms"><string name="estimator" value="ocv"/><integer name="spe" value="2"/></integrator>
-            <sensor type="perspective"><float name="fov" value="60"/>
-                <transform name="to_world"><lookat origin="0,-4,2" target="0,0,0" up="0,0,1"/></transform>
-                <film type="hdrfilm"><integer name="width" value="329"/><integer name="height" value="233"/><rfilter type="gaussian"/></film>
-                <sampler type="independent"><integer name="sample_count" value="1"/></sampler></sensor>
-            <shape type="rectangle"><transform name="to_world"><scale value="3"/></transform>
-                <bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.5, 0.4"/></bsdf></shape>
-            <shape type="sphere"><point name="center" x="0.5" y="0" z="1"/><float name="radius" value="0.4"/>
-                <emitter type="area"><rgb name="radiance" value="4"/></emitter></shape>
-        </scene>"#;
-        let scene = crate::scene::load_str(
-            std::path::Path::new("bands.xml"),
-            xml,
-            &crate::scene::LoadOptions::default(),
-        )
-        .unwrap();
+        // The built-in veach-plates at 21 × 15 tiles (the last column and row narrower),
+        // one sample per pixel, a Gaussian filter's wide margins; its `dms` integrator
+        // with `ocv` writes AOVs (the fitted coefficients).
+        let opts = crate::scene::LoadOptions {
+            width: Some(329),
+            height: Some(233),
+            spp: Some(1),
+            filter: Some(crate::film::Filter::Gaussian { stddev: 0.5 }),
+            integrator: Some((
+                "dms".into(),
+                vec![
+                    ("estimator".into(), "ocv".into()),
+                    ("spe".into(), "2".into()),
+                ],
+            )),
+            ..Default::default()
+        };
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes/builtin/veach-plates.xml");
+        let scene = crate::scene::load_file(&file, &opts).unwrap();
         let integrator = Integrator::from_scene(&scene).unwrap();
         let pass = Pass::whole(1, 7, true);
         let cancel = AtomicBool::new(false);
