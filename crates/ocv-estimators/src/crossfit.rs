@@ -147,7 +147,7 @@ impl Accumulator for CrossFit {
     fn add(&mut self, s: &Prepared<'_>) {
         let half = &mut self.halves[s.index & 1];
         half.eq
-            .add_sample::<true>(s, &self.columns, &self.alphas, &mut self.row);
+            .add_sample::<true, false>(s, &self.columns, &self.alphas, &mut self.row);
         let y = s.y();
         let t = s.technique;
         half.count[t] += 1;

@@ -15,7 +15,8 @@ pub(crate) struct NormalEquations {
     d: usize,
     n: f64,
     sy: Rgb,
-    /// Per channel `Σy²` (the residual variance of a fit).
+    /// Per channel `Σy²` (a pool's residual variance; summed by `add_any` and by
+    /// `add_sample` with `SQUARES`, which only the sums a pool absorbs need).
     syy: Rgb,
     /// `Σx` (`d`), `Σxxᵀ` (row-major `d × d`, only `k <= l` is written) and `Σx yᵀ`
     /// (`d` colours), in one [`Store`] (a renderer keeps pools of these per pixel); see
@@ -154,6 +155,7 @@ impl NormalEquations {
         }
     }
 
+    #[inline]
     pub(crate) fn reset(&mut self) {
         // Once per estimate: for small fits, fills of a known length (plain stores, not
         // a `memset` call per array).
@@ -203,8 +205,48 @@ impl NormalEquations {
     /// Adds the row of a sample: its controls `w_j` for the components in `columns`
     /// (`columns.len() == d`) and target `y = f/p_α`. With `KEEP`, the row is also written
     /// to `row` for callers that keep further sums of it (`row` is scratch otherwise).
-    #[inline]
-    pub(crate) fn add_sample<const KEEP: bool>(
+    /// Without `SQUARES`, `Σy²` is not summed (it stays as it was): only a pool's
+    /// residual variance reads it, so only the sums a pool absorbs need it.
+    #[inline(always)]
+    pub(crate) fn add_sample<const KEEP: bool, const SQUARES: bool>(
+        &mut self,
+        s: &Prepared<'_>,
+        columns: &[usize],
+        alphas: &[f64],
+        row: &mut [f64],
+    ) {
+        // One regressor (a two-technique mixture, the renderer's usual case): inline in the
+        // caller, on the inline sums, with `add_fixed::<1>`'s operations in its order per
+        // sum (so the same sums to the bit).
+        if let (1, Store::Inline(buf), Some(&column)) = (self.d, &mut self.buf, columns.first()) {
+            let x = s.control(column, alphas);
+            let y = s.y();
+            self.n += 1.0;
+            for c in 0..3 {
+                self.sy[c] += y[c];
+                if SQUARES {
+                    self.syy[c] += y[c] * y[c];
+                }
+            }
+            let [sx, sxx, sxy @ ..] = buf;
+            *sx += x;
+            for c in 0..3 {
+                sxy[c] += x * y[c];
+            }
+            *sxx += x * x;
+            if KEEP {
+                if let Some(r) = row.first_mut() {
+                    *r = x;
+                }
+            }
+            return;
+        }
+        self.add_sample_sized::<KEEP, SQUARES>(s, columns, alphas, row);
+    }
+
+    /// [`Self::add_sample`] past its one-regressor path.
+    #[inline(never)]
+    fn add_sample_sized<const KEEP: bool, const SQUARES: bool>(
         &mut self,
         s: &Prepared<'_>,
         columns: &[usize],
@@ -214,12 +256,12 @@ impl NormalEquations {
         // Fixed-size fast paths for the common small fits: the loops unroll and the bounds
         // checks vanish.
         match self.d {
-            0 => self.add_fixed::<0>(&[], s.y()),
-            1 => self.add_sample_fixed::<1, KEEP>(s, columns, alphas, row),
-            2 => self.add_sample_fixed::<2, KEEP>(s, columns, alphas, row),
-            3 => self.add_sample_fixed::<3, KEEP>(s, columns, alphas, row),
-            4 => self.add_sample_fixed::<4, KEEP>(s, columns, alphas, row),
-            5 => self.add_sample_fixed::<5, KEEP>(s, columns, alphas, row),
+            0 => self.add_fixed::<0, SQUARES>(&[], s.y()),
+            1 => self.add_sample_fixed::<1, KEEP, SQUARES>(s, columns, alphas, row),
+            2 => self.add_sample_fixed::<2, KEEP, SQUARES>(s, columns, alphas, row),
+            3 => self.add_sample_fixed::<3, KEEP, SQUARES>(s, columns, alphas, row),
+            4 => self.add_sample_fixed::<4, KEEP, SQUARES>(s, columns, alphas, row),
+            5 => self.add_sample_fixed::<5, KEEP, SQUARES>(s, columns, alphas, row),
             _ => {
                 s.controls(columns, alphas, row);
                 self.add_any(row, s.y());
@@ -228,7 +270,7 @@ impl NormalEquations {
     }
 
     #[inline(always)]
-    fn add_sample_fixed<const D: usize, const KEEP: bool>(
+    fn add_sample_fixed<const D: usize, const KEEP: bool, const SQUARES: bool>(
         &mut self,
         s: &Prepared<'_>,
         columns: &[usize],
@@ -236,7 +278,7 @@ impl NormalEquations {
         row: &mut [f64],
     ) {
         let x = s.controls_fixed::<D>(columns, alphas);
-        self.add_fixed::<D>(&x, s.y());
+        self.add_fixed::<D, SQUARES>(&x, s.y());
         if KEEP {
             if let Some(row) = row.first_chunk_mut::<D>() {
                 *row = x;
@@ -245,21 +287,25 @@ impl NormalEquations {
     }
 
     #[inline(always)]
-    fn add_fixed<const D: usize>(&mut self, x: &[f64], y: Rgb) {
+    fn add_fixed<const D: usize, const SQUARES: bool>(&mut self, x: &[f64], y: Rgb) {
         if D == 0 {
             // No regressors (one component): only the count and Σy (and `as_chunks_mut`
             // rejects a chunk size of zero).
             self.n += 1.0;
             for c in 0..3 {
                 self.sy[c] += y[c];
-                self.syy[c] += y[c] * y[c];
+                if SQUARES {
+                    self.syy[c] += y[c] * y[c];
+                }
             }
             return;
         }
         self.n += 1.0;
         for c in 0..3 {
             self.sy[c] += y[c];
-            self.syy[c] += y[c] * y[c];
+            if SQUARES {
+                self.syy[c] += y[c] * y[c];
+            }
         }
         let (sx, sxx, sxy) = self.parts_mut::<D>();
         let (Some(x), Some(sx), Some(sxy), Some(sxx)) = (
@@ -479,6 +525,8 @@ impl NormalEquations {
             return;
         }
         match intercept {
+            // One regressor (the usual two-technique mixture): fused on the inline sums.
+            Intercept::Free if self.fit_one(lambda, out) => {}
             // The centred system with no prior (q = 0), and the mean residual.
             Intercept::Free => self.centred_fit(lambda, 0.0, &[], true, scratch, rhs, out),
             Intercept::Penalised => {
@@ -526,6 +574,46 @@ impl NormalEquations {
                 out.dropped = solve_psd(scratch, d, rhs, &out.reference, &mut out.beta);
             }
         }
+    }
+}
+
+impl NormalEquations {
+    /// The free-intercept fit of [`Self::solve`] (`n > 0`) of a one-regressor problem, on
+    /// its inline sums without slices or scratch: `centred_fit`'s operations (the centred
+    /// system, `solve_psd`'s pivot test and two substitutions, the mean residual) in their
+    /// order, so the same solution to the bit. `false` (nothing written) for any other
+    /// problem.
+    #[inline(always)]
+    fn fit_one(&self, lambda: f64, out: &mut Solution) -> bool {
+        let (1, Store::Inline([sx, sxx, sxy @ ..]), Some(beta)) =
+            (self.d, &self.buf, out.beta.first_mut())
+        else {
+            return false;
+        };
+        let (sx, sxx, n) = (*sx, *sxx, self.n);
+        // (`centred_fit`'s ridge is `λ + q`, here q = 0: that only turns λ = −0 into +0,
+        // which adds the same to these sums, never −0.)
+        let inv_n = 1.0 / n;
+        let m = (sxx - sx * sx * inv_n) + lambda;
+        let reference = sxx + lambda;
+        let mut b = [0.0; 3];
+        if pivot_kept(m, reference, m) {
+            let l = m.sqrt();
+            for c in 0..3 {
+                let r = sxy[c] - sx * self.sy[c] * inv_n;
+                // Forward, then back substitution through the 1 × 1 factor.
+                b[c] = r / l / l;
+            }
+        } else {
+            out.dropped = 1;
+        }
+        *beta = b;
+        let mut intercept = self.sy;
+        for c in 0..3 {
+            intercept[c] -= b[c] * sx;
+        }
+        out.intercept = intercept.map(|v| v / n);
+        true
     }
 }
 
@@ -1126,6 +1214,94 @@ mod tests {
         }
     }
 
+    /// The one-regressor paths (the sums added inline by `add_sample`, the fused
+    /// free-intercept fit) give the general paths' sums and solution to the bit, on
+    /// awkward values: huge, tiny, zero and overflowing controls and targets, a constant
+    /// control (its column dropped), one sample, null samples, λ of ±0, 1 and 5e-324.
+    #[test]
+    fn one_regressor_paths_equal_the_general_ones_bit_for_bit() {
+        let values: [f64; 8] = [0.7, 0.0, 1e160, 1e-170, 3.5e200, 2.0, 1.25, 1e-310];
+        let alphas = [0.5, 0.5];
+        let (mut m, mut r) = (Vec::new(), Vec::new());
+        let mut cases = [0, 0];
+        // (−0 is a valid λ: `check_ocv` takes any λ ≥ 0.)
+        for lambda in [0.0, -0.0, 1.0, 5e-324] {
+            for start in 0..values.len() {
+                for n in 1..=4 {
+                    let (mut fused, mut general) =
+                        (NormalEquations::new(1), NormalEquations::new(1));
+                    let mut unsquared = NormalEquations::new(1);
+                    for i in 0..n {
+                        let v = |k: usize| values[(start + k * i + k) % values.len()];
+                        // Every other case, one control value for every sample; every
+                        // fourth, values nearly equal (centred sums of rounding size).
+                        let p0 = match start % 4 {
+                            0 | 2 => values[start],
+                            1 => 1.0 + 1e-6 * (i % 2) as f64,
+                            _ => v(1),
+                        };
+                        let pdfs = [p0, 1.0];
+                        let null = i == 2 && start % 3 == 0;
+                        let inv_p_alpha = if null {
+                            0.0
+                        } else {
+                            1.0 / (0.5 * pdfs[0] + 0.5)
+                        };
+                        let s = Prepared {
+                            f: if null { [0.0; 3] } else { [v(2), -v(3), 0.5] },
+                            g: [0.0; 3],
+                            technique: i % 2,
+                            index: 0,
+                            pdfs: &pdfs,
+                            null,
+                            inv_p_alpha,
+                        };
+                        let mut row = [f64::NAN];
+                        fused.add_sample::<true, true>(&s, &[0], &alphas, &mut row);
+                        unsquared.add_sample::<false, false>(&s, &[0], &alphas, &mut [0.0]);
+                        let mut x = [0.0];
+                        s.controls(&[0], &alphas, &mut x);
+                        assert_eq!(row[0].to_bits(), x[0].to_bits(), "the kept row");
+                        general.add_any(&x, s.y());
+                    }
+                    let bits = |eq: &NormalEquations| {
+                        let mut b: Vec<u64> = eq.buf.iter().map(|v| v.to_bits()).collect();
+                        b.extend(eq.sy.iter().chain(&eq.syy).map(|v| v.to_bits()));
+                        b.push(eq.n.to_bits());
+                        b
+                    };
+                    assert_eq!(
+                        bits(&fused),
+                        bits(&general),
+                        "λ {lambda} start {start} n {n}"
+                    );
+                    assert_eq!(unsquared.syy, [0.0; 3]);
+                    assert_eq!(*unsquared.buf, *fused.buf);
+                    let mut fit = Solution::new(1);
+                    fused.solve(lambda, Intercept::Free, &mut m, &mut r, &mut fit);
+                    let mut any = Solution::new(1);
+                    any.dropped = general.toward_any(lambda, 0.0, &[], &mut m, &mut r, &mut any);
+                    any.intercept = general.residual_mean(&any.beta);
+                    let case = format!("λ {lambda} start {start} n {n}: {fit:?} {any:?}");
+                    assert_eq!(fit.dropped, any.dropped, "{case}");
+                    for c in 0..3 {
+                        let same = |a: f64, b: f64| {
+                            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+                        };
+                        assert!(same(fit.intercept[c], any.intercept[c]), "{case}");
+                        assert!(same(fit.beta[0][c], any.beta[0][c]), "{case}");
+                    }
+                    cases[usize::from(fit.dropped == 1)] +=
+                        usize::from(fit.dropped == 1 || fit.beta[0][0] != 0.0);
+                }
+            }
+        }
+        assert!(
+            cases[0] > 20 && cases[1] > 20,
+            "real fits and dropped columns: {cases:?}"
+        );
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
     }
@@ -1252,12 +1428,12 @@ mod tests {
                 let x: Vec<f64> = (0..d).map(|_| next()).collect();
                 let y = [next(), next(), -next()];
                 match d {
-                    0 => fixed.add_fixed::<0>(&x, y),
-                    1 => fixed.add_fixed::<1>(&x, y),
-                    2 => fixed.add_fixed::<2>(&x, y),
-                    3 => fixed.add_fixed::<3>(&x, y),
-                    4 => fixed.add_fixed::<4>(&x, y),
-                    _ => fixed.add_fixed::<5>(&x, y),
+                    0 => fixed.add_fixed::<0, true>(&x, y),
+                    1 => fixed.add_fixed::<1, true>(&x, y),
+                    2 => fixed.add_fixed::<2, true>(&x, y),
+                    3 => fixed.add_fixed::<3, true>(&x, y),
+                    4 => fixed.add_fixed::<4, true>(&x, y),
+                    _ => fixed.add_fixed::<5, true>(&x, y),
                 }
                 generic.add_any(&x, y);
             }

@@ -175,7 +175,7 @@ impl Accumulator for Ocv {
             self.eq.add_any(&self.row, y);
         }
         self.eq
-            .add_sample::<false>(s, &self.columns, &self.alphas, &mut self.row);
+            .add_sample::<false, false>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
     fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {

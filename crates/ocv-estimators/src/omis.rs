@@ -72,7 +72,7 @@ impl Accumulator for OptimalMis {
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         self.eq
-            .add_sample::<false>(s, &self.columns, &self.alphas, &mut self.row);
+            .add_sample::<false, false>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
     fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {

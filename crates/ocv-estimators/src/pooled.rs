@@ -191,7 +191,7 @@ impl Pooled {
 
     fn add_sample(&mut self, s: &Prepared<'_>) {
         self.eq
-            .add_sample::<false>(s, &self.columns, &self.alphas, &mut self.row);
+            .add_sample::<false, true>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
     fn estimate(&mut self) -> Rgb {

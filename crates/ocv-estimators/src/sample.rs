@@ -107,6 +107,20 @@ impl Prepared<'_> {
         }
     }
 
+    /// The control weight `w_j` of component `j` alone (see [`controls`](Self::controls)).
+    #[inline(always)]
+    pub(crate) fn control(&self, j: usize, alphas: &[f64]) -> f64 {
+        if self.null {
+            if j == self.technique {
+                1.0 / alphas[j]
+            } else {
+                0.0
+            }
+        } else {
+            self.pdfs[j] * self.inv_p_alpha
+        }
+    }
+
     /// [`controls`](Self::controls) into a fixed-size row (`D == columns.len()`).
     #[inline(always)]
     pub(crate) fn controls_fixed<const D: usize>(
