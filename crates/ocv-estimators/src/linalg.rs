@@ -769,6 +769,9 @@ impl PooledEquations {
         if eq.d != self.d || eq.n == 0.0 {
             return;
         }
+        if self.absorb_one(eq) {
+            return;
+        }
         // Once per estimate: fixed sizes for the small fits, as in `NormalEquations::reset`.
         match self.d {
             1 => self.absorb_fixed::<1>(eq),
@@ -777,6 +780,40 @@ impl PooledEquations {
             4 => self.absorb_fixed::<4>(eq),
             _ => self.absorb_fixed::<0>(eq),
         }
+    }
+
+    /// [`Self::absorb`] of one regressor, on the inline sums: `absorb_fixed::<1>`'s
+    /// operations, so the same sums to the bit. `false` (nothing added) for any other
+    /// problem.
+    #[inline(always)]
+    fn absorb_one(&mut self, eq: &NormalEquations) -> bool {
+        let (1, Store::Inline([gxx, gxy @ .., diag]), Store::Inline(e)) =
+            (self.d, &mut self.buf, &eq.buf)
+        else {
+            return false;
+        };
+        let [sx, sxx, sxy @ ..] = e;
+        let inv_n = 1.0 / eq.n;
+        *gxx += sxx - sx * sx * inv_n;
+        *diag += sxx;
+        for c in 0..3 {
+            gxy[c] += sxy[c] - sx * eq.sy[c] * inv_n;
+        }
+        for c in 0..3 {
+            self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
+        }
+        self.within += eq.n - 1.0;
+        let total = &mut self.total;
+        total.n += eq.n;
+        for c in 0..3 {
+            total.sy[c] += eq.sy[c];
+            total.syy[c] += eq.syy[c];
+        }
+        for (a, b) in total.buf.iter_mut().zip(e) {
+            *a += b;
+        }
+        self.estimates += 1;
+        true
     }
 
     /// [`Self::absorb`] with `d == D`, or any `d` for `D == 0`.
@@ -933,9 +970,18 @@ impl NormalEquations {
     /// The control-variate estimate with fixed slopes `beta` of the controls (whose
     /// expectation is 1 each): `Σ_k β_k + ȳ − Σ_k β_k x̄_k`, unbiased when `beta` does
     /// not depend on these samples. Zero without samples.
+    #[inline]
     pub(crate) fn cv_estimate(&self, beta: &[Rgb]) -> Rgb {
         if self.n == 0.0 {
             return [0.0; 3];
+        }
+        if let (1, Store::Inline([sx, ..]), [b]) = (self.d, &self.buf, beta) {
+            // One regressor on the inline sums: `residual_mean`'s operations, then `+ β`.
+            let mut v = self.sy;
+            for c in 0..3 {
+                v[c] -= b[c] * sx;
+            }
+            return std::array::from_fn(|c| v[c] / self.n + b[c]);
         }
         let mut v = self.residual_mean(beta);
         for b in beta {
@@ -1215,7 +1261,8 @@ mod tests {
     }
 
     /// The one-regressor paths (the sums added inline by `add_sample`, the fused
-    /// free-intercept fit) give the general paths' sums and solution to the bit, on
+    /// free-intercept fit, control-variate estimate and pool absorb) give the general
+    /// paths' sums and solution to the bit, on
     /// awkward values: huge, tiny, zero and overflowing controls and targets, a constant
     /// control (its column dropped), one sample, null samples, λ of ±0, 1 and 5e-324.
     #[test]
@@ -1290,6 +1337,32 @@ mod tests {
                         };
                         assert!(same(fit.intercept[c], any.intercept[c]), "{case}");
                         assert!(same(fit.beta[0][c], any.beta[0][c]), "{case}");
+                    }
+                    // The control-variate estimate with these slopes, and the sums a
+                    // pool absorbs, against the general paths.
+                    let mut cv = general.residual_mean(&any.beta);
+                    for c in 0..3 {
+                        cv[c] += any.beta[0][c];
+                    }
+                    let estimate = fused.cv_estimate(&fit.beta);
+                    let (mut one, mut sized) = (PooledEquations::new(1), PooledEquations::new(1));
+                    for _ in 0..2 {
+                        one.absorb(&fused);
+                        sized.absorb_fixed::<0>(&general);
+                    }
+                    let pool_bits = |p: &PooledEquations| {
+                        let mut b: Vec<u64> =
+                            p.buf.iter().chain(&p.gyy).map(|v| v.to_bits()).collect();
+                        b.extend([p.within.to_bits(), p.estimates]);
+                        b.extend(bits(&p.total));
+                        b
+                    };
+                    assert_eq!(pool_bits(&one), pool_bits(&sized), "{case}");
+                    for c in 0..3 {
+                        let same = |a: f64, b: f64| {
+                            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+                        };
+                        assert!(same(estimate[c], cv[c]), "{case}");
                     }
                     cases[usize::from(fit.dropped == 1)] +=
                         usize::from(fit.dropped == 1 || fit.beta[0][0] != 0.0);

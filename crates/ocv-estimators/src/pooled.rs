@@ -189,6 +189,7 @@ impl Pooled {
         }
     }
 
+    #[inline(always)]
     fn add_sample(&mut self, s: &Prepared<'_>) {
         self.eq
             .add_sample::<false, true>(s, &self.columns, &self.alphas, &mut self.row);
