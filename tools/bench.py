@@ -920,6 +920,20 @@ def markdown(report, variants):
               "the solver would, bit for bit. Render instructions, Cornell box `dms` 64², 4 spp: "
               "`ocv` / `mis` 1.045 → 1.022 (113.4 against 110.9 M). Skipping only the solve had saved "
               "0.2%.",
+              "- *One-regressor sums fused (second session of the day).* With two techniques (one "
+              "regressor, the renderer's usual case) a sample's sums are added inline in the estimator "
+              "on the inline store, without `Σy²` where no pool reads it; the free-intercept fit, a "
+              "pool's absorb of an estimate and its control-variate estimate run the general code's "
+              "operations on the five sums directly. Same sums and solutions bit for bit (a unit test "
+              "compares them with the general paths on huge, tiny, near-constant and null samples; "
+              "images of every OCV variant identical). Render instructions over `mis`, Cornell box "
+              "`dms` (64², 4 spp at SPE 1 and 4; 64², 1 spp at SPE 16; 32², 1 spp at SPE 64): `ocv` "
+              "1.022 / 1.035 / 1.030 / 1.028 → 1.022 / 1.022 / 1.017 / 1.015 at SPE 1 / 4 / 16 / 64, "
+              "`ocv-carry` 1.101 / 1.054 / 1.038 / 1.029 → 1.082 / 1.040 / 1.026 / 1.018. Render time "
+              "(minima of 9 alternating repeats, 256², 4 spp at SPE 1 and 4; 128², 4 spp at SPE 16 and 1 spp at 64): `ocv` / "
+              "`mis` 1.018 / 1.028 / 1.007 / 1.013. So `ocv` is within 3% of MIS at every SPE, and "
+              "`ocv-carry` from SPE 16 in instructions; in time `ocv-carry` was still +18% at SPE 1 and "
+              "+9% at SPE 4 before its pool's paths were fused (4 spp: its per-pixel pools are fresh memory).",
               "- *Tried, not kept:* at most 1 or 2 "
               "primitives per BVH leaf instead of 3 (bunny, checkers within 0.03% of the instructions, "
               "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", ""]
