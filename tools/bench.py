@@ -934,6 +934,13 @@ def markdown(report, variants):
               "`mis` 1.018 / 1.028 / 1.007 / 1.013. So `ocv` is within 3% of MIS at every SPE, and "
               "`ocv-carry` from SPE 16 in instructions; in time `ocv-carry` was still +18% at SPE 1 and "
               "+9% at SPE 4 before its pool's paths were fused (4 spp: its per-pixel pools are fresh memory).",
+              "- *The BVH's traversal state reused.* obvhs's `ray_traverse` and `ray_traverse_miss` "
+              "build a traversal state per ray, zeroing its 256-byte stack; nearest-hit and shadow rays "
+              "now run the same `traverse!` loop on a state each thread keeps. Same hits, images "
+              "identical (cbox `direct` and `path`, checkers, bunny, veach-plates, room). Render "
+              "instructions: Cornell box `direct` −1.3%, `path` −1.0%, checkers −0.5%, bunny −0.6%. "
+              "Doing it through a closure over a `RefCell` saved 0.6% and, rearranged, lost 0.3%: the "
+              "traversal loop compiled worse inside the closure.",
               "- *Tried, not kept:* at most 1 or 2 "
               "primitives per BVH leaf instead of 3 (bunny, checkers within 0.03% of the instructions, "
               "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", ""]

@@ -1,13 +1,14 @@
 //! The CWBVH of the `obvhs` crate as an [`Intersector`] (`--accel obvhs`, the default
 //! backend): f32 nodes, our own f64 primitive tests.
 
+use glam::{UVec2, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::node::Bvh2Node;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::bvh2::Bvh2;
-use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, node::CwBvhNode, CwBvh};
+use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, node::CwBvhNode, CwBvh, Traversal};
 use obvhs::ploc::PlocBuilder;
-use obvhs::ray::{Ray as BvhRay, RayHit};
+use obvhs::ray::Ray as BvhRay;
 use obvhs::{Boundable, BvhBuildParams};
 
 use super::{traceable, Hit, Intersector};
@@ -714,6 +715,26 @@ impl Graft<'_> {
     }
 }
 
+thread_local! {
+    /// This thread's traversal state, reused from ray to ray (a fresh one zeroes its
+    /// 256-byte stack first); `None` while a traversal holds it.
+    static TRAVERSAL: std::cell::Cell<Option<Box<Traversal>>> = const { std::cell::Cell::new(None) };
+}
+
+/// This thread's traversal state set up for `direction` (a fresh one if a traversal holds
+/// it); hand it back with [`put_traversal`].
+#[inline(always)]
+fn take_traversal(direction: Vec3A) -> Box<Traversal> {
+    let mut state = TRAVERSAL.take().unwrap_or_default();
+    state.reinit(direction);
+    state
+}
+
+#[inline(always)]
+fn put_traversal(state: Box<Traversal>) {
+    TRAVERSAL.set(Some(state));
+}
+
 impl Intersector for ObvhsBvh {
     fn intersect(&self, shapes: &[Geometry], ray: &Ray) -> Option<Hit> {
         if self.prims.is_empty() || !traceable(ray) {
@@ -721,23 +742,32 @@ impl Intersector for ObvhsBvh {
         }
         let mut best: Option<Hit> = None;
         let mut r = *ray;
-        let mut rh = RayHit::none();
-        let (br, back) = bvh_ray(ray);
-        self.bvh.ray_traverse(br, &mut rh, |_, id| {
-            let prim = &self.prims[id];
-            match prim.hit(shapes, &r) {
-                Some(t) => {
+        let (mut br, back) = bvh_ray(ray);
+        // obvhs's `ray_traverse` on a reused state: the ray's far end moves in to each hit.
+        let mut state = take_traversal(br.direction);
+        let mut node;
+        obvhs::traverse!(
+            self.bvh,
+            node,
+            state,
+            node.intersect_ray(&br, state.oct_inv4),
+            {
+                let prim = &self.prims[state.primitive_id as usize];
+                if let Some(t) = prim.hit(shapes, &r) {
                     r.t_max = t;
                     best = Some(Hit {
                         t,
                         shape: prim.shape(),
                         prim: prim.prim,
                     });
-                    t_bound(t + back)
+                    let bound = t_bound(t + back);
+                    if bound < br.tmax {
+                        br.tmax = bound;
+                    }
                 }
-                None => f32::INFINITY,
             }
-        });
+        );
+        put_traversal(state);
         best
     }
 
@@ -745,13 +775,29 @@ impl Intersector for ObvhsBvh {
         if self.prims.is_empty() || !traceable(ray) {
             return false;
         }
-        !self.bvh.ray_traverse_miss(bvh_ray(ray).0, |_, id| {
-            if self.prims[id].hit(shapes, ray).is_some() {
-                0.0
-            } else {
-                f32::INFINITY
-            }
-        })
+        let br = bvh_ray(ray).0;
+        // obvhs's `ray_traverse_miss` on a reused state: ends at the first blocker.
+        let mut state = take_traversal(br.direction);
+        let mut node;
+        let blocked = 'blocked: {
+            obvhs::traverse!(
+                self.bvh,
+                node,
+                state,
+                node.intersect_ray(&br, state.oct_inv4),
+                {
+                    if self.prims[state.primitive_id as usize]
+                        .hit(shapes, ray)
+                        .is_some()
+                    {
+                        break 'blocked true;
+                    }
+                }
+            );
+            false
+        };
+        put_traversal(state);
+        blocked
     }
 
     fn for_each_hit(&self, shapes: &[Geometry], ray: &Ray, shape: u32, f: &mut dyn FnMut(Hit)) {
