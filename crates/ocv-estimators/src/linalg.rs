@@ -1271,6 +1271,7 @@ mod tests {
         let alphas = [0.5, 0.5];
         let (mut m, mut r) = (Vec::new(), Vec::new());
         let mut cases = [0, 0];
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
         // (−0 is a valid λ: `check_ocv` takes any λ ≥ 0.)
         for lambda in [0.0, -0.0, 1.0, 5e-324] {
             for start in 0..values.len() {
@@ -1332,9 +1333,6 @@ mod tests {
                     let case = format!("λ {lambda} start {start} n {n}: {fit:?} {any:?}");
                     assert_eq!(fit.dropped, any.dropped, "{case}");
                     for c in 0..3 {
-                        let same = |a: f64, b: f64| {
-                            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
-                        };
                         assert!(same(fit.intercept[c], any.intercept[c]), "{case}");
                         assert!(same(fit.beta[0][c], any.beta[0][c]), "{case}");
                     }
@@ -1359,9 +1357,6 @@ mod tests {
                     };
                     assert_eq!(pool_bits(&one), pool_bits(&sized), "{case}");
                     for c in 0..3 {
-                        let same = |a: f64, b: f64| {
-                            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
-                        };
                         assert!(same(estimate[c], cv[c]), "{case}");
                     }
                     cases[usize::from(fit.dropped == 1)] +=

@@ -92,18 +92,8 @@ impl Prepared<'_> {
     /// `out` (null samples: `1/α_t` for their own technique, zero elsewhere).
     #[inline]
     pub(crate) fn controls(&self, columns: &[usize], alphas: &[f64], out: &mut [f64]) {
-        if self.null {
-            for (o, &j) in out.iter_mut().zip(columns) {
-                *o = if j == self.technique {
-                    1.0 / alphas[j]
-                } else {
-                    0.0
-                };
-            }
-        } else {
-            for (o, &j) in out.iter_mut().zip(columns) {
-                *o = self.pdfs[j] * self.inv_p_alpha;
-            }
+        for (o, &j) in out.iter_mut().zip(columns) {
+            *o = self.control(j, alphas);
         }
     }
 
@@ -132,16 +122,8 @@ impl Prepared<'_> {
         let Some(columns) = columns.first_chunk::<D>() else {
             return row;
         };
-        if self.null {
-            for k in 0..D {
-                if columns[k] == self.technique {
-                    row[k] = 1.0 / alphas[self.technique];
-                }
-            }
-        } else {
-            for k in 0..D {
-                row[k] = self.pdfs[columns[k]] * self.inv_p_alpha;
-            }
+        for k in 0..D {
+            row[k] = self.control(columns[k], alphas);
         }
         row
     }

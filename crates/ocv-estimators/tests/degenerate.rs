@@ -75,33 +75,46 @@ fn all_zero_integrand_gives_exactly_zero() -> Result<(), EstimatorError> {
 fn component_with_zero_density_everywhere() -> Result<(), EstimatorError> {
     // A light behind the surface: its density is reported as zero at every sample,
     // including its own (those draws are failed/null samples). Unbiased estimators stay
-    // unbiased, the others finite.
+    // unbiased, the others finite. Last, it is the component OCV leaves out of its
+    // regressors; first, its control is a regressor and rests on the null-sample rule
+    // (`w_t = 1/α_t`), without which the unbiased estimators are biased.
+    for first in [false, true] {
+        component_with_zero_density(first)?;
+    }
+    Ok(())
+}
+
+fn component_with_zero_density(first: bool) -> Result<(), EstimatorError> {
     let mut p = problem("interval-smooth").ok_or(EstimatorError::NoSamplesFor { technique: 0 })?;
-    p.components.push(Density::Cone {
+    let empty = Density::Cone {
         axis: [0.0, 0.0, -1.0],
         cos_max: 2.0,
-    }); // empty cone
-    p.weights.push(0.25);
+    };
+    let at = if first { 0 } else { p.components.len() };
+    p.components.insert(at, empty);
+    p.weights.insert(at, 0.25);
     let layout = p.layout(16)?;
     let kinds = all_kinds(&p);
     let stats = common::run(&p, &layout, &kinds, 20_000, 8)?;
     for (k, s) in kinds.iter().zip(&stats) {
         let z = common::max_z(s, &p.truth);
         println!(
-            "zero-density component: {:13} mean {:?} |z| {z:.2}",
+            "zero-density component (first: {first}): {:13} mean {:?} |z| {z:.2}",
             k.name(),
             s.mean()
         );
         assert!(finite(&s.mean()) && finite(&s.variance()), "{}", k.name());
-        if k.is_unbiased() {
-            assert!(z <= 4.0, "{} biased: |z| = {z}", k.name());
+        // (First, it is the technique of the one-technique estimators: they see no integrand.)
+        let one_technique = k.info().draws == ocv_estimators::Draws::One;
+        if k.is_unbiased() && !(first && one_technique) {
+            assert!(z <= 4.0, "{} biased (first: {first}): |z| = {z}", k.name());
         }
     }
     // And the null draws are reported.
     let mut e = Estimator::new(EstimatorKind::OCV, &layout)?;
     p.draw(&layout, &mut Rng::new(0, 0), |s| e.add(s));
     let est = e.finish()?;
-    assert_eq!(est.null as usize, layout.count(2));
+    assert_eq!(est.null as usize, layout.count(at));
     assert_eq!(est.invalid, 0);
     Ok(())
 }
