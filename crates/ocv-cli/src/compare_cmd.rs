@@ -33,7 +33,8 @@ pub struct CompareArgs {
     /// Equal samples only, or also equal time.
     #[arg(long, value_enum, default_value = "both")]
     pub mode: Mode,
-    /// Equal-time budget as a multiple of the baseline's equal-samples render time.
+    /// Equal-time budget as a multiple of the baseline's equal-samples render time (raised
+    /// to 8½ passes of the slowest method where that is more: a bias z-score needs 8).
     #[arg(long, default_value_t = 2.0)]
     pub budget_factor: f64,
     /// Absolute luminance scale of the perceptual error: cd/m² per unit of Y.

@@ -25,7 +25,7 @@ use ocv_render::render::Pass;
 use ocv_render::scene::Scene;
 
 use crate::accum::Accum;
-use crate::bias::Bias;
+use crate::bias::{Bias, MIN_PASSES_FOR_Z};
 use crate::exec::{fingerprint, new_chain, Event, Executor, Job, Local, PassOutput, Work};
 use crate::method::Method;
 use crate::metrics::{errors, Errors, Reference};
@@ -334,6 +334,14 @@ struct Run {
 }
 
 impl Run {
+    /// Seconds per pass so far (NaN before any pass).
+    fn seconds_per_pass(&self) -> f64 {
+        if self.done.is_empty() {
+            return f64::NAN;
+        }
+        self.acc.seconds / self.done.len() as f64
+    }
+
     fn new(
         scene: &Scene,
         method: &Method,
@@ -412,6 +420,22 @@ fn set_passes(parts: u32, part_spp: u32, stream: u64) -> impl Iterator<Item = Pa
         stream,
         aov: false,
     })
+}
+
+/// The equal-time budget a comparison without `budget_seconds` gives: `factored` (the
+/// first method's equal-samples time × the budget factor), or more where a method's
+/// passes, at the `seconds_per_pass` it took at equal samples, would not reach
+/// [`MIN_PASSES_FOR_Z`] in it. A method with fewer passes gets no bias z-score; at equal
+/// time the slower methods got 6–7 of the 8 a z needs, so their rows had none. The
+/// budget is then the time of `MIN_PASSES_FOR_Z + ½` passes of the slowest method (the
+/// half: a plan rounds to whole passes, and timings move).
+pub fn factor_budget(factored: f64, seconds_per_pass: impl IntoIterator<Item = f64>) -> f64 {
+    let z = (f64::from(MIN_PASSES_FOR_Z) + 0.5)
+        * seconds_per_pass
+            .into_iter()
+            .filter(|t| t.is_finite())
+            .fold(0.0, f64::max);
+    factored.max(z)
 }
 
 /// Passes of `pass_spp` camera samples that fill `remaining` seconds at `seconds_per_spp`:
@@ -628,9 +652,12 @@ pub fn compare_on(
     }
     let mut budget = None;
     if spec.equal_time {
-        let b = spec
-            .budget_seconds
-            .unwrap_or(runs[0].acc.seconds * spec.budget_factor);
+        let b = spec.budget_seconds.unwrap_or_else(|| {
+            factor_budget(
+                runs[0].acc.seconds * spec.budget_factor,
+                runs.iter().map(Run::seconds_per_pass),
+            )
+        });
         budget = Some(b);
         match &spec.replay {
             Some(plan) => replay_passes(exec, &mut runs, plan, &reference, spec, name, progress)?,
@@ -656,6 +683,7 @@ pub fn compare_on(
         warnings: Vec::new(),
     };
     c.warnings.extend(reference_noise_warning(&c));
+    c.warnings.extend(few_passes_warnings(&c));
     Ok(c)
 }
 
@@ -829,6 +857,25 @@ fn replay_passes(
 /// timing sets (each planned for the time still left).
 pub const TIME_SETS: u32 = 3;
 
+/// A warning per equal-time row with too few passes for a bias z-score (a budget in
+/// seconds can be too short; [`factor_budget`] plans enough).
+fn few_passes_warnings(c: &SceneComparison) -> Vec<String> {
+    c.methods
+        .iter()
+        .filter_map(|m| {
+            let t = m.time.as_ref()?;
+            let n = t.acc.passes;
+            (n < MIN_PASSES_FOR_Z).then(|| {
+                format!(
+                    "{}: {} got {n} passes at equal time, and a bias z-score needs \
+                     {MIN_PASSES_FOR_Z}: its bias is reported without one (give a longer budget)",
+                    c.name, m.method.label
+                )
+            })
+        })
+        .collect()
+}
+
 /// One warning per scene, for the error the reference's noise affects most (when it
 /// would raise the uncorrected error by more than 1%).
 fn reference_noise_warning(c: &SceneComparison) -> Option<String> {
@@ -898,6 +945,24 @@ mod tests {
         assert_eq!(plan_set(0.1, 0.1, 4), 0);
         assert_eq!(plan_set(-1.0, 0.1, 4), 0);
         assert_eq!(plan_set(1.0, 0.0, 4), 0);
+    }
+
+    /// The factored budget stands unless the slowest method's passes would fall short of
+    /// a z-score's in it; an unmeasured (NaN) time is ignored.
+    #[test]
+    fn a_factored_budget_gives_every_method_a_z_scores_passes() {
+        let z = f64::from(MIN_PASSES_FOR_Z) + 0.5;
+        assert_eq!(factor_budget(10.0, [0.5, 1.0]), 10.0);
+        assert_eq!(factor_budget(10.0, [0.5, 2.0, f64::NAN]), 2.0 * z);
+        assert_eq!(factor_budget(10.0, []), 10.0);
+        // Every method's plan from its own rate then reaches the passes (no method first).
+        for per_pass in [[0.5, 2.0, 1.3], [2.0, 0.5, 1.3]] {
+            let b = factor_budget(per_pass[0] * 4.0 * 2.0, per_pass);
+            for t in per_pass {
+                let more = plan_set(b - 4.0 * t, t, 1);
+                assert!(4 + more >= MIN_PASSES_FOR_Z, "{t} s per pass: {more} more");
+            }
+        }
     }
 
     #[test]

@@ -143,6 +143,27 @@ fn furnace(spp: u32) -> Scene {
     load_str(Path::new("furnace.xml"), &xml, &LoadOptions::default()).unwrap()
 }
 
+/// Per method, whether its equal-time row has fewer passes than a bias z-score needs.
+fn few_passes(c: &compare::SceneComparison) -> Vec<bool> {
+    c.methods
+        .iter()
+        .map(|m| m.time.as_ref().unwrap().acc.passes < ocv_eval::bias::MIN_PASSES_FOR_Z)
+        .collect()
+}
+
+/// Per method, whether a warning of the comparison says its row is short of passes.
+fn few_passes_warned(c: &compare::SceneComparison) -> Vec<bool> {
+    c.methods
+        .iter()
+        .map(|m| {
+            let named = format!("{}: {} got ", c.name, m.method.label);
+            c.warnings
+                .iter()
+                .any(|w| w.starts_with(&named) && w.contains("a bias z-score needs"))
+        })
+        .collect()
+}
+
 #[test]
 fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     let scene = furnace(4);
@@ -231,9 +252,22 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
     // method's equal-samples time). Checked against the recorded timings, not the clock
     // (a loaded machine makes any wall-clock bound flaky): set k of a method is stream
     // TIME_STREAM + k, has exactly plan_set's count of passes, and the sets stop when the
-    // plan gives none or after TIME_SETS.
+    // plan gives none or after TIME_SETS. The budget is 3× the first method's time, or
+    // more where the slowest method's equal-samples time per pass would not give it the
+    // passes a bias z-score needs.
     let budget = c.budget.unwrap();
-    assert!((budget - 3.0 * c.methods[0].samples.as_ref().unwrap().acc.seconds).abs() < 1e-12);
+    let per_pass = |m: &compare::MethodResult| {
+        let s = m.samples.as_ref().unwrap();
+        s.acc.seconds / f64::from(s.acc.passes)
+    };
+    let slowest = c.methods.iter().map(per_pass).fold(0.0, f64::max);
+    let factored = 3.0 * c.methods[0].samples.as_ref().unwrap().acc.seconds;
+    let z_passes = f64::from(ocv_eval::bias::MIN_PASSES_FOR_Z) + 0.5;
+    assert!((budget - factored.max(z_passes * slowest)).abs() < 1e-12);
+    assert_eq!(
+        budget,
+        compare::factor_budget(factored, c.methods.iter().map(per_pass))
+    );
     for m in &c.methods {
         let t = m.time.as_ref().unwrap();
         println!(
@@ -288,6 +322,26 @@ fn compare_measures_errors_against_the_truth_with_equal_time_and_curves() {
         }
         assert_eq!(t.acc.passes as usize, m.passes.len());
     }
+    // A row short of a z-score's passes is named in a warning, and only such a row.
+    assert_eq!(few_passes_warned(&c), few_passes(&c));
+    // A budget in seconds is the user's: one too short for a z-score (none of the
+    // equal-time sets fits) is kept, and every row is warned of.
+    let short = compare(
+        &scene,
+        "furnace",
+        truth.clone(),
+        0,
+        &CompareSpec {
+            budget_seconds: Some(1e-9),
+            ..spec.clone()
+        },
+        &|_, _| {},
+        &never,
+    )
+    .unwrap();
+    assert_eq!(short.budget, Some(1e-9));
+    assert_eq!(few_passes(&short), vec![true; 4]);
+    assert_eq!(few_passes_warned(&short), vec![true; 4]);
     // The scene still describes its own integrator (ocv): the comparison built its own.
     match Integrator::from_scene(&scene).unwrap() {
         Integrator::Dms(s) => assert_eq!(s.estimator.name, "ocv"),
