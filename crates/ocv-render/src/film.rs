@@ -36,14 +36,27 @@ impl Filter {
     /// 1-D filter value at offset `x`.
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
-        match self {
-            Self::Box => f64::from(x.abs() <= 0.5),
-            Self::Tent { radius } => (1.0 - x.abs() / radius).max(0.0),
+        self.evaluator()(x)
+    }
+
+    /// [`Self::eval`] with the filter's constants computed once (a Gaussian's cut-off
+    /// `exp(−r²/2σ²)`, an `exp` per evaluation otherwise), for the many evaluations of one
+    /// splat; the same values to the bit.
+    #[inline]
+    pub fn evaluator(&self) -> impl Fn(f64) -> f64 + Copy {
+        let (alpha, floor) = match *self {
             Self::Gaussian { stddev } => {
                 let alpha = -1.0 / (2.0 * stddev * stddev);
                 let r = 4.0 * stddev;
-                ((alpha * x * x).exp() - (alpha * r * r).exp()).max(0.0)
+                (alpha, (alpha * r * r).exp())
             }
+            _ => (0.0, 0.0),
+        };
+        let f = *self;
+        move |x: f64| match f {
+            Self::Box => f64::from(x.abs() <= 0.5),
+            Self::Tent { radius } => (1.0 - x.abs() / radius).max(0.0),
+            Self::Gaussian { .. } => ((alpha * x * x).exp() - floor).max(0.0),
         }
     }
 
@@ -168,14 +181,15 @@ impl Block {
         // the footprint is at most `MAX_SPAN` wide, as every default filter's is.
         const MAX_SPAN: usize = 16;
         let span = (xb - xa + 1).max(0) as usize;
+        let eval = filter.evaluator();
         let mut wx = [0.0; MAX_SPAN];
         if span <= MAX_SPAN {
             for (i, w) in wx[..span].iter_mut().enumerate() {
-                *w = filter.eval((xa + i as i64) as f64 + 0.5 - px);
+                *w = eval((xa + i as i64) as f64 + 0.5 - px);
             }
         }
         for y in ya.max(self.y0)..=yb.min(self.y0 + self.h as i64 - 1) {
-            let wy = filter.eval(y as f64 + 0.5 - py);
+            let wy = eval(y as f64 + 0.5 - py);
             if wy == 0.0 {
                 continue;
             }
@@ -184,7 +198,7 @@ impl Block {
                 let fx = if span <= MAX_SPAN {
                     wx[(x - xa) as usize]
                 } else {
-                    filter.eval(x as f64 + 0.5 - px)
+                    eval(x as f64 + 0.5 - px)
                 };
                 let w = wy * fx;
                 if w != 0.0 {
@@ -386,6 +400,32 @@ mod tests {
         ] {
             assert_eq!(f.eval(f.radius()), 0.0);
             assert!(f.eval(0.0) > 0.0 && f.eval(0.3) < f.eval(0.0));
+        }
+        // Mitsuba's Gaussian, exp(−x²/2σ²) − exp(−r²/2σ²) at r = 4σ, clamped at 0.
+        for stddev in [0.5, 1.3] {
+            let f = Filter::Gaussian { stddev };
+            let alpha = -1.0 / (2.0 * stddev * stddev);
+            let floor = (alpha * 16.0 * stddev * stddev).exp();
+            for x in [0.0, 0.2, -0.7, 1.1, 4.0 * stddev - 1e-9, 7.0] {
+                let want = ((alpha * x * x).exp() - floor).max(0.0);
+                assert_eq!(f.eval(x).to_bits(), want.to_bits(), "σ {stddev}, x {x}");
+            }
+        }
+        // A splat weighs each pixel by the product of the filter at its centre's offsets.
+        for f in [
+            Filter::Box,
+            Filter::Tent { radius: 1.5 },
+            Filter::Gaussian { stddev: 0.6 },
+        ] {
+            let mut b = Block::new(0, 0, 7, 7);
+            let (px, py) = (3.3, 2.6);
+            b.splat(&f, px, py, [1.0; 3]);
+            for y in 0..7 {
+                for x in 0..7 {
+                    let w = f.eval(y as f64 + 0.5 - py) * f.eval(x as f64 + 0.5 - px);
+                    assert_eq!(b.data[y * 7 + x][3].to_bits(), w.to_bits(), "{f:?} {x} {y}");
+                }
+            }
         }
         // A constant image stays constant under any filter.
         for f in [
