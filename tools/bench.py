@@ -941,6 +941,18 @@ def markdown(report, variants):
               "instructions: Cornell box `direct` −1.3%, `path` −1.0%, checkers −0.5%, bunny −0.6%. "
               "Doing it through a closure over a `RefCell` saved 0.6% and, rearranged, lost 0.3%: the "
               "traversal loop compiled worse inside the closure.",
+              "- *A splat's filter constants once (third session of the day).* Each filter evaluation "
+              "of a Gaussian computed its cut-off `exp(−r²/2σ²)` again, 8 of a splat's 16 `exp`s; a splat "
+              "now takes the filter with its constants computed once. Same weights to the bit (images "
+              "identical). Render instructions: Cornell box `direct` (tent) −2.2%, veach-plates (box) "
+              "−1.6%, veach-plates with `--rfilter gaussian` −0.8%.",
+              "- *Tried, not kept (third session):* the estimator cache's search by layout without a slice "
+              "`==` (a call into libc's `memcmp` on every estimate: callgrind's simulated instruction-cache "
+              "misses of `mis` −35%, but the same instructions ±0.1% and no time change, minima of 9 "
+              "alternating 0.233 against 0.235 s; a further change moved the simulated misses by +23%, so "
+              "they follow code layout) and the per-technique counts reset without `memset`; 240 more bytes "
+              "in each `ocv-carry` pixel pool (`ocv-carry` / `mis` 1.204 → 1.187 in the same run, SPE 1: the "
+              "pools' size is not what its overhead there costs, so slimming them was not done).",
               "- *Tried, not kept:* at most 1 or 2 "
               "primitives per BVH leaf instead of 3 (bunny, checkers within 0.03% of the instructions, "
               "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", ""]
