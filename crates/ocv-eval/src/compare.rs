@@ -334,12 +334,10 @@ struct Run {
 }
 
 impl Run {
-    /// Seconds per pass so far (NaN before any pass).
+    /// Seconds per pass so far (not finite before any pass), over the passes the bias z-score
+    /// counts ([`Accum::passes`]).
     fn seconds_per_pass(&self) -> f64 {
-        if self.done.is_empty() {
-            return f64::NAN;
-        }
-        self.acc.seconds / self.done.len() as f64
+        self.acc.seconds / f64::from(self.acc.passes)
     }
 
     fn new(
