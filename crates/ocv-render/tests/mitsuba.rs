@@ -10,7 +10,10 @@
 //!
 //! Mitsuba comes from `tools/mitsuba_render.py` with the Python found in
 //! `$OCV_PEER_PYTHON` or `.venv-peer/bin/python` (see `.ci/run`). Without it the test is
-//! skipped, unless `OCV_REQUIRE_MITSUBA=1` (CI), where it fails.
+//! skipped, unless `OCV_REQUIRE_MITSUBA=1` (CI), where it fails. Mitsuba's side of each
+//! case is recorded in `tests/peer_record/data/` under a key of Mitsuba's version, the
+//! script, the scene's content and the command line, and rendered again only when the key
+//! changes (or with `OCV_PEER_RERENDER=1`; see [`peer_record`]); ours is rendered every run.
 
 #![allow(
     clippy::unwrap_used,
@@ -26,6 +29,9 @@ use ocv_render::image::Image;
 use ocv_render::integrator::Integrator;
 use ocv_render::render::render;
 use ocv_render::scene::{load_file, LoadOptions};
+
+mod peer_record;
+use peer_record::stats;
 
 const K: usize = 12;
 const RES: u32 = 48;
@@ -54,26 +60,6 @@ fn peer_or_skip() -> Option<PathBuf> {
         println!("skipped: no Mitsuba 3 Python (.venv-peer/bin/python or $OCV_PEER_PYTHON)");
     }
     py
-}
-
-fn stats(images: &[Image]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let n = images[0].data.len();
-    let k = images.len() as f64;
-    let mut mean = vec![[0.0; 3]; n];
-    let mut var = vec![[0.0; 3]; n];
-    for i in 0..n {
-        for c in 0..3 {
-            let m = images.iter().map(|im| im.data[i][c]).sum::<f64>() / k;
-            let v = images
-                .iter()
-                .map(|im| (im.data[i][c] - m).powi(2))
-                .sum::<f64>()
-                / (k - 1.0);
-            mean[i][c] = m;
-            var[i][c] = v / k;
-        }
-    }
-    (mean, var)
 }
 
 /// Our integrator for a comparison: Mitsuba's `direct` or `path` (with `max_depth`), or
@@ -150,48 +136,6 @@ fn compare_on(
     py: &Path,
     tmp: &Path,
 ) -> Result<(), String> {
-    let seeds: Vec<String> = (0..K).map(|k| k.to_string()).collect();
-    let out = tmp.join(format!("{label}.exr"));
-    let (peer, peer_params) = ours_as.peer();
-    let mut cmd = Command::new(py);
-    cmd.arg(repo().join("tools/mitsuba_render.py")).arg(scene);
-    // Comparisons of `dms` hide directly seen emitters on both sides: their pixel
-    // coverage noise would drown the lighting estimates being compared.
-    for p in &peer_params {
-        cmd.args(["--param", p]);
-    }
-    if peer_as.box_filter {
-        cmd.arg("--box-filter");
-    }
-    let status = cmd
-        .args([
-            "-o",
-            out.to_str().unwrap_or("out.exr"),
-            "--integrator",
-            peer,
-            "--spp",
-            &spp.to_string(),
-            "--width",
-            &RES.to_string(),
-            "--height",
-            &RES.to_string(),
-            "--seeds",
-            &seeds.join(","),
-            "--variant",
-            peer_as.variant,
-        ])
-        .output()
-        .map_err(|e| format!("cannot run {}: {e}", py.display()))?;
-    if !status.status.success() {
-        return Err(format!(
-            "Mitsuba failed on {label}:\n{}",
-            String::from_utf8_lossy(&status.stderr)
-        ));
-    }
-    let theirs: Vec<Image> = (0..K)
-        .map(|k| Image::read_exr(&tmp.join(format!("{label}_{k}.exr"))))
-        .collect::<Result<_, _>>()?;
-
     let dms = |estimator: &str, spe: u32, depth: Option<i32>| {
         let mut p = vec![
             ("estimator".to_string(), estimator.to_string()),
@@ -242,12 +186,45 @@ fn compare_on(
         ..Default::default()
     };
     let s = load_file(scene, &opts).map_err(|e| e.to_string())?;
+
+    let seeds: Vec<String> = (0..K).map(|k| k.to_string()).collect();
+    let (peer, peer_params) = ours_as.peer();
+    // Comparisons of `dms` hide directly seen emitters on both sides: their pixel
+    // coverage noise would drown the lighting estimates being compared.
+    let mut args: Vec<String> = Vec::new();
+    for p in peer_params {
+        args.extend(["--param".into(), p]);
+    }
+    if peer_as.box_filter {
+        args.push("--box-filter".into());
+    }
+    for (flag, value) in [
+        ("--integrator", peer.to_string()),
+        ("--spp", spp.to_string()),
+        ("--width", RES.to_string()),
+        ("--height", RES.to_string()),
+        ("--seeds", seeds.join(",")),
+        ("--variant", peer_as.variant.to_string()),
+    ] {
+        args.extend([flag.to_string(), value]);
+    }
+    let theirs = peer_record::peer_stats(
+        py,
+        &repo().join("tools/mitsuba_render.py"),
+        scene,
+        s.content_hash,
+        &args,
+        K,
+        (RES as usize, RES as usize),
+        tmp,
+        label,
+    )?;
+    let (ma, va) = (&theirs.0, &theirs.1);
+
     let integrator = Integrator::from_scene(&s).map_err(|e| e.to_string())?;
     let ours: Vec<Image> = (0..K as u64)
         .map(|k| render(&s, &integrator, 0, k, &|_, _| {}).map(|r| r.0))
         .collect::<Result<_, _>>()?;
-
-    let (ma, va) = stats(&theirs);
     let (mb, vb) = stats(&ours);
     let image_mean: Vec<f64> = (0..3)
         .map(|c| ma.iter().map(|p| p[c].abs()).sum::<f64>() / ma.len() as f64)
