@@ -200,18 +200,13 @@ fn compare_writes_a_report_that_opens_in_a_browser() {
 fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
     let dir = temp("paper");
     let out = dir.join("report");
-    // `.ci/run` runs the README's main command (`ocv paper --quick`, all four scenes) first
-    // and points OCV_TEST_CACHE at its reference cache: these two references are found
-    // there (the cache's hit path, which that run does not take). Elsewhere they are
-    // rendered here.
-    let cache = std::env::var_os("OCV_TEST_CACHE").map_or_else(|| dir.join("cache"), PathBuf::from);
     let (ok, stdout, stderr) = ocv(&[
         "paper",
         "--quick",
         "--only",
         "room,cbox",
         "--cache",
-        cache.to_str().unwrap(),
+        dir.join("cache").to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "-q",

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use ocv_render::image::Image;
+use ocv_render::image::{write_atomic, Image};
 use ocv_render::scene::content::{fnv1a, FNV_START};
 
 /// Bumped when what a recording holds, or how it is computed, changes.
@@ -122,7 +122,7 @@ fn file_name(scene: &Path, args: &[String]) -> String {
     format!("{clean}.peer")
 }
 
-fn write(path: &Path, key: u64, w: usize, h: usize, s: &Stats) -> std::io::Result<()> {
+fn write(path: &Path, key: u64, w: usize, h: usize, s: &Stats) -> Result<(), String> {
     let mut bytes = format!("{FORMAT}\n{key:016x}\n{w} {h}\n").into_bytes();
     for plane in [&s.0, &s.1] {
         for p in plane {
@@ -131,10 +131,9 @@ fn write(path: &Path, key: u64, w: usize, h: usize, s: &Stats) -> std::io::Resul
             }
         }
     }
-    std::fs::create_dir_all(path.parent().unwrap_or_else(|| Path::new(".")))?;
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, &bytes)?;
-    std::fs::rename(&tmp, path)
+    let dir = path.parent().unwrap_or_else(|| Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    write_atomic(path, &bytes)
 }
 
 /// The recording at `path` when its key is `key` and its size `w`×`h`.
