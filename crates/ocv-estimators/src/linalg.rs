@@ -844,6 +844,75 @@ impl PooledEquations {
         self.estimates += 1;
     }
 
+    /// `ocv-carry`'s whole estimate of one regressor on the inline sums, in one pass: the
+    /// slopes of the pool as it stands ([`Self::solve`] into `out`), the estimate of `eq`
+    /// with them ([`NormalEquations::cv_estimate`]), then `eq` absorbed ([`Self::absorb`])
+    /// and reset. The same operations in the same order as those calls, so the same
+    /// result to the bit, without their layers (a two-technique mixture at one sample per
+    /// estimate spent more on those than on the arithmetic). `None`, and nothing done,
+    /// for any other problem.
+    #[inline]
+    pub(crate) fn carry_one(
+        &mut self,
+        eq: &mut NormalEquations,
+        lambda: f64,
+        out: &mut Solution,
+    ) -> Option<Rgb> {
+        let (1, 1, [beta], Store::Inline(pool), Store::Inline(total), Store::Inline(e)) = (
+            self.d,
+            eq.d,
+            out.beta.as_mut_slice(),
+            &self.buf,
+            &self.total.buf,
+            &eq.buf,
+        ) else {
+            return None;
+        };
+        // The slopes (`solve`; `solve_psd` of one column: `(r / √m) / √m`).
+        out.intercept = [0.0; 3];
+        out.dropped = 0;
+        let system = if self.estimates == 0 {
+            None
+        } else if self.within == 0.0 {
+            // `total.solve_toward(λ, 0, ..)`: the centred sums of every sample.
+            let n = self.total.n;
+            (n != 0.0).then(|| {
+                let [sx, sxx, sxy @ ..] = *total;
+                let sy = self.total.sy;
+                let inv_n = 1.0 / n;
+                let lambda = lambda + 0.0;
+                let m = sxx - sx * sx * inv_n + lambda;
+                let r: Rgb = std::array::from_fn(|c| sxy[c] - sx * sy[c] * inv_n);
+                (m, sxx + lambda, r)
+            })
+        } else {
+            let [gxx, gxy @ .., diag] = *pool;
+            Some((gxx + lambda, diag + lambda, gxy))
+        };
+        *beta = match system {
+            Some((m, reference, r)) if pivot_kept(m, reference, m) => {
+                let l = m.sqrt();
+                r.map(|v| v / l / l)
+            }
+            Some(_) => {
+                out.dropped = 1;
+                [0.0; 3]
+            }
+            None => [0.0; 3],
+        };
+        let b = *beta;
+        if eq.n == 0.0 {
+            eq.reset_fixed::<1>();
+            return Some([0.0; 3]);
+        }
+        // The estimate (`cv_estimate`), then `absorb`.
+        let sx = e[0];
+        let estimate = std::array::from_fn(|c| (eq.sy[c] - b[c] * sx) / eq.n + b[c]);
+        self.absorb_one(eq);
+        eq.reset_fixed::<1>();
+        Some(estimate)
+    }
+
     /// The residual variance per sample about slopes `beta`, summed over the channels:
     /// `Σ_c (gyy − 2 βᵀ gxy + βᵀ G β) / (Σ_e (n_e − 1) − d)`; `None` until the
     /// within-estimate sums have more degrees of freedom than regressors.
@@ -1368,6 +1437,72 @@ mod tests {
             cases[0] > 20 && cases[1] > 20,
             "real fits and dropped columns: {cases:?}"
         );
+    }
+
+    /// `ocv-carry`'s one-pass estimate of one regressor against the calls it fuses
+    /// (`solve`, `cv_estimate`, `absorb`, `reset`), bit for bit, over runs of estimates
+    /// that start with one sample each (the slopes from the sums of every sample) and then
+    /// have several (the within-estimate sums), with estimates of no samples, constant
+    /// and overflowing controls and the λ of the test above.
+    #[test]
+    fn carry_one_equals_the_calls_it_fuses_bit_for_bit() {
+        let values: [f64; 8] = [0.7, 0.0, 1e160, 1e-170, 3.5e200, 2.0, 1.25, 1e-310];
+        let alphas = [0.5, 0.5];
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        let (mut scratch, mut rhs) = (Vec::new(), Vec::new());
+        let (mut fits, mut dropped) = (0, 0);
+        for lambda in [0.0, -0.0, 1.0, 5e-324] {
+            for start in 0..values.len() {
+                let (mut fused_pool, mut pool) = (PooledEquations::new(1), PooledEquations::new(1));
+                let (mut fused_eq, mut eq) = (NormalEquations::new(1), NormalEquations::new(1));
+                let (mut fused_sol, mut sol) = (Solution::new(1), Solution::new(1));
+                for (e, n) in [1usize, 1, 0, 1, 2, 3, 1, 4, 2].into_iter().enumerate() {
+                    for i in 0..n {
+                        let v = |k: usize| values[(start + k * i + k + e) % values.len()];
+                        let p0 = if start % 3 == 0 { values[start] } else { v(1) };
+                        let pdfs = [p0, 1.0];
+                        let s = Prepared {
+                            f: [v(2), -v(3), 0.5],
+                            g: [0.0; 3],
+                            technique: i % 2,
+                            index: 0,
+                            pdfs: &pdfs,
+                            null: false,
+                            inv_p_alpha: 1.0 / (0.5 * pdfs[0] + 0.5),
+                        };
+                        fused_eq.add_sample::<false, true>(&s, &[0], &alphas, &mut [0.0]);
+                        eq.add_sample::<false, true>(&s, &[0], &alphas, &mut [0.0]);
+                    }
+                    let fused = fused_pool.carry_one(&mut fused_eq, lambda, &mut fused_sol);
+                    pool.solve(lambda, &mut scratch, &mut rhs, &mut sol);
+                    let plain = eq.cv_estimate(&sol.beta);
+                    pool.absorb(&eq);
+                    eq.reset();
+                    let case =
+                        format!("λ {lambda} start {start} estimate {e}: {fused:?} {plain:?}");
+                    let Some(fused) = fused else {
+                        panic!("{case}: not taken");
+                    };
+                    for c in 0..3 {
+                        assert!(same(fused[c], plain[c]), "{case}");
+                        assert!(same(fused_sol.beta[0][c], sol.beta[0][c]), "{case}");
+                    }
+                    assert_eq!(fused_sol.dropped, sol.dropped, "{case}");
+                    // (Debug prints every f64 exactly, and NaN as NaN.)
+                    assert_eq!(format!("{fused_pool:?}"), format!("{pool:?}"), "{case}");
+                    assert_eq!(format!("{fused_eq:?}"), format!("{eq:?}"), "{case}");
+                    fits += usize::from(sol.beta[0][0] != 0.0);
+                    dropped += sol.dropped;
+                }
+            }
+        }
+        assert!(
+            fits > 20 && dropped > 5,
+            "real fits and dropped columns: {fits} {dropped}"
+        );
+        // Any other problem is left to the general path.
+        let (mut p, mut q) = (PooledEquations::new(2), NormalEquations::new(2));
+        assert_eq!(p.carry_one(&mut q, 1.0, &mut Solution::new(2)), None);
     }
 
     fn close(a: f64, b: f64) -> bool {

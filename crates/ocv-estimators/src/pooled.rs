@@ -196,6 +196,15 @@ impl Pooled {
     }
 
     fn estimate(&mut self) -> Rgb {
+        if self.mode == Mode::Carry {
+            if let Some(v) = self
+                .pool
+                .eq
+                .carry_one(&mut self.eq, self.lambda, &mut self.sol)
+            {
+                return v;
+            }
+        }
         if self.mode == Mode::Pixel {
             // Slopes 0 now; the caller applies the complete pool's.
             self.eq.control_deviations(&mut self.controls);
