@@ -1,6 +1,6 @@
 //! Emission-only tracing (`trace_emission`: the nearest emitter from the BVH over the
 //! emitters alone, then one occlusion test up to it) finds exactly what a full trace
-//! finds: the same emitter, radiance and hit, bit for bit, on rays from anywhere and on
+//! finds: the same emitter, radiance, hit point and normals, bit for bit, on rays from anywhere and on
 //! rays leaving surfaces as `direct` and `dms` spawn them. Scenes with area lights behind
 //! occluders, sphere and disk lights, a small emissive mesh, an environment, point lights
 //! only, the built-in scenes, and a mesh light too large to be looked for first (then
@@ -98,13 +98,11 @@ fn check(scene: &Scene, rays: usize, label: &str) -> Outcomes {
                 );
                 match (hit, whit) {
                     (Some(h), Some(w)) => {
-                        assert_eq!(h.t.to_bits(), w.t.to_bits(), "{label}: ray {i}: distance");
-                        assert_eq!(h.shape, w.shape, "{label}: ray {i}: shape");
-                        assert_eq!(
-                            h.sp.p.to_array().map(f64::to_bits),
-                            w.sp.p.to_array().map(f64::to_bits),
-                            "{label}: ray {i}: point"
-                        );
+                        // The point and normals of the full trace's surface, to the bit.
+                        let bits = |v: ocv_render::math::Vec3| v.to_array().map(f64::to_bits);
+                        assert_eq!(bits(h.p), bits(w.sp.p), "{label}: ray {i}: point");
+                        assert_eq!(bits(h.ng), bits(w.sp.ng), "{label}: ray {i}: normal");
+                        assert_eq!(bits(h.ns), bits(w.sp.ns), "{label}: ray {i}: shading");
                         seen.surface += 1;
                     }
                     (None, None) => seen.environment += 1,

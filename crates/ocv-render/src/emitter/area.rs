@@ -16,7 +16,7 @@ use crate::math::{Color, Frame, Vec3};
 use crate::sampling::{square_to_uniform_cone, uniform_cone_pdf};
 use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
-use crate::shape::{Geometry, SurfacePoint};
+use crate::shape::{Geometry, SurfaceNormals};
 
 use super::DirectionSample;
 
@@ -38,14 +38,10 @@ impl AreaLight {
         Ok(Self { shape, radiance })
     }
 
-    /// Radiance leaving `q` towards the viewer, the ray travelling along `d`.
-    pub fn eval(&self, q: &SurfacePoint, d: Vec3) -> Color {
-        self.radiance_towards(q.ns, d)
-    }
-
-    /// Radiance leaving a point of normal `n` towards the viewer (one-sided, uniform).
+    /// Radiance leaving a point of shading normal `n` towards the viewer, the ray
+    /// travelling along `d` (one-sided, uniform).
     #[inline]
-    fn radiance_towards(&self, n: Vec3, d: Vec3) -> Color {
+    pub fn eval(&self, n: Vec3, d: Vec3) -> Color {
         if n.dot(-d) > 0.0 {
             self.radiance
         } else {
@@ -73,7 +69,7 @@ impl AreaLight {
                 // The radiance is uniform: the point and normal suffice (no uv).
                 let (q, n) = s.point_normal(ray.at(t));
                 let pdf = uniform_cone_pdf(cos_max);
-                let le = self.radiance_towards(n, d);
+                let le = self.eval(n, d);
                 return Some(DirectionSample {
                     d,
                     dist: t,
@@ -104,13 +100,13 @@ impl AreaLight {
             p: q.p,
             n: q.ng,
             pdf,
-            weight: self.eval(&q, d) / pdf,
+            weight: self.eval(q.ns, d) / pdf,
             delta: false,
         })
     }
 
     /// Density of sampling the direction from `p` that reaches `q` on this light.
-    pub fn pdf_direction(&self, g: &Geometry, p: Vec3, q: &SurfacePoint) -> f64 {
+    pub fn pdf_direction(&self, g: &Geometry, p: Vec3, q: &SurfaceNormals) -> f64 {
         if let Geometry::Sphere(s) = g {
             let dc2 = (p - s.center).length_squared();
             if s.is_outside(p) {

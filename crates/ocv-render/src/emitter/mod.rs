@@ -16,7 +16,7 @@ use crate::math::{Color, Vec3};
 use crate::scene::load::Loader;
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
-use crate::shape::{Geometry, SurfacePoint};
+use crate::shape::{Geometry, SurfaceNormals};
 
 pub use area::AreaLight;
 pub use constant::ConstantLight;
@@ -114,7 +114,7 @@ impl Emitter {
         shapes: &[Geometry],
         p: Vec3,
         d: Vec3,
-        q: Option<&SurfacePoint>,
+        q: Option<&SurfaceNormals>,
     ) -> f64 {
         match self {
             Self::Area(e) => q.map_or(0.0, |q| e.pdf_direction(&shapes[e.shape], p, q)),
@@ -125,10 +125,11 @@ impl Emitter {
     }
 
     /// Radiance arriving along `d` (pointing away from the emitter towards the viewer is
-    /// `-d`) from the surface point `q` of an area light, or from the environment.
-    pub fn eval(&self, q: Option<&SurfacePoint>, d: Vec3) -> Color {
+    /// `-d`) from the point of shading normal `n` on an area light (its radiance is
+    /// uniform: the normal is all it needs of the point), or from the environment.
+    pub fn eval(&self, n: Option<&Vec3>, d: Vec3) -> Color {
         match self {
-            Self::Area(e) => q.map_or(Color::ZERO, |q| e.eval(q, d)),
+            Self::Area(e) => n.map_or(Color::ZERO, |n| e.eval(*n, d)),
             Self::Point(_) | Self::Spot(_) | Self::Directional(_) => Color::ZERO,
             Self::Constant(e) => e.radiance,
             Self::Envmap(e) => e.radiance(d),

@@ -19,6 +19,7 @@ use crate::bsdf::{Bsdf, ShadingPoint};
 use crate::emitter::DirectionSample;
 use crate::math::{Color, Ray, Vec3};
 use crate::scene::{Interaction, Scene};
+use crate::shape::SurfaceNormals;
 
 /// The power heuristic (β = 2) of density `a` against `b`; non-finite weights become 0,
 /// as in Mitsuba's `mis_weight`.
@@ -203,7 +204,7 @@ pub struct RayHit {
 pub fn trace(scene: &Scene, ray: &Ray) -> RayHit {
     let hit = scene.intersect(ray);
     let emission = emitter_reached(scene, hit.as_ref().map(|h| h.shape))
-        .and_then(|e| radiance(scene, e, hit.as_ref(), ray.d));
+        .and_then(|e| radiance(scene, e, hit.as_ref().map(|h| &h.sp.ns), ray.d));
     RayHit { hit, emission }
 }
 
@@ -216,28 +217,31 @@ fn emitter_reached(scene: &Scene, shape: Option<usize>) -> Option<usize> {
     }
 }
 
-/// The radiance emitter `e` sends along `d` from the hit `si` (`None`: the environment),
-/// with `e`; `None` where it is black.
+/// The radiance emitter `e` sends along `d` from a point of shading normal `n` on it (`None`:
+/// the environment), with `e`; `None` where it is black.
 #[inline]
-fn radiance(scene: &Scene, e: usize, si: Option<&Interaction>, d: Vec3) -> Option<(usize, Color)> {
-    let le = scene.emitters[e].eval(si.map(|h| &h.sp), d);
+fn radiance(scene: &Scene, e: usize, n: Option<&Vec3>, d: Vec3) -> Option<(usize, Color)> {
+    let le = scene.emitters[e].eval(n, d);
     (!le.is_black()).then_some((e, le))
 }
 
 /// What `ray` reaches when only its emission matters: the emitter, its radiance along the
-/// ray and the hit on it (`None` for the environment); `None` when no emitter is reached
+/// ray and the position and normals of the point hit on it (what the emitter's density
+/// needs; `None` for the environment); `None` when no emitter is reached
 /// or its radiance is black. The same as [`trace`], found another way where the emitters
 /// are small ([`crate::scene::EMITTERS_FIRST`]): the nearest emitting surface along the
 /// ray comes from the BVH over the emitters alone ([`Scene::emitter_accel`]), and one
 /// occlusion test up to it (to infinity for the environment) decides whether it is the
 /// ray's first hit. A ray that meets no emitter (most of them, when the lights are small)
-/// is then not traced through the scene at all. Either way the surface of a hit is
-/// computed only when it emits.
+/// is then not traced through the scene at all. Either way the point of a hit is
+/// computed only when it emits, and only its position and normals
+/// ([`crate::shape::Geometry::surface_normals`]: a sphere light's texture coordinates
+/// and derivatives, and the shading frame, were 13% of `dms`'s time on checkers).
 ///
 /// Both ways test the same primitives with the same f64 arithmetic, so they agree but for
 /// a tie: another surface at exactly the emitter's distance, which this way never counts
 /// as in front.
-pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<Interaction>)> {
+pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<SurfaceNormals>)> {
     let hit = match &scene.emitter_accel {
         // Large emitters: one nearest hit among everything.
         None => scene.accel.intersect(&scene.geometry, ray),
@@ -259,8 +263,9 @@ pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<
         },
     };
     let e = emitter_reached(scene, hit.map(|h| h.shape as usize))?;
-    let si = hit.map(|h| scene.interaction(ray, &h));
-    radiance(scene, e, si.as_ref(), ray.d).map(|(e, le)| (e, le, si))
+    let q =
+        hit.map(|h| scene.geometry[h.shape as usize].surface_normals(h.prim as usize, ray, h.t));
+    radiance(scene, e, q.as_ref().map(|q| &q.ns), ray.d).map(|(e, le)| (e, le, q))
 }
 
 /// Mitsuba's `pdf_emitter_direction`: the density with which [`sample_emitter`] from `p`
@@ -272,12 +277,9 @@ pub fn emitter_pdf(
     p: Vec3,
     d: Vec3,
     e: usize,
-    q: Option<&Interaction>,
+    q: Option<&SurfaceNormals>,
 ) -> f64 {
-    choice.times_probability(
-        scene.emitters[e].pdf_direction(&scene.geometry, p, d, q.map(|h| &h.sp)),
-        e,
-    )
+    choice.times_probability(scene.emitters[e].pdf_direction(&scene.geometry, p, d, q), e)
 }
 
 #[cfg(test)]

@@ -54,7 +54,7 @@ pub fn camera_hit(
             .ok_or(Color::ZERO);
     }
     let emitted = match scene.shapes[si.shape].emitter {
-        Some(e) => scene.emitters[e].eval(Some(&si.sp), ray.d),
+        Some(e) => scene.emitters[e].eval(Some(&si.sp.ns), ray.d),
         None => Color::ZERO,
     };
     Ok((si, emitted))

@@ -169,7 +169,14 @@ pub fn li(s: &PathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler
             } else {
                 power_heuristic(
                     bs.pdf,
-                    emitter_pdf(scene, &choice, si.sp.p, d, e, reached.hit.as_ref()),
+                    emitter_pdf(
+                        scene,
+                        &choice,
+                        si.sp.p,
+                        d,
+                        e,
+                        reached.hit.as_ref().map(|h| h.sp.normals()).as_ref(),
+                    ),
                 )
             };
             result += throughput * le * mis;

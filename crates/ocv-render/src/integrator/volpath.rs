@@ -129,14 +129,15 @@ pub fn li(s: &VolpathSettings, scene: &Scene, ray: &Ray, sampler: &mut PixelSamp
             None => scene.environment,
         };
         if let Some(e) = emitter.filter(|_| !hidden) {
-            let le = scene.emitters[e].eval(hit.as_ref().map(|h| &h.sp), ray.d);
+            let q = hit.as_ref().map(|h| h.sp.normals());
+            let le = scene.emitters[e].eval(q.as_ref().map(|q| &q.ns), ray.d);
             if !le.is_black() {
                 let mis = if depth == 0 || specular_chain {
                     1.0
                 } else {
                     power_heuristic(
                         last_pdf,
-                        emitter_pdf(scene, &choice, last_p, ray.d, e, hit.as_ref()),
+                        emitter_pdf(scene, &choice, last_p, ray.d, e, q.as_ref()),
                     )
                 };
                 result += throughput * le * mis;

@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use super::{Geometry, ShapeCommon, SurfacePoint};
+use super::{Geometry, ShapeCommon, SurfaceNormals, SurfacePoint};
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::square_to_disk;
 use crate::scene::props::Props;
@@ -65,6 +65,15 @@ impl Disk {
         let t = -o.z / d.z;
         let p = o + d * t;
         (t > t_min && t < ray.t_max && p.x * p.x + p.y * p.y <= 1.0).then_some(t)
+    }
+
+    /// The position and normals of [`Self::surface`] at `p`.
+    pub fn surface_normals(&self, p: Vec3) -> SurfaceNormals {
+        SurfaceNormals {
+            p,
+            ng: self.normal,
+            ns: self.normal,
+        }
     }
 
     /// The surface point at `p`.

@@ -48,6 +48,19 @@ pub fn shape_types() -> Vec<&'static str> {
     SHAPES.iter().map(|(n, _)| *n).collect()
 }
 
+/// What an emitter needs of a point on its surface: the position and the normals (an
+/// area light's radiance is uniform, so no texture coordinates or derivatives). Rays that
+/// only look for emission compute this instead of the whole [`SurfacePoint`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceNormals {
+    /// Position.
+    pub p: Vec3,
+    /// Geometric normal (unit, facing the shape's front side).
+    pub ng: Vec3,
+    /// Shading normal (unit).
+    pub ns: Vec3,
+}
+
 /// A point on a surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfacePoint {
@@ -63,6 +76,17 @@ pub struct SurfacePoint {
     pub dpdu: Vec3,
     /// Position derivative along v (with `dpdu`, what bump maps perturb).
     pub dpdv: Vec3,
+}
+
+impl SurfacePoint {
+    /// Its position and normals.
+    pub fn normals(&self) -> SurfaceNormals {
+        SurfaceNormals {
+            p: self.p,
+            ng: self.ng,
+            ns: self.ns,
+        }
+    }
 }
 
 /// The geometry of one shape, in world space.
@@ -101,6 +125,22 @@ impl Geometry {
             Self::Mesh(m) => m.intersect_triangle(i, ray, t_min),
             Self::Sphere(s) => s.intersect(ray, t_min),
             Self::Disk(d) => d.intersect(ray, t_min),
+        }
+    }
+
+    /// The position and normals of [`Self::surface`] (the same numbers), without the
+    /// rest.
+    #[inline]
+    pub fn surface_normals(&self, i: usize, ray: &Ray, t: f64) -> SurfaceNormals {
+        match self {
+            // (A mesh's own path, without the texture coordinates, ran 0.1–0.2% more
+            // instructions on checkers and the Cornell box: `surface` inlined otherwise.)
+            Self::Mesh(m) => m.surface(i, ray, t).normals(),
+            Self::Sphere(s) => {
+                let (p, n) = s.point_normal(ray.at(t));
+                SurfaceNormals { p, ng: n, ns: n }
+            }
+            Self::Disk(d) => d.surface_normals(ray.at(t)),
         }
     }
 
