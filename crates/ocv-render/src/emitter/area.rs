@@ -16,7 +16,7 @@ use crate::math::{Color, Frame, Vec3};
 use crate::sampling::{square_to_uniform_cone, uniform_cone_pdf};
 use crate::scene::props::Props;
 use crate::scene::{SceneError, SceneResult};
-use crate::shape::{Geometry, SurfaceNormals};
+use crate::shape::{Geometry, Sphere, SurfaceNormals};
 
 use super::DirectionSample;
 
@@ -55,33 +55,12 @@ impl AreaLight {
         p: Vec3,
         u: [f64; 2],
     ) -> Option<DirectionSample> {
-        let q = match g {
-            Geometry::Sphere(s) if s.is_outside(p) => {
-                let to_c = s.center - p;
-                let dc = to_c.length();
-                let sin_max = s.radius / dc;
-                let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
-                let frame = Frame::from_normal(to_c / dc);
-                let d = frame.to_world(square_to_uniform_cone(u, cos_max));
-                // Intersect the sampled direction with the sphere (nearest point).
-                let ray = crate::math::Ray::new(p, d);
-                let t = s.intersect(&ray, 0.0).unwrap_or(dc * cos_max);
-                // The radiance is uniform: the point and normal suffice (no uv).
-                let (q, n) = s.point_normal(ray.at(t));
-                let pdf = uniform_cone_pdf(cos_max);
-                let le = self.eval(n, d);
-                return Some(DirectionSample {
-                    d,
-                    dist: t,
-                    p: q,
-                    n,
-                    pdf,
-                    weight: le / pdf,
-                    delta: false,
-                });
+        if let Geometry::Sphere(s) = g {
+            if let Some(cone) = SphereCone::new(s, p) {
+                return Some(self.sample_cone(s, &cone, p, u));
             }
-            _ => g.sample_area(u),
-        };
+        }
+        let q = g.sample_area(u);
         let to = q.p - p;
         let dist2 = to.length_squared();
         let dist = dist2.sqrt();
@@ -105,13 +84,41 @@ impl AreaLight {
         })
     }
 
+    /// A direction drawn uniformly in `cone`, the cone sphere `s` (this light's shape)
+    /// subtends from `p`. (Inlined in both callers: as a call, returning its sample
+    /// through memory, it cost `dms` 0.6% at one sample per estimate.)
+    #[inline(always)]
+    pub fn sample_cone(
+        &self,
+        s: &Sphere,
+        cone: &SphereCone,
+        p: Vec3,
+        u: [f64; 2],
+    ) -> DirectionSample {
+        let d = cone.frame.to_world(square_to_uniform_cone(u, cone.cos_max));
+        // Intersect the sampled direction with the sphere (nearest point).
+        let ray = crate::math::Ray::new(p, d);
+        let t = s.intersect(&ray, 0.0).unwrap_or(cone.dc * cone.cos_max);
+        // The radiance is uniform: the point and normal suffice (no uv).
+        let (q, n) = s.point_normal(ray.at(t));
+        let pdf = cone.pdf;
+        let le = self.eval(n, d);
+        DirectionSample {
+            d,
+            dist: t,
+            p: q,
+            n,
+            pdf,
+            weight: le / pdf,
+            delta: false,
+        }
+    }
+
     /// Density of sampling the direction from `p` that reaches `q` on this light.
     pub fn pdf_direction(&self, g: &Geometry, p: Vec3, q: &SurfaceNormals) -> f64 {
         if let Geometry::Sphere(s) = g {
-            let dc2 = (p - s.center).length_squared();
             if s.is_outside(p) {
-                let sin2 = s.radius * s.radius / dc2;
-                return uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt());
+                return cone_pdf(s, p);
             }
         }
         let to = q.p - p;
@@ -124,4 +131,48 @@ impl AreaLight {
             0.0
         }
     }
+}
+
+/// The cone a sphere light subtends from a point outside it, as its sampling uses it. The
+/// same for every direction from the point, so an integrator drawing many directions at
+/// one shading point (`dms`) computes it once
+/// ([`crate::integrator::lights::Group::at`]).
+#[derive(Debug, Clone, Copy)]
+pub struct SphereCone {
+    frame: Frame,
+    /// Distance to the centre.
+    dc: f64,
+    cos_max: f64,
+    /// The density of each direction of the cone.
+    pdf: f64,
+}
+
+impl SphereCone {
+    /// The cone of `s` from `p`; `None` unless `p` is outside (points on the surface
+    /// count as inside: they sample by area).
+    #[inline]
+    pub fn new(s: &Sphere, p: Vec3) -> Option<Self> {
+        if !s.is_outside(p) {
+            return None;
+        }
+        let to_c = s.center - p;
+        let dc = to_c.length();
+        let sin_max = s.radius / dc;
+        let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
+        Some(Self {
+            frame: Frame::from_normal(to_c / dc),
+            dc,
+            cos_max,
+            pdf: uniform_cone_pdf(cos_max),
+        })
+    }
+}
+
+/// The density, in solid angle, of the directions into the cone sphere `s` subtends from
+/// `p` outside it, as the emitter densities compute it (from `r²/d²`, so its last bits
+/// may differ from [`SphereCone`]'s, which the sampling reports).
+#[inline]
+pub fn cone_pdf(s: &Sphere, p: Vec3) -> f64 {
+    let sin2 = s.radius * s.radius / (p - s.center).length_squared();
+    uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt())
 }

@@ -82,7 +82,7 @@ use ocv_estimators::{
 };
 
 use super::emitter_sampling::trace;
-use super::lights::{Group, LightComponents};
+use super::lights::{Group, GroupAt, LightComponents};
 use super::path::{advance, last_vertex};
 use super::IntegratorPlugin;
 use crate::emitter::Emitter;
@@ -465,6 +465,10 @@ impl DmsSettings {
 /// Most components a plan can have (the densities of one sample live on the stack).
 pub const MAX_COMPONENTS: usize = 64;
 
+/// Light groups `shade` sees from its shading point ([`GroupAt`]); the rest are sampled
+/// and evaluated as they are.
+const GROUPS_AT: usize = 8;
+
 /// Most layouts a thread keeps an estimator for (adaptive weights change the layout from
 /// one estimate to the next).
 const LAYOUT_CACHE: usize = 64;
@@ -828,6 +832,14 @@ pub(crate) fn shade(
         // across the camera samples (one set of all the samples, techniques mixed, was
         // 1.5× worse for `mis-adapt` on checkers: no technique's samples stratified).
         let spe = est.layout().samples();
+        // The light groups seen from this point: their sphere lights' cones once for all
+        // its samples (one sample gains nothing by it).
+        // (Filled in place: an `if` returning the array moved all of it.)
+        let mut groups_at = ArrayVec::<GroupAt<'_>, GROUPS_AT>::new();
+        if spe > 1 {
+            let p = si.sp.p;
+            groups_at.extend(plan.groups.iter().take(GROUPS_AT).map(|g| g.at(scene, p)));
+        }
         let random = est.layout().is_random();
         let per_sample = if random { 4 } else { 3 };
         let by_technique = !(random || (s.estimator.adapts && first));
@@ -873,9 +885,11 @@ pub(crate) fn shade(
                 }
                 b.filter(|b| !b.delta).map(|b| si.frame.to_world(b.wi))
             } else {
-                plan.groups[t - 1]
-                    .sample_direction(scene, si.sp.p, u1, u2)
-                    .map(|ds| ds.d)
+                match groups_at.get(t - 1) {
+                    Some(g) => g.sample_direction(scene, u1, u2),
+                    None => plan.groups[t - 1].sample_direction(scene, si.sp.p, u1, u2),
+                }
+                .map(|ds| ds.d)
             };
             let Some(d) = dir else {
                 // A failed draw: a null sample of its technique.
@@ -900,7 +914,10 @@ pub(crate) fn shade(
             };
             pdfs[0] = pdf_bsdf;
             for (c, g) in plan.groups.iter().enumerate() {
-                pdfs[1 + c] = g.pdf(scene, si.sp.p, d);
+                pdfs[1 + c] = match groups_at.get(c) {
+                    Some(a) => a.pdf(scene, d),
+                    None => g.pdf(scene, si.sp.p, d),
+                };
             }
             let g = if control && !rho.is_black() {
                 rho * super::control::light_value(scene, si.sp.p, si.frame.n, d)

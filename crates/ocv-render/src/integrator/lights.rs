@@ -8,10 +8,14 @@
 //! Environments form their own groups; area lights are grouped by recursive median splits
 //! of their positions along the widest axis when there are more than fit.
 
-use crate::emitter::{DirectionSample, Emitter};
+use arrayvec::ArrayVec;
+
+use crate::emitter::area::{cone_pdf, SphereCone};
+use crate::emitter::{AreaLight, DirectionSample, Emitter};
 use crate::math::Vec3;
 use crate::sampling::sample_discrete;
 use crate::scene::Scene;
+use crate::shape::{Geometry, Sphere};
 
 /// The light components of one scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,6 +168,100 @@ impl Group {
             .iter()
             .zip(&self.probs)
             .map(|(&l, q)| q * scene.emitter_pdf(l, p, d))
+            .sum()
+    }
+}
+
+/// Lights of a group whose cones [`GroupAt`] keeps (a larger group is sampled and
+/// evaluated as [`Group`] does).
+const CONES_AT: usize = 4;
+
+/// A sphere light seen from a shading point, for [`GroupAt`].
+#[derive(Debug, Clone, Copy)]
+struct ConeAt<'a> {
+    light: &'a AreaLight,
+    sphere: &'a Sphere,
+    /// What its sampling uses.
+    cone: SphereCone,
+    /// What its density is for a direction into the cone.
+    pdf: f64,
+}
+
+/// A [`Group`] seen from one shading point: the cones of its sphere lights (seen from
+/// outside) computed once for all the point's samples, where [`Group`] computes them for
+/// every sample (its square roots and divisions were a seventh of `dms`'s time on a room
+/// lit by five small spheres). The same numbers, in the same order, as [`Group`]'s.
+#[derive(Debug, Clone)]
+pub struct GroupAt<'a> {
+    group: &'a Group,
+    p: Vec3,
+    /// Per light of the group, its cone; empty for a group of more than `CONES_AT`.
+    cones: ArrayVec<Option<ConeAt<'a>>, CONES_AT>,
+}
+
+impl Group {
+    /// This group seen from `p`.
+    pub fn at<'a>(&'a self, scene: &'a Scene, p: Vec3) -> GroupAt<'a> {
+        let mut cones = ArrayVec::new();
+        if self.lights.len() <= CONES_AT {
+            cones.extend(self.lights.iter().map(|&l| match &scene.emitters[l] {
+                Emitter::Area(light) => match &scene.geometry[light.shape] {
+                    Geometry::Sphere(sphere) => SphereCone::new(sphere, p).map(|cone| ConeAt {
+                        light,
+                        sphere,
+                        cone,
+                        pdf: cone_pdf(sphere, p),
+                    }),
+                    _ => None,
+                },
+                _ => None,
+            }));
+        }
+        GroupAt {
+            group: self,
+            p,
+            cones,
+        }
+    }
+}
+
+impl GroupAt<'_> {
+    /// [`Group::sample_direction`] from the point.
+    #[inline]
+    pub fn sample_direction(
+        &self,
+        scene: &Scene,
+        u1: f64,
+        u2: [f64; 2],
+    ) -> Option<DirectionSample> {
+        let (k, _) = sample_discrete(&self.group.cdf, u1);
+        match self.cones.get(k) {
+            Some(Some(c)) => Some(c.light.sample_cone(c.sphere, &c.cone, self.p, u2)),
+            _ => scene.emitters[self.group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
+        }
+    }
+
+    /// [`Group::pdf`] of direction `d` from the point.
+    #[inline]
+    pub fn pdf(&self, scene: &Scene, d: Vec3) -> f64 {
+        let p = self.p;
+        self.group
+            .lights
+            .iter()
+            .zip(&self.group.probs)
+            .enumerate()
+            .map(|(k, (&l, q))| {
+                q * match self.cones.get(k) {
+                    Some(Some(c)) => {
+                        if c.sphere.hit_from_outside(p, d) {
+                            c.pdf
+                        } else {
+                            0.0
+                        }
+                    }
+                    _ => scene.emitter_pdf(l, p, d),
+                }
+            })
             .sum()
     }
 }

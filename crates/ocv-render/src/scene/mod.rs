@@ -257,11 +257,9 @@ impl Scene {
             Emitter::Area(a) => {
                 let g = &self.geometry[a.shape];
                 if let Geometry::Sphere(s) = g {
-                    let oc = p - s.center;
                     if s.is_outside(p) {
                         return if s.hit_from_outside(p, d) {
-                            let sin2 = s.radius * s.radius / oc.length_squared();
-                            crate::sampling::uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt())
+                            crate::emitter::area::cone_pdf(s, p)
                         } else {
                             0.0
                         };
