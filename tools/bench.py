@@ -955,7 +955,35 @@ def markdown(report, variants):
               "pools' size is not what its overhead there costs, so slimming them was not done).",
               "- *Tried, not kept:* at most 1 or 2 "
               "primitives per BVH leaf instead of 3 (bunny, checkers within 0.03% of the instructions, "
-              "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", ""]
+              "Cornell box +5% with 1); the film's variance sums left out (0.7% fewer instructions).", "",
+              "What was done on 2026-12-24 (images bit-identical throughout; the tables on this page are "
+              "still the 2026-12-18 run, and this session's timings are medians of 5 alternating repeats, "
+              "1 thread, on a busy machine):", "",
+              "- *Emission-only rays compute only the position and normals of the light point they "
+              "reach* (`Geometry::surface_normals`): an area light's radiance is uniform, so a sphere "
+              "light's uv (an `atan2` and an `acos`), its derivatives and the shading frame were waste. "
+              "`dms` on checkers (SPE 64) 1.15× faster; `direct` unchanged (checkers −0.1% "
+              "instructions). Emitters take the shading normal by reference into the hit: by value, the "
+              "camera ray's interaction was copied twice more per sample.",
+              "- *`dms` sees each light group from its shading point* (`Group::at`): a sphere light's "
+              "cone (distance, opening, frame, density) once for all the point's samples instead of per "
+              "sample. Render instructions: checkers (SPE 64) −6.3%, room −4.7%. With both changes, "
+              "against the binary before them, the built-in Table 1 scenes at their own estimator and "
+              "SPE: room 3.88 → 3.10 s (1.25×), checkers 5.30 → 4.38 s (1.21×), buddha 2.86 → 2.35 s "
+              "(1.22×); the Cornell box (a mesh light) and `direct` the same within the noise.",
+              "- *`ocv-carry` of one regressor in one pass* (`PooledEquations::carry_one`): the pool's "
+              "slopes, the estimate and the absorb on the five inline sums, the general calls' "
+              "operations in their order (a unit test compares them bit for bit). Render instructions "
+              "over `mis`, Cornell box `dms` (64², 4 spp at SPE 1 and 4; 64², 1 spp at SPE 16; 32², 1 spp "
+              "at SPE 64): `ocv-carry` 1.086 / 1.042 / 1.027 / 1.018 → 1.064 / 1.034 / 1.025 / 1.018 at SPE "
+              "1 / 4 / 16 / 64, `ocv` 1.023 / 1.023 / 1.018 / 1.016. In time (256², 16 spp, 11 alternating "
+              "repeats): `ocv-carry` / `mis` 1.104 → 1.089 at SPE 1, 1.057 → 1.038 at SPE 4. What is left "
+              "at SPE 1, about 480 instructions an estimate: the pass itself (about 200), the "
+              "per-sample sums, the pool swaps and a pool's allocation and release per pixel.",
+              "- *Tried, not kept:* a division-free multi-jittered sampler (the permutations' `mod n` by "
+              "a multiply-high rotation, a point's row and column in f64, reciprocals per grid): the same "
+              "instructions and the same time on checkers (1.751 against 1.760 s, 7 alternating); a "
+              "mesh's own emission point without texture coordinates (+0.1–0.2% instructions).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
