@@ -86,7 +86,7 @@ impl AreaLight {
 
     /// A direction drawn uniformly in `cone`, the cone sphere `s` (this light's shape)
     /// subtends from `p`. (Inlined in both callers: as a call, returning its sample
-    /// through memory, it cost `dms` 0.6% at one sample per estimate.)
+    /// through memory, it cost `dms` 2.7% of its instructions on checkers at SPE 64.)
     #[inline(always)]
     pub fn sample_cone(
         &self,

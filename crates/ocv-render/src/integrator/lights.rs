@@ -189,8 +189,8 @@ struct ConeAt<'a> {
 
 /// A [`Group`] seen from one shading point: the cones of its sphere lights (seen from
 /// outside) computed once for all the point's samples, where [`Group`] computes them for
-/// every sample (its square roots and divisions were a seventh of `dms`'s time on a room
-/// lit by five small spheres). The same numbers, in the same order, as [`Group`]'s.
+/// every sample (`dms` on a room lit by five small spheres took 1.12× the time that way).
+/// The same numbers, in the same order, as [`Group`]'s.
 #[derive(Debug, Clone)]
 pub struct GroupAt<'a> {
     group: &'a Group,
