@@ -847,7 +847,7 @@ impl PooledEquations {
     /// `ocv-carry`'s whole estimate of one regressor on the inline sums, in one pass: the
     /// slopes of the pool as it stands ([`Self::solve`] into `out`), the estimate of `eq`
     /// with them ([`NormalEquations::cv_estimate`]), then `eq` absorbed ([`Self::absorb`])
-    /// and reset. The same operations in the same order as those calls, so the same
+    /// and reset. It calls those calls' one-regressor paths (inlined), so the same
     /// result to the bit, without their layers (a two-technique mixture at one sample per
     /// estimate spent more on those than on the arithmetic). `None`, and nothing done,
     /// for any other problem.
@@ -858,56 +858,31 @@ impl PooledEquations {
         lambda: f64,
         out: &mut Solution,
     ) -> Option<Rgb> {
-        let (1, 1, [beta], Store::Inline(pool), Store::Inline(total), Store::Inline(e)) = (
-            self.d,
-            eq.d,
-            out.beta.as_mut_slice(),
-            &self.buf,
-            &self.total.buf,
-            &eq.buf,
-        ) else {
+        let inline = matches!(
+            (&self.buf, &self.total.buf, &eq.buf),
+            (Store::Inline(_), Store::Inline(_), Store::Inline(_))
+        );
+        if !(inline && self.d == 1 && eq.d == 1 && out.beta.len() == 1) {
             return None;
-        };
-        // The slopes (`solve`; `solve_psd` of one column: `(r / √m) / √m`).
+        }
+        // The slopes: `solve`'s one-regressor paths, called without its dispatch.
         out.intercept = [0.0; 3];
         out.dropped = 0;
-        let system = if self.estimates == 0 {
-            None
+        if self.estimates == 0 || self.within == 0.0 && self.total.n == 0.0 {
+            out.beta[0] = [0.0; 3];
         } else if self.within == 0.0 {
             // `total.solve_toward(λ, 0, ..)`: the centred sums of every sample.
-            let n = self.total.n;
-            (n != 0.0).then(|| {
-                let [sx, sxx, sxy @ ..] = *total;
-                let sy = self.total.sy;
-                let inv_n = 1.0 / n;
-                let lambda = lambda + 0.0;
-                let m = sxx - sx * sx * inv_n + lambda;
-                let r: Rgb = std::array::from_fn(|c| sxy[c] - sx * sy[c] * inv_n);
-                (m, sxx + lambda, r)
-            })
+            self.total
+                .sums_fixed::<1>()
+                .fit_fixed::<1>(lambda, 0.0, &[], false, out);
         } else {
-            let [gxx, gxy @ .., diag] = *pool;
-            Some((gxx + lambda, diag + lambda, gxy))
-        };
-        *beta = match system {
-            Some((m, reference, r)) if pivot_kept(m, reference, m) => {
-                let l = m.sqrt();
-                r.map(|v| v / l / l)
-            }
-            Some(_) => {
-                out.dropped = 1;
-                [0.0; 3]
-            }
-            None => [0.0; 3],
-        };
-        let b = *beta;
+            out.dropped = self.solve_fixed::<1>(lambda, &mut out.beta);
+        }
         if eq.n == 0.0 {
             eq.reset_fixed::<1>();
             return Some([0.0; 3]);
         }
-        // The estimate (`cv_estimate`), then `absorb`.
-        let sx = e[0];
-        let estimate = std::array::from_fn(|c| (eq.sy[c] - b[c] * sx) / eq.n + b[c]);
+        let estimate = eq.cv_estimate(&out.beta);
         self.absorb_one(eq);
         eq.reset_fixed::<1>();
         Some(estimate)
