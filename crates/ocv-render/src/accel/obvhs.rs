@@ -458,6 +458,11 @@ fn hash_unit(i: u64) -> f64 {
     (z ^ (z >> 31)) as f64 / 2f64.powi(64)
 }
 
+/// Up to this many primitives, [`ObvhsBvh`] tests every one instead of traversing its
+/// tree: a few analytic tests cost less than setting up a traversal (the emitters of a
+/// scene lit by a few sphere lights, a scene of a few shapes).
+const FLAT: usize = 4;
+
 /// The f32 distance bound of a traversal that must not lose hits at `t` (f64).
 fn t_bound(t: f64) -> f32 {
     if t.is_finite() {
@@ -742,6 +747,19 @@ impl Intersector for ObvhsBvh {
         }
         let mut best: Option<Hit> = None;
         let mut r = *ray;
+        if self.prims.len() <= FLAT {
+            for prim in &self.prims {
+                if let Some(t) = prim.hit(shapes, &r) {
+                    r.t_max = t;
+                    best = Some(Hit {
+                        t,
+                        shape: prim.shape(),
+                        prim: prim.prim,
+                    });
+                }
+            }
+            return best;
+        }
         let (mut br, back) = bvh_ray(ray);
         // obvhs's `ray_traverse` on a reused state: the ray's far end moves in to each hit.
         let mut state = take_traversal(br.direction);
@@ -774,6 +792,9 @@ impl Intersector for ObvhsBvh {
     fn occluded(&self, shapes: &[Geometry], ray: &Ray) -> bool {
         if self.prims.is_empty() || !traceable(ray) {
             return false;
+        }
+        if self.prims.len() <= FLAT {
+            return self.prims.iter().any(|p| p.hit(shapes, ray).is_some());
         }
         let br = bvh_ray(ray).0;
         // obvhs's `ray_traverse_miss` on a reused state: ends at the first blocker.
@@ -910,6 +931,81 @@ mod tests {
                 &Ray::new(Vec3::new(1.0, 0.4, 5.0), Vec3::new(0.0, 0.0, -1.0))
             )
             .is_none());
+    }
+
+    /// Up to [`FLAT`] primitives every one is tested without the tree, beyond it the tree
+    /// is traversed; either way each ray's nearest hit (distance, shape and primitive)
+    /// and its occlusion are brute force's. Nested and overlapping spheres and crossing
+    /// triangles put several hits on most rays, so a pass that kept a later hit instead of
+    /// the nearest fails.
+    #[test]
+    fn few_primitives_are_tested_directly_and_agree_with_the_tree() {
+        let sphere = |x: f64, r: f64| {
+            Geometry::Sphere(crate::shape::sphere::Sphere {
+                center: Vec3::new(x, 0.1 * x, 0.0),
+                radius: r,
+                flip: false,
+                orientation: Transform::IDENTITY,
+            })
+        };
+        let pool = [
+            sphere(0.0, 1.0),
+            mesh(2),
+            sphere(0.3, 0.5),
+            sphere(1.5, 1.2),
+            mesh(1),
+            sphere(-1.0, 0.8),
+            sphere(0.0, 2.5),
+        ];
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in 1..=pool.len() {
+            let shapes = &pool[..n];
+            let bvh = ObvhsBvh::build(shapes);
+            let prims: usize = shapes.iter().map(Geometry::primitive_count).sum();
+            assert_eq!(bvh.prims.len(), prims);
+            let (mut hits, mut nearer) = (0, 0);
+            for k in 0..400 {
+                let o = Vec3::new(6.0 * next() - 3.0, 6.0 * next() - 3.0, 4.0 * next() - 2.0);
+                let target = Vec3::new(3.0 * next() - 1.0, next() - 0.5, next() - 0.5);
+                let mut ray = Ray::new(o, (target - o).normalize());
+                if k % 3 == 0 {
+                    ray.t_max = 4.0 * next();
+                }
+                let want = crate::accel::BruteForce.intersect(shapes, &ray);
+                let got = bvh.intersect(shapes, &ray);
+                assert_eq!(
+                    got.map(|h| (h.t, h.shape, h.prim)),
+                    want.map(|h| (h.t, h.shape, h.prim)),
+                    "{n} shapes ({prims} primitives), ray {k}"
+                );
+                assert_eq!(
+                    bvh.occluded(shapes, &ray),
+                    want.is_some(),
+                    "{n} shapes, ray {k}"
+                );
+                hits += usize::from(want.is_some());
+                // A hit behind the nearest, which a pass keeping the last hit would return.
+                if let Some(h) = want {
+                    let beyond = Ray::new(ray.at(h.t) + ray.d * 1e-9, ray.d);
+                    nearer += usize::from(
+                        crate::accel::BruteForce
+                            .intersect(shapes, &beyond)
+                            .is_some(),
+                    );
+                }
+            }
+            assert!(hits > 150, "{n} shapes: {hits} of 400 rays hit");
+            assert!(
+                n < 3 || nearer > 50,
+                "{n} shapes: {nearer} rays with a second hit"
+            );
+        }
     }
 
     /// A BVH index names the right (shape, primitive) with empty shapes anywhere, as the
