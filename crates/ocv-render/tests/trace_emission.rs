@@ -18,7 +18,9 @@ mod common;
 use std::path::Path;
 
 use ocv_estimators::testbed::Rng;
-use ocv_render::integrator::emitter_sampling::{trace, trace_emission};
+use ocv_render::integrator::emitter_sampling::{
+    emitting_spheres, trace, trace_emission, trace_emission_at, EmittersAt,
+};
 use ocv_render::math::{Ray, Vec3};
 use ocv_render::scene::{load_file, LoadOptions, Scene};
 
@@ -256,4 +258,113 @@ fn a_mesh_lights_density_counts_every_crossing() {
         crossed > 100,
         "{crossed} directions crossed the statue twice or more"
     );
+}
+
+/// Sphere lights seen from a shading point ([`EmittersAt`], as `dms` traces its samples):
+/// the emission ray of every direction finds what the emitters' BVH finds, bit for bit.
+/// Five sphere lights among the occluders (one large and near, so that some points see
+/// it uncut), points on every surface, directions uniform, towards points of each light,
+/// and at each light's silhouette to within 10⁻¹² of its angle. With a light that is not
+/// a sphere there is no such view.
+#[test]
+fn sphere_lights_seen_from_a_shading_point() {
+    let spheres = [
+        (0.6, 0.4, -0.3, 0.12),
+        (-0.7, 0.8, 0.1, 0.05),
+        (0.1, 0.9, 0.6, 0.2),
+        (0.0, 0.35, -0.9, 0.6),
+        (-0.2, 1.4, -0.2, 0.02),
+    ];
+    let lights: String = spheres
+        .iter()
+        .map(|(x, y, z, r)| {
+            format!(
+                r#"<shape type="sphere"><point name="center" x="{x}" y="{y}" z="{z}"/><float name="radius" value="{r}"/>
+                   <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter></shape>"#
+            )
+        })
+        .collect();
+    let lit = scene(&format!("{OCCLUDERS}{lights}"));
+    let scene = &lit;
+    let emitting = emitting_spheres(&scene.geometry, &scene.emitters).expect("all spheres");
+    assert_eq!(emitting.len(), spheres.len());
+    let mut rng = Rng::new(41, 0);
+    let (mut points, mut reached, mut edges) = (0, 0, 0);
+    while points < 1500 {
+        let o = Vec3::new(
+            rng.uniform() * 3.0 - 1.5,
+            rng.uniform() * 3.0 - 1.5,
+            rng.uniform() * 3.0 - 1.5,
+        );
+        let aim = Ray::new(
+            o,
+            common::dir(
+                rng.uniform() * 2.0 - 1.0,
+                rng.uniform() * std::f64::consts::TAU,
+            ),
+        );
+        let Some(si) = scene.intersect(&aim) else {
+            continue;
+        };
+        points += 1;
+        let at = EmittersAt::new(scene, &emitting, si.sp.p).expect("a view of the spheres");
+        for k in 0..40 {
+            let d = match k % 4 {
+                0 | 1 => common::dir(
+                    rng.uniform() * 2.0 - 1.0,
+                    rng.uniform() * std::f64::consts::TAU,
+                ),
+                2 => {
+                    let s = &scene.geometry[emitting[k / 4 % emitting.len()]];
+                    (s.sample_area([rng.uniform(), rng.uniform()]).p - si.sp.p).normalize()
+                }
+                _ => {
+                    // At the silhouette: the edge of the cone from the point.
+                    let (x, y, z, r) = spheres[k / 4 % spheres.len()];
+                    let c = Vec3::new(x, y, z);
+                    let to = c - si.sp.p;
+                    let side = to
+                        .cross(Vec3::new(
+                            rng.uniform() - 0.5,
+                            rng.uniform() - 0.5,
+                            rng.uniform() - 0.5,
+                        ))
+                        .normalize();
+                    let rel = [0.0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6][k / 4 % 6];
+                    edges += 1;
+                    (c + side * r * (1.0 + rel) - si.sp.p).normalize()
+                }
+            };
+            let ray = Scene::spawn_ray(si.sp.p, si.sp.ng, d);
+            let want = trace_emission(scene, &ray);
+            let got = trace_emission_at(scene, &ray, Some(&at));
+            let key = |x: &Option<(
+                usize,
+                ocv_render::math::Color,
+                Option<ocv_render::shape::SurfaceNormals>,
+            )>| {
+                x.as_ref().map(|(e, le, q)| {
+                    (
+                        *e,
+                        le.to_array().map(f64::to_bits),
+                        q.map(|q| q.p.to_array().map(f64::to_bits)),
+                    )
+                })
+            };
+            assert_eq!(
+                key(&got),
+                key(&want),
+                "point {points}, direction {k}: {ray:?}"
+            );
+            reached += usize::from(want.is_some());
+        }
+    }
+    println!("{reached} reached a light, {edges} at an edge");
+    assert!(
+        reached > 5_000 && edges > 10_000,
+        "{reached} reached a light, {edges} at an edge"
+    );
+    // A quad light among the spheres: no view.
+    let mixed = crate::scene(&format!("{OCCLUDERS}{lights}{LIGHTS}"));
+    assert!(emitting_spheres(&mixed.geometry, &mixed.emitters).is_none());
 }

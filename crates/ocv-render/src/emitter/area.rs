@@ -168,6 +168,30 @@ impl SphereCone {
     }
 }
 
+/// A cheap test that rules out most directions missing sphere `s` from near `p`: the unit
+/// direction `w` towards its centre and a cosine `c` such that a direction `d` with
+/// `d·w < c` misses the sphere from `p` and from every origin within `offset` of `p`, in
+/// the f64 arithmetic of [`Sphere::intersect`] and [`Sphere::hit_from_outside`] too.
+/// `None` when `p` lies within twice the sphere's radius (plus `offset`): no cone is
+/// narrow enough there to be worth it.
+///
+/// The cone is the sphere's from `p` with the radius grown by `offset` (an origin within
+/// `offset` of `p` sees the sphere's centre at most that much nearer any line along `d`),
+/// then by 10⁻⁹ relatively, and its cosine lowered by 10⁻⁹. The f64 tests err by a few
+/// units in the last place of the centre's distance; 10⁻⁹ of the cosine is more than
+/// 10⁵ times that at any distance, as the cone is at most 30° wide.
+#[inline]
+pub fn sphere_cull(s: &Sphere, p: Vec3, offset: f64) -> Option<(Vec3, f64)> {
+    let to_c = s.center - p;
+    let dc = to_c.length();
+    let r = (s.radius + offset) * (1.0 + 1e-9);
+    if !(dc > 2.0 * r) || !dc.is_finite() {
+        return None;
+    }
+    let sin = r / dc;
+    Some((to_c / dc, (1.0 - sin * sin).sqrt() - 1e-9))
+}
+
 /// The density, in solid angle, of the directions into the cone sphere `s` subtends from
 /// `p` outside it, as the emitter densities compute it (from `r²/d²`, so its last bits
 /// may differ from [`SphereCone`]'s, which the sampling reports).
@@ -175,4 +199,81 @@ impl SphereCone {
 pub fn cone_pdf(s: &Sphere, p: Vec3) -> f64 {
     let sin2 = s.radius * s.radius / (p - s.center).length_squared();
     uniform_cone_pdf((1.0 - sin2).max(0.0).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Ray, Transform};
+    use crate::scene::Scene;
+
+    /// [`sphere_cull`] never rules out a direction that reaches the sphere, from the point
+    /// or from a ray spawned off it; and it does rule out directions a little outside the
+    /// sphere's cone. Spheres of radius 10⁻³ to 10, points 2.01 to 10⁵ radii away, and
+    /// directions at the cone's edge to within 10⁻¹² of its angle, from origins pushed off
+    /// the point by the spawn offset in random directions.
+    #[test]
+    fn sphere_cull_rules_out_only_misses() {
+        let mut rng = ocv_estimators::testbed::Rng::new(3, 0);
+        let (mut ruled_out, mut reached, mut tight) = (0, 0, 0);
+        for i in 0..20_000u32 {
+            let mut u = || rng.uniform();
+            let radius = 10f64.powf(4.0 * u() - 3.0);
+            let s = Sphere {
+                center: Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 20.0,
+                radius,
+                flip: i % 2 == 0,
+                orientation: Transform::IDENTITY,
+            };
+            let away = Frame::from_normal(Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize());
+            let ratio = 2.01 * 10f64.powf(4.7 * u());
+            let p = s.center - away.n * (ratio * radius);
+            let offset = Scene::spawn_offset(p);
+            let Some((w, cos)) = sphere_cull(&s, p, offset) else {
+                panic!("p at {ratio} radii: no cull");
+            };
+            let theta_max = (radius / (s.center - p).length()).asin();
+            for (k, rel) in [0.0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6, -1e-6, 1e-3, 0.2, 0.5]
+                .into_iter()
+                .enumerate()
+            {
+                let theta = theta_max * (1.0 + rel);
+                let phi = std::f64::consts::TAU * u();
+                let d = Frame::from_normal(w).to_world(Vec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                ));
+                let ng = Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
+                let o = p + ng * (offset * if k % 2 == 0 { 1.0 } else { -1.0 });
+                let hits = s.intersect(&Ray::new(o, d), 0.0).is_some() || s.hit_from_outside(p, d);
+                let out = d.dot(w) < cos;
+                assert!(
+                    !(out && hits),
+                    "ruled out a direction that hits: sphere {s:?}, p {p:?}, o {o:?}, d {d:?}"
+                );
+                ruled_out += usize::from(out);
+                reached += usize::from(hits);
+                // Directions 20% outside the cone are ruled out up to 10⁴ radii away.
+                if rel == 0.2 && ratio < 1e4 {
+                    assert!(out, "{ratio} radii away: 1.2 θ_max not ruled out");
+                    tight += 1;
+                }
+            }
+        }
+        assert!(
+            ruled_out > 40_000 && reached > 40_000 && tight > 5_000,
+            "{ruled_out} ruled out, {reached} reached, {tight}"
+        );
+        // Within twice the radius (plus the offset) there is no cull.
+        let s = Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+            flip: false,
+            orientation: Transform::IDENTITY,
+        };
+        assert!(sphere_cull(&s, Vec3::new(0.0, 1.99, 0.0), 0.0).is_none());
+        assert!(sphere_cull(&s, Vec3::new(0.0, 0.5, 0.0), 0.0).is_none());
+        assert!(sphere_cull(&s, Vec3::new(0.0, 2.01, 0.0), 0.0).is_some());
+    }
 }

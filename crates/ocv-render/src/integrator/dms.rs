@@ -81,7 +81,7 @@ use ocv_estimators::{
     Pool, Sample,
 };
 
-use super::emitter_sampling::trace;
+use super::emitter_sampling::{emitting_spheres, trace, trace_emission_at, EmittersAt};
 use super::lights::{Group, GroupAt, LightComponents};
 use super::path::{advance, last_vertex};
 use super::IntegratorPlugin;
@@ -141,6 +141,9 @@ pub struct Plan {
     /// `ocv-shrink`, `ocv-pixel`) and the weight learner of the adaptive ones
     /// (`mis-adapt`, `ocv-adapt`).
     pub pools: Option<PixelPools>,
+    /// The shapes with an emitter when all are spheres: their emission rays are culled at
+    /// each shading point ([`EmittersAt`]).
+    pub emitting_spheres: Option<Vec<usize>>,
 }
 
 /// The per-pixel pools of a pooled estimator: the fit each pixel's estimates carry from
@@ -457,6 +460,7 @@ impl DmsSettings {
             kind,
             id: PLAN_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             pools: None,
+            emitting_spheres: emitting_spheres(geometry, emitters),
         });
         Ok(())
     }
@@ -482,7 +486,13 @@ thread_local! {
 /// Radiance arriving at `p` along the direction `d` (first hit: an emitter seen from its
 /// front, or the environment), zero if something else is hit first.
 fn incident(scene: &Scene, si: &Interaction, d: Vec3) -> Color {
-    super::emitter_sampling::trace_emission(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d))
+    incident_at(scene, si, d, None)
+}
+
+/// [`incident`], the emitters seen from the point (`at`) when they were.
+#[inline]
+fn incident_at(scene: &Scene, si: &Interaction, d: Vec3, at: Option<&EmittersAt>) -> Color {
+    trace_emission_at(scene, &Scene::spawn_ray(si.sp.p, si.sp.ng, d), at)
         .map_or(Color::ZERO, |(_, le, _)| le)
 }
 
@@ -836,9 +846,14 @@ pub(crate) fn shade(
         // its samples (one sample gains nothing by it).
         // (Filled in place: an `if` returning the array moved all of it.)
         let mut groups_at = ArrayVec::<GroupAt<'_>, GROUPS_AT>::new();
+        let mut emitters_at = None;
         if spe > 1 {
             let p = si.sp.p;
             groups_at.extend(plan.groups.iter().take(GROUPS_AT).map(|g| g.at(scene, p)));
+            emitters_at = plan
+                .emitting_spheres
+                .as_deref()
+                .and_then(|s| EmittersAt::new(scene, s, p));
         }
         let random = est.layout().is_random();
         let per_sample = if random { 4 } else { 3 };
@@ -910,7 +925,7 @@ pub(crate) fn shade(
                 c.reached = Some(reached);
                 fb * le
             } else {
-                fb * incident(scene, si, d)
+                fb * incident_at(scene, si, d, emitters_at.as_ref())
             };
             pdfs[0] = pdf_bsdf;
             for (c, g) in plan.groups.iter().enumerate() {

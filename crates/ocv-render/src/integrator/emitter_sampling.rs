@@ -14,12 +14,15 @@
 //! c_i ± 1 whenever L does not divide n: room's five lamps at 64 spp (12 or 13 each)
 //! made `direct` worse than at 50 spp.
 
-use crate::accel::Intersector;
+use arrayvec::ArrayVec;
+
+use crate::accel::{Hit, Intersector};
 use crate::bsdf::{Bsdf, ShadingPoint};
-use crate::emitter::DirectionSample;
+use crate::emitter::area::sphere_cull;
+use crate::emitter::{DirectionSample, Emitter};
 use crate::math::{Color, Ray, Vec3};
 use crate::scene::{Interaction, Scene};
-use crate::shape::SurfaceNormals;
+use crate::shape::{Geometry, SurfaceNormals};
 
 /// The power heuristic (β = 2) of density `a` against `b`; non-finite weights become 0,
 /// as in Mitsuba's `mis_weight`.
@@ -242,10 +245,24 @@ fn radiance(scene: &Scene, e: usize, n: Option<&Vec3>, d: Vec3) -> Option<(usize
 /// a tie: another surface at exactly the emitter's distance, which this way never counts
 /// as in front.
 pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<SurfaceNormals>)> {
+    trace_emission_at(scene, ray, None)
+}
+
+/// [`trace_emission`] of a ray leaving the point `at` was made for: the nearest emitter
+/// is found among the spheres whose cone may hold the ray's direction, not in the
+/// emitters' BVH (the same hit).
+pub fn trace_emission_at(
+    scene: &Scene,
+    ray: &Ray,
+    at: Option<&EmittersAt>,
+) -> Option<(usize, Color, Option<SurfaceNormals>)> {
     let hit = match &scene.emitter_accel {
         // Large emitters: one nearest hit among everything.
         None => scene.accel.intersect(&scene.geometry, ray),
-        Some(emitters) => match emitters.intersect(&scene.geometry, ray) {
+        Some(emitters) => match at.map_or_else(
+            || emitters.intersect(&scene.geometry, ray),
+            |a| a.nearest(scene, ray),
+        ) {
             Some(h) => {
                 let before = Ray { t_max: h.t, ..*ray };
                 if scene.accel.occluded(&scene.geometry, &before) {
@@ -266,6 +283,83 @@ pub fn trace_emission(scene: &Scene, ray: &Ray) -> Option<(usize, Color, Option<
     let q =
         hit.map(|h| scene.geometry[h.shape as usize].surface_normals(h.prim as usize, ray, h.t));
     radiance(scene, e, q.as_ref().map(|q| &q.ns), ray.d).map(|(e, le)| (e, le, q))
+}
+
+/// Most emitting spheres [`EmittersAt`] holds.
+const EMITTERS_AT: usize = 16;
+
+/// The emitters of a scene whose emitting shapes are all spheres (at most
+/// [`EMITTERS_AT`]), seen from one shading point: for each sphere, the cone of directions
+/// from the point that may reach it ([`crate::emitter::area::sphere_cull`]). An emission
+/// ray from the point ([`Scene::spawn_ray`]) then tests only the spheres whose cone holds
+/// its direction, exactly as the emitters' BVH tests them: the same nearest hit, where
+/// traversing that BVH cost about 500 instructions a ray on a room lit by five small
+/// spheres. Made once per shading point, for integrators that trace many rays from it
+/// (`dms`).
+#[derive(Debug, Clone)]
+pub struct EmittersAt {
+    /// Shape, unit direction to its centre, cosine below which a direction misses it
+    /// (−∞: never ruled out).
+    spheres: ArrayVec<(u32, Vec3, f64), EMITTERS_AT>,
+}
+
+impl EmittersAt {
+    /// The scene's emitting shapes `spheres` (every shape with an emitter, by index; see
+    /// [`emitting_spheres`]) seen from `p`; `None` when the scene finds its emitters by
+    /// a nearest hit among everything (no emitters' BVH), or for more than
+    /// [`EMITTERS_AT`] of them.
+    pub fn new(scene: &Scene, spheres: &[usize], p: Vec3) -> Option<Self> {
+        scene.emitter_accel.as_ref()?;
+        if spheres.len() > EMITTERS_AT {
+            return None;
+        }
+        let offset = Scene::spawn_offset(p);
+        let mut out = ArrayVec::new();
+        for &s in spheres {
+            let Geometry::Sphere(sphere) = &scene.geometry[s] else {
+                return None;
+            };
+            let (w, cos) =
+                sphere_cull(sphere, p, offset).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
+            out.push((s as u32, w, cos));
+        }
+        Some(Self { spheres: out })
+    }
+
+    /// The nearest emitter `ray` (leaving the point, unit direction) hits: the emitters'
+    /// BVH's answer.
+    #[inline]
+    fn nearest(&self, scene: &Scene, ray: &Ray) -> Option<Hit> {
+        if !crate::accel::traceable(ray) {
+            return None;
+        }
+        let mut r = *ray;
+        let mut best = None;
+        for &(shape, w, cos) in &self.spheres {
+            // (Not `<`: a NaN product must not rule the sphere out.)
+            if !(ray.d.dot(w) >= cos) {
+                continue;
+            }
+            if let Some(t) = scene.geometry[shape as usize].intersect(0, &r, 0.0) {
+                r.t_max = t;
+                best = Some(Hit { t, shape, prim: 0 });
+            }
+        }
+        best
+    }
+}
+
+/// The shapes with an emitter, when all are spheres (`None` otherwise): what
+/// [`EmittersAt`] is made from.
+pub fn emitting_spheres(scene_geometry: &[Geometry], emitters: &[Emitter]) -> Option<Vec<usize>> {
+    emitters
+        .iter()
+        .filter_map(|e| match e {
+            Emitter::Area(a) => Some(a.shape),
+            _ => None,
+        })
+        .map(|s| matches!(scene_geometry.get(s), Some(Geometry::Sphere(_))).then_some(s))
+        .collect()
 }
 
 /// Mitsuba's `pdf_emitter_direction`: the density with which [`sample_emitter`] from `p`

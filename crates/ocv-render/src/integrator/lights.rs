@@ -10,7 +10,7 @@
 
 use arrayvec::ArrayVec;
 
-use crate::emitter::area::{cone_pdf, SphereCone};
+use crate::emitter::area::{cone_pdf, sphere_cull, SphereCone};
 use crate::emitter::{AreaLight, DirectionSample, Emitter};
 use crate::math::Vec3;
 use crate::sampling::sample_discrete;
@@ -185,6 +185,9 @@ struct ConeAt<'a> {
     cone: SphereCone,
     /// What its density is for a direction into the cone.
     pdf: f64,
+    /// Directions `d` with `d·w < cos` miss it ([`sphere_cull`]; −∞: none ruled out).
+    w: Vec3,
+    cos: f64,
 }
 
 /// A [`Group`] seen from one shading point: the cones of its sphere lights (seen from
@@ -206,11 +209,17 @@ impl Group {
         if self.lights.len() <= CONES_AT {
             cones.extend(self.lights.iter().map(|&l| match &scene.emitters[l] {
                 Emitter::Area(light) => match &scene.geometry[light.shape] {
-                    Geometry::Sphere(sphere) => SphereCone::new(sphere, p).map(|cone| ConeAt {
-                        light,
-                        sphere,
-                        cone,
-                        pdf: cone_pdf(sphere, p),
+                    Geometry::Sphere(sphere) => SphereCone::new(sphere, p).map(|cone| {
+                        let (w, cos) =
+                            sphere_cull(sphere, p, 0.0).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
+                        ConeAt {
+                            light,
+                            sphere,
+                            cone,
+                            pdf: cone_pdf(sphere, p),
+                            w,
+                            cos,
+                        }
                     }),
                     _ => None,
                 },
@@ -253,7 +262,8 @@ impl GroupAt<'_> {
             .map(|(k, (&l, q))| {
                 q * match self.cones.get(k) {
                     Some(Some(c)) => {
-                        if c.sphere.hit_from_outside(p, d) {
+                        // (`!(<)`: a NaN product must not rule the sphere out.)
+                        if !(d.dot(c.w) < c.cos) && c.sphere.hit_from_outside(p, d) {
                             c.pdf
                         } else {
                             0.0

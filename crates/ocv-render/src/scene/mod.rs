@@ -148,10 +148,16 @@ impl Scene {
         }
     }
 
+    /// How far [`Scene::spawn_ray`] moves a ray's origin off `p` (along the unit normal).
+    #[inline]
+    pub fn spawn_offset(p: Vec3) -> f64 {
+        RAY_EPSILON * (1.0 + p.x.abs().max(p.y.abs()).max(p.z.abs()))
+    }
+
     /// A ray leaving `p` (on a surface with geometric normal `ng`) along `d`, offset off the
     /// surface to avoid self-intersection.
     pub fn spawn_ray(p: Vec3, ng: Vec3, d: Vec3) -> Ray {
-        let scale = RAY_EPSILON * (1.0 + p.x.abs().max(p.y.abs()).max(p.z.abs()));
+        let scale = Self::spawn_offset(p);
         let off = if ng.dot(d) >= 0.0 {
             ng * scale
         } else {
