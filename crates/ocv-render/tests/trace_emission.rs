@@ -307,7 +307,8 @@ fn sphere_lights_seen_from_a_shading_point() {
             continue;
         };
         points += 1;
-        let at = EmittersAt::new(scene, &emitting, si.sp.p).expect("a view of the spheres");
+        let mut at = EmittersAt::new();
+        assert!(at.see(scene, &emitting, si.sp.p), "a view of the spheres");
         for k in 0..40 {
             let d = match k % 4 {
                 0 | 1 => common::dir(

@@ -846,15 +846,16 @@ pub(crate) fn shade(
         // its samples (one sample gains nothing by it).
         // (Filled in place: an `if` returning the array moved all of it.)
         let mut groups_at = ArrayVec::<GroupAt<'_>, GROUPS_AT>::new();
-        let mut emitters_at = None;
+        let mut emitters_at = EmittersAt::new();
+        let mut seen = false;
         if spe > 1 {
             let p = si.sp.p;
             groups_at.extend(plan.groups.iter().take(GROUPS_AT).map(|g| g.at(scene, p)));
-            emitters_at = plan
-                .emitting_spheres
-                .as_deref()
-                .and_then(|s| EmittersAt::new(scene, s, p));
+            if let Some(s) = &plan.emitting_spheres {
+                seen = emitters_at.see(scene, s, p);
+            }
         }
+        let emitters_at = seen.then_some(&emitters_at);
         let random = est.layout().is_random();
         let per_sample = if random { 4 } else { 3 };
         let by_technique = !(random || (s.estimator.adapts && first));
@@ -925,7 +926,7 @@ pub(crate) fn shade(
                 c.reached = Some(reached);
                 fb * le
             } else {
-                fb * incident_at(scene, si, d, emitters_at.as_ref())
+                fb * incident_at(scene, si, d, emitters_at)
             };
             pdfs[0] = pdf_bsdf;
             for (c, g) in plan.groups.iter().enumerate() {

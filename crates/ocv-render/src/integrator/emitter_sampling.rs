@@ -296,7 +296,7 @@ const EMITTERS_AT: usize = 16;
 /// traversing that BVH cost about 500 instructions a ray on a room lit by five small
 /// spheres. Made once per shading point, for integrators that trace many rays from it
 /// (`dms`).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct EmittersAt {
     /// Shape, unit direction to its centre, cosine below which a direction misses it
     /// (−∞: never ruled out).
@@ -304,26 +304,34 @@ pub struct EmittersAt {
 }
 
 impl EmittersAt {
-    /// The scene's emitting shapes `spheres` (every shape with an emitter, by index; see
-    /// [`emitting_spheres`]) seen from `p`; `None` when the scene finds its emitters by
-    /// a nearest hit among everything (no emitters' BVH), or for more than
-    /// [`EMITTERS_AT`] of them.
-    pub fn new(scene: &Scene, spheres: &[usize], p: Vec3) -> Option<Self> {
-        scene.emitter_accel.as_ref()?;
-        if spheres.len() > EMITTERS_AT {
-            return None;
+    /// No spheres: fill it with [`EmittersAt::see`].
+    pub fn new() -> Self {
+        Self {
+            spheres: ArrayVec::new(),
+        }
+    }
+
+    /// Makes this the view from `p` of the scene's emitting shapes `spheres` (every shape
+    /// with an emitter, by index; see [`emitting_spheres`]); false, and no view, when the
+    /// scene finds its emitters by a nearest hit among everything (no emitters' BVH), for
+    /// more than [`EMITTERS_AT`] of them, or for a shape that is not a sphere. (Filled in
+    /// place: returned by value, the view was copied at every shading point.)
+    pub fn see(&mut self, scene: &Scene, spheres: &[usize], p: Vec3) -> bool {
+        self.spheres.clear();
+        if scene.emitter_accel.is_none() || spheres.len() > EMITTERS_AT {
+            return false;
         }
         let offset = Scene::spawn_offset(p);
-        let mut out = ArrayVec::new();
         for &s in spheres {
             let Geometry::Sphere(sphere) = &scene.geometry[s] else {
-                return None;
+                self.spheres.clear();
+                return false;
             };
             let (w, cos) =
                 sphere_cull(sphere, p, offset).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
-            out.push((s as u32, w, cos));
+            self.spheres.push((s as u32, w, cos));
         }
-        Some(Self { spheres: out })
+        true
     }
 
     /// The nearest emitter `ray` (leaving the point, unit direction) hits: the emitters'
