@@ -983,7 +983,27 @@ def markdown(report, variants):
               "- *Tried, not kept:* a division-free multi-jittered sampler (the permutations' `mod n` by "
               "a multiply-high rotation, a point's row and column in f64, reciprocals per grid): the same "
               "instructions and the same time on checkers (1.751 against 1.760 s, 7 alternating); a "
-              "mesh's own emission point without texture coordinates (+0.1–0.2% instructions).", ""]
+              "mesh's own emission point without texture coordinates (+0.1–0.2% instructions).", "",
+              "What was done on 2026-12-24 (second session; images bit-identical throughout, the tables "
+              "on this page still the 2026-12-18 run; render instructions from callgrind, the difference "
+              "of two runs of 1 and 3 spp so that loading cancels):", "",
+              "- *A BVH of at most 4 primitives is no tree*: each primitive is tested in turn, where "
+              "setting up a traversal cost about 400 instructions a ray (the emitters of checkers and "
+              "buddha, two sphere lights, and checkers' whole scene). Render instructions: checkers "
+              "`dms` −9.6%, buddha −6.5%, built-in Cornell box −5.5%, veach-plates −2.4%, shared Cornell "
+              "box `direct` −1.25%. Room's five sphere lights tested in turn took +0.35%, so from 5 "
+              "primitives the tree stays.",
+              "- *`dms` culls its emission rays at the shading point when every emitter is a sphere* "
+              "(`EmittersAt`): each sphere's cone from the point, grown by the spawn offset and by 10⁻⁹, "
+              "rules out the directions that surely miss it; the rest are tested exactly as the "
+              "emitters' BVH tests them, and the light groups' densities skip the same spheres. On "
+              "top of the above: room −8.8%, checkers −3.8%, buddha −3.5%.",
+              "- *Together, against the binary before them* (render instructions): `dms` at the scenes' "
+              "estimator and SPE, checkers −13.2%, buddha −10.8%, room −9.0%; `direct` checkers −8.9%, "
+              "room unchanged. In time (1 thread, medians of 5 alternating repeats, a busy machine): room "
+              "3.36 → 3.11 s, checkers (250², 2 spp) 4.88 → 4.06 s, buddha (128×256, 2 spp) 2.63 → 2.14 s.",
+              "- *Tried, not kept:* the estimator's density check without a branch per density (the "
+              "compiler had already made it branch-free: the same instructions).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
