@@ -179,7 +179,7 @@ impl SphereCone {
 /// `offset` of `p` sees the sphere's centre at most that much nearer any line along `d`),
 /// then by 10⁻⁹ relatively, and its cosine lowered by 10⁻⁹. The f64 tests err by a few
 /// units in the last place of the centre's distance; 10⁻⁹ of the cosine is more than
-/// 10⁵ times that at any distance, as the cone is at most 30° wide.
+/// 10⁵ times that at any distance, as the cone's half-angle is at most 30°.
 #[inline]
 pub fn sphere_cull(s: &Sphere, p: Vec3, offset: f64) -> Option<(Vec3, f64)> {
     let to_c = s.center - p;

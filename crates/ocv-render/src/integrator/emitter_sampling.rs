@@ -323,7 +323,7 @@ impl EmittersAt {
         }
         let offset = Scene::spawn_offset(p);
         for &s in spheres {
-            let Geometry::Sphere(sphere) = &scene.geometry[s] else {
+            let Some(Geometry::Sphere(sphere)) = scene.geometry.get(s) else {
                 self.spheres.clear();
                 return false;
             };
