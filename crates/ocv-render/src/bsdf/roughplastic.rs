@@ -59,42 +59,58 @@ pub struct RoughPlastic {
     specular_weight: f64,
 }
 
-/// Directional albedo of the rough dielectric interface seen from `wi` (z up, relative
-/// index `eta` across it): `(reflectance, transmittance)`, by quadrature over microfacet
-/// normals drawn from `D(m) cos θ_m`.
-fn albedo(d: &Microfacet, wi: Vec3, eta: f64) -> (f64, f64) {
+/// The quadrature's microfacet normals, drawn from `D(m) cos θ_m` at the midpoints of a
+/// `QUAD` × `QUAD` grid, row by row. Drawn from the full distribution they do not depend
+/// on the direction they are seen from, so one set serves every cosine of both tables
+/// (drawn again for each, they were 55% of loading a rough-plastic scene's instructions).
+fn quadrature_normals(d: &Microfacet) -> Vec<Vec3> {
     let full = Microfacet {
         sample_visible: false,
         ..*d
     };
-    let (mut r, mut t) = (0.0, 0.0);
+    let mut normals = Vec::with_capacity(QUAD * QUAD);
     for a in 0..QUAD {
         for b in 0..QUAD {
             let u = [
                 (a as f64 + 0.5) / QUAD as f64,
                 (b as f64 + 0.5) / QUAD as f64,
             ];
-            let m = full.sample_normal(wi, u);
-            let c = wi.dot(m);
-            if c <= 0.0 || m.z <= 0.0 {
-                continue;
-            }
-            // ∫ F D G |wi·m| / cos θ_i dω_m with dω_m-density D cos θ_m of the draws.
-            let w = c / (wi.z * m.z);
-            let f = fresnel::dielectric(c, eta);
-            let wr = m * (2.0 * c) - wi;
-            if wr.z > 0.0 {
-                r += f * full.g(wi, wr, m) * w;
-            }
-            // Refraction through m.
-            let sin2_t = (1.0 - c * c) / (eta * eta);
-            if sin2_t < 1.0 {
-                let cos_t = (1.0 - sin2_t).sqrt();
-                let wt = m * (c / eta - cos_t) - wi / eta;
-                if wt.z < 0.0 {
-                    let g = full.g1(wi, m) * full.g1(wt, m);
-                    t += (1.0 - f) * g * w;
-                }
+            // (The direction is not read without visible-normal sampling.)
+            normals.push(full.sample_normal(Vec3::new(0.0, 0.0, 1.0), u));
+        }
+    }
+    normals
+}
+
+/// Directional albedo of the rough dielectric interface seen from `wi` (z up, relative
+/// index `eta` across it): `(reflectance, transmittance)`, by quadrature over the
+/// microfacet `normals` of [`quadrature_normals`], drawn from `D(m) cos θ_m`.
+fn albedo(d: &Microfacet, normals: &[Vec3], wi: Vec3, eta: f64) -> (f64, f64) {
+    let full = Microfacet {
+        sample_visible: false,
+        ..*d
+    };
+    let (mut r, mut t) = (0.0, 0.0);
+    for &m in normals {
+        let c = wi.dot(m);
+        if c <= 0.0 || m.z <= 0.0 {
+            continue;
+        }
+        // ∫ F D G |wi·m| / cos θ_i dω_m with dω_m-density D cos θ_m of the draws.
+        let w = c / (wi.z * m.z);
+        let f = fresnel::dielectric(c, eta);
+        let wr = m * (2.0 * c) - wi;
+        if wr.z > 0.0 {
+            r += f * full.g(wi, wr, m) * w;
+        }
+        // Refraction through m.
+        let sin2_t = (1.0 - c * c) / (eta * eta);
+        if sin2_t < 1.0 {
+            let cos_t = (1.0 - sin2_t).sqrt();
+            let wt = m * (c / eta - cos_t) - wi / eta;
+            if wt.z < 0.0 {
+                let g = full.g1(wi, m) * full.g1(wt, m);
+                t += (1.0 - f) * g * w;
             }
         }
     }
@@ -122,13 +138,14 @@ fn interface_tables(distribution: &Microfacet, eta: f64) -> (Vec<f64>, f64) {
         let mu = (i as f64 / (TABLE - 1) as f64).max(1e-6);
         Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu)
     };
+    let normals = quadrature_normals(distribution);
     let transmittance: Vec<f64> = (0..TABLE)
         .into_par_iter()
-        .map(|i| albedo(distribution, at(i), eta).1)
+        .map(|i| albedo(distribution, &normals, at(i), eta).1)
         .collect();
     let inside: Vec<f64> = (0..TABLE)
         .into_par_iter()
-        .map(|i| albedo(distribution, at(i), 1.0 / eta).0 * at(i).z)
+        .map(|i| albedo(distribution, &normals, at(i), 1.0 / eta).0 * at(i).z)
         .collect();
     // Summed in index order, as before: the result does not depend on the threads.
     let internal_reflectance = 2.0 * inside.iter().sum::<f64>() / TABLE as f64;
@@ -275,5 +292,58 @@ impl BsdfPlugin for RoughPlastic {
 
     fn diffuse_reflectance(&self, at: &ShadingPoint, _wo: Vec3) -> Color {
         self.diffuse_reflectance.eval(at.uv)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bsdf::microfacet::Kind;
+
+    /// One set of quadrature normals for every direction gives each albedo bit for bit as
+    /// drawing the normals again for that direction, in the same order, does: Beckmann and
+    /// GGX, isotropic and not, visible sampling asked for or not, both relative indices.
+    #[test]
+    fn shared_quadrature_normals_give_the_same_albedo() {
+        for kind in [Kind::Beckmann, Kind::Ggx] {
+            for (alpha_u, alpha_v) in [(0.2, 0.2), (0.05, 0.4)] {
+                for sample_visible in [false, true] {
+                    let d = Microfacet {
+                        kind,
+                        alpha_u,
+                        alpha_v,
+                        sample_visible,
+                    };
+                    let normals = quadrature_normals(&d);
+                    for (cos, eta) in [(0.9f64, 1.5f64), (0.3, 1.0 / 1.5), (1e-6, 1.33)] {
+                        let wi = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos);
+                        // The normals drawn for this direction, as the tables once were.
+                        let full = Microfacet {
+                            sample_visible: false,
+                            ..d
+                        };
+                        let mut again = Vec::new();
+                        for a in 0..QUAD {
+                            for b in 0..QUAD {
+                                let u = [
+                                    (a as f64 + 0.5) / QUAD as f64,
+                                    (b as f64 + 0.5) / QUAD as f64,
+                                ];
+                                again.push(full.sample_normal(wi, u));
+                            }
+                        }
+                        let (r, t) = albedo(&d, &normals, wi, eta);
+                        let (wr, wt) = albedo(&d, &again, wi, eta);
+                        assert_eq!(
+                            (r.to_bits(), t.to_bits()),
+                            (wr.to_bits(), wt.to_bits()),
+                            "{d:?}, cos {cos}, eta {eta}"
+                        );
+                        // (No transmittance under total internal reflection.)
+                        assert!(r > 0.0 && t >= 0.0 && r + t <= 1.0 + 1e-9, "{r} {t}");
+                    }
+                }
+            }
+        }
     }
 }
