@@ -1002,8 +1002,14 @@ def markdown(report, variants):
               "estimator and SPE, checkers −13.2%, buddha −10.8%, room −9.0%; `direct` checkers −8.9%, "
               "room unchanged. In time (1 thread, medians of 5 alternating repeats, a busy machine): room "
               "3.36 → 3.11 s, checkers (250², 2 spp) 4.88 → 4.06 s, buddha (128×256, 2 spp) 2.63 → 2.14 s.",
+              "- *Loading rough plastic:* its interface tables drew their 128 × 128 quadrature normals "
+              "again for each of their 128 cosines; drawn from the full distribution they do not "
+              "depend on the direction, so one set now serves all (the same tables bit for bit). "
+              "Loading room (three rough plastics): 2.31 → 1.43 G instructions, 0.55 → 0.23 s "
+              "(medians of 5 alternating, busy host); checkers 766 → 459 M.",
               "- *Tried, not kept:* the estimator's density check without a branch per density (the "
-              "compiler had already made it branch-free: the same instructions).", ""]
+              "compiler had already made it branch-free: the same instructions); the sphere cull in "
+              "`direct`, one BSDF ray per point (room +11% render instructions).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
