@@ -957,13 +957,8 @@ mod tests {
             sphere(-1.0, 0.8),
             sphere(0.0, 2.5),
         ];
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = ocv_estimators::testbed::Rng::new(7, 0);
+        let mut next = || rng.uniform();
         for n in 1..=pool.len() {
             let shapes = &pool[..n];
             let bvh = ObvhsBvh::build(shapes);
