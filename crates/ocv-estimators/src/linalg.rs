@@ -714,7 +714,9 @@ pub(crate) struct PooledEquations {
     buf: Store,
     /// Degrees of freedom of the within-estimate sums, `Σ_e (n_e − 1)`.
     within: f64,
-    /// Every sample's row, one shared intercept.
+    /// Every sample's row, one shared intercept, while no estimate had two samples
+    /// (`within == 0`): only then are the slopes fitted on it, and `within` never falls,
+    /// so from the first estimate of two samples on it is neither read nor added to.
     total: NormalEquations,
 }
 
@@ -803,14 +805,16 @@ impl PooledEquations {
             self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
         }
         self.within += eq.n - 1.0;
-        let total = &mut self.total;
-        total.n += eq.n;
-        for c in 0..3 {
-            total.sy[c] += eq.sy[c];
-            total.syy[c] += eq.syy[c];
-        }
-        for (a, b) in total.buf.iter_mut().zip(e) {
-            *a += b;
+        if self.within == 0.0 {
+            let total = &mut self.total;
+            total.n += eq.n;
+            for c in 0..3 {
+                total.sy[c] += eq.sy[c];
+                total.syy[c] += eq.syy[c];
+            }
+            for (a, b) in total.buf.iter_mut().zip(e) {
+                *a += b;
+            }
         }
         self.estimates += 1;
         true
@@ -840,7 +844,9 @@ impl PooledEquations {
             self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
         }
         self.within += eq.n - 1.0;
-        self.total.add_sums_fixed::<D>(eq);
+        if self.within == 0.0 {
+            self.total.add_sums_fixed::<D>(eq);
+        }
         self.estimates += 1;
     }
 

@@ -271,17 +271,26 @@ impl Pooled {
         );
     }
 
+    /// Called twice per estimate by a renderer's pixels (in and out): inlined, so a swap
+    /// is a check and two pointer moves.
+    #[inline]
     fn swap(&mut self, pool: &mut Pool) {
-        let d = self.columns.len();
         match &mut pool.0 {
-            Some(data) if data.eq.dim() == d => std::mem::swap(&mut self.pool, data),
-            // A pool of another layout (or a fresh one): start it empty at this size.
-            _ => {
-                let mut fresh = PoolData::new(d);
-                std::mem::swap(&mut self.pool, &mut fresh);
-                pool.0 = Some(fresh);
+            Some(data) if data.eq.dim() == self.columns.len() => {
+                std::mem::swap(&mut self.pool, data);
             }
+            _ => self.swap_fresh(pool),
         }
+    }
+
+    /// [`Self::swap`] with a pool of another layout (or a fresh one): it starts empty at
+    /// this size.
+    #[cold]
+    #[inline(never)]
+    fn swap_fresh(&mut self, pool: &mut Pool) {
+        let mut fresh = PoolData::new(self.columns.len());
+        std::mem::swap(&mut self.pool, &mut fresh);
+        pool.0 = Some(fresh);
     }
 
     /// Empties the pool in place (no allocation: `dms` without per-pixel pools calls this
@@ -343,6 +352,7 @@ macro_rules! pooled_accumulator {
                 self.0.fitted()
             }
 
+            #[inline]
             fn swap_pool(&mut self, pool: &mut Pool) {
                 self.0.swap(pool);
             }

@@ -64,6 +64,9 @@ macro_rules! registry {
                 }
             }
 
+            // Twice per estimate of a pooled estimator in a renderer: inlined (as a call it
+            // cost about 18 instructions a swap, a tenth of `ocv-carry`'s overhead at SPE 1).
+            #[inline(always)]
             pub(crate) fn swap_pool(&mut self, pool: &mut crate::pooled::Pool) {
                 match self {
                     $(Self::$variant(a) => a.swap_pool(pool),)*
