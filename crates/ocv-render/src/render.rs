@@ -278,6 +278,8 @@ fn render_tile(
     for y in y0..y1 {
         for x in x0..x1 {
             let pixel = (y * w + x) as u64;
+            // Held over the pixel's samples of the pass (one lock, not one per sample).
+            let mut memory = integrator.pixel_memory(pixel);
             for s in pass.first..pass.first + pass.spp {
                 let mut sampler = PixelSampler::new(&spec, pixel, s, pass.stream);
                 let u = sampler.next_2d();
@@ -286,22 +288,32 @@ fn render_tile(
                 aov.fill(f64::NAN);
                 stats.samples += 1;
                 if d == 0 {
-                    let l = integrator.li_aov(scene, &ray, &mut sampler, &mut aov);
+                    let l = integrator.li_pixel(
+                        scene,
+                        &ray,
+                        &mut sampler,
+                        &mut aov,
+                        &mut [],
+                        memory.as_deref_mut(),
+                    );
                     splat(&mut block, &filter, px, py, l, &aov, &mut stats);
                 } else {
                     let at = controls.len();
                     controls.resize(at + d, 0.0);
-                    let l = integrator.li_deferred(
+                    let l = integrator.li_pixel(
                         scene,
                         &ray,
                         &mut sampler,
                         &mut aov,
                         &mut controls[at..],
+                        memory.as_deref_mut(),
                     );
                     waiting.push((px, py, l));
                     aovs.extend_from_slice(&aov);
                 }
             }
+            // `pixel_slopes` locks the pixel itself.
+            drop(memory);
             if d > 0 {
                 integrator.pixel_slopes(pixel, &mut slopes);
                 for (i, (px, py, mut l)) in waiting.drain(..).enumerate() {

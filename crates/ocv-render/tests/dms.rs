@@ -473,6 +473,75 @@ fn per_pixel_state_does_not_depend_on_the_thread_count() {
     }
 }
 
+/// The render loop holds a pixel's state over its samples of a pass
+/// ([`Integrator::pixel_memory`], [`Integrator::li_pixel`]) instead of locking it per
+/// sample ([`Integrator::li_deferred`]): the same radiance and controls, bit for bit, for
+/// every estimator that keeps state per pixel, over two passes (the state carries from
+/// the first to the second), on two lights.
+#[test]
+fn a_held_pixel_state_gives_what_a_locked_one_gives() {
+    use ocv_render::sampler::{PixelSampler, SamplerSpec};
+    let lights = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+           <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
+           <shape type="sphere"><point name="center" x="-1" y="1" z="1.5"/><float name="radius" value="0.1"/>
+           <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>"#;
+    let mut held_any = 0;
+    for (e, spe) in [
+        ("ocv-carry", 1),
+        ("ocv-carry", 4),
+        ("ocv-pool", 2),
+        ("ocv-shrink", 8),
+        ("ocv-pixel", 8),
+        ("ocv-adapt", 8),
+        ("mis", 4),
+    ] {
+        let scene = common::scene(&plane_scene(lights, &dms(e, spe), 8));
+        let (locked, held) = (
+            Integrator::from_scene(&scene).unwrap(),
+            Integrator::from_scene(&scene).unwrap(),
+        );
+        let d = locked.deferred_controls();
+        let spec = SamplerSpec {
+            sample_count: 8,
+            ..scene.sampler
+        };
+        let (w, h) = (scene.film.width, scene.film.height);
+        for (stream, first) in [(0, 0), (0, 4)] {
+            for pixel in (0..u64::from(w * h)).step_by(7) {
+                let mut memory = held.pixel_memory(pixel);
+                held_any += usize::from(memory.is_some());
+                assert_eq!(memory.is_some(), e != "mis", "{e}: pixel memory");
+                for s in first..first + 4 {
+                    let (x, y) = ((pixel % u64::from(w)) as f64, (pixel / u64::from(w)) as f64);
+                    let ray = scene
+                        .camera
+                        .ray((x + 0.5) / f64::from(w), (y + 0.5) / f64::from(h));
+                    let (mut c1, mut c2) = (vec![0.0; d], vec![0.0; d]);
+                    let mut s1 = PixelSampler::new(&spec, pixel, s, stream);
+                    let mut s2 = PixelSampler::new(&spec, pixel, s, stream);
+                    let a = locked.li_deferred(&scene, &ray, &mut s1, &mut [], &mut c1);
+                    let b = held.li_pixel(
+                        &scene,
+                        &ray,
+                        &mut s2,
+                        &mut [],
+                        &mut c2,
+                        memory.as_deref_mut(),
+                    );
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&a.to_array()),
+                        bits(&b.to_array()),
+                        "{e} SPE {spe}: pixel {pixel} sample {s}"
+                    );
+                    assert_eq!(bits(&c1), bits(&c2), "{e}: controls");
+                }
+            }
+        }
+    }
+    assert!(held_any > 0);
+}
+
 /// Adaptive weights learn where the light comes from: with a light below the plane and a
 /// boxed-in light (both contributing nothing), `mis-adapt` moves weight off them (the
 /// `alpha_*` AOVs), down towards the defensive floor, and its pixels are less noisy than

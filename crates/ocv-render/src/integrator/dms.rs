@@ -154,6 +154,9 @@ pub struct Plan {
 #[derive(Clone)]
 pub struct PixelPools(std::sync::Arc<Vec<std::sync::Mutex<PixelState>>>);
 
+/// A pixel's [`PixelState`], locked ([`IntegratorPlugin::pixel_memory`]).
+pub type PixelMemory<'a> = std::sync::MutexGuard<'a, PixelState>;
+
 /// What one pixel carries from one camera sample to the next.
 #[derive(Debug, Clone, Default)]
 pub struct PixelState {
@@ -279,6 +282,25 @@ impl IntegratorPlugin for DmsSettings {
         controls: &mut [f64],
     ) -> Color {
         li_with(self, scene, ray, sampler, aov, controls)
+    }
+
+    fn pixel_memory(&self, pixel: u64) -> Option<PixelMemory<'_>> {
+        pixel_state(self.plan.as_ref()?, pixel)
+    }
+
+    fn li_pixel(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut PixelSampler,
+        aov: &mut [f64],
+        controls: &mut [f64],
+        memory: Option<&mut PixelState>,
+    ) -> Color {
+        match memory {
+            Some(state) => li_held(self, scene, ray, sampler, aov, controls, Some(state)),
+            None => li_with(self, scene, ray, sampler, aov, controls),
+        }
     }
 
     fn pixel_slopes(&self, pixel: u64, out: &mut [[f64; 3]]) {
@@ -613,6 +635,23 @@ fn li_with(
     let Some(plan) = &s.plan else {
         return Color::ZERO;
     };
+    let mut state = pixel_state(plan, sampler.pixel());
+    li_held(s, scene, ray, sampler, aov, controls, state.as_deref_mut())
+}
+
+/// [`li_with`] with the pixel's state already held (`None`: the plan keeps none).
+fn li_held(
+    s: &DmsSettings,
+    scene: &Scene,
+    ray: &Ray,
+    sampler: &mut PixelSampler,
+    aov: &mut [f64],
+    controls: &mut [f64],
+    state: Option<&mut PixelState>,
+) -> Color {
+    let Some(plan) = &s.plan else {
+        return Color::ZERO;
+    };
     if s.max_depth == Some(0) {
         return Color::ZERO;
     }
@@ -620,20 +659,7 @@ fn li_with(
         Ok(hit) => hit,
         Err(background) => return background,
     };
-    let mut state = pixel_state(plan, sampler.pixel());
-    emitted
-        + radiance_from(
-            s,
-            plan,
-            scene,
-            si,
-            -ray.d,
-            0,
-            sampler,
-            state.as_deref_mut(),
-            aov,
-            controls,
-        )
+    emitted + radiance_from(s, plan, scene, si, -ray.d, 0, sampler, state, aov, controls)
 }
 
 /// This pixel's state: the pooled estimators' pool, the adaptive ones' learner (`None`

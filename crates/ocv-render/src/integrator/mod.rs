@@ -27,7 +27,7 @@ use crate::scene::xml::{Attr, Node};
 use crate::scene::{Interaction, Scene, SceneError, SceneResult};
 
 pub use direct::DirectSettings;
-pub use dms::DmsSettings;
+pub use dms::{DmsSettings, PixelMemory, PixelState};
 pub use irrcache::IrrcacheSettings;
 pub use moment::MomentSettings;
 pub use path::PathSettings;
@@ -119,6 +119,34 @@ pub trait IntegratorPlugin: Sized {
     ) -> Color {
         self.li(scene, ray, sampler, aov)
     }
+    /// What pixel `pixel` carries from one camera sample to the next (the pooled
+    /// estimators' fits, the adaptive ones' weights), locked for the caller. The render
+    /// loop holds it over the pixel's samples of a pass and hands it to every
+    /// [`li_pixel`](Self::li_pixel): one lock per pixel and pass instead of one per
+    /// camera sample (two atomic operations a sample, about 2% of `ocv-carry`'s time at
+    /// SPE 1). `None` (the default) where the integrator keeps nothing per pixel or
+    /// locks per sample itself. Drop it before [`pixel_slopes`](Self::pixel_slopes).
+    fn pixel_memory(&self, _pixel: u64) -> Option<PixelMemory<'_>> {
+        None
+    }
+    /// [`li_deferred`](Self::li_deferred) for a sample of the pixel whose
+    /// [`pixel_memory`](Self::pixel_memory) the caller holds (`None` when that gave
+    /// none): the same radiance, without locking the pixel again.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "li_deferred's arguments and the pixel's memory"
+    )]
+    fn li_pixel(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut PixelSampler,
+        aov: &mut [f64],
+        controls: &mut [f64],
+        _memory: Option<&mut PixelState>,
+    ) -> Color {
+        self.li_deferred(scene, ray, sampler, aov, controls)
+    }
     /// The slopes of pixel `pixel`'s deferred controls (RGB, `deferred_controls()` of
     /// them), after its samples of a pass.
     fn pixel_slopes(&self, _pixel: u64, _out: &mut [[f64; 3]]) {}
@@ -183,6 +211,34 @@ macro_rules! integrators {
             ) -> Color {
                 match self {
                     $(Self::$variant(s) => s.li_deferred(scene, ray, sampler, aov, controls),)*
+                }
+            }
+
+            /// See [`IntegratorPlugin::pixel_memory`].
+            #[inline]
+            pub fn pixel_memory(&self, pixel: u64) -> Option<PixelMemory<'_>> {
+                match self {
+                    $(Self::$variant(s) => s.pixel_memory(pixel),)*
+                }
+            }
+
+            /// See [`IntegratorPlugin::li_pixel`].
+            #[inline]
+            #[allow(
+                clippy::too_many_arguments,
+                reason = "li_deferred's arguments and the pixel's memory"
+            )]
+            pub fn li_pixel(
+                &self,
+                scene: &Scene,
+                ray: &Ray,
+                sampler: &mut PixelSampler,
+                aov: &mut [f64],
+                controls: &mut [f64],
+                memory: Option<&mut PixelState>,
+            ) -> Color {
+                match self {
+                    $(Self::$variant(s) => s.li_pixel(scene, ray, sampler, aov, controls, memory),)*
                 }
             }
 
