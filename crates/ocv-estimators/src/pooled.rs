@@ -195,6 +195,10 @@ impl Pooled {
             .add_sample::<false, true>(s, &self.columns, &self.alphas, &mut self.row);
     }
 
+    /// `ocv-carry`'s one-regressor estimate in a small frame of its own; every other case
+    /// in [`Self::estimate_any`] (whose stack frame, sized for the general fits, is
+    /// several kilobytes).
+    #[inline]
     fn estimate(&mut self) -> Rgb {
         if self.mode == Mode::Carry {
             if let Some(v) = self
@@ -205,6 +209,13 @@ impl Pooled {
                 return v;
             }
         }
+        self.estimate_any()
+    }
+
+    /// [`Self::estimate`] of any pooled estimator and problem size (`ocv-carry`'s through
+    /// the general calls that `carry_one` fuses).
+    #[inline(never)]
+    fn estimate_any(&mut self) -> Rgb {
         if self.mode == Mode::Pixel {
             // Slopes 0 now; the caller applies the complete pool's.
             self.eq.control_deviations(&mut self.controls);
