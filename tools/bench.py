@@ -1009,7 +1009,27 @@ def markdown(report, variants):
               "(medians of 5 alternating, busy host); checkers 766 → 459 M.",
               "- *Tried, not kept:* the estimator's density check without a branch per density (the "
               "compiler had already made it branch-free: the same instructions); the sphere cull in "
-              "`direct`, one BSDF ray per point (room +11% render instructions).", ""]
+              "`direct`, one BSDF ray per point (room +11% render instructions).", "",
+              "What was done on 2026-12-24 (third session; images bit-identical, the tables on this "
+              "page still the 2026-12-18 run): `ocv-carry`'s overhead over balance MIS at equal samples "
+              "(Cornell box, `dms`, render instructions of 8 spp less those of 4, 128² at SPE 1 and 4, "
+              "64² at 16 and 64) fell from +6.0%, +3.2%, +2.1%, +1.8% to +4.3%, +2.3%, +1.9%, +1.7% at "
+              "SPE 1, 4, 16, 64 (375 → 270 instructions an estimate at SPE 1, 477 → 348 at SPE 4):", "",
+              "- *The render loop holds a pixel's state over its samples of a pass* "
+              "(`Integrator::pixel_memory`, `li_pixel`) instead of `dms` locking the pixel's mutex per "
+              "camera sample: SPE 1 5.60% → 4.52%, SPE 4 2.89% → 2.41%.",
+              "- *The pool's swap in and out of the estimator inlined* (a call cost about 18 "
+              "instructions a swap, two per estimate): SPE 1 6.01% → 5.60%.",
+              "- *A pool stops adding to its one-shared-intercept sums once an estimate has two "
+              "samples* (they are only read while none has): SPE 4 3.03% → 2.89%; nothing at SPE 1, "
+              "where every estimate has one sample and the slopes come from those sums.",
+              "- *`ocv-carry`'s one-regressor estimate in a stack frame of its own*, apart from the "
+              "general path's several kilobytes: SPE 1 4.52% → 4.32%.",
+              "- What is left at SPE 1 is arithmetic: about 190 instructions an estimate in "
+              "`PooledEquations::carry_one` (the slope from the pool, the estimate, the pool's "
+              "update) and 46 a sample for the regression sums. In time the host was too noisy to "
+              "tell: 11 alternating runs (256², 16 spp) gave SPE 1 +2.4% (median) and +7.2% "
+              "(minimum) against +8.8% and +8.1% before.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
