@@ -399,8 +399,9 @@ def ray_throughput(args, backends):
     return out
 
 
-def scaling_markdown(sc, plot_name):
-    lines = ["## Scaling (`ocv` alone, 1 thread)", "",
+def scaling_markdown(sc, plot_name, date=None):
+    when = f"; run on {date}" if date else ""
+    lines = [f"## Scaling (`ocv` alone, 1 thread{when})", "",
              f"![scaling]({plot_name})", ""]
     if sc["pixels"]:
         lines += ["Time against pixels (shared Cornell box, `direct`, 16 spp):", "",
@@ -536,6 +537,10 @@ def main():
             with open(path) as f:
                 part = json.load(f)
             for k, v in part.items():
+                if k == "scaling" and v and any(
+                        (any(rows.values()) if isinstance(rows, dict) else rows) for rows in v.values()):
+                    # The scaling tables may come from an earlier run than the comparison.
+                    report["scaling_date"] = part.get("date")
                 if k == "scaling" and v and report.get("scaling"):
                     for series, rows in v.items():
                         if (any(rows.values()) if isinstance(rows, dict) else rows):
@@ -672,7 +677,9 @@ def write_report(report, args):
         plot = os.path.join(doc_dir, "images", "bench-scaling.png")
         os.makedirs(os.path.dirname(plot), exist_ok=True)
         scaling_plot(sc, plot)
-        md += "\n" + scaling_markdown(sc, os.path.relpath(plot, doc_dir))
+        date = report.get("scaling_date")
+        md += "\n" + scaling_markdown(sc, os.path.relpath(plot, doc_dir),
+                                       date if date and date != report.get("date") else None)
     print(md)
     if args.doc != "-":
         tmp = args.doc + ".tmp"
@@ -1029,7 +1036,18 @@ def markdown(report, variants):
               "`PooledEquations::carry_one` (the slope from the pool, the estimate, the pool's "
               "update) and 46 a sample for the regression sums. In time the host was too noisy to "
               "tell: 11 alternating runs (256², 16 spp) gave SPE 1 +2.4% (median) and +7.2% "
-              "(minimum) against +8.8% and +8.1% before.", ""]
+              "(minimum) against +8.8% and +8.1% before.",
+              "- *The comparison with Mitsuba 3 at the top of this page was run again* (`--part peers "
+              "--repeats 5`; the scaling tables are still the 2026-12-18 run's). The host was busy: "
+              "every renderer took 1.1–1.8× its 2026-12-18 times (Cornell box `scalar_rgb` 3.28 → "
+              "3.99 s, `llvm_ad_rgb` 1.21 → 1.44 s; bunny-1m `llvm_ad_rgb` 1.34 → 2.34 s), unevenly, so "
+              "the ratios moved by more than the code did. Per sample `ocv` is 0.74–1.10× `scalar_rgb` "
+              "and 0.24–0.61× `llvm_ad_rgb`; at equal error 0.78–1.93× and 0.39–1.01×. A run an hour "
+              "earlier with 3 repeats (`2026-12-24-peers.json`) gave 0.71–1.18×, 0.23–0.55×, "
+              "0.81–1.92× and 0.31–0.92×. The `llvm_ad_rgb` target is missed on every scene but one "
+              "equal-error cell (bunny-1m, 1 thread, 1.01×, inside the noise). Mitsuba's `llvm_ad_rgb` "
+              "needs Debian's `libllvm19` (`apt-get install libllvm19`): with the image's LLVM 15 its "
+              "kernels abort (\"Cannot select: fmaximum\"), as `../shared/docs/PEERS.md` says.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
