@@ -287,27 +287,20 @@ fn render_tile(
                 let ray = scene.camera.ray(px / fw, py / fh);
                 aov.fill(f64::NAN);
                 stats.samples += 1;
+                // (With no deferred controls, `controls` stays empty.)
+                let at = controls.len();
+                controls.resize(at + d, 0.0);
+                let l = integrator.li_pixel(
+                    scene,
+                    &ray,
+                    &mut sampler,
+                    &mut aov,
+                    &mut controls[at..],
+                    memory.as_deref_mut(),
+                );
                 if d == 0 {
-                    let l = integrator.li_pixel(
-                        scene,
-                        &ray,
-                        &mut sampler,
-                        &mut aov,
-                        &mut [],
-                        memory.as_deref_mut(),
-                    );
                     splat(&mut block, &filter, px, py, l, &aov, &mut stats);
                 } else {
-                    let at = controls.len();
-                    controls.resize(at + d, 0.0);
-                    let l = integrator.li_pixel(
-                        scene,
-                        &ray,
-                        &mut sampler,
-                        &mut aov,
-                        &mut controls[at..],
-                        memory.as_deref_mut(),
-                    );
                     waiting.push((px, py, l));
                     aovs.extend_from_slice(&aov);
                 }

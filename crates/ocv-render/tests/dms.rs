@@ -440,16 +440,19 @@ fn pixel_pooled_ocv_applies_its_slopes_in_the_render_loop() {
     );
 }
 
+/// The rectangle light of [`RECT`] and a small bright sphere light beside it.
+const RECT_AND_SPHERE: &str = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
+    <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
+    <shape type="sphere"><point name="center" x="-1" y="1" z="1.5"/><float name="radius" value="0.1"/>
+    <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>"#;
+
 /// The estimators that carry state from one camera sample of a pixel to the next
 /// (pools, learned weights, deferred slopes) render the same bits on 1 and 3 threads.
 #[test]
 fn per_pixel_state_does_not_depend_on_the_thread_count() {
-    let rect = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
-           <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
-           <shape type="sphere"><point name="center" x="-1" y="1" z="1.5"/><float name="radius" value="0.1"/>
-           <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>"#;
     for e in ["ocv-carry", "ocv-pixel", "mis-adapt", "ocv-adapt"] {
-        let xml = plane_scene(rect, &dms(e, 8), 8).replace(r#"value="0.2""#, r#"value="40""#);
+        let xml =
+            plane_scene(RECT_AND_SPHERE, &dms(e, 8), 8).replace(r#"value="0.2""#, r#"value="40""#);
         let scene = common::scene(&xml);
         let image = |threads| {
             render(
@@ -474,17 +477,13 @@ fn per_pixel_state_does_not_depend_on_the_thread_count() {
 }
 
 /// The render loop holds a pixel's state over its samples of a pass
-/// ([`Integrator::pixel_memory`], [`Integrator::li_pixel`]) instead of locking it per
-/// sample ([`Integrator::li_deferred`]): the same radiance and controls, bit for bit, for
-/// every estimator that keeps state per pixel, over two passes (the state carries from
-/// the first to the second), on two lights.
+/// ([`Integrator::pixel_memory`], [`Integrator::li_pixel`] with it) instead of letting
+/// the integrator lock it per sample (`li_pixel` without it): the same radiance and
+/// controls, bit for bit, for every estimator that keeps state per pixel, over two
+/// passes (the state carries from the first to the second), on two lights.
 #[test]
 fn a_held_pixel_state_gives_what_a_locked_one_gives() {
     use ocv_render::sampler::{PixelSampler, SamplerSpec};
-    let lights = r#"<shape type="rectangle"><transform name="to_world"><scale x="0.6" y="0.4" z="1"/><rotate x="1" angle="180"/><translate z="1"/></transform>
-           <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>
-           <shape type="sphere"><point name="center" x="-1" y="1" z="1.5"/><float name="radius" value="0.1"/>
-           <emitter type="area"><rgb name="radiance" value="40"/></emitter></shape>"#;
     let mut held_any = 0;
     for (e, spe) in [
         ("ocv-carry", 1),
@@ -495,7 +494,7 @@ fn a_held_pixel_state_gives_what_a_locked_one_gives() {
         ("ocv-adapt", 8),
         ("mis", 4),
     ] {
-        let scene = common::scene(&plane_scene(lights, &dms(e, spe), 8));
+        let scene = common::scene(&plane_scene(RECT_AND_SPHERE, &dms(e, spe), 8));
         let (locked, held) = (
             Integrator::from_scene(&scene).unwrap(),
             Integrator::from_scene(&scene).unwrap(),
@@ -519,7 +518,7 @@ fn a_held_pixel_state_gives_what_a_locked_one_gives() {
                     let (mut c1, mut c2) = (vec![0.0; d], vec![0.0; d]);
                     let mut s1 = PixelSampler::new(&spec, pixel, s, stream);
                     let mut s2 = PixelSampler::new(&spec, pixel, s, stream);
-                    let a = locked.li_deferred(&scene, &ray, &mut s1, &mut [], &mut c1);
+                    let a = locked.li_pixel(&scene, &ray, &mut s1, &mut [], &mut c1, None);
                     let b = held.li_pixel(
                         &scene,
                         &ray,

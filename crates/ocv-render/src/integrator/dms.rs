@@ -32,7 +32,7 @@
 //!   (`mis`, `ocv` and the pooled ones) draw every sample's component at random with
 //!   the mixture weights (one more random number per sample); the others are refused.
 //! - `ocv-pixel` is deferred: each camera sample's estimate waits (in the render loop,
-//!   [`IntegratorPlugin::li_deferred`]) until the pixel's samples of the pass are in, and
+//!   [`IntegratorPlugin::li_pixel`]) until the pixel's samples of the pass are in, and
 //!   is then completed with the slopes of the pixel's whole pool
 //!   ([`IntegratorPlugin::pixel_slopes`]). Called alone, [`li`] gives its balance-MIS part.
 //! - Adaptive estimators (`mis-adapt`, `ocv-adapt`; `EstimatorInfo::adapts`): every pixel
@@ -273,21 +273,11 @@ impl IntegratorPlugin for DmsSettings {
         }
     }
 
-    fn li_deferred(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        sampler: &mut PixelSampler,
-        aov: &mut [f64],
-        controls: &mut [f64],
-    ) -> Color {
-        li_with(self, scene, ray, sampler, aov, controls)
-    }
-
     fn pixel_memory(&self, pixel: u64) -> Option<PixelMemory<'_>> {
         pixel_state(self.plan.as_ref()?, pixel)
     }
 
+    #[inline]
     fn li_pixel(
         &self,
         scene: &Scene,
@@ -298,8 +288,8 @@ impl IntegratorPlugin for DmsSettings {
         memory: Option<&mut PixelState>,
     ) -> Color {
         match memory {
-            Some(state) => li_held(self, scene, ray, sampler, aov, controls, Some(state)),
-            None => li_with(self, scene, ray, sampler, aov, controls),
+            Some(state) => li_with(self, scene, ray, sampler, aov, controls, Some(state)),
+            None => li_locked(self, scene, ray, sampler, aov, controls),
         }
     }
 
@@ -612,7 +602,7 @@ fn with_estimator<R>(
 
 /// Radiance along `ray`; the fitted coefficients go to `aov` (see
 /// [`DmsSettings::aov_names`]) when it is not empty. A deferred estimator (`ocv-pixel`)
-/// gives its estimate with slopes 0 here; see [`IntegratorPlugin::li_deferred`].
+/// gives its estimate with slopes 0 here; see [`IntegratorPlugin::li_pixel`].
 pub fn li(
     s: &DmsSettings,
     scene: &Scene,
@@ -620,11 +610,12 @@ pub fn li(
     sampler: &mut PixelSampler,
     aov: &mut [f64],
 ) -> Color {
-    li_with(s, scene, ray, sampler, aov, &mut [])
+    li_locked(s, scene, ray, sampler, aov, &mut [])
 }
 
-/// [`li`], also writing a deferred estimator's control deviations into `controls`.
-fn li_with(
+/// [`li`] that locks the pixel's state for this sample alone, also writing a deferred
+/// estimator's control deviations into `controls`.
+fn li_locked(
     s: &DmsSettings,
     scene: &Scene,
     ray: &Ray,
@@ -632,15 +623,16 @@ fn li_with(
     aov: &mut [f64],
     controls: &mut [f64],
 ) -> Color {
-    let Some(plan) = &s.plan else {
-        return Color::ZERO;
-    };
-    let mut state = pixel_state(plan, sampler.pixel());
-    li_held(s, scene, ray, sampler, aov, controls, state.as_deref_mut())
+    let mut state = s
+        .plan
+        .as_ref()
+        .and_then(|p| pixel_state(p, sampler.pixel()));
+    li_with(s, scene, ray, sampler, aov, controls, state.as_deref_mut())
 }
 
-/// [`li_with`] with the pixel's state already held (`None`: the plan keeps none).
-fn li_held(
+/// The radiance of a camera sample with the pixel's state (`None`: the plan keeps none),
+/// also writing a deferred estimator's control deviations into `controls`.
+fn li_with(
     s: &DmsSettings,
     scene: &Scene,
     ray: &Ray,
@@ -665,10 +657,7 @@ fn li_held(
 /// This pixel's state: the pooled estimators' pool, the adaptive ones' learner (`None`
 /// when none is prepared: an empty pool every time and the plan's weights, so the result
 /// never depends on which thread ran before).
-pub(crate) fn pixel_state(
-    plan: &Plan,
-    pixel: u64,
-) -> Option<std::sync::MutexGuard<'_, PixelState>> {
+pub(crate) fn pixel_state(plan: &Plan, pixel: u64) -> Option<PixelMemory<'_>> {
     plan.pools
         .as_ref()
         .and_then(|p| p.0.get(pixel as usize))

@@ -101,40 +101,29 @@ pub trait IntegratorPlugin: Sized {
     /// BSDF samples of `direct` and `path`): what equal-sample comparisons count.
     fn shading_samples(&self) -> u32;
     /// Deferred per-pixel corrections (pixel-pooled estimators, `ocv-pixel`): how many
-    /// control values [`li_deferred`](Self::li_deferred) writes per sample (0: none).
+    /// control values [`li_pixel`](Self::li_pixel) writes per sample (0: none).
     fn deferred_controls(&self) -> usize {
         0
-    }
-    /// [`li`](Self::li) that also writes the sample's deferred control values into
-    /// `controls` (`deferred_controls()` of them, left 0 where it has none). The render
-    /// loop adds `Σ_k slope_k · control_k` with the pixel's [`pixel_slopes`](Self::pixel_slopes)
-    /// once every sample of the pixel in the pass is in.
-    fn li_deferred(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        sampler: &mut PixelSampler,
-        aov: &mut [f64],
-        _controls: &mut [f64],
-    ) -> Color {
-        self.li(scene, ray, sampler, aov)
     }
     /// What pixel `pixel` carries from one camera sample to the next (the pooled
     /// estimators' fits, the adaptive ones' weights), locked for the caller. The render
     /// loop holds it over the pixel's samples of a pass and hands it to every
     /// [`li_pixel`](Self::li_pixel): one lock per pixel and pass instead of one per
-    /// camera sample (two atomic operations a sample, about 2% of `ocv-carry`'s time at
-    /// SPE 1). `None` (the default) where the integrator keeps nothing per pixel or
-    /// locks per sample itself. Drop it before [`pixel_slopes`](Self::pixel_slopes).
+    /// camera sample. `None` (the default) where the integrator keeps nothing per pixel.
+    /// Drop it before [`pixel_slopes`](Self::pixel_slopes).
     fn pixel_memory(&self, _pixel: u64) -> Option<PixelMemory<'_>> {
         None
     }
-    /// [`li_deferred`](Self::li_deferred) for a sample of the pixel whose
-    /// [`pixel_memory`](Self::pixel_memory) the caller holds (`None` when that gave
-    /// none): the same radiance, without locking the pixel again.
+    /// What the render loop calls per camera sample: [`li`](Self::li), also writing the
+    /// sample's deferred control values into `controls` (`deferred_controls()` of them,
+    /// left 0 where it has none), with the pixel's [`pixel_memory`](Self::pixel_memory)
+    /// when the caller holds it (`None`: the integrator locks the pixel itself if it
+    /// keeps state). The render loop adds `Σ_k slope_k · control_k` with the pixel's
+    /// [`pixel_slopes`](Self::pixel_slopes) once every sample of the pixel in the pass
+    /// is in.
     #[allow(
         clippy::too_many_arguments,
-        reason = "li_deferred's arguments and the pixel's memory"
+        reason = "li's arguments, the deferred controls and the pixel's memory"
     )]
     fn li_pixel(
         &self,
@@ -142,10 +131,10 @@ pub trait IntegratorPlugin: Sized {
         ray: &Ray,
         sampler: &mut PixelSampler,
         aov: &mut [f64],
-        controls: &mut [f64],
+        _controls: &mut [f64],
         _memory: Option<&mut PixelState>,
     ) -> Color {
-        self.li_deferred(scene, ray, sampler, aov, controls)
+        self.li(scene, ray, sampler, aov)
     }
     /// The slopes of pixel `pixel`'s deferred controls (RGB, `deferred_controls()` of
     /// them), after its samples of a pass.
@@ -199,21 +188,6 @@ macro_rules! integrators {
                 }
             }
 
-            /// [`li_aov`](Self::li_aov) that also writes the sample's deferred controls.
-            #[inline]
-            pub fn li_deferred(
-                &self,
-                scene: &Scene,
-                ray: &Ray,
-                sampler: &mut PixelSampler,
-                aov: &mut [f64],
-                controls: &mut [f64],
-            ) -> Color {
-                match self {
-                    $(Self::$variant(s) => s.li_deferred(scene, ray, sampler, aov, controls),)*
-                }
-            }
-
             /// See [`IntegratorPlugin::pixel_memory`].
             #[inline]
             pub fn pixel_memory(&self, pixel: u64) -> Option<PixelMemory<'_>> {
@@ -226,7 +200,7 @@ macro_rules! integrators {
             #[inline]
             #[allow(
                 clippy::too_many_arguments,
-                reason = "li_deferred's arguments and the pixel's memory"
+                reason = "li's arguments, the deferred controls and the pixel's memory"
             )]
             pub fn li_pixel(
                 &self,
