@@ -22,6 +22,11 @@ if [ ${#targets[@]} -eq 0 ]; then
   mapfile -t targets < <(cargo +nightly fuzz list)
 fi
 cargo +nightly fuzz build -O --sanitizer "$sanitizer"
+# The targets' scratch folders (one per process, see src/lib.rs) go in a temp dir of this
+# run, removed when it ends, so runs leave nothing behind.
+scratch="$(mktemp -d)"
+trap 'rm -rf "$scratch"' EXIT
+export TMPDIR="$scratch"
 for t in "${targets[@]}"; do
   mkdir -p "corpus/$t"
   echo "== fuzz $t for ${seconds}s (sanitizer: $sanitizer)"

@@ -17,12 +17,27 @@ use std::time::Duration;
 use ocv_render::scene::limits::Limits;
 use ocv_render::scene::{load_file, LoadOptions};
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir()
-        .join(format!("ocv-hostile-{}", std::process::id()))
-        .join(name);
+/// A scratch folder of one test, removed with what it holds when the test ends, so test
+/// runs leave nothing in the temp dir.
+struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn dir(name: &str) -> Scratch {
+    let d = std::env::temp_dir().join(format!("ocv-hostile-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
 }
 
 const HEAD: &str = r#"<scene version="3.0.0">
