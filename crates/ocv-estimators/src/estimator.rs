@@ -118,7 +118,27 @@ impl Estimator {
     /// The estimate from the samples added since the last `finish`, which must follow the
     /// layout's counts. Resets the estimator for the next estimate (also on error).
     pub fn finish(&mut self) -> Result<Estimate, EstimatorError> {
-        let mismatch = if self.layout.is_random() {
+        let mismatch = self.count_mismatch();
+        let value = self.state.finish(&self.layout);
+        self.finished(value, mismatch)
+    }
+
+    /// [`Self::finish`] fitted on `pool`: what [`Self::swap_pool`]`(pool)`, `finish`,
+    /// `swap_pool(pool)` give, in one call (a renderer keeping a pool per pixel calls it
+    /// once per estimate; the samples never read the pool, only the estimate does).
+    #[inline]
+    pub fn finish_with_pool(
+        &mut self,
+        pool: &mut crate::pooled::Pool,
+    ) -> Result<Estimate, EstimatorError> {
+        let mismatch = self.count_mismatch();
+        let value = self.state.finish_with_pool(&self.layout, pool);
+        self.finished(value, mismatch)
+    }
+
+    /// The error of samples added against the layout's counts, if any.
+    fn count_mismatch(&self) -> Option<EstimatorError> {
+        if self.layout.is_random() {
             // Random components: only the total is fixed.
             let got: usize = self.seen.iter().sum();
             (got != self.layout.samples()).then(|| EstimatorError::SampleCountMismatch {
@@ -138,8 +158,16 @@ impl Estimator {
                         got,
                     },
                 )
-        };
-        let value = self.state.finish(&self.layout);
+        }
+    }
+
+    /// The end of [`Self::finish`]: the estimate of `value`, or the first error, and the
+    /// counts reset.
+    fn finished(
+        &mut self,
+        value: Rgb,
+        mismatch: Option<EstimatorError>,
+    ) -> Result<Estimate, EstimatorError> {
         let estimate = Estimate {
             value,
             invalid: self.invalid,

@@ -716,7 +716,8 @@ pub(crate) struct PooledEquations {
     within: f64,
     /// Every sample's row, one shared intercept, while no estimate had two samples
     /// (`within == 0`): only then are the slopes fitted on it, and `within` never falls,
-    /// so from the first estimate of two samples on it is neither read nor added to.
+    /// so from the first estimate of two samples on it is neither read nor added to. Its
+    /// `Σy²` is not summed: the fits on it do not read it.
     total: NormalEquations,
 }
 
@@ -789,30 +790,30 @@ impl PooledEquations {
     /// problem.
     #[inline(always)]
     fn absorb_one(&mut self, eq: &NormalEquations) -> bool {
-        let (1, Store::Inline([gxx, gxy @ .., diag]), Store::Inline(e)) =
-            (self.d, &mut self.buf, &eq.buf)
+        let (1, Store::Inline([gxx, gxy @ .., diag]), Store::Inline(e), Store::Inline(all)) =
+            (self.d, &mut self.buf, &eq.buf, &mut self.total.buf)
         else {
             return false;
         };
         let [sx, sxx, sxy @ ..] = e;
-        let inv_n = 1.0 / eq.n;
-        *gxx += sxx - sx * sx * inv_n;
         *diag += sxx;
-        for c in 0..3 {
-            gxy[c] += sxy[c] - sx * eq.sy[c] * inv_n;
-        }
-        for c in 0..3 {
-            self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
-        }
-        self.within += eq.n - 1.0;
-        if self.within == 0.0 {
-            let total = &mut self.total;
-            total.n += eq.n;
+        if eq.n != 1.0 {
+            let inv_n = 1.0 / eq.n;
+            *gxx += sxx - sx * sx * inv_n;
             for c in 0..3 {
-                total.sy[c] += eq.sy[c];
-                total.syy[c] += eq.syy[c];
+                gxy[c] += sxy[c] - sx * eq.sy[c] * inv_n;
             }
-            for (a, b) in total.buf.iter_mut().zip(e) {
+            for c in 0..3 {
+                self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
+            }
+            self.within += eq.n - 1.0;
+        }
+        if self.within == 0.0 {
+            self.total.n += eq.n;
+            for c in 0..3 {
+                self.total.sy[c] += eq.sy[c];
+            }
+            for (a, b) in all.iter_mut().zip(e) {
                 *a += b;
             }
         }
@@ -826,6 +827,17 @@ impl PooledEquations {
         let d = if D == 0 { self.d } else { D };
         let (gxx, gxy, diag) = self.parts_mut::<D>();
         let (sx, sxx, sxy) = eq.parts::<D>();
+        for k in 0..d {
+            diag[k] += sxx[k * d + k];
+        }
+        // An estimate of one sample has no deviations from its own mean: its centred
+        // sums are zero (exactly, for finite sums: `x·x − x·x`), so it adds nothing to
+        // them, and nothing to the degrees of freedom. At one sample per estimate this is
+        // every estimate, and skipping it a third of what a pool's update costs.
+        if eq.n == 1.0 {
+            self.absorbed::<D>(eq);
+            return;
+        }
         let inv_n = 1.0 / eq.n;
         for k in 0..d {
             for l in k..d {
@@ -835,7 +847,6 @@ impl PooledEquations {
                     gxx[l * d + k] += v;
                 }
             }
-            diag[k] += sxx[k * d + k];
             for c in 0..3 {
                 gxy[k][c] += sxy[k][c] - sx[k] * eq.sy[c] * inv_n;
             }
@@ -844,6 +855,13 @@ impl PooledEquations {
             self.gyy[c] += eq.syy[c] - eq.sy[c] * eq.sy[c] * inv_n;
         }
         self.within += eq.n - 1.0;
+        self.absorbed::<D>(eq);
+    }
+
+    /// The end of [`Self::absorb_fixed`]: the sums of every sample while no estimate had
+    /// two, and the count.
+    #[inline(always)]
+    fn absorbed<const D: usize>(&mut self, eq: &NormalEquations) {
         if self.within == 0.0 {
             self.total.add_sums_fixed::<D>(eq);
         }
@@ -996,7 +1014,8 @@ impl PooledEquations {
 }
 
 impl NormalEquations {
-    /// Adds another problem's sums (same `d`), with `d == D`, or any `d` for `D == 0`.
+    /// Adds another problem's sums but `Σy²` (same `d`; only a pool's `total` is summed
+    /// so, and its fits do not read `Σy²`), with `d == D`, or any `d` for `D == 0`.
     #[inline(always)]
     fn add_sums_fixed<const D: usize>(&mut self, o: &NormalEquations) {
         if o.d != self.d {
@@ -1010,7 +1029,6 @@ impl NormalEquations {
         self.n += o.n;
         for c in 0..3 {
             self.sy[c] += o.sy[c];
-            self.syy[c] += o.syy[c];
         }
         for (a, b) in self.buf[..len].iter_mut().zip(&o.buf[..len]) {
             *a += b;

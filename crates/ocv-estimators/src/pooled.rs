@@ -189,10 +189,18 @@ impl Pooled {
         }
     }
 
+    /// Sums a sample's row; `Σy²` only for `ocv-shrink`, the one mode whose pool's
+    /// residual variance is read (`PooledEquations::residual_variance`, which alone reads
+    /// the pooled `Σy²`; in the other modes' pools those stay unsummed and are never read).
     #[inline(always)]
     fn add_sample(&mut self, s: &Prepared<'_>) {
-        self.eq
-            .add_sample::<false, true>(s, &self.columns, &self.alphas, &mut self.row);
+        if self.mode == Mode::Shrink {
+            self.eq
+                .add_sample::<false, true>(s, &self.columns, &self.alphas, &mut self.row);
+        } else {
+            self.eq
+                .add_sample::<false, false>(s, &self.columns, &self.alphas, &mut self.row);
+        }
     }
 
     /// `ocv-carry`'s one-regressor estimate in a small frame of its own; every other case
@@ -355,6 +363,7 @@ macro_rules! pooled_accumulator {
                 self.0.add_sample(s);
             }
 
+            #[inline]
             fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {
                 self.0.estimate()
             }

@@ -64,6 +64,24 @@ macro_rules! registry {
                 }
             }
 
+            // Once per estimate of a pooled estimator in a renderer that keeps a pool per
+            // pixel: the two swaps around `finish` in one dispatch.
+            #[inline]
+            pub(crate) fn finish_with_pool(
+                &mut self,
+                layout: &MixtureLayout,
+                pool: &mut crate::pooled::Pool,
+            ) -> Rgb {
+                match self {
+                    $(Self::$variant(a) => {
+                        a.swap_pool(pool);
+                        let v = a.finish(layout);
+                        a.swap_pool(pool);
+                        v
+                    })*
+                }
+            }
+
             // Twice per estimate of a pooled estimator in a renderer: inlined (as a call it
             // cost about 18 instructions a swap, a tenth of `ocv-carry`'s overhead at SPE 1).
             #[inline(always)]

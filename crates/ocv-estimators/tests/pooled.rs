@@ -244,3 +244,50 @@ fn shrinkage_weight_is_chosen_by_the_scatter_of_the_slopes() -> Result<(), Estim
     );
     Ok(())
 }
+
+/// `finish_with_pool(pool)` gives what `swap_pool(pool)`, `finish`, `swap_pool(pool)` give,
+/// to the bit, for every estimator of the registry (the pooled ones fit on the pool, the
+/// others ignore it): the estimates (or errors), the fitted coefficients and the pools,
+/// over two pixels' pools interleaved, at one and at eight samples per component.
+#[test]
+fn finishing_with_a_pool_equals_swapping_it_around_finish() -> Result<(), EstimatorError> {
+    use ocv_estimators::testbed::{problem, Rng};
+    use ocv_estimators::{Estimator, EstimatorOptions, Pool, ESTIMATORS};
+    let p = problem("interval-smooth").unwrap();
+    let mut compared = 0;
+    for info in ESTIMATORS {
+        for n in [2, 16] {
+            let layout = p.layout(n)?;
+            let Ok(mut swapped) = Estimator::new(info.make(&EstimatorOptions::default()), &layout)
+            else {
+                continue;
+            };
+            let mut fused = swapped.clone();
+            let mut pools = [Pool::default(), Pool::default()];
+            let mut fused_pools = [Pool::default(), Pool::default()];
+            for r in 0..12u64 {
+                let k = (r % 2) as usize;
+                swapped.set_control_integral([0.5; 3]);
+                fused.set_control_integral([0.5; 3]);
+                swapped.swap_pool(&mut pools[k]);
+                p.draw(&layout, &mut Rng::new(9, r), |s| swapped.add(s));
+                let a = swapped.finish();
+                swapped.swap_pool(&mut pools[k]);
+                p.draw(&layout, &mut Rng::new(9, r), |s| fused.add(s));
+                let b = fused.finish_with_pool(&mut fused_pools[k]);
+                // (Debug prints every f64 exactly.)
+                let case = format!("{} at {n} samples, estimate {r}", info.name);
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{case}");
+                assert_eq!(
+                    format!("{:?}", swapped.fit()),
+                    format!("{:?}", fused.fit()),
+                    "{case}"
+                );
+                assert_eq!(format!("{pools:?}"), format!("{fused_pools:?}"), "{case}");
+                compared += usize::from(a.is_ok());
+            }
+        }
+    }
+    assert!(compared > 200, "estimates compared: {compared}");
+    Ok(())
+}

@@ -826,10 +826,10 @@ pub(crate) fn shade(
             MixtureLayout::counts_into(&w, plan.layout.samples(), &mut counts).is_ok()
         });
     let estimate = with_estimator(plan, adapted.then_some(&counts[..]), |est| {
-        match state.as_deref_mut() {
-            Some(st) => est.swap_pool(st.pool_at(first)),
-            None if s.estimator.pooled => est.reset_pool(),
-            None => {}
+        // The pixel's pool goes in at `finish_with_pool` (the samples do not read it);
+        // without a pixel state a pooled estimator fits on an empty one.
+        if state.is_none() && s.estimator.pooled {
+            est.reset_pool();
         }
         let mut learner = state
             .as_deref_mut()
@@ -961,18 +961,19 @@ pub(crate) fn shade(
             }
         }
         sampler.skip((per_sample * spe) as u32);
-        let value = est.finish().ok().map(|e| Color::from_array(e.value));
+        let finished = match state.as_deref_mut() {
+            Some(st) => est.finish_with_pool(st.pool_at(first)),
+            None => est.finish(),
+        };
+        let value = finished.ok().map(|e| Color::from_array(e.value));
         if value.is_some() {
             for (o, c) in controls.iter_mut().zip(est.controls()) {
                 *o = *c;
             }
         }
-        if let Some(st) = state {
-            est.swap_pool(st.pool_at(first));
-            if let Some(mut l) = learner {
-                l.end_estimate();
-                st.alpha = Some(l);
-            }
+        if let (Some(st), Some(mut l)) = (state, learner) {
+            l.end_estimate();
+            st.alpha = Some(l);
         }
         if !aov.is_empty() {
             write_fit(est, aov);
