@@ -1047,7 +1047,24 @@ def markdown(report, variants):
               "0.81–1.92× and 0.31–0.92×. The `llvm_ad_rgb` target is missed on every scene but one "
               "equal-error cell (bunny-1m, 1 thread, 1.01×, inside the noise). Mitsuba's `llvm_ad_rgb` "
               "needs Debian's `libllvm19` (`apt-get install libllvm19`): with the image's LLVM 15 its "
-              "kernels abort (\"Cannot select: fmaximum\"), as `../shared/docs/PEERS.md` says.", ""]
+              "kernels abort (\"Cannot select: fmaximum\"), as `../shared/docs/PEERS.md` says.", "",
+              "What was done on 2026-12-24 (fourth session; images bit-identical): `ocv-carry`'s "
+              "overhead over balance MIS at equal samples, measured as above with the session's first "
+              "binary in the same run, went from +4.23%, +2.30%, +1.86%, +1.72% to **+2.79%, +1.86%, "
+              "+1.58%, +1.48%** at SPE 1, 4, 16, 64 (265 → 174 instructions an estimate at SPE 1): "
+              "≤ 3% in instructions at every SPE.", "",
+              "- *One dispatch per estimate for the pixel's pool* (`Estimator::finish_with_pool`: the "
+              "swap in, the estimate and the swap out in one `match`, the pooled `finish` inlined; the "
+              "samples never read the pool): 234 → 193 instructions an estimate at SPE 1.",
+              "- *An estimate of one sample adds nothing to a pool's centred sums* (`x·x − x·x` is "
+              "exactly zero for finite sums): 265 → 234 at SPE 1, where it is every estimate. As "
+              "first written LLVM spent the 40 instructions saved elsewhere (a loop no longer "
+              "unrolled); the version that borrows the pool's inline sums once kept them.",
+              "- *`Σy²` summed only where it is read*: by `ocv-shrink`'s residual variance alone, "
+              "so the other pooled estimators' samples and a pool's one-shared-intercept sums skip "
+              "it: 193 → 174 at SPE 1, and the most at SPE 16 and 64 (per sample).",
+              "- A whole 128², 4 spp render at SPE 1 (loading excluded, the pixels' pool allocation "
+              "included, about 127 instructions an estimate there) went +6.3% → +4.8%.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
