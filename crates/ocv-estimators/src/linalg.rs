@@ -706,7 +706,9 @@ pub(crate) struct PooledEquations {
     d: usize,
     /// Estimates absorbed.
     pub estimates: u64,
-    /// Per channel `Σ_e (Syy − sy²/n)`.
+    /// Per channel `Σ_e (Syy − sy²/n)`, read only by [`Self::residual_variance`]
+    /// (`ocv-shrink`); meaningless where the estimates' `Syy` is not summed (the other
+    /// pooled estimators' samples skip it).
     gyy: Rgb,
     /// `gxx` (row-major `d × d`, both triangles), `gxy` (`d` colours) and `diag` (per
     /// column, the uncentred square sum: the pivot tolerance's scale), in one [`Store`];
@@ -833,7 +835,7 @@ impl PooledEquations {
         // An estimate of one sample has no deviations from its own mean: its centred
         // sums are zero (exactly, for finite sums: `x·x − x·x`), so it adds nothing to
         // them, and nothing to the degrees of freedom. At one sample per estimate this is
-        // every estimate, and skipping it a third of what a pool's update costs.
+        // every estimate (`ocv-carry` at SPE 1: about 30 instructions an estimate).
         if eq.n == 1.0 {
             self.absorbed::<D>(eq);
             return;

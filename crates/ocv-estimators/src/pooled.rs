@@ -191,7 +191,7 @@ impl Pooled {
 
     /// Sums a sample's row; `Σy²` only for `ocv-shrink`, the one mode whose pool's
     /// residual variance is read (`PooledEquations::residual_variance`, which alone reads
-    /// the pooled `Σy²`; in the other modes' pools those stay unsummed and are never read).
+    /// the pooled `Σy²`; in the other modes' pools it is then meaningless, and unread).
     #[inline(always)]
     fn add_sample(&mut self, s: &Prepared<'_>) {
         if self.mode == Mode::Shrink {
