@@ -7,6 +7,7 @@ image. Results go to docs/benchmarks.md (and BENCH_DIR/bench.json).
     .venv-peer/bin/python tools/bench.py                  # everything (about 20-30 min here)
     .venv-peer/bin/python tools/bench.py --scenes cbox --repeats 1
     .venv-peer/bin/python tools/bench.py --smoke          # tiny images, checks the program (CI)
+    .venv-peer/bin/python tools/bench.py --part overhead  # OCV over MIS in instructions (valgrind)
 
 How each number is taken:
 - `ocv`: `target/release/ocv render` (built first, unless --no-build) as a subprocess; its own
@@ -19,6 +20,9 @@ How each number is taken:
 - Each repeat renders the candidates in turn (ocv, scalar_rgb, llvm_ad_rgb), so slow drift of
   the shared machine hits all of them alike; the table gives each one's median over repeats
   and the ratio of medians.
+- OCV's overhead over balance MIS at equal samples (`--part overhead`, in every full run):
+  instructions counted by callgrind, each estimator's render share (2k spp less k spp), at
+  SPE 1, 4, 16 and 64; time cannot resolve a few percent on a shared machine.
 - Error: relMSE (mean over pixels and channels of (x − r)² / (r² + 0.01), as `ocv`'s
   metrics) of each renderer's image against a reference rendered by `ocv` at `--ref-factor`
   times the samples (cached in BENCH_DIR/ref). Mitsuba and ocv render the same estimator, so
@@ -493,6 +497,66 @@ def scaling_plot(sc, path):
 
 # ---------------------------------------------------------------- driver
 
+OVERHEAD_ESTIMATORS = ["mis", "ocv", "ocv-carry"]
+
+
+def instructions(ocv, args_list):
+    """Instructions `ocv render ARGS --threads 1` executes, counted by callgrind."""
+    cmd = ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", ocv, "render", *args_list,
+           "--threads", "1"]
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    m = re.search(r"Collected\s*:\s*([0-9]+)", proc.stderr)
+    if proc.returncode != 0 or not m:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-3000:]}")
+    return int(m.group(1))
+
+
+def overhead(args, ocv):
+    """OCV's overhead over balance MIS at equal samples, in instructions: `dms` on the shared
+    Cornell box, each estimator's render share (a run at 2k spp less one at k spp, so that
+    loading and a pixel's first-pass pool allocation cancel), at SPE 1, 4, 16 and 64.
+    Instructions, not time: on a shared machine time moves by more than the few percent
+    measured. Without valgrind: None, with a message."""
+    import shutil
+    if not shutil.which("valgrind"):
+        print("no overhead series: valgrind is not installed (apt-get install valgrind)", file=sys.stderr)
+        return None
+    cbox = os.path.join(SHARED, "scenes", "cornell-box", "scene.xml")
+    img = os.path.join(args.out, "overhead.exr")
+    # (SPE, image side, spp of the shorter run): 128² at SPE 1 and 4, 64² above (a run of
+    # 2k spp at SPE 64 renders 64 × 2k samples a pixel).
+    plan = [(1, 32, 1)] if args.smoke else [(1, 128, 4), (4, 128, 4), (16, 64, 4), (64, 64, 4)]
+    rows = []
+    for spe, side, k in plan:
+        row = {"x": spe, "size": side, "spp": [k, 2 * k]}
+        for est in OVERHEAD_ESTIMATORS:
+            counts = [instructions(ocv, [cbox, "--integrator", "dms", "--estimator", est, "--spe", str(spe),
+                                         "--width", str(side), "--height", str(side), "--spp", str(n),
+                                         "-o", img]) for n in (k, 2 * k)]
+            row[est] = counts[1] - counts[0]
+        rows.append(row)
+        print(f"overhead: spe {spe} " + ", ".join(
+            f"{e} {100 * (row[e] / row['mis'] - 1):+.2f}%" for e in OVERHEAD_ESTIMATORS[1:]), file=sys.stderr)
+    return rows
+
+
+def overhead_markdown(rows, date=None):
+    ests = OVERHEAD_ESTIMATORS[1:]
+    when = f" (run on {date})" if date else ""
+    lines = ["## OCV's overhead over balance MIS at equal samples", "",
+             f"Render instructions{when}, counted by callgrind (`tools/bench.py --part overhead`): `dms` on the "
+             "shared Cornell box, 1 thread, each estimator's render share — a run at 2k spp less one at k spp, "
+             "so that loading and the pixels' first-pass pool allocation cancel. Instructions, not time: the "
+             "shared machine moves by more than these few percent (the target: ≤ 3%).", "",
+             "| SPE | image | spp | mis | " + " | ".join(ests) + " | " + " | ".join(f"{e} over mis" for e in ests)
+             + " |", "|---:|---:|---:|---:|" + "---:|" * (2 * len(ests))]
+    for r in rows:
+        lines.append(f"| {r['x']} | {r['size']}² | {r['spp'][1]} − {r['spp'][0]} | {r['mis'] / 1e6:.1f} M | "
+                     + " | ".join(f"{r[e] / 1e6:.1f} M" for e in ests) + " | "
+                     + " | ".join(f"{100 * (r[e] / r['mis'] - 1):+.2f}%" for e in ests) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def machine():
     cpu = "unknown CPU"
     try:
@@ -519,8 +583,9 @@ def main():
     ap.add_argument("--no-build", action="store_true")
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--smoke", action="store_true", help="tiny images, one repeat, no report: checks the program")
-    ap.add_argument("--part", choices=["all", "peers", "scaling"], default="all",
-                    help="peers: the comparison with Mitsuba 3; scaling: ocv's scaling series")
+    ap.add_argument("--part", choices=["all", "peers", "scaling", "overhead"], default="all",
+                    help="peers: the comparison with Mitsuba 3; scaling: ocv's scaling series; overhead: "
+                         "OCV's overhead over MIS in instructions (needs valgrind)")
     ap.add_argument("--scaling-repeats", type=int, default=3)
     ap.add_argument("--series", default="pixels,spe,lights,triangles,rays", help="which scaling series to run")
     ap.add_argument("--embree", choices=["auto", "yes", "no"], default="auto",
@@ -537,6 +602,8 @@ def main():
             with open(path) as f:
                 part = json.load(f)
             for k, v in part.items():
+                if k == "overhead" and v:
+                    report["overhead_date"] = part.get("date")
                 if k == "scaling" and v and any(
                         (any(rows.values()) if isinstance(rows, dict) else rows) for rows in v.values()):
                     # The scaling tables may come from an earlier run than the comparison.
@@ -566,7 +633,7 @@ def main():
     ocv = os.path.join(REPO, "target", "release", "ocv")
     backends = {"obvhs": ocv}
     want_embree = args.embree == "yes" or (args.embree == "auto" and os.path.exists("/usr/include/embree3/rtcore.h"))
-    if want_embree and args.part != "peers":
+    if want_embree and args.part in ("all", "scaling"):
         if not args.no_build:
             subprocess.run(["cargo", "build", "--release", "-q", "-p", "ocv-cli", "--features", "ocv-cli/embree",
                             "--target-dir", os.path.join(REPO, "target", "embree")], cwd=REPO, check=True)
@@ -583,7 +650,7 @@ def main():
         known = ", ".join(s[0] for s in scenes(args.out, args.smoke))
         sys.exit(f"unknown scene in --scenes {args.scenes}; the scenes are {known}")
 
-    if args.part == "scaling":
+    if args.part in ("scaling", "overhead"):
         todo = []
     workers = {v: Worker(v) for v in variants} if todo else {}
     results = []
@@ -633,30 +700,35 @@ def main():
     finally:
         for w in workers.values():
             w.close()
-    sc = scaling(args, ocv, backends) if args.part != "peers" else None
+    sc = scaling(args, ocv, backends) if args.part in ("all", "scaling") else None
+    ov = overhead(args, ocv) if args.part in ("all", "overhead") else None
     report = {"date": datetime.date.today().isoformat(), "machine": machine(), "repeats": args.repeats,
-              "ref_factor": args.ref_factor, "variants": variants, "results": results, "scaling": sc}
+              "ref_factor": args.ref_factor, "variants": variants, "results": results, "scaling": sc,
+              "overhead": ov}
+    if args.part == "overhead":
+        # Only its own numbers, so that merging it (--from-json) keeps the other runs' settings.
+        report = {"date": report["date"], "machine": report["machine"], "overhead": ov}
     with open(os.path.join(args.out, "bench.json"), "w") as f:
         json.dump(report, f, indent=1)
     write_report(report, args)
     if args.smoke:
-        check_smoke(report, variants, todo)
+        check_smoke(report, variants, todo, args.part)
 
 
-def check_smoke(report, variants, todo):
-    """Fails unless every scene and series produced finite, positive numbers."""
+def check_smoke(report, variants, todo, part):
+    """Fails unless every scene and series of `part` produced finite, positive numbers."""
     bad = []
-    names = [r["scene"] for r in report["results"]]
+    names = [r["scene"] for r in report.get("results", [])]
     if names != [t[0] for t in todo]:
         bad.append(f"scenes measured {names}, expected {[t[0] for t in todo]}")
-    for row in report["results"]:
+    for row in report.get("results", []):
         for t, runs in row["runs"].items():
             for who in ["ocv"] + variants:
                 r = runs[who][0]
                 for k in ("render", "rel_mse"):
                     if not (r.get(k, -1) > 0 and r[k] < float("inf")):
                         bad.append(f"{row['scene']} {t} thread(s) {who}: {k} = {r.get(k)}")
-    for series, rows in (report["scaling"] or {}).items():
+    for series, rows in (report.get("scaling") or {}).items():
         if series == "rays":
             if not rows or not all(r and all(x["camera"] > 0 and x["shadow"] > 0 for x in r) for r in rows.values()):
                 bad.append("scaling series rays is incomplete")
@@ -664,6 +736,9 @@ def check_smoke(report, variants, todo):
         groups = rows.values() if isinstance(rows, dict) else [rows]
         if not all(g and all(r["render"] > 0 for r in g) for g in groups):
             bad.append(f"scaling series {series} is incomplete")
+    ov = report.get("overhead")
+    if part in ("all", "overhead") and not (ov and all(r[e] > 0 for r in ov for e in OVERHEAD_ESTIMATORS)):
+        bad.append(f"the overhead series is incomplete: {ov}")
     if bad:
         sys.exit("the benchmark smoke run failed:\n  " + "\n  ".join(bad))
     print("benchmark smoke run: every scene and series measured", file=sys.stderr)
@@ -671,7 +746,8 @@ def check_smoke(report, variants, todo):
 
 def write_report(report, args):
     sc = report.get("scaling")
-    md = markdown(report, report.get("variants", VARIANTS))
+    # (A run of `--part overhead` alone holds no comparison: its section only.)
+    md = markdown(report, report.get("variants", VARIANTS)) if "results" in report else ""
     if sc:
         doc_dir = os.path.dirname(os.path.abspath(args.doc)) if args.doc != "-" else args.out
         plot = os.path.join(doc_dir, "images", "bench-scaling.png")
@@ -680,6 +756,9 @@ def write_report(report, args):
         date = report.get("scaling_date")
         md += "\n" + scaling_markdown(sc, os.path.relpath(plot, doc_dir),
                                        date if date and date != report.get("date") else None)
+    if report.get("overhead"):
+        date = report.get("overhead_date")
+        md += "\n" + overhead_markdown(report["overhead"], date if date and date != report.get("date") else None)
     print(md)
     if args.doc != "-":
         tmp = args.doc + ".tmp"
@@ -720,7 +799,7 @@ def markdown(report, variants):
     ]
     if not report["results"]:
         lines = lines[:3] + ["", "(The comparison with Mitsuba 3 was not run.)", ""]
-    for row in report["results"]:
+    for row in report.get("results", []):
         for t, runs in row["runs"].items():
             o = med(runs["ocv"], "render")
             cells = [row["scene"], str(row["spp"]), str(t), f"{o:.3f} s"]
@@ -1064,7 +1143,11 @@ def markdown(report, variants):
               "so the other pooled estimators' samples and a pool's one-shared-intercept sums skip "
               "it: 193 → 174 at SPE 1, and the most at SPE 16 and 64 (per sample).",
               "- A whole 128², 4 spp render at SPE 1 (loading excluded, the pixels' pool allocation "
-              "included, about 127 instructions an estimate there) went +6.3% → +4.8%.", ""]
+              "included, about 127 instructions an estimate there) went +6.3% → +4.8%.",
+              "- *The benchmark measures this itself now*: `tools/bench.py --part overhead` (part of a full "
+              "run, at SPE 1 in the smoke run; needs valgrind) counts the instructions with callgrind and "
+              "writes the table at the end of this page; until now these figures came from scripts "
+              "outside the repository.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
