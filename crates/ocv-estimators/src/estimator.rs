@@ -190,8 +190,9 @@ impl Estimator {
     }
 
     /// Exchanges the pool the next estimates fit on with `pool` (pooled estimators, e.g.
-    /// `ocv-carry`: a renderer swaps in the pool of the pixel before an estimate and back
-    /// after it). A pool of another size is emptied first. Other estimators ignore it.
+    /// `ocv-carry`; a renderer with a pool per pixel calls [`Self::finish_with_pool`]
+    /// instead, which swaps it in and out around the estimate). A pool of another size is
+    /// emptied first. Other estimators ignore it.
     #[inline]
     pub fn swap_pool(&mut self, pool: &mut crate::pooled::Pool) {
         self.state.swap_pool(pool);

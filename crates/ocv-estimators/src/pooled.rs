@@ -11,9 +11,11 @@
 //! within-estimate regressions of earlier estimates (each estimate centred on its own
 //! means, so estimates of different integrals share slopes, not levels), with the ridge
 //! `λ` of [`OcvOptions`]. A renderer keeps one pool per pixel (the estimates of a pixel see
-//! neighbouring shading points with similar integrands) and swaps it in with
-//! [`Estimator::swap_pool`](crate::Estimator::swap_pool); used alone, an estimator keeps one
-//! pool for all its estimates until [`Estimator::reset_pool`](crate::Estimator::reset_pool).
+//! neighbouring shading points with similar integrands) and hands it in at each estimate
+//! with [`Estimator::finish_with_pool`](crate::Estimator::finish_with_pool) (or swaps it
+//! in and out with [`Estimator::swap_pool`](crate::Estimator::swap_pool)); used alone, an
+//! estimator keeps one pool for all its estimates until
+//! [`Estimator::reset_pool`](crate::Estimator::reset_pool).
 //!
 //! - `ocv-carry` (carried coefficients): β from the pool of the *earlier* estimates only,
 //!   then this estimate joins the pool. Exactly unbiased whenever the earlier estimates'
@@ -290,8 +292,8 @@ impl Pooled {
         );
     }
 
-    /// Called twice per estimate by a renderer's pixels (in and out): inlined, so a swap
-    /// is a check and two pointer moves.
+    /// Called twice per estimate by a renderer's pixels (in and out, in
+    /// `Estimator::finish_with_pool`): inlined, so a swap is a check and two pointer moves.
     #[inline]
     fn swap(&mut self, pool: &mut Pool) {
         match &mut pool.0 {

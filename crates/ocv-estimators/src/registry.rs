@@ -82,8 +82,9 @@ macro_rules! registry {
                 }
             }
 
-            // Twice per estimate of a pooled estimator in a renderer: inlined (as a call it
-            // cost about 18 instructions a swap, a tenth of `ocv-carry`'s overhead at SPE 1).
+            // Inlined (as a call it cost about 18 instructions a swap; a renderer made two
+            // per estimate before `finish_with_pool`, a tenth of `ocv-carry`'s overhead at
+            // SPE 1 then).
             #[inline(always)]
             pub(crate) fn swap_pool(&mut self, pool: &mut crate::pooled::Pool) {
                 match self {
