@@ -580,7 +580,7 @@ impl NormalEquations {
 impl NormalEquations {
     /// The free-intercept fit of [`Self::solve`] (`n > 0`) of a one-regressor problem, on
     /// its inline sums without slices or scratch: `centred_fit`'s operations (the centred
-    /// system, `solve_psd`'s pivot test and two substitutions, the mean residual) in their
+    /// system, `solve_psd`'s pivot test and one-column division, the mean residual) in their
     /// order, so the same solution to the bit. `false` (nothing written) for any other
     /// problem.
     #[inline(always)]
@@ -598,11 +598,10 @@ impl NormalEquations {
         let reference = sxx + lambda;
         let mut b = [0.0; 3];
         if pivot_kept(m, reference, m) {
-            let l = m.sqrt();
             for c in 0..3 {
                 let r = sxy[c] - sx * self.sy[c] * inv_n;
-                // Forward, then back substitution through the 1 × 1 factor.
-                b[c] = r / l / l;
+                // `solve_psd`'s one-column system.
+                b[c] = r / m;
             }
         } else {
             out.dropped = 1;
@@ -1099,6 +1098,19 @@ pub(crate) fn solve_psd(
     reference: &[f64],
     x: &mut [Rgb],
 ) -> usize {
+    if d == 1 {
+        // One column (a two-technique mixture): `x = b / m`, one division per channel,
+        // where the steps below divide by `√m` twice (a square root and two roundings more,
+        // in a chain of their latencies that `ocv-carry` at one sample per estimate waits
+        // on). `m` is left as it was; nothing reads the factor.
+        let s = m[0];
+        if !pivot_kept(s, reference[0], s) {
+            x[0] = [0.0; 3];
+            return 1;
+        }
+        x[0] = b[0].map(|v| v / s);
+        return 0;
+    }
     let mut dropped = 0;
     // In-place Cholesky, lower triangle holds L. A left-out column k gets an all-zero row
     // and column in L, so later sums need no special case.
