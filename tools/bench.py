@@ -1147,7 +1147,19 @@ def markdown(report, variants):
               "- *The benchmark measures this itself now*: `tools/bench.py --part overhead` (part of a full "
               "run, at SPE 1 in the smoke run; needs valgrind) counts the instructions with callgrind and "
               "writes the table at the end of this page; until now these figures came from scripts "
-              "outside the repository.", ""]
+              "outside the repository.",
+              "- *In time the overhead is larger than in instructions*, because the fit is a chain of "
+              "divisions and a square root that the render waits on: 11 alternating runs (256², 16 spp, "
+              "1 thread, median of the paired ratios) gave `ocv-carry` over `mis` +6.7% at SPE 1 and "
+              "+4.4% at SPE 4 for the session's first binary, +6.9% and +3.7% after the steps above "
+              "(the same in time at SPE 1). *A one-column system is now solved as `b / m`* (one "
+              "division per channel, where the Cholesky steps divided by `√m` twice; the paper's `ocv` "
+              "has its own one-regressor fit, changed alike): +7.4% → +5.3% "
+              "at SPE 1 and +3.8% → +2.9% at SPE 4 in a second run of 11, for the same instructions "
+              "(173 an estimate). The images are the same EXR bytes (the last bits of the f64 slopes "
+              "differ; checked on the Cornell box for every pooled estimator, `ocv` at SPE 4 and 64, "
+              "`ocv-unbiased`, and on checkers, buddha and room). So in time ≤ 3% is met at SPE 4 and "
+              "missed at SPE 1.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
