@@ -1084,7 +1084,8 @@ fn add_prior(rhs: &mut [Rgb], q: f64, prior: &[Rgb]) {
 }
 
 /// Solves `M x = b` for a symmetric positive semi-definite `d × d` matrix `m` (row-major,
-/// both triangles filled; overwritten by its Cholesky factor) and three right-hand sides.
+/// both triangles filled; overwritten by its Cholesky factor for `d > 1`, left as it was
+/// for `d = 1`, which is solved as `x = b / m`) and three right-hand sides.
 ///
 /// Rank-revealing: a column whose pivot is below `PIVOT_TOLERANCE` times `reference[k]`
 /// (normally its diagonal; it is then a linear combination of earlier columns, or all
