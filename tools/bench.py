@@ -180,7 +180,8 @@ class Worker:
 
 # ---------------------------------------------------------------- ocv
 
-def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, threads, seed, output, extra=()):
+def render_cmd(ocv, scene, defines, integrator, params, spp, width, height, threads, seed, output, extra=()):
+    """The `ocv render` command line of one benchmark render."""
     cmd = [ocv, "render", scene, "--integrator", integrator, "--spp", str(spp), "--threads", str(threads),
            "--seed", str(seed), "-o", output]
     for k, v in defines.items():
@@ -191,7 +192,11 @@ def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, thre
         cmd += ["--width", str(width)]
     if height:
         cmd += ["--height", str(height)]
-    cmd += list(extra)
+    return cmd + list(extra)
+
+
+def ocv_render(ocv, scene, defines, integrator, params, spp, width, height, threads, seed, output, extra=()):
+    cmd = render_cmd(ocv, scene, defines, integrator, params, spp, width, height, threads, seed, output, extra)
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     err = proc.stderr.read()
     _, status, usage = os.wait4(proc.pid, 0)
@@ -500,10 +505,9 @@ def scaling_plot(sc, path):
 OVERHEAD_ESTIMATORS = ["mis", "ocv", "ocv-carry"]
 
 
-def instructions(ocv, args_list):
-    """Instructions `ocv render ARGS --threads 1` executes, counted by callgrind."""
-    cmd = ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", ocv, "render", *args_list,
-           "--threads", "1"]
+def instructions(cmd):
+    """Instructions the command `cmd` (a [`render_cmd`]) executes, counted by callgrind."""
+    cmd = ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", *cmd]
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     m = re.search(r"Collected\s*:\s*([0-9]+)", proc.stderr)
     if proc.returncode != 0 or not m:
@@ -530,9 +534,8 @@ def overhead(args, ocv):
     for spe, side, k in plan:
         row = {"x": spe, "size": side, "spp": [k, 2 * k]}
         for est in OVERHEAD_ESTIMATORS:
-            counts = [instructions(ocv, [cbox, "--integrator", "dms", "--estimator", est, "--spe", str(spe),
-                                         "--width", str(side), "--height", str(side), "--spp", str(n),
-                                         "-o", img]) for n in (k, 2 * k)]
+            counts = [instructions(render_cmd(ocv, cbox, {}, "dms", [f"estimator={est}", f"spe={spe}"], n, side,
+                                              side, 1, 0, img)) for n in (k, 2 * k)]
             row[est] = counts[1] - counts[0]
         rows.append(row)
         print(f"overhead: spe {spe} " + ", ".join(
@@ -737,7 +740,9 @@ def check_smoke(report, variants, todo, part):
         if not all(g and all(r["render"] > 0 for r in g) for g in groups):
             bad.append(f"scaling series {series} is incomplete")
     ov = report.get("overhead")
-    if part in ("all", "overhead") and not (ov and all(r[e] > 0 for r in ov for e in OVERHEAD_ESTIMATORS)):
+    if part in ("all", "overhead") and ov is None:
+        bad.append("no overhead series: it needs valgrind (apt-get install valgrind)")
+    elif part in ("all", "overhead") and not all(r[e] > 0 for r in ov for e in OVERHEAD_ESTIMATORS):
         bad.append(f"the overhead series is incomplete: {ov}")
     if bad:
         sys.exit("the benchmark smoke run failed:\n  " + "\n  ".join(bad))
