@@ -38,6 +38,10 @@ pub struct Args {
     /// Cache folder for references [default: $OCV_CACHE, $XDG_CACHE_HOME/ocv or ~/.cache/ocv].
     #[arg(long)]
     cache: Option<PathBuf>,
+    /// Reference samples as a multiple of the preset's: above 1 less reference noise in
+    /// the errors (they are corrected for it either way), below 1 a quicker first look.
+    #[arg(long, default_value_t = 1.0)]
+    ref_scale: f64,
     /// Absolute luminance scale of the perceptual error: cd/m² per unit of Y.
     #[arg(long, default_value_t = DEFAULT_SCALE)]
     scale: f64,
@@ -79,7 +83,7 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
             return Err(format!("--statue {} does not exist", s.display()));
         }
     }
-    let preset = if args.quick { QUICK } else { FULL };
+    let preset = if args.quick { QUICK } else { FULL }.with_ref_scale(args.ref_scale)?;
     let methods = if args.methods.trim().is_empty() {
         Vec::new()
     } else {
@@ -105,8 +109,8 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
         threads: args.threads,
     };
     eprintln!(
-        "ocv paper ({} preset): references cached in {}; buddha's statue: {}",
-        preset.name,
+        "ocv paper ({}): references cached in {}; buddha's statue: {}",
+        preset_name(&preset),
         opts.cache.display(),
         statue.as_ref().map_or_else(
             || "procedural statue.ply".to_string(),
@@ -124,7 +128,7 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
     let mut intro = String::new();
     let _ = write!(
         intro,
-        "Fan et al. 2006, Table 1, on ocv's built-in scenes, {} preset: three direct-lighting \
+        "Fan et al. 2006, Table 1, on ocv's built-in scenes, {}: three direct-lighting \
          rows (`dms`), and the Box with irradiance caching (`irrcache`, global illumination, \
          against a `dms` reference of unbounded paths). \
          Errors: noise-corrected perceptual RMS error (eq. 12), luminance scale {} cd/m² per unit, \
@@ -133,7 +137,8 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
          (one light and one BSDF sample per camera sample, power heuristic, as many shading \
          samples per pixel; for the Box, Mitsuba 3's `path`) is the baseline users run today: \
          every row gives its error over the baseline's, and its measured bias.\n\n{summary}",
-        preset.name, args.scale
+        preset_name(&preset),
+        args.scale
     );
     let comparisons: Vec<_> = results.into_iter().map(|(_, c)| c).collect();
     ocv_eval::report::write(&args.out, "ocv paper: Table 1", &intro, &comparisons)?;
@@ -147,4 +152,16 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
     }
     eprintln!("wrote {}", args.out.join("index.html").display());
     Ok(())
+}
+
+/// "quick preset", or "quick preset, references at 0.25× its samples".
+fn preset_name(p: &ocv_eval::paper::Preset) -> String {
+    if p.ref_scale == 1.0 {
+        format!("{} preset", p.name)
+    } else {
+        format!(
+            "{} preset, references at {}× its samples",
+            p.name, p.ref_scale
+        )
+    }
 }

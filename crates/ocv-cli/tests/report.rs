@@ -205,6 +205,12 @@ fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
         "--quick",
         "--only",
         "room,cbox",
+        // References at a quarter of the quick preset's samples (room 48 spp, the Box 512):
+        // the report's pipeline is what this checks, and the errors stay corrected for the
+        // reference's noise; CI's run of the main command renders the preset's own. At the
+        // preset's samples this test took 94 s of its 110 s in references.
+        "--ref-scale",
+        "0.25",
         "--cache",
         dir.join("cache").to_str().unwrap(),
         "--out",
@@ -264,6 +270,18 @@ fn bad_evaluation_flags_fail_with_a_message() {
             "nonsense",
         ),
         (vec!["paper", "--methods", "ocv@spp=x"], "whole number"),
+        (
+            vec!["paper", "--quick", "--ref-scale", "0"],
+            "--ref-scale must be a positive number",
+        ),
+        (
+            vec!["paper", "--ref-scale", "NaN"],
+            "--ref-scale must be a positive",
+        ),
+        (
+            vec!["paper", "--ref-scale", "1e9"],
+            "at most 16777216 are allowed",
+        ),
         (
             vec!["compare", s.as_str(), "--budget-factor=-1"],
             "--budget-factor",

@@ -118,6 +118,36 @@ pub struct Preset {
     pub ref_passes: u32,
     /// Equal-time budget as a multiple of MIS's equal-samples time.
     pub budget_factor: f64,
+    /// The factor [`Preset::with_ref_scale`] applied to `ref_spp` (1: the preset's own).
+    pub ref_scale: f64,
+}
+
+impl Preset {
+    /// This preset with its references' samples per pixel scaled by `factor` (rounded,
+    /// at least one per pass): `ocv paper --ref-scale`. Above 1 the reference's own noise,
+    /// which the errors are corrected for, falls (the run warns when it is over 1% of an
+    /// error); below 1 a first look costs less. A reference is cached per sample count.
+    pub fn with_ref_scale(mut self, factor: f64) -> Result<Self, String> {
+        if !(factor > 0.0 && factor.is_finite()) {
+            return Err(format!(
+                "--ref-scale must be a positive number (the references' samples as a \
+                 multiple of the preset's), got {factor}"
+            ));
+        }
+        for spp in &mut self.ref_spp {
+            let scaled = (f64::from(*spp) * factor).round();
+            if scaled > f64::from(1u32 << 24) {
+                return Err(format!(
+                    "--ref-scale {factor} asks for {scaled} reference samples per pixel; \
+                     at most {} are allowed",
+                    1u32 << 24
+                ));
+            }
+            *spp = (scaled as u32).max(self.ref_passes);
+        }
+        self.ref_scale *= factor;
+        Ok(self)
+    }
 }
 
 /// A few minutes on two cores: reduced resolutions, references at 32× the samples of
@@ -129,6 +159,7 @@ pub const QUICK: Preset = Preset {
     ref_spp: [128, 128, 160, 2048],
     ref_passes: 16,
     budget_factor: 2.0,
+    ref_scale: 1.0,
 };
 
 /// The paper's resolutions, references at 64× the samples of the measured images (the
@@ -140,6 +171,7 @@ pub const FULL: Preset = Preset {
     ref_spp: [256, 256, 320, 4096],
     ref_passes: 16,
     budget_factor: 2.0,
+    ref_scale: 1.0,
 };
 
 /// What [`run`] needs.
