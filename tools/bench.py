@@ -1164,7 +1164,20 @@ def markdown(report, variants):
               "(173 an estimate). The images are the same EXR bytes (the last bits of the f64 slopes "
               "differ; checked on the Cornell box for every pooled estimator, `ocv` at SPE 4 and 64, "
               "`ocv-unbiased`, and on checkers, buddha and room). So in time ≤ 3% is met at SPE 4 and "
-              "missed at SPE 1.", ""]
+              "missed at SPE 1.", "",
+              "What was measured on 2026-12-24 (fifth session; no renderer change): *where "
+              "`ocv-carry`'s extra time at few samples per pixel goes*. The Cornell box, `dms` at "
+              "SPE 1, 256², 1 thread, `mis` against `ocv-carry`: page faults 6250 → 11390 (+5100) "
+              "and peak memory 17.2 → 40.7 MiB at 4, 16 and 64 spp alike (the pixels' pools: 240 "
+              "bytes each, their malloc headers and the per-pixel states, about 370 bytes a pixel "
+              "in all), and kernel time 20–27 → 45–54 ms a render (two rounds of 10 renders each, "
+              "`/usr/bin/time`): about 5 µs a fault on this VM, some 10% of a 4 spp render (0.23–"
+              "0.3 s here), 1% at 64 spp. So at low spp the overhead in time is fresh memory more "
+              "than arithmetic: the paired wall-time ratios of 5 alternating repeats (noisy: the "
+              "host varied 2× between repeats) were 1.12, 1.04 and 1.02 at 4, 16 and 64 spp. Fewer "
+              "faults need huge pages (the host's transparent huge pages are `madvise` only, and "
+              "`madvise` is `unsafe`, which the workspace forbids) or smaller pools; neither is "
+              "done.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
