@@ -8,11 +8,12 @@
 #
 # It needs only a nightly toolchain (`rustup toolchain install nightly --profile
 # minimal`): it builds the targets with cargo itself, with the flags `cargo fuzz build -O`
-# passes (cargo-fuzz 0.12's src/project.rs: SanitizerCoverage's inline 8-bit counters, PC
+# passes (cargo-fuzz 0.13's src/project.rs: SanitizerCoverage's inline 8-bit counters, PC
 # table, compare tracing and stack depth, `--cfg fuzzing`, one codegen unit, no branch
 # folding), into the folder cargo-fuzz uses, so `cargo +nightly fuzz run TARGET` works on
-# the same build where cargo-fuzz is installed. Building cargo-fuzz itself took CI about
-# 90 s of its 30 minutes on a fresh machine.
+# the same build where cargo-fuzz is installed (this script found cargo-fuzz 0.13.2's build
+# up to date and compiled nothing). Building cargo-fuzz itself took CI about 90 s of its 30
+# minutes on a fresh machine.
 #
 # The targets run FUZZ_JOBS at a time (default: one per core), each one process for its
 # own SECONDS, so every target gets the same fuzzing whatever the jobs: on two cores the
@@ -26,6 +27,10 @@
 set -euo pipefail
 sanitizer="${FUZZ_SANITIZER:-none}"
 jobs="${FUZZ_JOBS:-$(nproc)}"
+if ! [[ "$jobs" =~ ^[1-9][0-9]*$ ]]; then
+  echo "FUZZ_JOBS must be a whole number of targets at a time, at least 1; got \"$jobs\"" >&2
+  exit 2
+fi
 cd "$(dirname "$0")"
 seconds="${1:-20}"
 shift || true

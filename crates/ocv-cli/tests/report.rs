@@ -208,7 +208,8 @@ fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
         // References at a quarter of the quick preset's samples (room 48 spp, the Box 512):
         // the report's pipeline is what this checks, and the errors stay corrected for the
         // reference's noise; CI's run of the main command renders the preset's own. At the
-        // preset's samples this test took 94 s of its 110 s in references.
+        // preset's samples, `paper --quick --only room,cbox` took 132 s from an empty cache
+        // and 31 s with its references cached (release build, a CI run busy beside it).
         "--ref-scale",
         "0.25",
         "--cache",
@@ -245,6 +246,19 @@ fn paper_runs_one_scene_and_writes_the_side_by_side_table() {
     assert!(stdout.contains("| Checks (checkers) | 64 | 4 | 172.8 / 180.8 | 0.60 / 0.48 | 0.800 | 1.046 | not run |"), "{stdout}");
     let md = std::fs::read_to_string(out.join("results.md")).unwrap();
     assert!(md.contains("Paper OCV/MIS error"));
+    assert!(
+        md.contains("quick preset, references at 0.25× its samples"),
+        "{md}"
+    );
+    // The references were rendered at a quarter of the preset's 160 and 2048 spp (room's
+    // 40 rounded up to whole passes: 16 of 3).
+    let json = std::fs::read_to_string(out.join("results.json")).unwrap();
+    for spp in [48, 512] {
+        assert!(
+            json.contains(&format!("\"reference_spp\": {spp}")),
+            "no reference of {spp} spp in results.json"
+        );
+    }
     check_in_browser(&out.join("index.html"));
     let _ = std::fs::remove_dir_all(&dir);
 }
