@@ -10,9 +10,10 @@
 # minimal`): it builds the targets with cargo itself, with the flags `cargo fuzz build -O`
 # passes (cargo-fuzz 0.13's src/project.rs: SanitizerCoverage's inline 8-bit counters, PC
 # table, compare tracing and stack depth, `--cfg fuzzing`, one codegen unit, no branch
-# folding), into the folder cargo-fuzz uses, so `cargo +nightly fuzz run TARGET` works on
-# the same build where cargo-fuzz is installed (this script found cargo-fuzz 0.13.2's build
-# up to date and compiled nothing). Building cargo-fuzz itself took CI about 90 s of its 30
+# folding), into the folder cargo-fuzz uses, where `cargo +nightly fuzz run TARGET` also
+# works when cargo-fuzz is installed (after a build by cargo-fuzz 0.13.2 this script found
+# every crate up to date; cargo-fuzz, after this script's build, once recompiled the two
+# crates nearest the targets). Building cargo-fuzz itself took CI about 90 s of its 30
 # minutes on a fresh machine.
 #
 # The targets run FUZZ_JOBS at a time (default: one per core), each one process for its
