@@ -417,6 +417,7 @@ fn set_passes(parts: u32, part_spp: u32, stream: u64) -> impl Iterator<Item = Pa
         count: parts * part_spp,
         stream,
         aov: false,
+        last: false,
     })
 }
 

@@ -215,6 +215,7 @@ impl From<WirePass> for Pass {
             count: p.count,
             stream: p.stream,
             aov: false,
+            last: false,
         }
     }
 }

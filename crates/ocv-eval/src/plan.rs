@@ -83,6 +83,7 @@ pub fn from_json(text: &str, what: &str) -> Result<(String, Plan), String> {
                         count,
                         stream,
                         aov: false,
+                        last: false,
                     });
                 }
                 _ => {

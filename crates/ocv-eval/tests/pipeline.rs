@@ -497,6 +497,7 @@ fn a_sweep_runs_every_configuration_at_equal_time_and_names_the_best() {
                 count: 16,
                 stream: 1000 + k,
                 aov: false,
+                last: false,
             };
             assert!(a
                 .render_pass(&scene, &mis, &pass, 0, &|_, _| {}, &never)
@@ -581,6 +582,7 @@ fn a_references_variance_is_the_variance_of_its_image_on_a_stratified_scene() {
                     count: 4,
                     stream: 1000 + r * p + q,
                     aov: false,
+                    last: false,
                 };
                 assert!(a
                     .render_pass(

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::film::Block;
 use crate::image::Image;
-use crate::integrator::Integrator;
+use crate::integrator::{Integrator, PixelState};
 use crate::math::Color;
 use crate::sampler::PixelSampler;
 use crate::scene::Scene;
@@ -113,6 +113,14 @@ pub struct Pass {
     /// Compute the integrator's auxiliary outputs (off: timings measure the radiance
     /// estimate alone).
     pub aov: bool,
+    /// No later pass follows with this prepared integrator: what a pixel carries from one
+    /// camera sample to the next (the pooled estimators' fits, the adaptive ones'
+    /// weights) is released as soon as the pixel's samples of this pass are in, so its
+    /// storage serves the next pixel instead of the whole image holding fresh memory.
+    /// The image is the same either way; a pixel rendered again afterwards would start
+    /// from an empty pool and the plan's weights, as after [`Integrator::pixel_memory`]'s
+    /// `None`.
+    pub last: bool,
 }
 
 impl Pass {
@@ -124,6 +132,7 @@ impl Pass {
             count: spp,
             stream,
             aov,
+            last: false,
         }
     }
 }
@@ -305,6 +314,9 @@ fn render_tile(
                     aovs.extend_from_slice(&aov);
                 }
             }
+            if d == 0 && pass.last {
+                release(memory.as_deref_mut());
+            }
             // `pixel_slopes` locks the pixel itself.
             drop(memory);
             if d > 0 {
@@ -318,10 +330,23 @@ fn render_tile(
                 }
                 controls.clear();
                 aovs.clear();
+                if pass.last {
+                    release(integrator.pixel_memory(pixel).as_deref_mut());
+                }
             }
         }
     }
     (block, stats)
+}
+
+/// Drops what a pixel carries once no pass will read it ([`Pass::last`]): its pool goes
+/// back to the allocator for the next pixel. Fresh memory for every pixel's pool was
+/// `ocv-carry`'s main cost over MIS at few samples per pixel (page faults: +5100 on a 256²
+/// image, about 10% of a 4 spp render of the Cornell box).
+fn release(memory: Option<&mut PixelState>) {
+    if let Some(m) = memory {
+        *m = PixelState::default();
+    }
 }
 
 /// Splats one sample's radiance (and its AOVs when all are finite); a non-finite radiance

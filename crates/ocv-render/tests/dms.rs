@@ -476,6 +476,57 @@ fn per_pixel_state_does_not_depend_on_the_thread_count() {
     }
 }
 
+/// A pass marked last ([`Pass::last`], `ocv render`'s one pass) releases each pixel's
+/// state once the pixel is done: the same image bit for bit as a pass that keeps it, and
+/// no pixel holds a pool or a learner afterwards (where the kept pass leaves them).
+#[test]
+fn a_last_pass_releases_pixel_state_and_renders_the_same_bits() {
+    use ocv_render::integrator::Integrator as I;
+    use ocv_render::render::{render_pass, Pass};
+    use std::sync::atomic::AtomicBool;
+    for (e, spe) in [
+        ("ocv-carry", 1),
+        ("ocv-carry", 8),
+        ("ocv-shrink", 8),
+        ("ocv-pixel", 8),
+        ("mis-adapt", 8),
+        ("ocv-adapt", 8),
+    ] {
+        let scene = common::scene(&plane_scene(RECT_AND_SPHERE, &dms(e, spe), 8));
+        let run = |last: bool| {
+            let i = I::from_scene(&scene).unwrap();
+            let pass = Pass {
+                last,
+                ..Pass::whole(8, 0, false)
+            };
+            let r = render_pass(&scene, &i, &pass, 2, &|_, _| {}, &AtomicBool::new(false));
+            let I::Dms(s) = &i else { panic!("not dms") };
+            let holding = s.plan.as_ref().unwrap().pools.as_ref().unwrap().holding();
+            (r.unwrap().image, holding)
+        };
+        let ((kept, held), (released, left)) = (run(false), run(true));
+        let bits = |img: &Image| {
+            img.data
+                .iter()
+                .map(|p| p.map(f64::to_bits))
+                .collect::<Vec<_>>()
+        };
+        assert!(
+            bits(&kept) == bits(&released),
+            "{e} SPE {spe}: the image changed"
+        );
+        let pixels = (scene.film.width * scene.film.height) as usize;
+        assert!(
+            held > pixels / 2,
+            "{e} SPE {spe}: {held} of {pixels} pixels kept state"
+        );
+        assert_eq!(
+            left, 0,
+            "{e} SPE {spe}: pixels still hold state after the last pass"
+        );
+    }
+}
+
 /// The render loop holds a pixel's state over its samples of a pass
 /// ([`Integrator::pixel_memory`], [`Integrator::li_pixel`] with it) instead of letting
 /// the integrator lock it per sample (`li_pixel` without it): the same radiance and

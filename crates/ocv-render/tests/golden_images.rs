@@ -174,6 +174,7 @@ fn case_line(case: &Case) -> String {
         count: spp,
         stream: 0,
         aov: true,
+        last: false,
     };
     let r = render_pass(
         &s,

@@ -210,6 +210,19 @@ impl PixelPools {
             .count()
     }
 
+    /// The number of pixels that hold anything: a pool with an estimate in it (camera
+    /// hits' or deeper vertices') or a weight learner.
+    pub fn holding(&self) -> usize {
+        self.0
+            .iter()
+            .filter(|m| {
+                m.lock().is_ok_and(|s| {
+                    s.pool.estimates() > 0 || s.indirect.estimates() > 0 || s.alpha.is_some()
+                })
+            })
+            .count()
+    }
+
     /// No pixels.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
