@@ -110,7 +110,7 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
     };
     eprintln!(
         "ocv paper ({}): references cached in {}; buddha's statue: {}",
-        preset_name(&preset),
+        preset.label(),
         opts.cache.display(),
         statue.as_ref().map_or_else(
             || "procedural statue.ply".to_string(),
@@ -137,7 +137,7 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
          (one light and one BSDF sample per camera sample, power heuristic, as many shading \
          samples per pixel; for the Box, Mitsuba 3's `path`) is the baseline users run today: \
          every row gives its error over the baseline's, and its measured bias.\n\n{summary}",
-        preset_name(&preset),
+        preset.label(),
         args.scale
     );
     let comparisons: Vec<_> = results.into_iter().map(|(_, c)| c).collect();
@@ -152,16 +152,4 @@ pub fn run_cmd(args: &Args) -> Result<(), String> {
     }
     eprintln!("wrote {}", args.out.join("index.html").display());
     Ok(())
-}
-
-/// "quick preset", or "quick preset, references at 0.25× its samples".
-fn preset_name(p: &ocv_eval::paper::Preset) -> String {
-    if p.ref_scale == 1.0 {
-        format!("{} preset", p.name)
-    } else {
-        format!(
-            "{} preset, references at {}× its samples",
-            p.name, p.ref_scale
-        )
-    }
 }

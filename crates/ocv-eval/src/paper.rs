@@ -122,7 +122,23 @@ pub struct Preset {
     pub ref_scale: f64,
 }
 
+/// The most reference samples per pixel `--ref-scale` may ask for (the samplers' limit).
+pub const MAX_REF_SPP: u32 = 1 << 24;
+
 impl Preset {
+    /// How the command and the report name this preset: "quick preset", or under
+    /// `--ref-scale` "quick preset, references at 0.25× its samples".
+    pub fn label(&self) -> String {
+        if self.ref_scale == 1.0 {
+            format!("{} preset", self.name)
+        } else {
+            format!(
+                "{} preset, references at {}× its samples",
+                self.name, self.ref_scale
+            )
+        }
+    }
+
     /// This preset with its references' samples per pixel scaled by `factor` (rounded,
     /// at least one per pass): `ocv paper --ref-scale`. Above 1 the reference's own noise,
     /// which the errors are corrected for, falls (the run warns when it is over 1% of an
@@ -136,11 +152,10 @@ impl Preset {
         }
         for spp in &mut self.ref_spp {
             let scaled = (f64::from(*spp) * factor).round();
-            if scaled > f64::from(1u32 << 24) {
+            if scaled > f64::from(MAX_REF_SPP) {
                 return Err(format!(
                     "--ref-scale {factor} asks for {scaled} reference samples per pixel; \
-                     at most {} are allowed",
-                    1u32 << 24
+                     at most {MAX_REF_SPP} are allowed"
                 ));
             }
             *spp = (scaled as u32).max(self.ref_passes);
@@ -321,7 +336,7 @@ pub fn summary_markdown(results: &[(PaperScene, SceneComparison)], preset: &Pres
     let _ = writeln!(
         s,
         "| Scene | SPE | SPP | Paper time MIS / OCV (s) | Paper error MIS / OCV | Paper OCV/MIS error | Paper OCV/MIS time | Ours ({}) OCV/MIS error, equal samples | target ≤ | Ours OCV/MIS time per pass, median of pairs (target ≤ {TIME_TARGET}) | Ours OCV/MIS error, equal time | Ours OCV / plain baseline error, equal time (`direct`; `path` for the Box) |",
-        preset.name
+        preset.label()
     );
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for p in &TABLE1 {
@@ -411,4 +426,27 @@ pub fn default_scenes() -> PathBuf {
 pub fn default_statue(scenes: &Path) -> Option<PathBuf> {
     let p = scenes.join("../../../shared/data/meshes/bunny.ply");
     p.exists().then(|| p.canonicalize().unwrap_or(p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--ref-scale` scales the references' samples (at least one per pass), names itself
+    /// in the preset's label, and refuses what the samplers cannot take.
+    #[test]
+    fn ref_scale_scales_the_references_and_names_itself() {
+        assert_eq!(QUICK.label(), "quick preset");
+        assert_eq!(FULL.with_ref_scale(1.0).unwrap().label(), "full preset");
+        let q = QUICK.with_ref_scale(0.25).unwrap();
+        assert_eq!(q.ref_spp, QUICK.ref_spp.map(|s| s / 4));
+        assert_eq!(q.label(), "quick preset, references at 0.25× its samples");
+        let tiny = QUICK.with_ref_scale(1e-6).unwrap();
+        assert_eq!(tiny.ref_spp, [QUICK.ref_passes; 4]);
+        let err = QUICK.with_ref_scale(1e9).unwrap_err();
+        assert!(err.contains(&MAX_REF_SPP.to_string()), "{err}");
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(QUICK.with_ref_scale(bad).is_err(), "{bad}");
+        }
+    }
 }
