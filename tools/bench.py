@@ -1177,7 +1177,21 @@ def markdown(report, variants):
               "host varied 2× between repeats) were 1.12, 1.04 and 1.02 at 4, 16 and 64 spp. Fewer "
               "faults need huge pages (the host's transparent huge pages are `madvise` only, and "
               "`madvise` is `unsafe`, which the workspace forbids) or smaller pools; neither is "
-              "done.", ""]
+              "done.", "",
+              "What was done on 2026-12-24 (sixth session; images bit-identical): *`ocv render` "
+              "keeps no state per pixel*. Its one pass (`Pass::last`) renders each pixel with a "
+              "fresh state of its own, dropped when the pixel is done, so the next pixel's pool "
+              "reuses the storage, and the plan's per-pixel states are allocated only when a pixel "
+              "is first asked for (the evaluation's chains of passes, which carry fits from pass "
+              "to pass). Cornell box `dms`, 2 threads: at 256², 4 spp page faults `ocv-carry` "
+              "(SPE 1) 11385 → 6221 and peak 41.3 → 18.4 MiB, `ocv-adapt` (SPE 4) 13917 → 5192 and "
+              "51.5 → 18.4 MiB, `mis` 6264 and 18.4 MiB; at 1920×1080, 1 spp, `ocv-carry` 861 → "
+              "272 MB and `ocv-adapt` 1182 → 269 MB, `mis` 271 MB. In time, 256², 4 spp, SPE 1, "
+              "1 thread, 21 alternating rounds of both binaries: `ocv-carry` over `mis` +13.9% → "
+              "+8.4% (median of the paired ratios; +15.0% → +5.3% as a ratio of medians). The "
+              "huge pages of the fifth session's note are not needed for this. The SPE table above "
+              "is still the 2026-12-18 run's: this session's `--part scaling --series spe` run "
+              "(128², 11 repeats) was noise (`ocv-carry` 0.93× `mis` at SPE 64).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""

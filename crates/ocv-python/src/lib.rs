@@ -18,7 +18,7 @@ use ocv_estimators::{Estimator, EstimatorOptions, MixtureLayout, OcvOptions, Sam
 use ocv_eval::score::{reference_from, score, ScoreSettings};
 use ocv_render::image::Image;
 use ocv_render::integrator::Integrator;
-use ocv_render::render::render_with_variance;
+use ocv_render::render::{render_pass, Pass};
 use ocv_render::scene::{load_file, LoadOptions};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -118,7 +118,14 @@ fn render<'py>(
         .detach(move || {
             let scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
             let integrator = Integrator::from_scene(&scene).map_err(|e| e.to_string())?;
-            render_with_variance(&scene, &integrator, threads, 0, &|_, _| {})
+            // The integrator's only pass: each pixel's pool (pooled estimators) is
+            // released once the pixel is done.
+            let pass = Pass {
+                last: true,
+                ..Pass::whole(scene.sampler.sample_count, 0, true)
+            };
+            let never = std::sync::atomic::AtomicBool::new(false);
+            render_pass(&scene, &integrator, &pass, threads, &|_, _| {}, &never)
         })
         .map_err(err)?;
     let (w, h) = (r.image.width, r.image.height);

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use crate::film::Block;
 use crate::image::Image;
-use crate::integrator::{Integrator, PixelState};
+use crate::integrator::Integrator;
 use crate::math::Color;
 use crate::sampler::PixelSampler;
 use crate::scene::Scene;
@@ -115,11 +115,10 @@ pub struct Pass {
     pub aov: bool,
     /// No later pass follows with this prepared integrator: what a pixel carries from one
     /// camera sample to the next (the pooled estimators' fits, the adaptive ones'
-    /// weights) is released as soon as the pixel's samples of this pass are in, so its
-    /// storage serves the next pixel instead of the whole image holding fresh memory.
-    /// The image is the same either way; a pixel rendered again afterwards would start
-    /// from an empty pool and the plan's weights, as after [`Integrator::pixel_memory`]'s
-    /// `None`.
+    /// weights) lives only while the pixel renders, in a fresh state of its own
+    /// ([`Integrator::fresh_pixel_state`]), instead of in the plan's per-pixel states,
+    /// which are then never allocated. The image is the same either way; a later pass
+    /// would start from the plan's fresh states, not from this pass's fits.
     pub last: bool,
 }
 
@@ -287,8 +286,19 @@ fn render_tile(
     for y in y0..y1 {
         for x in x0..x1 {
             let pixel = (y * w + x) as u64;
-            // Held over the pixel's samples of the pass (one lock, not one per sample).
-            let mut memory = integrator.pixel_memory(pixel);
+            // A last pass gives the pixel a fresh state of its own, dropped when the pixel
+            // is done; otherwise the plan's, held over the pixel's samples of the pass
+            // (one lock, not one per sample).
+            let mut own = if pass.last {
+                integrator.fresh_pixel_state()
+            } else {
+                None
+            };
+            let mut memory = if own.is_none() {
+                integrator.pixel_memory(pixel)
+            } else {
+                None
+            };
             for s in pass.first..pass.first + pass.spp {
                 let mut sampler = PixelSampler::new(&spec, pixel, s, pass.stream);
                 let u = sampler.next_2d();
@@ -305,7 +315,7 @@ fn render_tile(
                     &mut sampler,
                     &mut aov,
                     &mut controls[at..],
-                    memory.as_deref_mut(),
+                    own.as_mut().or(memory.as_deref_mut()),
                 );
                 if d == 0 {
                     splat(&mut block, &filter, px, py, l, &aov, &mut stats);
@@ -314,13 +324,12 @@ fn render_tile(
                     aovs.extend_from_slice(&aov);
                 }
             }
-            if d == 0 && pass.last {
-                release(memory.as_deref_mut());
-            }
-            // `pixel_slopes` locks the pixel itself.
-            drop(memory);
             if d > 0 {
-                integrator.pixel_slopes(pixel, &mut slopes);
+                match own.as_mut().or(memory.as_deref_mut()) {
+                    Some(state) => integrator.pixel_slopes(state, &mut slopes),
+                    None => slopes.fill([0.0; 3]),
+                }
+                drop(memory);
                 for (i, (px, py, mut l)) in waiting.drain(..).enumerate() {
                     for (b, c) in slopes.iter().zip(&controls[i * d..(i + 1) * d]) {
                         l += Color::from_array(*b) * *c;
@@ -330,23 +339,10 @@ fn render_tile(
                 }
                 controls.clear();
                 aovs.clear();
-                if pass.last {
-                    release(integrator.pixel_memory(pixel).as_deref_mut());
-                }
             }
         }
     }
     (block, stats)
-}
-
-/// Drops what a pixel carries once no pass will read it ([`Pass::last`]): its pool goes
-/// back to the allocator for the next pixel. Fresh memory for every pixel's pool was
-/// `ocv-carry`'s main cost over MIS at few samples per pixel (page faults: +5100 on a 256²
-/// image, about 10% of a 4 spp render of the Cornell box).
-fn release(memory: Option<&mut PixelState>) {
-    if let Some(m) = memory {
-        *m = PixelState::default();
-    }
 }
 
 /// Splats one sample's radiance (and its AOVs when all are finite); a non-finite radiance

@@ -476,11 +476,11 @@ fn per_pixel_state_does_not_depend_on_the_thread_count() {
     }
 }
 
-/// A pass marked last ([`Pass::last`], `ocv render`'s one pass) releases each pixel's
-/// state once the pixel is done: the same image bit for bit as a pass that keeps it, and
-/// no pixel holds a pool or a learner afterwards (where the kept pass leaves them).
+/// A pass marked last ([`Pass::last`], `ocv render`'s one pass) renders each pixel with a
+/// fresh state of its own: the same image bit for bit as a pass on the plan's per-pixel
+/// states, which it never allocates (the other pass leaves its pools filled).
 #[test]
-fn a_last_pass_releases_pixel_state_and_renders_the_same_bits() {
+fn a_last_pass_keeps_no_pixel_state_and_renders_the_same_bits() {
     use ocv_render::integrator::Integrator as I;
     use ocv_render::render::{render_pass, Pass};
     use std::sync::atomic::AtomicBool;
@@ -501,10 +501,14 @@ fn a_last_pass_releases_pixel_state_and_renders_the_same_bits() {
             };
             let r = render_pass(&scene, &i, &pass, 2, &|_, _| {}, &AtomicBool::new(false));
             let I::Dms(s) = &i else { panic!("not dms") };
-            let holding = s.plan.as_ref().unwrap().pools.as_ref().unwrap().holding();
-            (r.unwrap().image, holding)
+            let pools = s.plan.as_ref().unwrap().pools.as_ref().unwrap();
+            (r.unwrap().image, pools.holding(), pools.allocated())
         };
-        let ((kept, held), (released, left)) = (run(false), run(true));
+        let ((kept, held, allocated), (released, left, allocated_last)) = (run(false), run(true));
+        assert!(
+            allocated && !allocated_last,
+            "{e} SPE {spe}: per-pixel states allocated"
+        );
         let bits = |img: &Image| {
             img.data
                 .iter()

@@ -150,9 +150,21 @@ pub struct Plan {
 /// one camera sample to the next, across the passes rendered with this prepared
 /// integrator (prepare it again to start afresh). A pixel's pool is only touched by the
 /// thread rendering that pixel, in sample order, so images do not depend on the thread
-/// count.
+/// count. The pixels' states are allocated when a pixel is first asked for: a pass
+/// marked last ([`crate::render::Pass::last`]) renders every pixel with a fresh state of
+/// its own ([`PixelPools::fresh`]) and never allocates them.
 #[derive(Clone)]
-pub struct PixelPools(std::sync::Arc<Vec<std::sync::Mutex<PixelState>>>);
+pub struct PixelPools(std::sync::Arc<PoolsInner>);
+
+/// What [`PixelPools`] shares.
+struct PoolsInner {
+    /// The number of pixels.
+    pixels: usize,
+    /// The adaptive estimators' starting weights (`None`: no weight learner).
+    base: Option<Vec<f64>>,
+    /// One state per pixel, from the first pixel asked for.
+    states: std::sync::OnceLock<Vec<std::sync::Mutex<PixelState>>>,
+}
 
 /// A pixel's [`PixelState`], locked ([`IntegratorPlugin::pixel_memory`]).
 pub type PixelMemory<'a> = std::sync::MutexGuard<'a, PixelState>;
@@ -184,54 +196,92 @@ impl PixelState {
 impl PixelPools {
     /// Empty pools for `pixels` pixels; with `base` weights, a weight learner each.
     pub fn new(pixels: usize, base: Option<&[f64]>) -> Self {
-        Self(std::sync::Arc::new(
-            (0..pixels)
-                .map(|_| {
-                    std::sync::Mutex::new(PixelState {
-                        pool: Pool::default(),
-                        alpha: base.map(|b| Box::new(AlphaLearner::new(b))),
-                        indirect: Pool::default(),
-                    })
-                })
-                .collect(),
-        ))
+        Self(std::sync::Arc::new(PoolsInner {
+            pixels,
+            base: base.map(<[f64]>::to_vec),
+            states: std::sync::OnceLock::new(),
+        }))
+    }
+
+    /// A pixel's state before its first sample: an empty pool and, for the adaptive
+    /// estimators, a learner at the plan's weights.
+    pub fn fresh(&self) -> PixelState {
+        PixelState {
+            pool: Pool::default(),
+            alpha: self
+                .0
+                .base
+                .as_deref()
+                .map(|b| Box::new(AlphaLearner::new(b))),
+            indirect: Pool::default(),
+        }
+    }
+
+    /// Pixel `pixel`'s state (`None` past the last pixel), the states allocated at the
+    /// first call.
+    fn get(&self, pixel: usize) -> Option<&std::sync::Mutex<PixelState>> {
+        if pixel >= self.0.pixels {
+            return None;
+        }
+        self.0
+            .states
+            .get_or_init(|| {
+                (0..self.0.pixels)
+                    .map(|_| std::sync::Mutex::new(self.fresh()))
+                    .collect()
+            })
+            .get(pixel)
+    }
+
+    /// Whether the pixels' states were allocated (some pixel was asked for).
+    pub fn allocated(&self) -> bool {
+        self.0.states.get().is_some()
     }
 
     /// The number of pixels.
     pub fn len(&self) -> usize {
-        self.0.len()
+        self.0.pixels
     }
 
-    /// The number of pixels that learn their mixture weights (adaptive estimators).
+    /// The number of pixels that learn their mixture weights (adaptive estimators):
+    /// every pixel's state starts with a learner or none does.
     pub fn learners(&self) -> usize {
-        self.0
-            .iter()
-            .filter(|m| m.lock().is_ok_and(|s| s.alpha.is_some()))
-            .count()
+        match self.0.states.get() {
+            Some(states) => states
+                .iter()
+                .filter(|m| m.lock().is_ok_and(|s| s.alpha.is_some()))
+                .count(),
+            None if self.0.base.is_some() => self.0.pixels,
+            None => 0,
+        }
     }
 
-    /// The number of pixels that hold anything: a pool with an estimate in it (camera
-    /// hits' or deeper vertices') or a weight learner.
+    /// The number of pixels that hold anything beyond a fresh state: a pool with an
+    /// estimate in it (camera hits' or deeper vertices') or a learner that saw one.
     pub fn holding(&self) -> usize {
-        self.0
-            .iter()
-            .filter(|m| {
-                m.lock().is_ok_and(|s| {
-                    s.pool.estimates() > 0 || s.indirect.estimates() > 0 || s.alpha.is_some()
+        self.0.states.get().map_or(0, |states| {
+            states
+                .iter()
+                .filter(|m| {
+                    m.lock().is_ok_and(|s| {
+                        s.pool.estimates() > 0
+                            || s.indirect.estimates() > 0
+                            || s.alpha.as_ref().is_some_and(|a| a.estimates() > 0)
+                    })
                 })
-            })
-            .count()
+                .count()
+        })
     }
 
     /// No pixels.
     pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
+        self.0.pixels == 0
     }
 }
 
 impl std::fmt::Debug for PixelPools {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "PixelPools({} pixels)", self.0.len())
+        write!(f, "PixelPools({} pixels)", self.0.pixels)
     }
 }
 
@@ -263,8 +313,8 @@ impl IntegratorPlugin for DmsSettings {
             let adapts = self.estimator.adapts && plan.layout.samples() > active;
             if self.estimator.pooled || adapts {
                 let pixels = scene.film.width as usize * scene.film.height as usize;
-                let base = adapts.then(|| plan.layout.alphas().to_vec());
-                plan.pools = Some(PixelPools::new(pixels, base.as_deref()));
+                let base = adapts.then(|| plan.layout.alphas());
+                plan.pools = Some(PixelPools::new(pixels, base));
             }
         }
         Ok(())
@@ -306,16 +356,16 @@ impl IntegratorPlugin for DmsSettings {
         }
     }
 
-    fn pixel_slopes(&self, pixel: u64, out: &mut [[f64; 3]]) {
+    fn fresh_pixel_state(&self) -> Option<PixelState> {
+        Some(self.plan.as_ref()?.pools.as_ref()?.fresh())
+    }
+
+    fn pixel_slopes(&self, state: &mut PixelState, out: &mut [[f64; 3]]) {
         out.fill([0.0; 3]);
         let Some(plan) = &self.plan else {
             return;
         };
-        let Some(pool) = plan.pools.as_ref().and_then(|p| p.0.get(pixel as usize)) else {
-            return;
-        };
         with_estimator(plan, None, |est| {
-            let mut state = pool.lock().unwrap_or_else(|e| e.into_inner());
             est.swap_pool(&mut state.pool);
             for (o, b) in out.iter_mut().zip(est.pool_slopes()) {
                 *o = *b;
@@ -673,7 +723,7 @@ fn li_with(
 pub(crate) fn pixel_state(plan: &Plan, pixel: u64) -> Option<PixelMemory<'_>> {
     plan.pools
         .as_ref()
-        .and_then(|p| p.0.get(pixel as usize))
+        .and_then(|p| p.get(pixel as usize))
         .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()))
 }
 

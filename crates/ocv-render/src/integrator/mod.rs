@@ -110,7 +110,6 @@ pub trait IntegratorPlugin: Sized {
     /// loop holds it over the pixel's samples of a pass and hands it to every
     /// [`li_pixel`](Self::li_pixel): one lock per pixel and pass instead of one per
     /// camera sample. `None` (the default) where the integrator keeps nothing per pixel.
-    /// Drop it before [`pixel_slopes`](Self::pixel_slopes).
     fn pixel_memory(&self, _pixel: u64) -> Option<PixelMemory<'_>> {
         None
     }
@@ -136,9 +135,16 @@ pub trait IntegratorPlugin: Sized {
     ) -> Color {
         self.li(scene, ray, sampler, aov)
     }
-    /// The slopes of pixel `pixel`'s deferred controls (RGB, `deferred_controls()` of
-    /// them), after its samples of a pass.
-    fn pixel_slopes(&self, _pixel: u64, _out: &mut [[f64; 3]]) {}
+    /// A pixel's state before its first sample (what [`pixel_memory`](Self::pixel_memory)
+    /// holds then), for a caller that keeps it itself: a pass marked last
+    /// ([`crate::render::Pass::last`]) renders each pixel with one of its own instead of
+    /// the plan's. `None` where the integrator keeps nothing per pixel.
+    fn fresh_pixel_state(&self) -> Option<PixelState> {
+        None
+    }
+    /// The slopes of a pixel's deferred controls (RGB, `deferred_controls()` of them),
+    /// from its state after its samples of a pass.
+    fn pixel_slopes(&self, _state: &mut PixelState, _out: &mut [[f64; 3]]) {}
     /// Called by the render loop before the samples of a pass of random stream `stream`,
     /// on the pass's worker threads (e.g. `irrcache` fills its cache there, once per
     /// stream); it should stop early when `cancel` is set.
@@ -216,10 +222,17 @@ macro_rules! integrators {
                 }
             }
 
-            /// The slopes of pixel `pixel`'s deferred controls, after its samples of a pass.
-            pub fn pixel_slopes(&self, pixel: u64, out: &mut [[f64; 3]]) {
+            /// See [`IntegratorPlugin::fresh_pixel_state`].
+            pub fn fresh_pixel_state(&self) -> Option<PixelState> {
                 match self {
-                    $(Self::$variant(s) => s.pixel_slopes(pixel, out),)*
+                    $(Self::$variant(s) => s.fresh_pixel_state(),)*
+                }
+            }
+
+            /// See [`IntegratorPlugin::pixel_slopes`].
+            pub fn pixel_slopes(&self, state: &mut PixelState, out: &mut [[f64; 3]]) {
+                match self {
+                    $(Self::$variant(s) => s.pixel_slopes(state, out),)*
                 }
             }
 
