@@ -118,6 +118,15 @@ impl Pool {
     pub fn estimates(&self) -> u64 {
         self.0.as_ref().map_or(0, |d| d.eq.estimates)
     }
+
+    /// Empties the pool and keeps its storage: to every estimator the same as a fresh
+    /// pool (a renderer hands one pixel's pool on to the next instead of allocating).
+    pub fn clear(&mut self) {
+        if let Some(d) = &mut self.0 {
+            d.eq.clear();
+            d.scatter = Scatter::default();
+        }
+    }
 }
 
 const FIT: Option<FitNames> = Some(FitNames {

@@ -283,14 +283,15 @@ fn render_tile(
     // Per waiting sample: (px, py, radiance), and its controls and AOVs, flat.
     let mut waiting: Vec<(f64, f64, Color)> = Vec::new();
     let (mut controls, mut aovs) = (Vec::new(), Vec::new());
+    let mut spare = None;
     for y in y0..y1 {
         for x in x0..x1 {
             let pixel = (y * w + x) as u64;
-            // A last pass gives the pixel a fresh state of its own, dropped when the pixel
-            // is done; otherwise the plan's, held over the pixel's samples of the pass
-            // (one lock, not one per sample).
+            // A last pass gives the pixel a fresh state of its own (the tile's previous
+            // pixel's, cleared: no allocation per pixel); otherwise the plan's, held over
+            // the pixel's samples of the pass (one lock, not one per sample).
             let mut own = if pass.last {
-                integrator.fresh_pixel_state()
+                spare.take().or_else(|| integrator.fresh_pixel_state())
             } else {
                 None
             };
@@ -339,6 +340,10 @@ fn render_tile(
                 }
                 controls.clear();
                 aovs.clear();
+            }
+            if let Some(mut state) = own {
+                state.clear();
+                spare = Some(state);
             }
         }
     }

@@ -477,8 +477,10 @@ fn per_pixel_state_does_not_depend_on_the_thread_count() {
 }
 
 /// A pass marked last ([`Pass::last`], `ocv render`'s one pass) renders each pixel with a
-/// fresh state of its own: the same image bit for bit as a pass on the plan's per-pixel
-/// states, which it never allocates (the other pass leaves its pools filled).
+/// fresh state of its own (the tile's previous pixel's, cleared): the same image bit for
+/// bit as a pass on the plan's per-pixel states, which it never allocates (the other pass
+/// leaves its pools filled). A clear that forgot the pool or `ocv-shrink`'s scatter sums
+/// was seen to fail here.
 #[test]
 fn a_last_pass_keeps_no_pixel_state_and_renders_the_same_bits() {
     use ocv_render::integrator::Integrator as I;

@@ -183,6 +183,16 @@ pub struct PixelState {
 }
 
 impl PixelState {
+    /// Back to the state of a pixel before its first sample, keeping the storage (the
+    /// render loop hands one pixel's state on to the next in a last pass).
+    pub fn clear(&mut self) {
+        self.pool.clear();
+        self.indirect.clear();
+        if let Some(a) = &mut self.alpha {
+            a.reset();
+        }
+    }
+
     /// The pool of the camera hits (`first`) or of the deeper vertices.
     fn pool_at(&mut self, first: bool) -> &mut Pool {
         if first {
