@@ -160,11 +160,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         "finishing the tiles in flight and writing what is done to OUTPUT.partial.exr",
     );
     // The AOVs cost a second splat per sample (and OCV's fit report): only with --aov.
-    // The only pass: each pixel's pool (pooled estimators) is released once it is done.
-    let pass = Pass {
-        last: true,
-        ..Pass::whole(scene.sampler.sample_count, 0, args.aov)
-    };
+    // The only pass: a pooled estimator's pixels keep no state beyond their own samples.
+    let pass = Pass::only(scene.sampler.sample_count, 0, args.aov);
     let r = render_pass(
         &scene,
         &integrator,

@@ -118,12 +118,9 @@ fn render<'py>(
         .detach(move || {
             let scene = load_file(&path, &opts).map_err(|e| e.to_string())?;
             let integrator = Integrator::from_scene(&scene).map_err(|e| e.to_string())?;
-            // The integrator's only pass: each pixel's pool (pooled estimators) is
-            // released once the pixel is done.
-            let pass = Pass {
-                last: true,
-                ..Pass::whole(scene.sampler.sample_count, 0, true)
-            };
+            // The integrator's only pass: a pooled estimator's pixels keep no state
+            // beyond their own samples.
+            let pass = Pass::only(scene.sampler.sample_count, 0, true);
             let never = std::sync::atomic::AtomicBool::new(false);
             render_pass(&scene, &integrator, &pass, threads, &|_, _| {}, &never)
         })

@@ -134,6 +134,15 @@ impl Pass {
             last: false,
         }
     }
+
+    /// [`Self::whole`] as the prepared integrator's only pass ([`Self::last`]): what
+    /// `ocv render` and the Python bindings render.
+    pub fn only(spp: u32, stream: u64, aov: bool) -> Self {
+        Self {
+            last: true,
+            ..Self::whole(spp, stream, aov)
+        }
+    }
 }
 
 /// [`render_cancellable`] for one pass of a progressive render: the samples

@@ -497,9 +497,10 @@ fn a_last_pass_keeps_no_pixel_state_and_renders_the_same_bits() {
         let scene = common::scene(&plane_scene(RECT_AND_SPHERE, &dms(e, spe), 8));
         let run = |last: bool| {
             let i = I::from_scene(&scene).unwrap();
-            let pass = Pass {
-                last,
-                ..Pass::whole(8, 0, false)
+            let pass = if last {
+                Pass::only(8, 0, false)
+            } else {
+                Pass::whole(8, 0, false)
             };
             let r = render_pass(&scene, &i, &pass, 2, &|_, _| {}, &AtomicBool::new(false));
             let I::Dms(s) = &i else { panic!("not dms") };
