@@ -346,3 +346,59 @@ fn gradients_match_finite_differences_of_the_closed_form() {
         );
     }
 }
+
+/// A pass marked last renders the pixels that miss the cache (the glossy plates of
+/// veach-plates) with a state of their own, as `dms` does: the same bits as a pass that
+/// keeps the plan's per-pixel states, which it never allocates. (Until 2026-12-24
+/// `irrcache` locked the plan's state of the pixel at every camera sample that missed the
+/// cache, so a last pass allocated them all.)
+#[test]
+fn a_last_pass_keeps_no_pixel_state_and_renders_the_same_bits() {
+    use ocv_render::render::{render_pass, Pass};
+    use std::sync::atomic::AtomicBool;
+    let opts = LoadOptions {
+        width: Some(48),
+        height: Some(32),
+        spp: Some(4),
+        ..Default::default()
+    };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/builtin/veach-plates.xml");
+    let scene = load_file(&path, &opts).unwrap();
+    let list = [
+        ("estimator", "ocv-carry"),
+        ("spe", "2"),
+        ("indirect_samples", "8"),
+    ];
+    let run = |last: bool| {
+        let integrator = Integrator::Irrcache(irrcache(&scene, &list));
+        let pass = if last {
+            Pass::only(4, 0, false)
+        } else {
+            Pass::whole(4, 0, false)
+        };
+        let r = render_pass(
+            &scene,
+            &integrator,
+            &pass,
+            2,
+            &|_, _| {},
+            &AtomicBool::new(false),
+        );
+        let Integrator::Irrcache(s) = &integrator else {
+            unreachable!()
+        };
+        let pools = s.dms.plan.as_ref().unwrap().pools.as_ref().unwrap();
+        (r.unwrap().image, pools.holding(), pools.allocated())
+    };
+    let ((kept, held, allocated), (released, left, allocated_last)) = (run(false), run(true));
+    let pixels = (scene.film.width * scene.film.height) as usize;
+    assert!(allocated && !allocated_last, "per-pixel states allocated");
+    assert!(
+        held > pixels / 4,
+        "{held} of {pixels} pixels kept state: too few miss the cache to test this"
+    );
+    assert_eq!(left, 0, "pixels still hold state after the last pass");
+    let bits =
+        |img: &Image| -> Vec<[u64; 3]> { img.data.iter().map(|p| p.map(f64::to_bits)).collect() };
+    assert!(bits(&kept) == bits(&released), "the image changed");
+}

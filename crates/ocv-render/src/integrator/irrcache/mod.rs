@@ -55,7 +55,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::dms::{pixel_state, radiance_from, shade, DmsSettings, PixelState, Plan};
+use super::dms::{pixel_state, radiance_from, shade, DmsSettings, PixelMemory, PixelState, Plan};
 use super::emitter_sampling::trace;
 use super::path::last_vertex;
 use super::IntegratorPlugin;
@@ -313,7 +313,31 @@ impl IntegratorPlugin for IrrcacheSettings {
 
     #[inline]
     fn li(&self, scene: &Scene, ray: &Ray, sampler: &mut PixelSampler, aov: &mut [f64]) -> Color {
-        self.li(scene, ray, sampler, aov)
+        self.li_with(scene, ray, sampler, aov, None)
+    }
+
+    // The pixel's state (a pooled estimator's fits) as `dms` keeps it: held by the render
+    // loop over the pixel's samples, or the loop's own in a last pass, instead of locked
+    // (and the plan's states allocated) at every camera sample that misses the cache.
+    fn pixel_memory(&self, pixel: u64) -> Option<PixelMemory<'_>> {
+        self.dms.pixel_memory(pixel)
+    }
+
+    #[inline]
+    fn li_pixel(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut PixelSampler,
+        aov: &mut [f64],
+        _controls: &mut [f64],
+        memory: Option<&mut PixelState>,
+    ) -> Color {
+        self.li_with(scene, ray, sampler, aov, memory)
+    }
+
+    fn fresh_pixel_state(&self) -> Option<PixelState> {
+        self.dms.fresh_pixel_state()
     }
 }
 
@@ -490,13 +514,15 @@ impl IrrcacheSettings {
         }
     }
 
-    /// Radiance along a camera ray.
-    pub fn li(
+    /// Radiance along a camera ray, with the pixel's state `memory` where the caller
+    /// holds it (`None`: locked here from the plan's, where the ray misses the cache).
+    fn li_with(
         &self,
         scene: &Scene,
         ray: &Ray,
         sampler: &mut PixelSampler,
         aov: &mut [f64],
+        memory: Option<&mut PixelState>,
     ) -> Color {
         let s = &self.dms;
         let Some(plan) = &s.plan else {
@@ -513,20 +539,16 @@ impl IrrcacheSettings {
             return emitted;
         }
         let Some(c) = cached(scene, &si, -ray.d) else {
-            let mut state = pixel_state(plan, sampler.pixel());
+            let mut locked: Option<PixelMemory<'_>>;
+            let state = match memory {
+                Some(m) => Some(m),
+                None => {
+                    locked = pixel_state(plan, sampler.pixel());
+                    locked.as_deref_mut()
+                }
+            };
             return emitted
-                + radiance_from(
-                    s,
-                    plan,
-                    scene,
-                    si,
-                    -ray.d,
-                    0,
-                    sampler,
-                    state.as_deref_mut(),
-                    aov,
-                    &mut [],
-                );
+                + radiance_from(s, plan, scene, si, -ray.d, 0, sampler, state, aov, &mut []);
         };
         if c.albedo.is_black() {
             return emitted;
