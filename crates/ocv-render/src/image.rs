@@ -69,6 +69,9 @@ pub fn png_rgb8_bytes(width: usize, height: usize, bytes: &[u8]) -> Result<Vec<u
     let mut enc = png::Encoder::new(&mut buf, width as u32, height as u32);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
+    // fdeflate's PNG-tuned deflate: the default (zlib level 6 through miniz_oxide) took
+    // most of the time of writing a render's files.
+    enc.set_compression(png::Compression::Fast);
     let mut writer = enc.write_header().map_err(|e| e.to_string())?;
     writer.write_image_data(bytes).map_err(|e| e.to_string())?;
     writer.finish().map_err(|e| e.to_string())?;
