@@ -49,9 +49,13 @@ flags+=" -Cllvm-args=-simplifycfg-branch-fold-threshold=0"
 case "$triple" in *-linux-*) flags+=" -Cllvm-args=-sanitizer-coverage-stack-depth" ;; esac
 [ "$sanitizer" = none ] || flags+=" -Zsanitizer=$sanitizer"
 flags+=" -Ccodegen-units=1 ${RUSTFLAGS:-}"
+# At opt-level 1 rather than cargo-fuzz's 3: the targets ran as many inputs a second
+# (scene_xml 17.4k against 17.6k, image 1404 against 1390; the coverage instrumentation is
+# most of their time), and the build took 129 s against 161 s on 2 cores (2026-12-24).
 cargo_fuzz() {
   RUSTFLAGS="$flags" cargo +nightly "$@" --manifest-path Cargo.toml --target "$triple" \
-    --release --config 'profile.release.debug="line-tables-only"'
+    --release --config 'profile.release.debug="line-tables-only"' \
+    --config 'profile.release.opt-level=1'
 }
 bins=()
 for t in "${targets[@]}"; do bins+=(--bin "$t"); done
