@@ -1196,7 +1196,22 @@ def markdown(report, variants):
               "at SPE 1 with few samples. The huge pages of the fifth session's note are not "
               "needed for this. The SPE table above is still the 2026-12-18 run's: this session's "
               "`--part scaling --series spe` run (128², 11 repeats) was noise (`ocv-carry` 0.93× "
-              "`mis` at SPE 64).", ""]
+              "`mis` at SPE 64).", "",
+              "What was done on 2026-12-24 (seventh session; images bit-identical): *`irrcache` "
+              "holds the pixel's state as `dms` does*. Its camera samples that miss the cache "
+              "(non-diffuse surfaces) shade with `dms`'s estimate, and locked the plan's per-pixel "
+              "state at every such sample, so a last pass allocated every pixel's: veach-plates, "
+              "768×512, 4 spp, `ocv-carry` SPE 1, 2 threads: peak 170 → 73 MiB and page faults "
+              "52.5k → 27.6k (`mis` 73 MiB, 27.6k). *The PNG preview* is written with the `png` "
+              "crate's `Fast` deflate: at 1920×1080 (Cornell box, 1 spp) what a render spends "
+              "besides rendering (loading and both files) went from 0.74–1.02 s to 0.33–0.35 s "
+              "(three runs each), for a PNG 1.24× the bytes with the same pixels. *Tried, not "
+              "kept:* the sampler's divisions by its fixed counts replaced by multiplications "
+              "(exact, Lemire, Kaser and Kurz 2019's method) with the grid computed once per "
+              "pass: `perf annotate` put a fifth of a multi-jittered draw's time on `div`, but "
+              "checkers `direct`, 16 spp, 1 thread, took 1.027× (256², 9 alternating rounds), "
+              "0.996× and 0.972× (192², 15 rounds each) the time of the binary before (fastest "
+              "renders; the same images, 0.4% more instructions): within the noise, not kept.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
