@@ -1,13 +1,13 @@
-//! A light group seen from a shading point (`Group::at`, which `dms` uses: its sphere
-//! lights' cones computed once for all the point's samples) samples and evaluates exactly
-//! as the group does, bit for bit: points outside, inside and on the surface of sphere
-//! lights, quads, disks, meshes and an environment beside them, groups of one light and
-//! groups larger than the point keeps cones for.
+//! A plan's light groups seen from a shading point (`GroupsAt`, which `dms` uses: its
+//! sphere lights' cones computed once for all the point's samples) sample and evaluate
+//! exactly as the groups do, bit for bit: points outside, inside and on the surface of
+//! sphere lights, quads, disks, meshes and an environment beside them, groups of one light
+//! and of several, and more sphere lights than the point keeps cones for.
 
 mod common;
 
 use ocv_estimators::testbed::Rng;
-use ocv_render::integrator::lights::LightComponents;
+use ocv_render::integrator::lights::{GroupsAt, LightComponents, CONES_AT};
 use ocv_render::math::Vec3;
 
 /// Five spheres (one large, to have points inside it), a quad, a disk, a small mesh and
@@ -33,17 +33,56 @@ const LIGHTS: &str = r#"<scene version="3.0.0">
     <emitter type="constant"><rgb name="radiance" value="0.5, 0.6, 0.7"/></emitter>
 </scene>"#;
 
+/// [`LIGHTS`] with `n` more small sphere lights on a ring around them.
+fn ring_of(n: usize) -> String {
+    let ring: String = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            format!(
+                r#"<shape type="sphere"><point name="center" x="{:.4}" y="2.2" z="{:.4}"/><float name="radius" value="0.05"/>
+                <emitter type="area"><rgb name="radiance" value="{}, 1, 1"/></emitter></shape>"#,
+                2.5 * a.cos(),
+                2.5 * a.sin(),
+                1 + k % 5
+            )
+        })
+        .collect();
+    LIGHTS.replace("</scene>", &format!("{ring}</scene>"))
+}
+
 #[test]
-fn a_group_seen_from_a_point_samples_and_evaluates_as_the_group() {
-    let scene = common::scene(LIGHTS);
+fn groups_seen_from_a_point_sample_and_evaluate_as_the_groups() {
+    let (mut cones_sampled, mut inside, mut past_cones) = (0, 0, 0);
+    // The lights alone, then with more sphere lights than a point keeps cones for.
+    for xml in [LIGHTS.to_string(), ring_of(CONES_AT)] {
+        check_scene(&xml, &mut cones_sampled, &mut inside, &mut past_cones);
+    }
+    assert!(
+        cones_sampled > 1000 && inside > 100 && past_cones > 100,
+        "{cones_sampled} {inside} {past_cones}"
+    );
+}
+
+fn check_scene(xml: &str, cones_sampled: &mut usize, inside: &mut usize, past_cones: &mut usize) {
+    let scene = common::scene(xml);
     let bits = |v: Vec3| v.to_array().map(f64::to_bits);
     let mut rng = Rng::new(41, 0);
-    let (mut cones_sampled, mut inside) = (0, 0);
-    // One light per group, then groups of several (more than a point keeps cones for).
-    for max_groups in [16, 4, 2] {
+    // One light per group, then groups of several.
+    for max_groups in [63, 16, 4, 2] {
         let lights = LightComponents::new(&scene.geometry, &scene.emitters, max_groups);
-        assert!(lights.groups.iter().any(|g| g.lights.len() > 1) || max_groups == 16);
-        for i in 0..400 {
+        assert!(lights.groups.iter().any(|g| g.lights.len() > 1) || max_groups >= 16);
+        // The groups whose lights come after the first CONES_AT: (some of) these have no
+        // cones at a point.
+        let mut before = 0;
+        let past: Vec<bool> = lights
+            .groups
+            .iter()
+            .map(|g| {
+                before += g.lights.len();
+                before > CONES_AT
+            })
+            .collect();
+        for i in 0..100 {
             let p = match i % 4 {
                 // Inside the large sphere, and on its surface.
                 0 => {
@@ -54,13 +93,14 @@ fn a_group_seen_from_a_point_samples_and_evaluates_as_the_group() {
                     Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 4.0 - Vec3::splat(2.0)
                 }
             };
-            inside += usize::from(p.length() <= 0.5);
-            for g in &lights.groups {
-                let at = g.at(&scene, p);
+            *inside += usize::from(p.length() <= 0.5);
+            let mut at = GroupsAt::new(&lights.groups, p);
+            at.see(&scene);
+            for (c, g) in lights.groups.iter().enumerate() {
                 for _ in 0..8 {
                     let (u1, u2) = (rng.uniform(), [rng.uniform(), rng.uniform()]);
                     let want = g.sample_direction(&scene, p, u1, u2);
-                    let got = at.sample_direction(&scene, u1, u2);
+                    let got = at.sample_direction(&scene, c, u1, u2);
                     let case = format!("max {max_groups}, p {p:?}, lights {:?}", g.lights);
                     assert_eq!(format!("{got:?}"), format!("{want:?}"), "{case}");
                     // The density of the sampled direction and of a random one.
@@ -68,19 +108,16 @@ fn a_group_seen_from_a_point_samples_and_evaluates_as_the_group() {
                         - Vec3::splat(1.0);
                     for d in want.map(|s| s.d).into_iter().chain([random.normalize()]) {
                         assert_eq!(
-                            at.pdf(&scene, d).to_bits(),
+                            at.pdf(&scene, c, d).to_bits(),
                             g.pdf(&scene, p, d).to_bits(),
                             "{case}, d {:?}",
                             bits(d)
                         );
                     }
-                    cones_sampled += usize::from(want.is_some_and(|s| s.dist.is_finite()));
+                    *cones_sampled += usize::from(want.is_some_and(|s| s.dist.is_finite()));
+                    *past_cones += usize::from(past[c]);
                 }
             }
         }
     }
-    assert!(
-        cones_sampled > 1000 && inside > 100,
-        "{cones_sampled} {inside}"
-    );
 }

@@ -82,7 +82,7 @@ use ocv_estimators::{
 };
 
 use super::emitter_sampling::{emitting_spheres, trace, trace_emission_at, EmittersAt};
-use super::lights::{Group, GroupAt, LightComponents};
+use super::lights::{Group, GroupsAt, LightComponents};
 use super::path::{advance, last_vertex};
 use super::IntegratorPlugin;
 use crate::emitter::Emitter;
@@ -554,10 +554,6 @@ impl DmsSettings {
 /// Most components a plan can have (the densities of one sample live on the stack).
 pub const MAX_COMPONENTS: usize = 64;
 
-/// Light groups `shade` sees from its shading point ([`GroupAt`]); the rest are sampled
-/// and evaluated as they are.
-const GROUPS_AT: usize = 8;
-
 /// Most layouts a thread keeps an estimator for (adaptive weights change the layout from
 /// one estimate to the next).
 const LAYOUT_CACHE: usize = 64;
@@ -933,12 +929,12 @@ pub(crate) fn shade(
         // The light groups seen from this point: their sphere lights' cones once for all
         // its samples (one sample gains nothing by it).
         // (Filled in place: an `if` returning the array moved all of it.)
-        let mut groups_at = ArrayVec::<GroupAt<'_>, GROUPS_AT>::new();
+        let mut groups_at = GroupsAt::new(&plan.groups, si.sp.p);
         let mut emitters_at = EmittersAt::new();
         let mut seen = false;
         if spe > 1 {
             let p = si.sp.p;
-            groups_at.extend(plan.groups.iter().take(GROUPS_AT).map(|g| g.at(scene, p)));
+            groups_at.see(scene);
             if let Some(s) = &plan.emitting_spheres {
                 seen = emitters_at.see(scene, s, p);
             }
@@ -989,11 +985,9 @@ pub(crate) fn shade(
                 }
                 b.filter(|b| !b.delta).map(|b| si.frame.to_world(b.wi))
             } else {
-                match groups_at.get(t - 1) {
-                    Some(g) => g.sample_direction(scene, u1, u2),
-                    None => plan.groups[t - 1].sample_direction(scene, si.sp.p, u1, u2),
-                }
-                .map(|ds| ds.d)
+                groups_at
+                    .sample_direction(scene, t - 1, u1, u2)
+                    .map(|ds| ds.d)
             };
             let Some(d) = dir else {
                 // A failed draw: a null sample of its technique.
@@ -1017,11 +1011,8 @@ pub(crate) fn shade(
                 fb * incident_at(scene, si, d, emitters_at)
             };
             pdfs[0] = pdf_bsdf;
-            for (c, g) in plan.groups.iter().enumerate() {
-                pdfs[1 + c] = match groups_at.get(c) {
-                    Some(a) => a.pdf(scene, d),
-                    None => g.pdf(scene, si.sp.p, d),
-                };
+            for c in 0..plan.groups.len() {
+                pdfs[1 + c] = groups_at.pdf(scene, c, d);
             }
             let g = if control && !rho.is_black() {
                 rho * super::control::light_value(scene, si.sp.p, si.frame.n, d)

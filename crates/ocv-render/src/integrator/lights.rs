@@ -172,11 +172,15 @@ impl Group {
     }
 }
 
-/// Lights of a group whose cones [`GroupAt`] keeps (a larger group is sampled and
-/// evaluated as [`Group`] does).
-const CONES_AT: usize = 4;
+/// Sphere lights whose cones a [`GroupsAt`] keeps, over all its groups: a group whose
+/// lights no longer fit is sampled and evaluated as [`Group`] does. (64 × 152 bytes on
+/// the stack of a shading point, of which only the lights' are written.)
+pub const CONES_AT: usize = 64;
 
-/// A sphere light seen from a shading point, for [`GroupAt`].
+/// Most groups a [`GroupsAt`] sees: a plan's components less the BSDF's.
+const GROUPS_AT: usize = 64;
+
+/// A sphere light seen from a shading point, for [`GroupsAt`].
 #[derive(Debug, Clone, Copy)]
 struct ConeAt<'a> {
     light: &'a AreaLight,
@@ -190,81 +194,117 @@ struct ConeAt<'a> {
     cos: f64,
 }
 
-/// A [`Group`] seen from one shading point: the cones of its sphere lights (seen from
-/// outside) computed once for all the point's samples, where [`Group`] computes them for
-/// every sample (`dms` on a room lit by five small spheres took 1.12× the time that way).
-/// The same numbers, in the same order, as [`Group`]'s.
-#[derive(Debug, Clone)]
-pub struct GroupAt<'a> {
-    group: &'a Group,
-    p: Vec3,
-    /// Per light of the group, its cone; empty for a group of more than `CONES_AT`.
-    cones: ArrayVec<Option<ConeAt<'a>>, CONES_AT>,
-}
-
-impl Group {
-    /// This group seen from `p`.
-    pub fn at<'a>(&'a self, scene: &'a Scene, p: Vec3) -> GroupAt<'a> {
-        let mut cones = ArrayVec::new();
-        if self.lights.len() <= CONES_AT {
-            cones.extend(self.lights.iter().map(|&l| match &scene.emitters[l] {
-                Emitter::Area(light) => match &scene.geometry[light.shape] {
-                    Geometry::Sphere(sphere) => SphereCone::new(sphere, p).map(|cone| {
-                        let (w, cos) =
-                            sphere_cull(sphere, p, 0.0).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
-                        ConeAt {
-                            light,
-                            sphere,
-                            cone,
-                            pdf: cone_pdf(sphere, p),
-                            w,
-                            cos,
-                        }
-                    }),
-                    _ => None,
-                },
-                _ => None,
-            }));
-        }
-        GroupAt {
-            group: self,
-            p,
-            cones,
-        }
+impl<'a> ConeAt<'a> {
+    /// Light `l` of `scene` seen from `p`: `None` unless a sphere seen from outside.
+    fn new(scene: &'a Scene, l: usize, p: Vec3) -> Option<Self> {
+        let Emitter::Area(light) = &scene.emitters[l] else {
+            return None;
+        };
+        let Geometry::Sphere(sphere) = &scene.geometry[light.shape] else {
+            return None;
+        };
+        SphereCone::new(sphere, p).map(|cone| {
+            let (w, cos) = sphere_cull(sphere, p, 0.0).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
+            Self {
+                light,
+                sphere,
+                cone,
+                pdf: cone_pdf(sphere, p),
+                w,
+                cos,
+            }
+        })
     }
 }
 
-impl GroupAt<'_> {
-    /// [`Group::sample_direction`] from the point.
+/// A plan's light groups seen from one shading point: the cones of their sphere lights
+/// (seen from outside) computed once for all the point's samples, where [`Group`]
+/// computes them for every sample (`dms` on a room lit by five small spheres took 1.12×
+/// the time that way; with 64 sphere lights, 60% of a render went to computing them per
+/// sample while groups of more than four lights had none here). The same numbers, in the
+/// same order, as [`Group`]'s.
+#[derive(Debug, Clone)]
+pub struct GroupsAt<'a> {
+    groups: &'a [Group],
+    p: Vec3,
+    cones: ArrayVec<Option<ConeAt<'a>>, CONES_AT>,
+    /// Per group seen, its lights' cones in `cones` (start, count; 0 for none, then the
+    /// group is evaluated as [`Group`] does, as are the groups past the last seen).
+    ranges: ArrayVec<(u8, u8), GROUPS_AT>,
+}
+
+impl<'a> GroupsAt<'a> {
+    /// `groups` from `p`, with no cones yet: [`see`](Self::see) computes them; without,
+    /// every group is sampled and evaluated as [`Group`] does (one sample gains nothing
+    /// by them).
+    pub fn new(groups: &'a [Group], p: Vec3) -> Self {
+        Self {
+            groups,
+            p,
+            cones: ArrayVec::new(),
+            ranges: ArrayVec::new(),
+        }
+    }
+
+    /// Computes the cones of the groups' sphere lights, group by group while they fit.
+    pub fn see(&mut self, scene: &'a Scene) {
+        let p = self.p;
+        for g in self.groups.iter().take(GROUPS_AT) {
+            let start = self.cones.len();
+            let range = if g.lights.len() <= self.cones.remaining_capacity() {
+                self.cones
+                    .extend(g.lights.iter().map(|&l| ConeAt::new(scene, l, p)));
+                (start as u8, g.lights.len() as u8)
+            } else {
+                (0, 0)
+            };
+            self.ranges.push(range);
+        }
+    }
+
+    /// Group `c`'s cones, one per light (empty where it has none).
+    #[inline]
+    fn cones_of(&self, c: usize) -> &[Option<ConeAt<'a>>] {
+        match self.ranges.get(c) {
+            Some(&(start, n)) => &self.cones[start as usize..start as usize + n as usize],
+            None => &[],
+        }
+    }
+
+    /// [`Group::sample_direction`] of group `c` from the point.
     #[inline]
     pub fn sample_direction(
         &self,
         scene: &Scene,
+        c: usize,
         u1: f64,
         u2: [f64; 2],
     ) -> Option<DirectionSample> {
-        let (k, _) = sample_discrete(&self.group.cdf, u1);
-        match self.cones.get(k) {
-            Some(Some(c)) => Some(c.light.sample_cone(c.sphere, &c.cone, self.p, u2)),
-            _ => scene.emitters[self.group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
+        let group = &self.groups[c];
+        let (k, _) = sample_discrete(&group.cdf, u1);
+        match self.cones_of(c).get(k) {
+            Some(Some(cone)) => Some(cone.light.sample_cone(cone.sphere, &cone.cone, self.p, u2)),
+            _ => scene.emitters[group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
         }
     }
 
-    /// [`Group::pdf`] of direction `d` from the point.
+    /// [`Group::pdf`] of group `c` for direction `d` from the point.
     #[inline]
-    pub fn pdf(&self, scene: &Scene, d: Vec3) -> f64 {
+    pub fn pdf(&self, scene: &Scene, c: usize, d: Vec3) -> f64 {
         let p = self.p;
-        self.group
+        let group = &self.groups[c];
+        let cones = self.cones_of(c);
+        group
             .lights
             .iter()
-            .zip(&self.group.probs)
+            .zip(&group.probs)
             .enumerate()
             .map(|(k, (&l, q))| {
-                q * match self.cones.get(k) {
-                    Some(Some(c)) => {
+                q * match cones.get(k) {
+                    Some(Some(cone)) => {
                         // (`!(<)`: a NaN product must not rule the sphere out.)
-                        if !(d.dot(c.w) < c.cos) && c.sphere.hit_from_outside(p, d) {
-                            c.pdf
+                        if !(d.dot(cone.w) < cone.cos) && cone.sphere.hit_from_outside(p, d) {
+                            cone.pdf
                         } else {
                             0.0
                         }
