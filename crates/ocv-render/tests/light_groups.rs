@@ -2,11 +2,14 @@
 //! sphere lights' cones computed once for all the point's samples) sample and evaluate
 //! exactly as the groups do, bit for bit: points outside, inside and on the surface of
 //! sphere lights, quads, disks, meshes and an environment beside them, groups of one light
-//! and of several, and more sphere lights than the point keeps cones for.
+//! and of several, and more sphere lights than the point keeps cones for; for the lights
+//! that are not spheres (culled by a bounding ball), directions at the corners of their
+//! bounding boxes too.
 
 mod common;
 
 use ocv_estimators::testbed::Rng;
+use ocv_render::emitter::Emitter;
 use ocv_render::integrator::lights::{GroupsAt, LightComponents, CONES_AT};
 use ocv_render::math::Vec3;
 
@@ -52,18 +55,30 @@ fn ring_of(n: usize) -> String {
 
 #[test]
 fn groups_seen_from_a_point_sample_and_evaluate_as_the_groups() {
-    let (mut cones_sampled, mut inside, mut past_cones) = (0, 0, 0);
+    let (mut cones_sampled, mut inside, mut past_cones, mut corners) = (0, 0, 0, 0);
     // The lights alone, then with more sphere lights than a point keeps cones for.
     for xml in [LIGHTS.to_string(), ring_of(CONES_AT)] {
-        check_scene(&xml, &mut cones_sampled, &mut inside, &mut past_cones);
+        check_scene(
+            &xml,
+            &mut cones_sampled,
+            &mut inside,
+            &mut past_cones,
+            &mut corners,
+        );
     }
     assert!(
-        cones_sampled > 1000 && inside > 100 && past_cones > 100,
-        "{cones_sampled} {inside} {past_cones}"
+        cones_sampled > 1000 && inside > 100 && past_cones > 100 && corners > 1000,
+        "{cones_sampled} {inside} {past_cones} {corners}"
     );
 }
 
-fn check_scene(xml: &str, cones_sampled: &mut usize, inside: &mut usize, past_cones: &mut usize) {
+fn check_scene(
+    xml: &str,
+    cones_sampled: &mut usize,
+    inside: &mut usize,
+    past_cones: &mut usize,
+    corners: &mut usize,
+) {
     let scene = common::scene(xml);
     let bits = |v: Vec3| v.to_array().map(f64::to_bits);
     let mut rng = Rng::new(41, 0);
@@ -116,6 +131,37 @@ fn check_scene(xml: &str, cones_sampled: &mut usize, inside: &mut usize, past_co
                     }
                     *cones_sampled += usize::from(want.is_some_and(|s| s.dist.is_finite()));
                     *past_cones += usize::from(past[c]);
+                }
+                // Directions at the corners of each non-sphere light's bounding box (a
+                // cube's lie on the ball `GroupsAt` culls by): the grazing cases.
+                for &l in &g.lights {
+                    let Emitter::Area(a) = &scene.emitters[l] else {
+                        continue;
+                    };
+                    let shape = &scene.geometry[a.shape];
+                    let (mut lo, mut hi) =
+                        (Vec3::splat(f64::INFINITY), Vec3::splat(-f64::INFINITY));
+                    for i in 0..shape.primitive_count() {
+                        let (a, b) = shape.bounds(i);
+                        lo = lo.zip(a, f64::min);
+                        hi = hi.zip(b, f64::max);
+                    }
+                    for corner in 0..8 {
+                        let pick =
+                            |bit: usize, a: f64, b: f64| if corner >> bit & 1 == 0 { a } else { b };
+                        let q = Vec3::new(
+                            pick(0, lo.x, hi.x),
+                            pick(1, lo.y, hi.y),
+                            pick(2, lo.z, hi.z),
+                        );
+                        let d = (q - p).normalize();
+                        assert_eq!(
+                            at.pdf(&scene, c, d).to_bits(),
+                            g.pdf(&scene, p, d).to_bits(),
+                            "max {max_groups}, p {p:?}, light {l}, corner {corner}"
+                        );
+                        *corners += 1;
+                    }
                 }
             }
         }

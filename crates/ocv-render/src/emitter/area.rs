@@ -182,9 +182,18 @@ impl SphereCone {
 /// 10⁵ times that at any distance, as the cone's half-angle is at most 30°.
 #[inline]
 pub fn sphere_cull(s: &Sphere, p: Vec3, offset: f64) -> Option<(Vec3, f64)> {
-    let to_c = s.center - p;
+    ball_cull(s.center, s.radius, p, offset)
+}
+
+/// [`sphere_cull`] of the ball of `center` and `radius`: a direction `d` with `d·w < c`
+/// misses everything in it. For any other shape inside the ball (a light's bounding
+/// ball), the f64 tests that find its hits err in angle by some 10⁻¹⁵ of the distance
+/// over itself, far below the 10⁻⁹ lowered off the cosine.
+#[inline]
+pub fn ball_cull(center: Vec3, radius: f64, p: Vec3, offset: f64) -> Option<(Vec3, f64)> {
+    let to_c = center - p;
     let dc = to_c.length();
-    let r = (s.radius + offset) * (1.0 + 1e-9);
+    let r = (radius + offset) * (1.0 + 1e-9);
     if !(dc > 2.0 * r) || !dc.is_finite() {
         return None;
     }

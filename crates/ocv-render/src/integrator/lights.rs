@@ -8,9 +8,11 @@
 //! Environments form their own groups; area lights are grouped by recursive median splits
 //! of their positions along the widest axis when there are more than fit.
 
+use std::cell::OnceCell;
+
 use arrayvec::ArrayVec;
 
-use crate::emitter::area::{cone_pdf, sphere_cull, SphereCone};
+use crate::emitter::area::{ball_cull, cone_pdf, sphere_cull, SphereCone};
 use crate::emitter::{AreaLight, DirectionSample, Emitter};
 use crate::math::Vec3;
 use crate::sampling::sample_discrete;
@@ -80,7 +82,16 @@ impl LightComponents {
                         acc
                     })
                     .collect();
-                Group { lights, probs, cdf }
+                let balls = lights
+                    .iter()
+                    .map(|&l| ball(geometry, &emitters[l]))
+                    .collect();
+                Group {
+                    lights,
+                    probs,
+                    cdf,
+                    balls,
+                }
             })
             .collect();
         Self {
@@ -98,6 +109,10 @@ pub struct Group {
     /// Selection probabilities.
     pub probs: Vec<f64>,
     cdf: Vec<f64>,
+    /// Per light, a ball holding its shape (centre, radius) where the shape is not a
+    /// sphere (a rectangle, disk or mesh light): a direction from a point that misses the
+    /// ball misses the light ([`GroupsAt`]).
+    balls: Vec<Option<(Vec3, f64)>>,
 }
 
 fn power(scene_geometry: &[crate::shape::Geometry], e: &Emitter) -> f64 {
@@ -107,7 +122,8 @@ fn power(scene_geometry: &[crate::shape::Geometry], e: &Emitter) -> f64 {
     }
 }
 
-fn center(g: &crate::shape::Geometry) -> Vec3 {
+/// The bounding box of a shape's primitives.
+fn bounds(g: &crate::shape::Geometry) -> (Vec3, Vec3) {
     let mut lo = Vec3::splat(f64::INFINITY);
     let mut hi = Vec3::splat(f64::NEG_INFINITY);
     for i in 0..g.primitive_count() {
@@ -115,7 +131,27 @@ fn center(g: &crate::shape::Geometry) -> Vec3 {
         lo = lo.zip(a, f64::min);
         hi = hi.zip(b, f64::max);
     }
+    (lo, hi)
+}
+
+fn center(g: &crate::shape::Geometry) -> Vec3 {
+    let (lo, hi) = bounds(g);
     (lo + hi) * 0.5
+}
+
+/// [`Group::balls`]' ball of an emitter: around its shape's bounding box, for area lights
+/// whose shape is not a sphere.
+fn ball(geometry: &[crate::shape::Geometry], e: &Emitter) -> Option<(Vec3, f64)> {
+    let Emitter::Area(a) = e else {
+        return None;
+    };
+    let g = &geometry[a.shape];
+    if matches!(g, Geometry::Sphere(_)) || g.primitive_count() == 0 {
+        return None;
+    }
+    let (lo, hi) = bounds(g);
+    let radius = (hi - lo).length() * 0.5;
+    (radius.is_finite() && radius > 0.0).then_some(((lo + hi) * 0.5, radius))
 }
 
 /// Splits `lights` into `k` groups by recursive median splits of their positions.
@@ -181,17 +217,41 @@ pub const CONES_AT: usize = 64;
 const GROUPS_AT: usize = 64;
 
 /// A sphere light seen from a shading point, for [`GroupsAt`].
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct ConeAt<'a> {
     light: &'a AreaLight,
     sphere: &'a Sphere,
-    /// What its sampling uses.
-    cone: SphereCone,
+    /// What its sampling uses, made when the light is first sampled from the point (most
+    /// of 64 lights are not, in 16 samples; made for all, it was a third of seeing them).
+    cone: OnceCell<Option<SphereCone>>,
     /// What its density is for a direction into the cone.
     pdf: f64,
     /// Directions `d` with `d·w < cos` miss it ([`sphere_cull`]; −∞: none ruled out).
     w: Vec3,
     cos: f64,
+}
+
+/// A light of a group seen from a shading point, for [`GroupsAt`].
+#[derive(Debug, Clone)]
+enum LightAt<'a> {
+    /// A sphere seen from outside.
+    Sphere(ConeAt<'a>),
+    /// Another area light, outside its bounding ball: directions `d` with `d·w < cos`
+    /// miss it ([`ball_cull`]), and others are evaluated as [`Group`] does.
+    Bounded { w: Vec3, cos: f64 },
+}
+
+impl<'a> LightAt<'a> {
+    /// Light `k` of `group` seen from `p`, where there is something to keep.
+    fn new(scene: &'a Scene, group: &Group, k: usize, p: Vec3) -> Option<Self> {
+        match group.balls[k] {
+            Some((center, radius)) => {
+                let (w, cos) = ball_cull(center, radius, p, 0.0)?;
+                Some(Self::Bounded { w, cos })
+            }
+            None => ConeAt::new(scene, group.lights[k], p).map(Self::Sphere),
+        }
+    }
 }
 
 impl<'a> ConeAt<'a> {
@@ -203,12 +263,13 @@ impl<'a> ConeAt<'a> {
         let Geometry::Sphere(sphere) = &scene.geometry[light.shape] else {
             return None;
         };
-        SphereCone::new(sphere, p).map(|cone| {
+        // Where `SphereCone::new` gives a cone.
+        sphere.is_outside(p).then(|| {
             let (w, cos) = sphere_cull(sphere, p, 0.0).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
             Self {
                 light,
                 sphere,
-                cone,
+                cone: OnceCell::new(),
                 pdf: cone_pdf(sphere, p),
                 w,
                 cos,
@@ -227,7 +288,7 @@ impl<'a> ConeAt<'a> {
 pub struct GroupsAt<'a> {
     groups: &'a [Group],
     p: Vec3,
-    cones: ArrayVec<Option<ConeAt<'a>>, CONES_AT>,
+    cones: ArrayVec<Option<LightAt<'a>>, CONES_AT>,
     /// Per group seen, its lights' cones in `cones` (start, count; 0 for none, then the
     /// group is evaluated as [`Group`] does, as are the groups past the last seen).
     ranges: ArrayVec<(u8, u8), GROUPS_AT>,
@@ -253,7 +314,7 @@ impl<'a> GroupsAt<'a> {
             let start = self.cones.len();
             let range = if g.lights.len() <= self.cones.remaining_capacity() {
                 self.cones
-                    .extend(g.lights.iter().map(|&l| ConeAt::new(scene, l, p)));
+                    .extend((0..g.lights.len()).map(|k| LightAt::new(scene, g, k, p)));
                 (start as u8, g.lights.len() as u8)
             } else {
                 (0, 0)
@@ -264,7 +325,7 @@ impl<'a> GroupsAt<'a> {
 
     /// Group `c`'s cones, one per light (empty where it has none).
     #[inline]
-    fn cones_of(&self, c: usize) -> &[Option<ConeAt<'a>>] {
+    fn cones_of(&self, c: usize) -> &[Option<LightAt<'a>>] {
         match self.ranges.get(c) {
             Some(&(start, n)) => &self.cones[start as usize..start as usize + n as usize],
             None => &[],
@@ -282,9 +343,17 @@ impl<'a> GroupsAt<'a> {
     ) -> Option<DirectionSample> {
         let group = &self.groups[c];
         let (k, _) = sample_discrete(&group.cdf, u1);
-        match self.cones_of(c).get(k) {
-            Some(Some(cone)) => Some(cone.light.sample_cone(cone.sphere, &cone.cone, self.p, u2)),
-            _ => scene.emitters[group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
+        let cone = match self.cones_of(c).get(k) {
+            Some(Some(LightAt::Sphere(at))) => at
+                .cone
+                .get_or_init(|| SphereCone::new(at.sphere, self.p))
+                .as_ref()
+                .map(|cone| (at, cone)),
+            _ => None,
+        };
+        match cone {
+            Some((at, cone)) => Some(at.light.sample_cone(at.sphere, cone, self.p, u2)),
+            None => scene.emitters[group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
         }
     }
 
@@ -301,14 +370,17 @@ impl<'a> GroupsAt<'a> {
             .enumerate()
             .map(|(k, (&l, q))| {
                 q * match cones.get(k) {
-                    Some(Some(cone)) => {
-                        // (`!(<)`: a NaN product must not rule the sphere out.)
+                    // (`!(<)`: a NaN product must not rule the light out.)
+                    Some(Some(LightAt::Sphere(cone))) => {
                         if !(d.dot(cone.w) < cone.cos) && cone.sphere.hit_from_outside(p, d) {
                             cone.pdf
                         } else {
                             0.0
                         }
                     }
+                    // A direction that misses the ball crosses the light nowhere: the
+                    // density's sum of crossings is 0.
+                    Some(Some(LightAt::Bounded { w, cos })) if d.dot(*w) < *cos => 0.0,
                     _ => scene.emitter_pdf(l, p, d),
                 }
             })
