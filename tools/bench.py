@@ -269,9 +269,10 @@ def torus_ply(path, n):
     return len(f)
 
 
-def scaling_scene(path, mesh=None, lights=1):
-    """A floor, an object (the PLY `mesh`, else a sphere) and `lights` small sphere lights
-    on a circle above, of equal total power."""
+def scaling_scene(path, mesh=None, lights=1, light_shape="sphere"):
+    """A floor, an object (the PLY `mesh`, else a sphere) and `lights` small lights on a
+    circle above, of equal total power: spheres of radius 0.1, or (`light_shape`
+    "rectangle") squares of side 0.2 facing down."""
     obj = (f'<shape type="ply"><string name="filename" value="{mesh}"/>'
            '<bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf></shape>' if mesh else
            '<shape type="sphere"><point name="center" x="0" y="0.7" z="0"/><float name="radius" value="0.7"/>'
@@ -280,9 +281,17 @@ def scaling_scene(path, mesh=None, lights=1):
     ls = []
     for k in range(lights):
         ang = 2 * math.pi * k / lights
-        ls.append(f'<shape type="sphere"><point name="center" x="{2 * math.cos(ang):.4f}" y="2.5" '
-                  f'z="{2 * math.sin(ang):.4f}"/><float name="radius" value="0.1"/>'
-                  f'<emitter type="area"><rgb name="radiance" value="{60.0 / lights:.4f}"/></emitter></shape>')
+        x, z = 2 * math.cos(ang), 2 * math.sin(ang)
+        if light_shape == "rectangle":
+            # The same power as a sphere's: 4π·0.1² of area against 0.2², emitting down.
+            ls.append(f'<shape type="rectangle"><transform name="to_world"><scale value="0.1"/>'
+                      f'<rotate x="1" angle="90"/><translate x="{x:.4f}" y="2.5" z="{z:.4f}"/></transform>'
+                      f'<emitter type="area"><rgb name="radiance" value="{60.0 * math.pi / lights:.4f}"/>'
+                      '</emitter></shape>')
+        else:
+            ls.append(f'<shape type="sphere"><point name="center" x="{x:.4f}" y="2.5" '
+                      f'z="{z:.4f}"/><float name="radius" value="0.1"/>'
+                      f'<emitter type="area"><rgb name="radiance" value="{60.0 / lights:.4f}"/></emitter></shape>')
     xml = f"""<scene version="3.0.0">
     <integrator type="direct"/>
     <sensor type="perspective">
@@ -337,14 +346,18 @@ def scaling(args, ocv, backends):
             m = {k: statistics.median(x[k] for x in rs) for k in rs[0]}
             out["spe"][est].append({"x": spe, **m})
             print(f"scaling: {est} spe {spe} {m['render']:.3f}s", file=sys.stderr)
-    out["lights"] = {"direct": [], "dms (grouped, max_components 8)": [], "dms (one component per light)": []}
+    out["lights"] = {"direct": [], "dms (grouped, max_components 8)": [], "dms (one component per light)": [],
+                     "dms, rectangle lights (grouped)": [], "dms, rectangle lights (one component each)": []}
     # (max_components is at most 64: at 64 lights two of them share a component.)
     for n in ([1, 4] if args.smoke else [1, 2, 4, 8, 16, 32, 64]) if "lights" in series else []:
-        sc = scaling_scene(os.path.join(d, f"lights-{n}.xml"), lights=n)
-        for name, integ, params in (("direct", "direct", []),
-                                    ("dms (grouped, max_components 8)", "dms", ["estimator=mis", "spe=16"]),
-                                    ("dms (one component per light)", "dms",
-                                     ["estimator=mis", "spe=16", f"max_components={min(n + 1, 64)}"])):
+        spheres = scaling_scene(os.path.join(d, f"lights-{n}.xml"), lights=n)
+        rects = scaling_scene(os.path.join(d, f"rect-lights-{n}.xml"), lights=n, light_shape="rectangle")
+        grouped, each = ["estimator=mis", "spe=16"], ["estimator=mis", "spe=16", f"max_components={min(n + 1, 64)}"]
+        for name, sc, integ, params in (("direct", spheres, "direct", []),
+                                        ("dms (grouped, max_components 8)", spheres, "dms", grouped),
+                                        ("dms (one component per light)", spheres, "dms", each),
+                                        ("dms, rectangle lights (grouped)", rects, "dms", grouped),
+                                        ("dms, rectangle lights (one component each)", rects, "dms", each)):
             r = timed(sc, integ, params, 4, 128, 128)
             out["lights"][name].append({"x": n, **r})
         print(f"scaling: {n} lights", file=sys.stderr)
@@ -408,8 +421,15 @@ def ray_throughput(args, backends):
     return out
 
 
-def scaling_markdown(sc, plot_name, date=None):
+def scaling_markdown(sc, plot_name, date=None, series_dates=None, section_date=None):
+    """The scaling section; a series run on another day than `section_date` (the
+    section's) names its own in its caption."""
     when = f"; run on {date}" if date else ""
+
+    def own_date(series):
+        d = (series_dates or {}).get(series)
+        return f" Run on {d}." if d and d != section_date else ""
+
     lines = [f"## Scaling (`ocv` alone, 1 thread{when})", "",
              f"![scaling]({plot_name})", ""]
     if sc["pixels"]:
@@ -431,8 +451,8 @@ def scaling_markdown(sc, plot_name, date=None):
                          + " | ".join(f"{r['render'] / m['render']:.3f}" for r in rows) + " |")
     names = list(sc["lights"])
     if sc["lights"][names[0]]:
-        lines += ["", "Time against the number of lights (small sphere lights, 128², 4 spp; `dms` with SPE 16, "
-              "balance MIS):", "", "| lights | " + " | ".join(names) + " |", "|---:|" + "---:|" * len(names)]
+        lines += ["", "Time against the number of lights (small sphere lights, and where named small square "
+              "ones, 128², 4 spp; `dms` with SPE 16, balance MIS)." + own_date("lights"), "", "| lights | " + " | ".join(names) + " |", "|---:|" + "---:|" * len(names)]
     for i, r in enumerate(sc["lights"][names[0]]):
         lines.append(f"| {r['x']} | " + " | ".join(f"{sc['lights'][n][i]['render']:.3f} s" for n in names) + " |")
     if any(sc["triangles"].values()):
@@ -607,10 +627,13 @@ def main():
             for k, v in part.items():
                 if k == "overhead" and v:
                     report["overhead_date"] = part.get("date")
-                if k == "scaling" and v and any(
-                        (any(rows.values()) if isinstance(rows, dict) else rows) for rows in v.values()):
-                    # The scaling tables may come from an earlier run than the comparison.
-                    report["scaling_date"] = part.get("date")
+                if k == "scaling" and v:
+                    # The scaling tables may come from an earlier run than the comparison,
+                    # and a series from a later run than the others (its table says so).
+                    for series, rows in v.items():
+                        if (any(rows.values()) if isinstance(rows, dict) else rows):
+                            report.setdefault("scaling_date", part.get("date"))
+                            report.setdefault("series_dates", {})[series] = part.get("date")
                 if k == "scaling" and v and report.get("scaling"):
                     for series, rows in v.items():
                         if (any(rows.values()) if isinstance(rows, dict) else rows):
@@ -760,7 +783,8 @@ def write_report(report, args):
         scaling_plot(sc, plot)
         date = report.get("scaling_date")
         md += "\n" + scaling_markdown(sc, os.path.relpath(plot, doc_dir),
-                                       date if date and date != report.get("date") else None)
+                                       date if date and date != report.get("date") else None,
+                                       report.get("series_dates"), date or report.get("date"))
     if report.get("overhead"):
         date = report.get("overhead_date")
         md += "\n" + overhead_markdown(report["overhead"], date if date and date != report.get("date") else None)
@@ -1211,7 +1235,23 @@ def markdown(report, variants):
               "pass: `perf annotate` put a fifth of a multi-jittered draw's time on `div`, but "
               "checkers `direct`, 16 spp, 1 thread, took 1.027× (256², 9 alternating rounds), "
               "0.996× and 0.972× (192², 15 rounds each) the time of the binary before (fastest "
-              "renders; the same images, 0.4% more instructions): within the noise, not kept.", ""]
+              "renders; the same images, 0.4% more instructions): within the noise, not kept.", "",
+              "Later that session (images bit-identical): *`dms` with many lights*. A plan's light "
+              "groups seen from a shading point keep their sphere lights' cones for up to 64 lights, "
+              "whatever the groups' sizes (before, only groups of at most four lights had them, and "
+              "only the first 8 groups: with 64 sphere lights in 8 groups, 60% of a render went to "
+              "`Scene::emitter_pdf` per sample); rectangle, disk and mesh lights get the cone of a ball "
+              "around their bounding box, outside which their density is 0 without a triangle test "
+              "(64 small squares: 72% of the render was those tests). Against the binary before this "
+              "session, 128², 4 spp, SPE 16, 1 thread, medians of 3 alternating: 64 sphere lights "
+              "1.91 → 0.59 s grouped (3.3×) and 1.64 → 1.01 s with one component per light (1.6×); 64 "
+              "squares 2.40 → 0.62 s (3.9×) and 2.47 → 0.79 s (3.1×); 8 squares 1.27× and 1.52×; one "
+              "light 0.98–1.07× (noise). Render instructions elsewhere (callgrind, 64², 2 spp): the "
+              "Cornell boxes' one rectangle light −4.0 to −4.4% (`dms`), checkers +0.4%, room −0.2%, "
+              "veach-plates +0.6%. The lights table above is this binary's run (5 repeats; the host "
+              "was noisy, one light grouped and alone differ by 5% in the same run), with square "
+              "lights added: from 1 to 64 lights `dms` now takes 2.9× the time (sphere lights, "
+              "grouped) where the 2026-12-18 run took 4.9×.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
