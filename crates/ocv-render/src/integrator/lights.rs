@@ -208,9 +208,10 @@ impl Group {
     }
 }
 
-/// Sphere lights whose cones a [`GroupsAt`] keeps, over all its groups: a group whose
-/// lights no longer fit is sampled and evaluated as [`Group`] does. (64 × 152 bytes on
-/// the stack of a shading point, of which only the lights' are written.)
+/// Lights a [`GroupsAt`] keeps a view of (a sphere's cone, another light's bounding
+/// cone), over all its groups: a group whose lights no longer fit is sampled and evaluated
+/// as [`Group`] does. (Some 11 KB on the stack of a shading point, of which only the
+/// lights' entries are written.)
 pub const CONES_AT: usize = 64;
 
 /// Most groups a [`GroupsAt`] sees: a plan's components less the BSDF's.
