@@ -136,7 +136,7 @@ impl AreaLight {
 /// The cone a sphere light subtends from a point outside it, as its sampling uses it. The
 /// same for every direction from the point, so an integrator drawing many directions at
 /// one shading point (`dms`) computes it once
-/// ([`crate::integrator::lights::Group::at`]).
+/// ([`crate::integrator::lights::GroupsAt`]).
 #[derive(Debug, Clone, Copy)]
 pub struct SphereCone {
     frame: Frame,
@@ -152,19 +152,22 @@ impl SphereCone {
     /// count as inside: they sample by area).
     #[inline]
     pub fn new(s: &Sphere, p: Vec3) -> Option<Self> {
-        if !s.is_outside(p) {
-            return None;
-        }
+        s.is_outside(p).then(|| Self::from_outside(s, p))
+    }
+
+    /// The cone of `s` from `p`, which [`Sphere::is_outside`] says is outside.
+    #[inline]
+    pub fn from_outside(s: &Sphere, p: Vec3) -> Self {
         let to_c = s.center - p;
         let dc = to_c.length();
         let sin_max = s.radius / dc;
         let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
-        Some(Self {
+        Self {
             frame: Frame::from_normal(to_c / dc),
             dc,
             cos_max,
             pdf: uniform_cone_pdf(cos_max),
-        })
+        }
     }
 }
 

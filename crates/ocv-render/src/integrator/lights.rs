@@ -215,7 +215,7 @@ impl Group {
 pub const CONES_AT: usize = 64;
 
 /// Most groups a [`GroupsAt`] sees: a plan's components less the BSDF's.
-const GROUPS_AT: usize = 64;
+const GROUPS_AT: usize = super::dms::MAX_COMPONENTS - 1;
 
 /// A sphere light seen from a shading point, for [`GroupsAt`].
 #[derive(Debug, Clone)]
@@ -224,7 +224,7 @@ struct ConeAt<'a> {
     sphere: &'a Sphere,
     /// What its sampling uses, made when the light is first sampled from the point (most
     /// of 64 lights are not, in 16 samples; made for all, it was a third of seeing them).
-    cone: OnceCell<Option<SphereCone>>,
+    cone: OnceCell<SphereCone>,
     /// What its density is for a direction into the cone.
     pdf: f64,
     /// Directions `d` with `d·w < cos` miss it ([`sphere_cull`]; −∞: none ruled out).
@@ -264,7 +264,7 @@ impl<'a> ConeAt<'a> {
         let Geometry::Sphere(sphere) = &scene.geometry[light.shape] else {
             return None;
         };
-        // Where `SphereCone::new` gives a cone.
+        // Where a sphere has a cone.
         sphere.is_outside(p).then(|| {
             let (w, cos) = sphere_cull(sphere, p, 0.0).unwrap_or((Vec3::ZERO, f64::NEG_INFINITY));
             Self {
@@ -344,17 +344,14 @@ impl<'a> GroupsAt<'a> {
     ) -> Option<DirectionSample> {
         let group = &self.groups[c];
         let (k, _) = sample_discrete(&group.cdf, u1);
-        let cone = match self.cones_of(c).get(k) {
-            Some(Some(LightAt::Sphere(at))) => at
-                .cone
-                .get_or_init(|| SphereCone::new(at.sphere, self.p))
-                .as_ref()
-                .map(|cone| (at, cone)),
-            _ => None,
-        };
-        match cone {
-            Some((at, cone)) => Some(at.light.sample_cone(at.sphere, cone, self.p, u2)),
-            None => scene.emitters[group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
+        match self.cones_of(c).get(k) {
+            Some(Some(LightAt::Sphere(at))) => {
+                let cone = at
+                    .cone
+                    .get_or_init(|| SphereCone::from_outside(at.sphere, self.p));
+                Some(at.light.sample_cone(at.sphere, cone, self.p, u2))
+            }
+            _ => scene.emitters[group.lights[k]].sample_direction(&scene.geometry, self.p, u2),
         }
     }
 
