@@ -99,8 +99,8 @@ impl Disk {
     }
 
     /// A point uniform by area.
-    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
         let d = square_to_disk(u);
-        self.surface(self.to_world.point(Vec3::new(d[0], d[1], 0.0)))
+        self.surface_normals(self.to_world.point(Vec3::new(d[0], d[1], 0.0)))
     }
 }

@@ -8,7 +8,7 @@
 
 use std::sync::OnceLock;
 
-use super::SurfacePoint;
+use super::{SurfaceNormals, SurfacePoint};
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::{sample_discrete, square_to_triangle};
 use crate::scene::props::Props;
@@ -135,7 +135,11 @@ impl Mesh {
         [1.0 - v - w, v, w]
     }
 
-    fn point_at(&self, i: usize, b: [f64; 3]) -> SurfacePoint {
+    /// The position and normals of [`point_at`](Self::point_at): what an area light's
+    /// sample needs, without the texture coordinates and derivatives (a rectangle's uv
+    /// derivatives take six divisions).
+    #[inline]
+    fn normals_at(&self, i: usize, b: [f64; 3]) -> SurfaceNormals {
         let [a, bb, c] = self.vertices(i);
         let p = a * b[0] + bb * b[1] + c * b[2];
         let mut ng = (bb - a).cross(c - a).normalize();
@@ -155,6 +159,13 @@ impl Mesh {
             ng = -ng;
             ns = -ns;
         }
+        SurfaceNormals { p, ng, ns }
+    }
+
+    fn point_at(&self, i: usize, b: [f64; 3]) -> SurfacePoint {
+        let SurfaceNormals { p, ng, ns } = self.normals_at(i, b);
+        let [a, bb, c] = self.vertices(i);
+        let idx = self.indices[i].map(|v| v as usize);
         // Without texture coordinates the parameterisation is barycentric; with them,
         // (u, v) of the triangle (a degenerate one falls back to a basis around `ng`), as
         // Mitsuba's mesh.
@@ -200,11 +211,11 @@ impl Mesh {
     }
 
     /// A point uniform by area.
-    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
         let cdf = self.cdf.get_or_init(|| self.running_areas().collect());
         let (i, u0) = sample_discrete(cdf, u[0]);
         let b = square_to_triangle([u0, u[1]]);
-        self.point_at(i, [1.0 - b[0] - b[1], b[0], b[1]])
+        self.normals_at(i, [1.0 - b[0] - b[1], b[0], b[1]])
     }
 }
 

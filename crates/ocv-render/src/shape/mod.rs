@@ -162,8 +162,10 @@ impl Geometry {
         }
     }
 
-    /// A point uniformly distributed by area (density `1/area`).
-    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+    /// A point uniformly distributed by area (density `1/area`), with its normals (the
+    /// surface point's, without its texture coordinates and derivatives: an area light's
+    /// sample needs none).
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
         match self {
             Self::Mesh(m) => m.sample_area(u),
             Self::Sphere(s) => s.sample_area(u),

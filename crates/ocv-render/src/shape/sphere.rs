@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 
-use super::{Geometry, ShapeCommon, SurfacePoint};
+use super::{Geometry, ShapeCommon, SurfaceNormals, SurfacePoint};
 use crate::math::{Ray, Transform, Vec3};
 use crate::sampling::square_to_uniform_sphere;
 use crate::scene::props::Props;
@@ -150,9 +150,10 @@ impl Sphere {
     }
 
     /// A point uniform by area.
-    pub fn sample_area(&self, u: [f64; 2]) -> SurfacePoint {
+    pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
         let d = square_to_uniform_sphere(u);
-        self.surface(self.center + d * self.radius)
+        let (p, n) = self.point_normal(self.center + d * self.radius);
+        SurfaceNormals { p, ng: n, ns: n }
     }
 }
 
