@@ -319,6 +319,77 @@ fn eval_pdf_is_eval_and_pdf_bit_for_bit() {
     assert!(checked > 50_000, "only {checked} pairs with a density");
 }
 
+/// A blend whose weight is 0 or 1 (a checkerboard of two materials) evaluates only the
+/// BSDF it weighs: its value and density must still be `b0 · (1 − w) + b1 · w` of its
+/// nested BSDFs bit for bit, for a weight of 0, of 1 and between, on sampled directions
+/// and directions all over the sphere.
+#[test]
+fn blend_is_its_weighted_sum_bit_for_bit() {
+    let plastic = Bsdf::RoughPlastic(RoughPlastic::new(
+        Microfacet {
+            kind: Kind::Ggx,
+            alpha_u: 0.3,
+            alpha_v: 0.3,
+            sample_visible: true,
+        },
+        Texture::Constant(Color::new(0.55, 0.25, 0.2)),
+        Texture::Constant(Color::ONE),
+        1.49,
+        false,
+    ));
+    let diffuse = Bsdf::Diffuse(Diffuse {
+        reflectance: Texture::Constant(Color::splat(0.6)),
+    });
+    let mut checked = [0usize; 3];
+    for (k, w) in [0.0, 1.0, 0.35].into_iter().enumerate() {
+        let blend = Bsdf::Blend(Blend {
+            weight: Texture::Constant(Color::splat(w)),
+            b0: Arc::new(diffuse.clone()),
+            b1: Arc::new(plastic.clone()),
+        });
+        for wo in wos() {
+            let mut rng = Rng::new(13, 0);
+            for i in 0..4000 {
+                let at = ShadingPoint::flat([rng.uniform(), rng.uniform()]);
+                let wi = if i % 2 == 0 {
+                    match blend.sample(&at, wo, rng.uniform(), [rng.uniform(), rng.uniform()]) {
+                        Some(s) => s.wi,
+                        None => continue,
+                    }
+                } else {
+                    common::dir(
+                        2.0 * rng.uniform() - 1.0,
+                        std::f64::consts::TAU * rng.uniform(),
+                    )
+                };
+                let (f0, p0) = (diffuse.eval(&at, wo, wi), diffuse.pdf(&at, wo, wi));
+                let (f1, p1) = (plastic.eval(&at, wo, wi), plastic.pdf(&at, wo, wi));
+                let (f, p) = (f0 * (1.0 - w) + f1 * w, p0 * (1.0 - w) + p1 * w);
+                let (fb, pb) = blend.eval_pdf(&at, wo, wi);
+                for (what, got) in [
+                    ("eval_pdf", (fb, pb)),
+                    (
+                        "eval, pdf",
+                        (blend.eval(&at, wo, wi), blend.pdf(&at, wo, wi)),
+                    ),
+                ] {
+                    assert_eq!(
+                        (got.1.to_bits(), got.0.to_array().map(f64::to_bits)),
+                        (p.to_bits(), f.to_array().map(f64::to_bits)),
+                        "weight {w}, {what}: {got:?} against {:?} at wo {wo:?} wi {wi:?}",
+                        (f, p)
+                    );
+                }
+                checked[k] += usize::from(p > 0.0);
+            }
+        }
+    }
+    assert!(
+        checked.iter().all(|&n| n > 8000),
+        "pairs with a density: {checked:?}"
+    );
+}
+
 #[test]
 fn white_furnace() {
     for (name, bsdf) in cases() {

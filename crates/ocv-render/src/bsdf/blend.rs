@@ -41,6 +41,55 @@ impl Blend {
     }
 }
 
+/// What a blend weighs: a value, a density or both.
+trait Weighed: Copy {
+    fn weigh(self, w: f64) -> Self;
+    fn plus(self, o: Self) -> Self;
+}
+
+impl Weighed for f64 {
+    fn weigh(self, w: f64) -> Self {
+        self * w
+    }
+    fn plus(self, o: Self) -> Self {
+        self + o
+    }
+}
+
+impl Weighed for Color {
+    fn weigh(self, w: f64) -> Self {
+        self * w
+    }
+    fn plus(self, o: Self) -> Self {
+        self + o
+    }
+}
+
+impl Weighed for (Color, f64) {
+    fn weigh(self, w: f64) -> Self {
+        (self.0 * w, self.1 * w)
+    }
+    fn plus(self, o: Self) -> Self {
+        (self.0 + o.0, self.1 + o.1)
+    }
+}
+
+/// `a · (1 − w) + b · w`, evaluating only the BSDF of nonzero weight where the other's is
+/// zero: a checkerboard of two materials (the paper's scene) evaluates one per point, not
+/// both. The same numbers: with `b`'s weight 0 the sum is `a · 1 + (+0)` (`zero`, what
+/// `b · 0` is for a finite value ≥ 0), and with `a`'s, `(+0) + b · 1`; only a NaN or
+/// infinite value of the BSDF skipped, which made the sum NaN, is no longer read.
+#[inline]
+fn mix<T: Weighed>(w: f64, zero: T, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
+    if w == 0.0 {
+        a().weigh(1.0).plus(zero)
+    } else if w == 1.0 {
+        zero.plus(b().weigh(1.0))
+    } else {
+        a().weigh(1.0 - w).plus(b().weigh(w))
+    }
+}
+
 impl BsdfPlugin for Blend {
     const NAME: &'static str = "blendbsdf";
 
@@ -74,19 +123,32 @@ impl BsdfPlugin for Blend {
 
     fn eval(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> Color {
         let w = self.w(at.uv);
-        self.b0.eval(at, wo, wi) * (1.0 - w) + self.b1.eval(at, wo, wi) * w
+        mix(
+            w,
+            Color::ZERO,
+            || self.b0.eval(at, wo, wi),
+            || self.b1.eval(at, wo, wi),
+        )
     }
 
     fn pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> f64 {
         let w = self.w(at.uv);
-        self.b0.pdf(at, wo, wi) * (1.0 - w) + self.b1.pdf(at, wo, wi) * w
+        mix(
+            w,
+            0.0,
+            || self.b0.pdf(at, wo, wi),
+            || self.b1.pdf(at, wo, wi),
+        )
     }
 
     fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
         let w = self.w(at.uv);
-        let (f0, p0) = self.b0.eval_pdf(at, wo, wi);
-        let (f1, p1) = self.b1.eval_pdf(at, wo, wi);
-        (f0 * (1.0 - w) + f1 * w, p0 * (1.0 - w) + p1 * w)
+        mix(
+            w,
+            (Color::ZERO, 0.0),
+            || self.b0.eval_pdf(at, wo, wi),
+            || self.b1.eval_pdf(at, wo, wi),
+        )
     }
 
     fn sample(&self, at: &ShadingPoint,
