@@ -320,9 +320,10 @@ fn eval_pdf_is_eval_and_pdf_bit_for_bit() {
 }
 
 /// A blend whose weight is 0 or 1 (a checkerboard of two materials) evaluates only the
-/// BSDF it weighs: its value and density must still be `b0 · (1 − w) + b1 · w` of its
-/// nested BSDFs bit for bit, for a weight of 0, of 1 and between, on sampled directions
-/// and directions all over the sphere.
+/// BSDF it weighs, and is that BSDF at the point (`at_point`, what `dms` evaluates): its
+/// value and density must still be `b0 · (1 − w) + b1 · w` of its nested BSDFs bit for
+/// bit, for a weight of 0, of 1 and between, on sampled directions and directions all
+/// over the sphere.
 #[test]
 fn blend_is_its_weighted_sum_bit_for_bit() {
     let plastic = Bsdf::RoughPlastic(RoughPlastic::new(
@@ -366,12 +367,21 @@ fn blend_is_its_weighted_sum_bit_for_bit() {
                 let (f1, p1) = (plastic.eval(&at, wo, wi), plastic.pdf(&at, wo, wi));
                 let (f, p) = (f0 * (1.0 - w) + f1 * w, p0 * (1.0 - w) + p1 * w);
                 let (fb, pb) = blend.eval_pdf(&at, wo, wi);
+                // What the blend evaluates as at the point: the nested BSDF it weighs.
+                let resolved = blend.at_point(&at);
+                let expected: &Bsdf = match k {
+                    0 => &diffuse,
+                    1 => &plastic,
+                    _ => &blend,
+                };
+                assert_eq!(resolved, expected, "weight {w}");
                 for (what, got) in [
                     ("eval_pdf", (fb, pb)),
                     (
                         "eval, pdf",
                         (blend.eval(&at, wo, wi), blend.pdf(&at, wo, wi)),
                     ),
+                    ("at_point's eval_pdf", resolved.eval_pdf(&at, wo, wi)),
                 ] {
                     assert_eq!(
                         (got.1.to_bits(), got.0.to_array().map(f64::to_bits)),

@@ -258,6 +258,31 @@ macro_rules! bsdfs {
     };
 }
 
+impl Bsdf {
+    /// What this BSDF evaluates as at `at`: a blend whose weight there is 0 or 1 is the
+    /// nested BSDF it weighs (and so on down); any other BSDF is itself. Its `eval`, `pdf`
+    /// and `eval_pdf` give this BSDF's numbers (the blend's add `+0` to its nested BSDF's,
+    /// which turns only a `−0` into `+0`), so an integrator evaluating many directions at
+    /// one point (`dms`) resolves it once and skips the blend's weight texture at each.
+    /// Not for `sample`: a blend reports its sample's value and density through its own
+    /// `eval_pdf`, which a nested BSDF's sample need not match bit for bit.
+    pub fn at_point(&self, at: &ShadingPoint) -> &Bsdf {
+        match self {
+            Self::Blend(b) => {
+                let w = b.weight_at(at.uv);
+                if w == 0.0 {
+                    b.b0.at_point(at)
+                } else if w == 1.0 {
+                    b.b1.at_point(at)
+                } else {
+                    self
+                }
+            }
+            _ => self,
+        }
+    }
+}
+
 // The registry: one line per BSDF plugin (its file, its type).
 bsdfs! {
     /// Lambertian.

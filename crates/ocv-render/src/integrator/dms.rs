@@ -940,6 +940,8 @@ pub(crate) fn shade(
             }
         }
         let emitters_at = seen.then_some(&emitters_at);
+        // What the BSDF evaluates as here (a blend of weight 0 or 1: its nested BSDF).
+        let evaluated = bsdf.at_point(&at);
         let random = est.layout().is_random();
         let per_sample = if random { 4 } else { 3 };
         let by_technique = !(random || (s.estimator.adapts && first));
@@ -999,7 +1001,7 @@ pub(crate) fn shade(
                 continue;
             };
             let wi = si.frame.to_local(d);
-            let (fb, pdf_bsdf) = bsdf.eval_pdf(&at, wo, wi);
+            let (fb, pdf_bsdf) = evaluated.eval_pdf(&at, wo, wi);
             let f = if fb.is_black() {
                 Color::ZERO
             } else if let (true, Some(Some(Some(c)))) = (keep, continuation.as_deref_mut()) {
