@@ -90,6 +90,19 @@ fn mix<T: Weighed>(w: f64, zero: T, a: impl FnOnce() -> T, b: impl FnOnce() -> T
     }
 }
 
+impl Blend {
+    /// [`BsdfPlugin::eval_pdf`] given the weight `w` at `at` (a sample has read it).
+    #[inline]
+    fn eval_pdf_weighed(&self, w: f64, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
+        mix(
+            w,
+            (Color::ZERO, 0.0),
+            || self.b0.eval_pdf(at, wo, wi),
+            || self.b1.eval_pdf(at, wo, wi),
+        )
+    }
+}
+
 impl BsdfPlugin for Blend {
     const NAME: &'static str = "blendbsdf";
 
@@ -142,13 +155,7 @@ impl BsdfPlugin for Blend {
     }
 
     fn eval_pdf(&self, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
-        let w = self.w(at.uv);
-        mix(
-            w,
-            (Color::ZERO, 0.0),
-            || self.b0.eval_pdf(at, wo, wi),
-            || self.b1.eval_pdf(at, wo, wi),
-        )
+        self.eval_pdf_weighed(self.w(at.uv), at, wo, wi)
     }
 
     fn sample(&self, at: &ShadingPoint,
@@ -175,7 +182,7 @@ impl BsdfPlugin for Blend {
                 ..s
             });
         }
-        let (value, pdf) = self.eval_pdf(at, wo, s.wi);
+        let (value, pdf) = self.eval_pdf_weighed(w, at, wo, s.wi);
         super::smooth_sample(s.wi, pdf, value)
     }
 
