@@ -1251,7 +1251,26 @@ def markdown(report, variants):
               "veach-plates +0.6%. The lights table above is this binary's run (5 repeats; the host "
               "was noisy, one light grouped and alone differ by 5% in the same run), with square "
               "lights added: from 1 to 64 lights `dms` now takes 2.9× the time (sphere lights, "
-              "grouped) where the 2026-12-18 run took 4.9×.", ""]
+              "grouped) where the 2026-12-18 run took 4.9×.", "",
+              "What was done on 2026-12-25 (eighth session; images bit-identical): *a blend of "
+              "weight 0 or 1 evaluates one BSDF*. The paper's checkers floor is a `blendbsdf` of a "
+              "diffuse and a rough plastic BSDF under a checkerboard weight of 0 and 1; the blend "
+              "evaluated both everywhere and multiplied one by 0. It now evaluates only the one it "
+              "weighs (the same numbers: `b · 1 + (+0)`), `dms` resolves it once per shading point "
+              "for all its directions (`Bsdf::at_point`), and a blend's sample reads its weight "
+              "texture once. *An area light's sample* computes its point's position and normals "
+              "only (a rectangle's uv derivatives took six divisions). Render instructions "
+              "(callgrind, 64², 1 thread, loading subtracted), against the binary before: checkers "
+              "`direct` 4 spp 119.1 → 110.3 M (−7.4%), `dms` `ocv` SPE 64 887.5 → 736.7 M (−17.0%); "
+              "whole runs: shared Cornell box `direct` −1.7%, veach-plates, room and buddha −0.0 to "
+              "−0.1%. Checkers against Mitsuba again (5 repeats, a noisy host: `ocv` took 4.6–6.3 s "
+              "at 1 thread across the repeats): 0.79× `scalar_rgb` and 0.28× `llvm_ad_rgb` at 1 "
+              "thread, 0.79× and 0.26× at 2 (the table: 0.82×/0.74× and 0.24×), within the "
+              "noise, so the table above is not replaced (that run: `docs/bench-data/2026-12-25-checkers.json`). *Tried, not kept:* G1(wo, m) computed "
+              "once for a rough BSDF's masking and its visible-normal density (−0.4% of `dms`'s "
+              "instructions: the compiler had mostly shared it already); a branchless count for "
+              "short CDFs in `sample_discrete` (−0.1% of instructions, and cachegrind's branch "
+              "simulation counted 3% more mispredictions on the Cornell box with `path`).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
