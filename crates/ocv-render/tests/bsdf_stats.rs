@@ -319,14 +319,9 @@ fn eval_pdf_is_eval_and_pdf_bit_for_bit() {
     assert!(checked > 50_000, "only {checked} pairs with a density");
 }
 
-/// A blend whose weight is 0 or 1 (a checkerboard of two materials) evaluates only the
-/// BSDF it weighs, and is that BSDF at the point (`at_point`, what `dms` evaluates): its
-/// value and density must still be `b0 · (1 − w) + b1 · w` of its nested BSDFs bit for
-/// bit, for a weight of 0, of 1 and between, on sampled directions and directions all
-/// over the sphere.
-#[test]
-fn blend_is_its_weighted_sum_bit_for_bit() {
-    let plastic = Bsdf::RoughPlastic(RoughPlastic::new(
+/// The rough plastic of the paper's checkers floor (built-in `checkers.xml`).
+fn checkers_plastic() -> Bsdf {
+    Bsdf::RoughPlastic(RoughPlastic::new(
         Microfacet {
             kind: Kind::Ggx,
             alpha_u: 0.3,
@@ -337,7 +332,66 @@ fn blend_is_its_weighted_sum_bit_for_bit() {
         Texture::Constant(Color::ONE),
         1.49,
         false,
-    ));
+    ))
+}
+
+/// A BSDF whose `sample_is_eval_pdf()` says so samples exactly what its `eval_pdf` gives
+/// at the drawn direction: density bit for bit, weight `value / pdf` bit for bit (a blend
+/// of weight 0 or 1 keeps such a nested BSDF's sample instead of evaluating it again).
+/// Blends of weight 0, 1 and between over rough plastic are among the cases.
+#[test]
+fn a_sample_that_says_so_is_its_eval_pdf_bit_for_bit() {
+    let plastic = checkers_plastic();
+    let mut all = cases();
+    for (name, w) in [("blend 0", 0.0), ("blend 1", 1.0), ("blend 0.6", 0.6)] {
+        all.push((
+            name,
+            Bsdf::Blend(Blend {
+                weight: Texture::Constant(Color::splat(w)),
+                b0: Arc::new(rough(Kind::Beckmann, 0.2, 0.2, true)),
+                b1: Arc::new(plastic.clone()),
+            }),
+        ));
+    }
+    let mut checked = 0;
+    for (name, bsdf) in all.iter().filter(|(_, b)| b.sample_is_eval_pdf()) {
+        for wo in wos() {
+            let mut rng = Rng::new(17, 0);
+            for _ in 0..4000 {
+                let at = ShadingPoint::flat([rng.uniform(), rng.uniform()]);
+                let Some(s) = bsdf.sample(&at, wo, rng.uniform(), [rng.uniform(), rng.uniform()])
+                else {
+                    continue;
+                };
+                if s.delta {
+                    continue;
+                }
+                let (value, pdf) = bsdf.eval_pdf(&at, wo, s.wi);
+                let weight = value / pdf;
+                assert_eq!(
+                    (s.pdf.to_bits(), s.weight.to_array().map(f64::to_bits)),
+                    (pdf.to_bits(), weight.to_array().map(f64::to_bits)),
+                    "{name}: sampled {:?} against eval_pdf's {:?} at wo {wo:?} wi {:?}",
+                    (s.weight, s.pdf),
+                    (weight, pdf),
+                    s.wi
+                );
+                checked += 1;
+            }
+        }
+    }
+    // Rough conductors, rough plastics and blends.
+    assert!(checked > 40_000, "only {checked} samples checked");
+}
+
+/// A blend whose weight is 0 or 1 (a checkerboard of two materials) evaluates only the
+/// BSDF it weighs, and is that BSDF at the point (`at_point`, what `dms` evaluates): its
+/// value and density must still be `b0 · (1 − w) + b1 · w` of its nested BSDFs bit for
+/// bit, for a weight of 0, of 1 and between, on sampled directions and directions all
+/// over the sphere.
+#[test]
+fn blend_is_its_weighted_sum_bit_for_bit() {
+    let plastic = checkers_plastic();
     let diffuse = Bsdf::Diffuse(Diffuse {
         reflectance: Texture::Constant(Color::splat(0.6)),
     });

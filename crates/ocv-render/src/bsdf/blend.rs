@@ -105,6 +105,8 @@ impl Blend {
 
 impl BsdfPlugin for Blend {
     const NAME: &'static str = "blendbsdf";
+    // (Its sample is `smooth_sample` of its `eval_pdf`, or a nested sample that is.)
+    const SAMPLE_IS_EVAL_PDF: bool = true;
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
         let n = p.node();
@@ -181,6 +183,11 @@ impl BsdfPlugin for Blend {
                 pdf: s.pdf * p_choice,
                 ..s
             });
+        }
+        if (w == 0.0 || w == 1.0) && chosen.sample_is_eval_pdf() {
+            // The blend's value and density there are the chosen BSDF's (`+ 0`), from
+            // which its sample already is: not evaluated again.
+            return Some(s);
         }
         let (value, pdf) = self.eval_pdf_weighed(w, at, wo, s.wi);
         super::smooth_sample(s.wi, pdf, value)

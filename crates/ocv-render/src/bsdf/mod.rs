@@ -103,6 +103,10 @@ pub trait BsdfPlugin: Sized {
     }
     /// Draws `wi` given `wo`; `None` when the draw fails.
     fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample>;
+    /// True when every non-Dirac sample is `smooth_sample(wi, pdf, value)` of its own
+    /// `eval_pdf(wi)`, bit for bit (the statistical tests check it): a blend that would
+    /// evaluate the BSDF again at the drawn direction keeps its sample instead.
+    const SAMPLE_IS_EVAL_PDF: bool = false;
     /// Calls `f(wi, weight)` for every Dirac lobe at `wo` (see [`Bsdf::delta_lobes`]).
     fn delta_lobes(&self, _at: &ShadingPoint, _wo: Vec3, _f: &mut dyn FnMut(Vec3, Color)) {}
     /// Every lobe is a Dirac delta.
@@ -204,6 +208,13 @@ macro_rules! bsdfs {
             pub fn delta_lobes(&self, at: &ShadingPoint, wo: Vec3, f: &mut dyn FnMut(Vec3, Color)) {
                 match self {
                     $(Self::$variant(b) => b.delta_lobes(at, wo, f),)*
+                }
+            }
+
+            /// [`BsdfPlugin::SAMPLE_IS_EVAL_PDF`] of this BSDF's plugin.
+            pub fn sample_is_eval_pdf(&self) -> bool {
+                match self {
+                    $(Self::$variant(_) => <$ty as BsdfPlugin>::SAMPLE_IS_EVAL_PDF,)*
                 }
             }
 
