@@ -81,16 +81,34 @@ impl Weighed for (Color, f64) {
 /// infinite value of the BSDF skipped, which made the sum NaN, is no longer read.
 #[inline]
 fn mix<T: Weighed>(w: f64, zero: T, a: impl FnOnce() -> T, b: impl FnOnce() -> T) -> T {
+    match alone(w) {
+        Some(false) => a().weigh(1.0).plus(zero),
+        Some(true) => zero.plus(b().weigh(1.0)),
+        None => a().weigh(1.0 - w).plus(b().weigh(w)),
+    }
+}
+
+/// Which nested BSDF alone makes up a blend of weight `w`: `Some(false)` for the first
+/// (`w` 0), `Some(true)` for the second (`w` 1), `None` for a weight between (both).
+#[inline]
+fn alone(w: f64) -> Option<bool> {
     if w == 0.0 {
-        a().weigh(1.0).plus(zero)
+        Some(false)
     } else if w == 1.0 {
-        zero.plus(b().weigh(1.0))
+        Some(true)
     } else {
-        a().weigh(1.0 - w).plus(b().weigh(w))
+        None
     }
 }
 
 impl Blend {
+    /// The nested BSDF that alone makes up the blend where its weight is `w` (0: the
+    /// first, 1: the second); `None` for a weight between.
+    #[inline]
+    pub fn alone(&self, w: f64) -> Option<&Bsdf> {
+        alone(w).map(|second| if second { &*self.b1 } else { &*self.b0 })
+    }
+
     /// [`BsdfPlugin::eval_pdf`] given the weight `w` at `at` (a sample has read it).
     #[inline]
     fn eval_pdf_weighed(&self, w: f64, at: &ShadingPoint, wo: Vec3, wi: Vec3) -> (Color, f64) {
@@ -184,7 +202,7 @@ impl BsdfPlugin for Blend {
                 ..s
             });
         }
-        if (w == 0.0 || w == 1.0) && chosen.sample_is_eval_pdf() {
+        if alone(w).is_some() && chosen.sample_is_eval_pdf() {
             // The blend's value and density there are the chosen BSDF's (`+ 0`), from
             // which its sample already is: not evaluated again.
             return Some(s);

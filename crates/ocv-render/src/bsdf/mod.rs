@@ -279,16 +279,10 @@ impl Bsdf {
     /// `eval_pdf`, which a nested BSDF's sample need not match bit for bit.
     pub fn at_point(&self, at: &ShadingPoint) -> &Bsdf {
         match self {
-            Self::Blend(b) => {
-                let w = b.weight_at(at.uv);
-                if w == 0.0 {
-                    b.b0.at_point(at)
-                } else if w == 1.0 {
-                    b.b1.at_point(at)
-                } else {
-                    self
-                }
-            }
+            Self::Blend(b) => match b.alone(b.weight_at(at.uv)) {
+                Some(nested) => nested.at_point(at),
+                None => self,
+            },
             _ => self,
         }
     }
