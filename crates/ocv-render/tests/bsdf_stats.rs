@@ -275,6 +275,28 @@ fn sampled_pdf_and_weight_agree_with_pdf_and_eval() {
     }
 }
 
+/// `n` shading points at random uv, each with a direction to evaluate at: every other one
+/// sampled from `bsdf` (skipped where it samples none), the rest uniform over the whole
+/// sphere (zero values, the other side). The same points for the same `seed`.
+fn directions(bsdf: &Bsdf, wo: Vec3, seed: u64, n: usize) -> Vec<(ShadingPoint, Vec3)> {
+    let mut rng = Rng::new(seed, 0);
+    (0..n)
+        .filter_map(|i| {
+            let at = ShadingPoint::flat([rng.uniform(), rng.uniform()]);
+            let wi = if i % 2 == 0 {
+                bsdf.sample(&at, wo, rng.uniform(), [rng.uniform(), rng.uniform()])?
+                    .wi
+            } else {
+                common::dir(
+                    2.0 * rng.uniform() - 1.0,
+                    std::f64::consts::TAU * rng.uniform(),
+                )
+            };
+            Some((at, wi))
+        })
+        .collect()
+}
+
 /// `eval_pdf` is the fused form of `eval` and `pdf` (one half vector, one `D(m)`, one
 /// perturbed frame): it must return their values bit for bit, on directions the BSDF
 /// samples and on directions all over the sphere (zero values, the other side).
@@ -283,20 +305,7 @@ fn eval_pdf_is_eval_and_pdf_bit_for_bit() {
     let mut checked = 0;
     for (name, bsdf) in cases() {
         for wo in wos() {
-            let mut rng = Rng::new(11, 0);
-            for i in 0..4000 {
-                let at = ShadingPoint::flat([rng.uniform(), rng.uniform()]);
-                let wi = if i % 2 == 0 {
-                    match bsdf.sample(&at, wo, rng.uniform(), [rng.uniform(), rng.uniform()]) {
-                        Some(s) => s.wi,
-                        None => continue,
-                    }
-                } else {
-                    common::dir(
-                        2.0 * rng.uniform() - 1.0,
-                        std::f64::consts::TAU * rng.uniform(),
-                    )
-                };
+            for (at, wi) in directions(&bsdf, wo, 11, 4000) {
                 let (f, p) = bsdf.eval_pdf(&at, wo, wi);
                 let (f1, p1) = (bsdf.eval(&at, wo, wi), bsdf.pdf(&at, wo, wi));
                 assert_eq!(
@@ -403,20 +412,7 @@ fn blend_is_its_weighted_sum_bit_for_bit() {
             b1: Arc::new(plastic.clone()),
         });
         for wo in wos() {
-            let mut rng = Rng::new(13, 0);
-            for i in 0..4000 {
-                let at = ShadingPoint::flat([rng.uniform(), rng.uniform()]);
-                let wi = if i % 2 == 0 {
-                    match blend.sample(&at, wo, rng.uniform(), [rng.uniform(), rng.uniform()]) {
-                        Some(s) => s.wi,
-                        None => continue,
-                    }
-                } else {
-                    common::dir(
-                        2.0 * rng.uniform() - 1.0,
-                        std::f64::consts::TAU * rng.uniform(),
-                    )
-                };
+            for (at, wi) in directions(&blend, wo, 13, 4000) {
                 let (f0, p0) = (diffuse.eval(&at, wo, wi), diffuse.pdf(&at, wo, wi));
                 let (f1, p1) = (plastic.eval(&at, wo, wi), plastic.pdf(&at, wo, wi));
                 let (f, p) = (f0 * (1.0 - w) + f1 * w, p0 * (1.0 - w) + p1 * w);
