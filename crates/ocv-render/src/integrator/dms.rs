@@ -971,6 +971,10 @@ pub(crate) fn shade(
             let u2 = slot.next_2d();
             // The first BSDF draw continues the path (when asked): traced here once.
             let mut keep = false;
+            // The BSDF's value and density at its own sample, where the sample says it is
+            // its `eval_pdf` there (`Bsdf::sample_is_eval_pdf`): `weight · pdf` is the value
+            // to rounding, so the direction is not evaluated again.
+            let mut sampled = None;
             let dir = if t == 0 {
                 let b = bsdf.sample(&at, wo, u1, u2);
                 // Only the first BSDF slot, failed or not: taking the first draw that
@@ -985,7 +989,11 @@ pub(crate) fn shade(
                         keep = b.is_some_and(|b| !b.delta);
                     }
                 }
-                b.filter(|b| !b.delta).map(|b| si.frame.to_world(b.wi))
+                let b = b.filter(|b| !b.delta);
+                if bsdf.sample_is_eval_pdf() {
+                    sampled = b.map(|b| (b.weight * b.pdf, b.pdf));
+                }
+                b.map(|b| si.frame.to_world(b.wi))
             } else {
                 groups_at
                     .sample_direction(scene, t - 1, u1, u2)
@@ -1000,8 +1008,10 @@ pub(crate) fn shade(
                 }
                 continue;
             };
-            let wi = si.frame.to_local(d);
-            let (fb, pdf_bsdf) = evaluated.eval_pdf(&at, wo, wi);
+            let (fb, pdf_bsdf) = match sampled {
+                Some(kept) => kept,
+                None => evaluated.eval_pdf(&at, wo, si.frame.to_local(d)),
+            };
             let f = if fb.is_black() {
                 Color::ZERO
             } else if let (true, Some(Some(Some(c)))) = (keep, continuation.as_deref_mut()) {
