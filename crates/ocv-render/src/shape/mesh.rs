@@ -33,6 +33,21 @@ pub struct Mesh {
     /// Running sum of triangle areas, for area sampling: built on the first sample, so a
     /// mesh that emits nothing does not hold it (8 bytes per triangle).
     cdf: OnceLock<Vec<f64>>,
+    /// A mesh that is one parallelogram (Mitsuba's `rectangle` under an affine
+    /// `to_world`): its corner and two edges, `p0 + u·e1 + v·e2` for `(u, v)` in [0, 1)²,
+    /// and its normal. It is sampled by area directly, as Mitsuba samples a rectangle,
+    /// where a general mesh picks a triangle from its areas and warps a square onto it.
+    parallelogram: Option<Parallelogram>,
+}
+
+/// See [`Mesh::parallelogram`](Mesh#structfield.parallelogram).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Parallelogram {
+    p0: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+    /// Unit normal, `flip_normals` applied.
+    n: Vec3,
 }
 
 /// Raw mesh data as read from a file, in object space.
@@ -74,9 +89,38 @@ impl Mesh {
             flip,
             area: 0.0,
             cdf: OnceLock::new(),
+            parallelogram: None,
         };
         mesh.area = mesh.running_areas().last().unwrap_or(0.0);
         mesh
+    }
+
+    /// The mesh sampled as one parallelogram when it is one: two triangles
+    /// `[a, b, c]` and `[c, d, a]` whose fourth corner is where a parallelogram's is,
+    /// to rounding (`d = a + c − b` within 1e-9 of the edges' lengths). Any other mesh
+    /// (a projective `to_world`, a degenerate rectangle) is left as it is.
+    pub fn sampled_as_parallelogram(mut self) -> Self {
+        let [[a, b, c], [c2, d, a2]] = self.indices[..] else {
+            return self;
+        };
+        if c2 != c || a2 != a {
+            return self;
+        }
+        let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.positions[v as usize]);
+        let (e1, e2) = (pb - pa, pd - pa);
+        let n = e1.cross(e2).normalize();
+        let scale = e1.length().max(e2.length());
+        let off = (pa + e1 + e2 - pc).length();
+        if !(n.length_squared() > 0.0 && off <= 1e-9 * scale) {
+            return self;
+        }
+        self.parallelogram = Some(Parallelogram {
+            p0: pa,
+            e1,
+            e2,
+            n: if self.flip { -n } else { n },
+        });
+        self
     }
 
     /// The running sum of the triangles' areas, triangle by triangle.
@@ -212,6 +256,13 @@ impl Mesh {
 
     /// A point uniform by area.
     pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
+        if let Some(Parallelogram { p0, e1, e2, n }) = self.parallelogram {
+            return SurfaceNormals {
+                p: p0 + e1 * u[0] + e2 * u[1],
+                ng: n,
+                ns: n,
+            };
+        }
         let cdf = self.cdf.get_or_init(|| self.running_areas().collect());
         let (i, u0) = sample_discrete(cdf, u[0]);
         let b = square_to_triangle([u0, u[1]]);
@@ -281,4 +332,76 @@ pub(crate) fn read_file<'a>(
     let bytes = crate::scene::xml::read_regular_file(&path, None, "mesh")
         .map_err(|e| SceneError::at(loc, e.message).hint(RESOURCE_HINT))?;
     Ok((bytes, path.display().to_string(), loc))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code: a failure is a test failure")]
+
+    use super::*;
+    use crate::shape::primitives::rectangle;
+
+    fn placed() -> Transform {
+        let s = Transform::scale(Vec3::new(1.5, 0.8, 1.0)).unwrap();
+        let r = Transform::rotate(Vec3::new(1.0, 2.0, -0.5), 37.0).unwrap();
+        Transform::translate(Vec3::new(0.3, -2.0, 5.0)).then_after(&r.then_after(&s))
+    }
+
+    /// A rectangle under an affine `to_world` is sampled as its parallelogram: the unit
+    /// square's corners go to the transformed corners, the normals are the triangles',
+    /// and every point is on one of the triangles (a ray along the normal hits it there).
+    #[test]
+    fn a_rectangle_is_sampled_as_its_parallelogram() {
+        let t = placed();
+        for flip in [false, true] {
+            let mesh = Mesh::new(rectangle(), &t, flip, true).sampled_as_parallelogram();
+            let triangles = Mesh::new(rectangle(), &t, flip, true);
+            assert!(mesh.parallelogram.is_some() && triangles.parallelogram.is_none());
+            for (u, corner) in [
+                ([0.0, 0.0], [-1.0, -1.0]),
+                ([1.0, 0.0], [1.0, -1.0]),
+                ([0.0, 1.0], [-1.0, 1.0]),
+                ([1.0, 1.0], [1.0, 1.0]),
+            ] {
+                let p = mesh.sample_area(u).p;
+                let want = t.point(Vec3::new(corner[0], corner[1], 0.0));
+                assert!((p - want).length() < 1e-12, "{u:?}: {p:?} against {want:?}");
+            }
+            let tri = triangles.sample_area([0.3, 0.6]);
+            for k in 0..64 {
+                let u = [
+                    (f64::from(k % 8) + 0.5) / 8.0,
+                    (f64::from(k / 8) + 0.25) / 8.0,
+                ];
+                let s = mesh.sample_area(u);
+                assert!(
+                    (s.ng - tri.ng).length() < 1e-12 && s.ns == s.ng,
+                    "{s:?} {tri:?}"
+                );
+                let ray = Ray::new(s.p + s.ng, -s.ng);
+                let hit = (0..2).find_map(|i| mesh.intersect_triangle(i, &ray, 0.0));
+                assert!(
+                    hit.is_some_and(|d| (d - 1.0).abs() < 1e-9),
+                    "{u:?}: {hit:?}"
+                );
+            }
+        }
+    }
+
+    /// Under a projective `to_world` the four corners are no parallelogram: the mesh is
+    /// sampled by its triangles, as any mesh.
+    #[test]
+    fn a_projective_rectangle_is_sampled_by_its_triangles() {
+        let mut m = [[0.0; 4]; 4];
+        for (i, row) in m.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        m[3][0] = 0.2;
+        m[3][3] = 2.0;
+        let t = Transform::from_matrix(m).unwrap();
+        let mesh = Mesh::new(rectangle(), &t, false, true).sampled_as_parallelogram();
+        assert!(mesh.parallelogram.is_none());
+        let affine = Mesh::new(rectangle(), &placed(), false, true).sampled_as_parallelogram();
+        assert!(affine.parallelogram.is_some());
+    }
 }

@@ -71,14 +71,12 @@ pub fn cube() -> MeshData {
     d
 }
 
-/// `rectangle`: `to_world`, `flip_normals`.
+/// `rectangle`: `to_world`, `flip_normals`. Sampled by area as a parallelogram, as
+/// Mitsuba's.
 pub fn rectangle_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
-    Ok(Geometry::Mesh(Mesh::new(
-        rectangle(),
-        &c.to_world,
-        c.flip,
-        true,
-    )))
+    Ok(Geometry::Mesh(
+        Mesh::new(rectangle(), &c.to_world, c.flip, true).sampled_as_parallelogram(),
+    ))
 }
 
 /// `cube`: `to_world`, `flip_normals`.
