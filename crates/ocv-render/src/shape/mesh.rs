@@ -34,9 +34,11 @@ pub struct Mesh {
     /// mesh that emits nothing does not hold it (8 bytes per triangle).
     cdf: OnceLock<Vec<f64>>,
     /// A mesh that is one parallelogram (Mitsuba's `rectangle` under an affine
-    /// `to_world`): its corner and two edges, `p0 + u·e1 + v·e2` for `(u, v)` in [0, 1)²,
-    /// and its normal. It is sampled by area directly, as Mitsuba samples a rectangle,
-    /// where a general mesh picks a triangle from its areas and warps a square onto it.
+    /// `to_world`, texture coordinates `(u, v)` at `p0 + u·e1 + v·e2`, flat normals). It
+    /// is sampled by area directly, as Mitsuba samples a rectangle, where a general mesh
+    /// picks a triangle from its areas and warps a square onto it; and a hit's surface
+    /// point is `(u, v)` read off the plane, with the constant normal and derivatives
+    /// `e1`, `e2`, where a general mesh interpolates its triangle's vertices.
     parallelogram: Option<Parallelogram>,
 }
 
@@ -48,6 +50,26 @@ struct Parallelogram {
     e2: Vec3,
     /// Unit normal, `flip_normals` applied.
     n: Vec3,
+    /// The dual basis of `(e1, e2)` in the plane: `(q − p0)·a1 = u` and `(q − p0)·a2 = v`
+    /// for `q = p0 + u·e1 + v·e2`.
+    a1: Vec3,
+    a2: Vec3,
+}
+
+impl Parallelogram {
+    /// The surface point at `p` (on the plane).
+    #[inline]
+    fn surface(&self, p: Vec3) -> SurfacePoint {
+        let q = p - self.p0;
+        SurfacePoint {
+            p,
+            ng: self.n,
+            ns: self.n,
+            uv: [q.dot(self.a1), q.dot(self.a2)],
+            dpdu: self.e1,
+            dpdv: self.e2,
+        }
+    }
 }
 
 /// Raw mesh data as read from a file, in object space.
@@ -95,30 +117,39 @@ impl Mesh {
         mesh
     }
 
-    /// The mesh sampled as one parallelogram when it is one: two triangles
-    /// `[a, b, c]` and `[c, d, a]` whose fourth corner is where a parallelogram's is,
-    /// to rounding (`d = a + c − b` within 1e-9 of the edges' lengths). Any other mesh
-    /// (a projective `to_world`, a degenerate rectangle) is left as it is.
-    pub fn sampled_as_parallelogram(mut self) -> Self {
+    /// The mesh sampled and shaded as one parallelogram when it is one: two triangles
+    /// `[a, b, c]` and `[c, d, a]` with flat normals, texture coordinates (0, 0), (1, 0),
+    /// (1, 1), (0, 1) (a `rectangle`'s), and the fourth corner where a parallelogram's is,
+    /// to rounding (`c = b + d − a` within 1e-9 of the edges' lengths). Any other mesh (a
+    /// projective `to_world`, a degenerate rectangle) is left as it is.
+    pub fn as_parallelogram(mut self) -> Self {
         let [[a, b, c], [c2, d, a2]] = self.indices[..] else {
             return self;
         };
-        if c2 != c || a2 != a {
+        let corners = [a, b, c, d].map(|v| v as usize);
+        let unit_uv = self.uvs.as_ref().is_some_and(|t| {
+            corners.map(|v| t[v]) == [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+        });
+        if c2 != c || a2 != a || !unit_uv || self.normals.is_some() {
             return self;
         }
-        let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.positions[v as usize]);
+        let [pa, pb, pc, pd] = corners.map(|v| self.positions[v]);
         let (e1, e2) = (pb - pa, pd - pa);
-        let n = e1.cross(e2).normalize();
+        let normal = e1.cross(e2);
+        let n = normal.normalize();
         let scale = e1.length().max(e2.length());
         let off = (pa + e1 + e2 - pc).length();
         if !(n.length_squared() > 0.0 && off <= 1e-9 * scale) {
             return self;
         }
+        let n2 = normal.length_squared();
         self.parallelogram = Some(Parallelogram {
             p0: pa,
             e1,
             e2,
             n: if self.flip { -n } else { n },
+            a1: e2.cross(normal) / n2,
+            a2: normal.cross(e1) / n2,
         });
         self
     }
@@ -248,6 +279,9 @@ impl Mesh {
     /// The surface point at distance `t` along `ray` on triangle `i`.
     pub fn surface(&self, i: usize, ray: &Ray, t: f64) -> SurfacePoint {
         let p = ray.at(t);
+        if let Some(pg) = &self.parallelogram {
+            return pg.surface(p);
+        }
         let b = self.barycentrics(i, p);
         let mut sp = self.point_at(i, b);
         sp.p = p;
@@ -256,7 +290,7 @@ impl Mesh {
 
     /// A point uniform by area.
     pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
-        if let Some(Parallelogram { p0, e1, e2, n }) = self.parallelogram {
+        if let Some(Parallelogram { p0, e1, e2, n, .. }) = self.parallelogram {
             return SurfaceNormals {
                 p: p0 + e1 * u[0] + e2 * u[1],
                 ng: n,
@@ -347,14 +381,15 @@ mod tests {
         Transform::translate(Vec3::new(0.3, -2.0, 5.0)).then_after(&r.then_after(&s))
     }
 
-    /// A rectangle under an affine `to_world` is sampled as its parallelogram: the unit
-    /// square's corners go to the transformed corners, the normals are the triangles',
-    /// and every point is on one of the triangles (a ray along the normal hits it there).
+    /// A rectangle under an affine `to_world` is sampled and shaded as its parallelogram:
+    /// the unit square's corners go to the transformed corners, the normals are the
+    /// triangles', every point is on one of the triangles (a ray along the normal hits it
+    /// there), and the hit's surface point is the triangles' to rounding.
     #[test]
     fn a_rectangle_is_sampled_as_its_parallelogram() {
         let t = placed();
         for flip in [false, true] {
-            let mesh = Mesh::new(rectangle(), &t, flip, true).sampled_as_parallelogram();
+            let mesh = Mesh::new(rectangle(), &t, flip, true).as_parallelogram();
             let triangles = Mesh::new(rectangle(), &t, flip, true);
             assert!(mesh.parallelogram.is_some() && triangles.parallelogram.is_none());
             for (u, corner) in [
@@ -379,11 +414,32 @@ mod tests {
                     "{s:?} {tri:?}"
                 );
                 let ray = Ray::new(s.p + s.ng, -s.ng);
-                let hit = (0..2).find_map(|i| mesh.intersect_triangle(i, &ray, 0.0));
+                let hit = (0..2).find_map(|i| Some((i, mesh.intersect_triangle(i, &ray, 0.0)?)));
                 assert!(
-                    hit.is_some_and(|d| (d - 1.0).abs() < 1e-9),
+                    hit.is_some_and(|(_, d)| (d - 1.0).abs() < 1e-9),
                     "{u:?}: {hit:?}"
                 );
+                // The hit's surface point is the triangles' (uv, derivatives, normals), and
+                // its uv is where the sample was drawn.
+                let (i, d) = hit.unwrap();
+                let (a, b) = (mesh.surface(i, &ray, d), triangles.surface(i, &ray, d));
+                let close = |x: Vec3, y: Vec3| (x - y).length() < 1e-9 * (1.0 + y.length());
+                assert!(
+                    a.p == b.p
+                        && close(a.ng, b.ng)
+                        && close(a.ns, b.ns)
+                        && close(a.dpdu, b.dpdu)
+                        && close(a.dpdv, b.dpdv),
+                    "{a:?} against the triangles' {b:?}"
+                );
+                for k in 0..2 {
+                    assert!((a.uv[k] - b.uv[k]).abs() < 1e-9, "{a:?} against {b:?}");
+                    assert!(
+                        (a.uv[k] - u[k]).abs() < 1e-9,
+                        "uv {:?} drawn at {u:?}",
+                        a.uv
+                    );
+                }
             }
         }
     }
@@ -399,9 +455,9 @@ mod tests {
         m[3][0] = 0.2;
         m[3][3] = 2.0;
         let t = Transform::from_matrix(m).unwrap();
-        let mesh = Mesh::new(rectangle(), &t, false, true).sampled_as_parallelogram();
+        let mesh = Mesh::new(rectangle(), &t, false, true).as_parallelogram();
         assert!(mesh.parallelogram.is_none());
-        let affine = Mesh::new(rectangle(), &placed(), false, true).sampled_as_parallelogram();
+        let affine = Mesh::new(rectangle(), &placed(), false, true).as_parallelogram();
         assert!(affine.parallelogram.is_some());
     }
 }

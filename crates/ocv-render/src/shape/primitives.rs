@@ -71,11 +71,11 @@ pub fn cube() -> MeshData {
     d
 }
 
-/// `rectangle`: `to_world`, `flip_normals`. Sampled by area as a parallelogram, as
-/// Mitsuba's.
+/// `rectangle`: `to_world`, `flip_normals`. Sampled by area and shaded as a
+/// parallelogram, as Mitsuba's.
 pub fn rectangle_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
     Ok(Geometry::Mesh(
-        Mesh::new(rectangle(), &c.to_world, c.flip, true).sampled_as_parallelogram(),
+        Mesh::new(rectangle(), &c.to_world, c.flip, true).as_parallelogram(),
     ))
 }
 
