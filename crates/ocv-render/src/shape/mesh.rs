@@ -33,16 +33,17 @@ pub struct Mesh {
     /// Running sum of triangle areas, for area sampling: built on the first sample, so a
     /// mesh that emits nothing does not hold it (8 bytes per triangle).
     cdf: OnceLock<Vec<f64>>,
-    /// A mesh that is one parallelogram (Mitsuba's `rectangle` under an affine
-    /// `to_world`, texture coordinates `(u, v)` at `p0 + u·e1 + v·e2`, flat normals). It
-    /// is sampled by area directly, as Mitsuba samples a rectangle, where a general mesh
-    /// picks a triangle from its areas and warps a square onto it; and a hit's surface
-    /// point is `(u, v)` read off the plane, with the constant normal and derivatives
-    /// `e1`, `e2`, where a general mesh interpolates its triangle's vertices.
-    parallelogram: Option<Parallelogram>,
+    /// A mesh made of parallelograms, triangles `2k` and `2k + 1` face `k` (Mitsuba's
+    /// `rectangle` and `cube` under an affine `to_world`, texture coordinates `(u, v)` at
+    /// `p0 + u·e1 + v·e2`, flat normals); empty for any other mesh. A hit's surface point
+    /// is `(u, v)` read off its face's plane, with the constant normal and derivatives
+    /// `e1`, `e2`, where a general mesh interpolates its triangle's vertices; and a mesh
+    /// of one face is sampled by area directly, as Mitsuba samples a rectangle, where a
+    /// general mesh picks a triangle from its areas and warps a square onto it.
+    parallelograms: Vec<Parallelogram>,
 }
 
-/// See [`Mesh::parallelogram`](Mesh#structfield.parallelogram).
+/// A face of [`Mesh::parallelograms`](Mesh#structfield.parallelograms).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Parallelogram {
     p0: Vec3,
@@ -57,6 +58,27 @@ struct Parallelogram {
 }
 
 impl Parallelogram {
+    /// The parallelogram of corner `p0` and edges `e1`, `e2`, if its fourth corner `c`
+    /// is `p0 + e1 + e2` (within 1e-9 of the edges' lengths) and it has an area.
+    fn new(p0: Vec3, e1: Vec3, e2: Vec3, c: Vec3, flip: bool) -> Option<Self> {
+        let normal = e1.cross(e2);
+        let n = normal.normalize();
+        let scale = e1.length().max(e2.length());
+        let off = (p0 + e1 + e2 - c).length();
+        if !(n.length_squared() > 0.0 && off <= 1e-9 * scale) {
+            return None;
+        }
+        let n2 = normal.length_squared();
+        Some(Self {
+            p0,
+            e1,
+            e2,
+            n: if flip { -n } else { n },
+            a1: e2.cross(normal) / n2,
+            a2: normal.cross(e1) / n2,
+        })
+    }
+
     /// The surface point at `p` (on the plane).
     #[inline]
     fn surface(&self, p: Vec3) -> SurfacePoint {
@@ -111,46 +133,44 @@ impl Mesh {
             flip,
             area: 0.0,
             cdf: OnceLock::new(),
-            parallelogram: None,
+            parallelograms: Vec::new(),
         };
         mesh.area = mesh.running_areas().last().unwrap_or(0.0);
         mesh
     }
 
-    /// The mesh sampled and shaded as one parallelogram when it is one: two triangles
-    /// `[a, b, c]` and `[c, d, a]` with flat normals, texture coordinates (0, 0), (1, 0),
-    /// (1, 1), (0, 1) (a `rectangle`'s), and the fourth corner where a parallelogram's is,
-    /// to rounding (`c = b + d − a` within 1e-9 of the edges' lengths). Any other mesh (a
-    /// projective `to_world`, a degenerate rectangle) is left as it is.
-    pub fn as_parallelogram(mut self) -> Self {
-        let [[a, b, c], [c2, d, a2]] = self.indices[..] else {
+    /// The mesh shaded as parallelograms when it is made of them, and sampled as one
+    /// when it is one: each pair of triangles `[a, b, c]`, `[c, d, a]` with flat normals,
+    /// texture coordinates (0, 0), (1, 0), (1, 1), (0, 1) (a `rectangle`'s, and each of a
+    /// `cube`'s faces), and the fourth corner where a parallelogram's is, to rounding
+    /// (`c = b + d − a` within 1e-9 of the edges' lengths). Any other mesh (a projective
+    /// `to_world`, a degenerate face) is left as it is.
+    pub fn as_parallelograms(mut self) -> Self {
+        if self.normals.is_some()
+            || self.indices.is_empty()
+            || !self.indices.len().is_multiple_of(2)
+        {
+            return self;
+        }
+        let Some(uvs) = &self.uvs else {
             return self;
         };
-        let corners = [a, b, c, d].map(|v| v as usize);
-        let unit_uv = self.uvs.as_ref().is_some_and(|t| {
-            corners.map(|v| t[v]) == [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
-        });
-        if c2 != c || a2 != a || !unit_uv || self.normals.is_some() {
-            return self;
-        }
-        let [pa, pb, pc, pd] = corners.map(|v| self.positions[v]);
-        let (e1, e2) = (pb - pa, pd - pa);
-        let normal = e1.cross(e2);
-        let n = normal.normalize();
-        let scale = e1.length().max(e2.length());
-        let off = (pa + e1 + e2 - pc).length();
-        if !(n.length_squared() > 0.0 && off <= 1e-9 * scale) {
-            return self;
-        }
-        let n2 = normal.length_squared();
-        self.parallelogram = Some(Parallelogram {
-            p0: pa,
-            e1,
-            e2,
-            n: if self.flip { -n } else { n },
-            a1: e2.cross(normal) / n2,
-            a2: normal.cross(e1) / n2,
-        });
+        let faces: Option<Vec<Parallelogram>> = self
+            .indices
+            .chunks_exact(2)
+            .map(|pair| {
+                let [[a, b, c], [c2, d, a2]] = [pair[0], pair[1]];
+                let corners = [a, b, c, d].map(|v| v as usize);
+                let unit_uv =
+                    corners.map(|v| uvs[v]) == [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+                if c2 != c || a2 != a || !unit_uv {
+                    return None;
+                }
+                let [pa, pb, pc, pd] = corners.map(|v| self.positions[v]);
+                Parallelogram::new(pa, pb - pa, pd - pa, pc, self.flip)
+            })
+            .collect();
+        self.parallelograms = faces.unwrap_or_default();
         self
     }
 
@@ -279,8 +299,8 @@ impl Mesh {
     /// The surface point at distance `t` along `ray` on triangle `i`.
     pub fn surface(&self, i: usize, ray: &Ray, t: f64) -> SurfacePoint {
         let p = ray.at(t);
-        if let Some(pg) = &self.parallelogram {
-            return pg.surface(p);
+        if let Some(face) = self.parallelograms.get(i / 2) {
+            return face.surface(p);
         }
         let b = self.barycentrics(i, p);
         let mut sp = self.point_at(i, b);
@@ -290,7 +310,7 @@ impl Mesh {
 
     /// A point uniform by area.
     pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
-        if let Some(Parallelogram { p0, e1, e2, n, .. }) = self.parallelogram {
+        if let [Parallelogram { p0, e1, e2, n, .. }] = self.parallelograms[..] {
             return SurfaceNormals {
                 p: p0 + e1 * u[0] + e2 * u[1],
                 ng: n,
@@ -373,7 +393,7 @@ mod tests {
     #![allow(clippy::unwrap_used, reason = "test code: a failure is a test failure")]
 
     use super::*;
-    use crate::shape::primitives::rectangle;
+    use crate::shape::primitives::{cube, rectangle};
 
     fn placed() -> Transform {
         let s = Transform::scale(Vec3::new(1.5, 0.8, 1.0)).unwrap();
@@ -389,9 +409,9 @@ mod tests {
     fn a_rectangle_is_sampled_as_its_parallelogram() {
         let t = placed();
         for flip in [false, true] {
-            let mesh = Mesh::new(rectangle(), &t, flip, true).as_parallelogram();
+            let mesh = Mesh::new(rectangle(), &t, flip, true).as_parallelograms();
             let triangles = Mesh::new(rectangle(), &t, flip, true);
-            assert!(mesh.parallelogram.is_some() && triangles.parallelogram.is_none());
+            assert!(mesh.parallelograms.len() == 1 && triangles.parallelograms.is_empty());
             for (u, corner) in [
                 ([0.0, 0.0], [-1.0, -1.0]),
                 ([1.0, 0.0], [1.0, -1.0]),
@@ -444,6 +464,40 @@ mod tests {
         }
     }
 
+    /// A cube's six faces are shaded as parallelograms: a hit's surface point on every
+    /// triangle is the triangles' to rounding. With six faces it is still sampled by its
+    /// triangles (the same points bit for bit).
+    #[test]
+    fn a_cube_is_shaded_as_six_parallelograms() {
+        let t = placed();
+        for flip in [false, true] {
+            let mesh = Mesh::new(cube(), &t, flip, true).as_parallelograms();
+            let triangles = Mesh::new(cube(), &t, flip, true);
+            assert_eq!(mesh.parallelograms.len(), 6);
+            for i in 0..mesh.indices.len() {
+                for b in [[0.2, 0.3, 0.5], [0.6, 0.3, 0.1], [0.1, 0.1, 0.8]] {
+                    let n = triangles.normals_at(i, b);
+                    let ray = Ray::new(n.p + n.ng * 0.5, -n.ng);
+                    let d = mesh.intersect_triangle(i, &ray, 0.0).unwrap();
+                    let (a, b) = (mesh.surface(i, &ray, d), triangles.surface(i, &ray, d));
+                    let close = |x: Vec3, y: Vec3| (x - y).length() < 1e-9 * (1.0 + y.length());
+                    assert!(
+                        close(a.ng, b.ng)
+                            && close(a.ns, b.ns)
+                            && close(a.dpdu, b.dpdu)
+                            && close(a.dpdv, b.dpdv)
+                            && (a.uv[0] - b.uv[0]).abs() < 1e-9
+                            && (a.uv[1] - b.uv[1]).abs() < 1e-9,
+                        "triangle {i}: {a:?} against the triangles' {b:?}"
+                    );
+                }
+            }
+            for u in [[0.1, 0.7], [0.55, 0.2], [0.93, 0.48]] {
+                assert_eq!(mesh.sample_area(u), triangles.sample_area(u));
+            }
+        }
+    }
+
     /// Under a projective `to_world` the four corners are no parallelogram: the mesh is
     /// sampled by its triangles, as any mesh.
     #[test]
@@ -455,9 +509,9 @@ mod tests {
         m[3][0] = 0.2;
         m[3][3] = 2.0;
         let t = Transform::from_matrix(m).unwrap();
-        let mesh = Mesh::new(rectangle(), &t, false, true).as_parallelogram();
-        assert!(mesh.parallelogram.is_none());
-        let affine = Mesh::new(rectangle(), &placed(), false, true).as_parallelogram();
-        assert!(affine.parallelogram.is_some());
+        let mesh = Mesh::new(rectangle(), &t, false, true).as_parallelograms();
+        assert!(mesh.parallelograms.is_empty());
+        let affine = Mesh::new(rectangle(), &placed(), false, true).as_parallelograms();
+        assert!(affine.parallelograms.len() == 1);
     }
 }

@@ -75,13 +75,15 @@ pub fn cube() -> MeshData {
 /// parallelogram, as Mitsuba's.
 pub fn rectangle_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
     Ok(Geometry::Mesh(
-        Mesh::new(rectangle(), &c.to_world, c.flip, true).as_parallelogram(),
+        Mesh::new(rectangle(), &c.to_world, c.flip, true).as_parallelograms(),
     ))
 }
 
-/// `cube`: `to_world`, `flip_normals`.
+/// `cube`: `to_world`, `flip_normals`. Each face shaded as a parallelogram.
 pub fn cube_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
-    Ok(Geometry::Mesh(Mesh::new(cube(), &c.to_world, c.flip, true)))
+    Ok(Geometry::Mesh(
+        Mesh::new(cube(), &c.to_world, c.flip, true).as_parallelograms(),
+    ))
 }
 
 #[cfg(test)]
