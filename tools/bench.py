@@ -625,6 +625,9 @@ def main():
             with open(path) as f:
                 part = json.load(f)
             for k, v in part.items():
+                if k in ("overhead", "results") and not v and report.get(k):
+                    # A part this file did not measure keeps the earlier file's.
+                    continue
                 if k == "overhead" and v:
                     report["overhead_date"] = part.get("date")
                 if k == "scaling" and v:
@@ -1274,7 +1277,40 @@ def markdown(report, variants):
               "once for a rough BSDF's masking and its visible-normal density (−0.4% of `dms`'s "
               "instructions: the compiler had mostly shared it already); a branchless count for "
               "short CDFs in `sample_discrete` (−0.1% of instructions, and cachegrind's branch "
-              "simulation counted 3% more mispredictions on the Cornell box with `path`).", ""]
+              "simulation counted 3% more mispredictions on the Cornell box with `path`).", "",
+              "What was done on 2026-12-25 (ninth session; the f32 images the same EXR bytes on the "
+              "shared Cornell box with `direct`, `path` and `dms`, checkers, veach-plates, room, buddha "
+              "and the built-in Cornell box, except where the rectangle light's samples moved): "
+              "*`dms`'s BSDF-technique slots take the sample's value and density* (`weight · pdf`, "
+              "`pdf`) where the BSDF says its sample is its `eval_pdf` (rough plastic, rough "
+              "conductor, blend), instead of evaluating the BSDF again at the direction brought back "
+              "through the shading frame: checkers `dms` SPE 64 render instructions 697.3 → 663.1 M "
+              "(−4.9%); whole runs veach-plates −0.5%, room −0.4%, buddha −1.8%. *A `rectangle` is "
+              "sampled as its parallelogram* (`p0 + u·e1 + v·e2`, as Mitsuba), not by picking one of its "
+              "two triangles and warping a square onto it: the Cornell boxes' light samples are other "
+              "points of the same distribution (golden hashes re-recorded), and a stratified 2D draw "
+              "keeps its strata on the light: the built-in Cornell box, `direct`, 64², 16 spp, 12 seeds "
+              "against one reference: relMSE of one render 9.85e-4 → 9.24e-4 (−6%), perceptual error "
+              "0.288 → 0.253. *A `rectangle`'s and a `cube`'s faces are shaded as parallelograms*: a "
+              "hit's uv read off the face's plane, its normal and derivatives constant, where the "
+              "triangle's barycentrics, normal and uv derivatives (six divisions) were computed at "
+              "every hit. Render instructions (callgrind, 64², 4 spp, 1 thread, loading subtracted), "
+              "the session's first binary against its last: shared Cornell box `direct` 93.74 → 86.64 M "
+              "(−7.6%), `path` 301.4 → 274.8 M (−8.8%), checkers `direct` 105.2 → 100.3 M (−4.7%). "
+              "In time the host was too noisy to resolve these (Cornell box `direct`, 16 spp, 256², 7 "
+              "alternating rounds: one binary's renders ranged 0.90–1.43 s). *Against Mitsuba again* "
+              "(5 repeats, the binary before the cubes' change, `docs/bench-data/2026-12-25-peers.json`, "
+              "which replaces the table's cbox, checkers and cbox-path rows; Mitsuba's own times there "
+              "are within 11% of the table's earlier run, most within 5%): cbox 1.07× → 1.22× `scalar_rgb` at 1 thread "
+              "(1.10× → 1.13× at 2) and 0.38× → 0.47× `llvm_ad_rgb` (0.41× → 0.45×); checkers 0.82× → "
+              "0.93× (0.74× → 0.97×) and 0.24× → 0.26× (0.24× → 0.27×); cbox-path 0.79× → 0.92× (0.80× → "
+              "0.89×) and 0.39× → 0.44× (0.44× → 0.48×), this session's and the eighth's changes together. "
+              "The overhead table below is this session's last binary (`docs/bench-data/2026-12-25-overhead.json`): "
+              "`mis` itself got cheaper on the Cornell box (SPE 1: 409.4 → 371.9 M, −9.2%) while what "
+              "the fit costs did not change, so OCV's share grew, as the issue foresaw: `ocv` +2.40% → "
+              "+2.62%, +2.38% → +2.81%, +1.87% → +2.27%, +1.69% → +2.05% and `ocv-carry` +2.77% → "
+              "+2.93%, +1.86% → +2.20%, +1.58% → +1.90%, +1.48% → +1.79% at SPE 1, 4, 16, 64: still ≤ 3% "
+              "in instructions at every SPE, with `ocv-carry` at SPE 1 the closest.", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
