@@ -401,6 +401,21 @@ mod tests {
         Transform::translate(Vec3::new(0.3, -2.0, 5.0)).then_after(&r.then_after(&s))
     }
 
+    /// The parallelogram's surface point `a` on triangle `i` is the triangles' `b` to
+    /// rounding: normals, uv derivatives (1e-9 relative) and uv (1e-9).
+    fn assert_same_surface(a: &SurfacePoint, b: &SurfacePoint, i: usize) {
+        let close = |x: Vec3, y: Vec3| (x - y).length() < 1e-9 * (1.0 + y.length());
+        assert!(
+            close(a.ng, b.ng)
+                && close(a.ns, b.ns)
+                && close(a.dpdu, b.dpdu)
+                && close(a.dpdv, b.dpdv)
+                && (a.uv[0] - b.uv[0]).abs() < 1e-9
+                && (a.uv[1] - b.uv[1]).abs() < 1e-9,
+            "triangle {i}: {a:?} against the triangles' {b:?}"
+        );
+    }
+
     /// A rectangle under an affine `to_world` is sampled and shaded as its parallelogram:
     /// the unit square's corners go to the transformed corners, the normals are the
     /// triangles', every point is on one of the triangles (a ray along the normal hits it
@@ -443,17 +458,9 @@ mod tests {
                 // its uv is where the sample was drawn.
                 let (i, d) = hit.unwrap();
                 let (a, b) = (mesh.surface(i, &ray, d), triangles.surface(i, &ray, d));
-                let close = |x: Vec3, y: Vec3| (x - y).length() < 1e-9 * (1.0 + y.length());
-                assert!(
-                    a.p == b.p
-                        && close(a.ng, b.ng)
-                        && close(a.ns, b.ns)
-                        && close(a.dpdu, b.dpdu)
-                        && close(a.dpdv, b.dpdv),
-                    "{a:?} against the triangles' {b:?}"
-                );
+                assert_same_surface(&a, &b, i);
+                assert_eq!(a.p, b.p);
                 for k in 0..2 {
-                    assert!((a.uv[k] - b.uv[k]).abs() < 1e-9, "{a:?} against {b:?}");
                     assert!(
                         (a.uv[k] - u[k]).abs() < 1e-9,
                         "uv {:?} drawn at {u:?}",
@@ -480,16 +487,7 @@ mod tests {
                     let ray = Ray::new(n.p + n.ng * 0.5, -n.ng);
                     let d = mesh.intersect_triangle(i, &ray, 0.0).unwrap();
                     let (a, b) = (mesh.surface(i, &ray, d), triangles.surface(i, &ray, d));
-                    let close = |x: Vec3, y: Vec3| (x - y).length() < 1e-9 * (1.0 + y.length());
-                    assert!(
-                        close(a.ng, b.ng)
-                            && close(a.ns, b.ns)
-                            && close(a.dpdu, b.dpdu)
-                            && close(a.dpdv, b.dpdv)
-                            && (a.uv[0] - b.uv[0]).abs() < 1e-9
-                            && (a.uv[1] - b.uv[1]).abs() < 1e-9,
-                        "triangle {i}: {a:?} against the triangles' {b:?}"
-                    );
+                    assert_same_surface(&a, &b, i);
                 }
             }
             for u in [[0.1, 0.7], [0.55, 0.2], [0.93, 0.48]] {
