@@ -128,6 +128,14 @@ fn cases() -> Vec<(&'static str, Bsdf)> {
                 back: Arc::new(diffuse),
             }),
         ),
+        (
+            // Rough on both sides (its flag asks both): from below it mirrors the back.
+            "twosided ggx/roughplastic",
+            Bsdf::TwoSided(TwoSided {
+                front: Arc::new(rough(Kind::Ggx, 0.3, 0.3, true)),
+                back: Arc::new(checkers_plastic()),
+            }),
+        ),
         ("beckmann 0.3", rough(Kind::Beckmann, 0.3, 0.3, true)),
         (
             "beckmann aniso 0.15/0.5",
@@ -389,8 +397,17 @@ fn a_sample_that_says_so_is_its_eval_pdf_bit_for_bit() {
             }
         }
     }
-    // Rough conductors, rough plastics and blends.
+    // Rough conductors, rough plastics, blends and a two-sided pair of them.
     assert!(checked > 40_000, "only {checked} samples checked");
+    let flagged: Vec<&str> = all
+        .iter()
+        .filter(|(_, b)| b.sample_is_eval_pdf())
+        .map(|(name, _)| *name)
+        .collect();
+    assert!(
+        flagged.contains(&"twosided ggx/roughplastic") && !flagged.contains(&"twosided diffuse"),
+        "a twosided BSDF's flag is its nested BSDFs': flagged {flagged:?}"
+    );
 }
 
 /// A blend whose weight is 0 or 1 (a checkerboard of two materials) evaluates only the

@@ -123,8 +123,11 @@ impl Blend {
 
 impl BsdfPlugin for Blend {
     const NAME: &'static str = "blendbsdf";
-    // (Its sample is `smooth_sample` of its `eval_pdf`, or a nested sample that is.)
-    const SAMPLE_IS_EVAL_PDF: bool = true;
+
+    fn sample_is_eval_pdf(&self) -> bool {
+        // (Its sample is `smooth_sample` of its `eval_pdf`, or a nested sample that is.)
+        true
+    }
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
         let n = p.node();

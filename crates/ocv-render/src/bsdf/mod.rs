@@ -105,8 +105,11 @@ pub trait BsdfPlugin: Sized {
     fn sample(&self, at: &ShadingPoint, wo: Vec3, u1: f64, u2: [f64; 2]) -> Option<BsdfSample>;
     /// True when every non-Dirac sample is `smooth_sample(wi, pdf, value)` of its own
     /// `eval_pdf(wi)`, bit for bit (the statistical tests check it): a blend that would
-    /// evaluate the BSDF again at the drawn direction keeps its sample instead.
-    const SAMPLE_IS_EVAL_PDF: bool = false;
+    /// evaluate the BSDF again at the drawn direction keeps its sample instead, and so
+    /// does `dms`'s BSDF technique. A wrapper answers for its nested BSDFs.
+    fn sample_is_eval_pdf(&self) -> bool {
+        false
+    }
     /// Calls `f(wi, weight)` for every Dirac lobe at `wo` (see [`Bsdf::delta_lobes`]).
     fn delta_lobes(&self, _at: &ShadingPoint, _wo: Vec3, _f: &mut dyn FnMut(Vec3, Color)) {}
     /// Every lobe is a Dirac delta.
@@ -211,10 +214,10 @@ macro_rules! bsdfs {
                 }
             }
 
-            /// [`BsdfPlugin::SAMPLE_IS_EVAL_PDF`] of this BSDF's plugin.
+            /// [`BsdfPlugin::sample_is_eval_pdf`] of this BSDF.
             pub fn sample_is_eval_pdf(&self) -> bool {
                 match self {
-                    $(Self::$variant(_) => <$ty as BsdfPlugin>::SAMPLE_IS_EVAL_PDF,)*
+                    $(Self::$variant(b) => b.sample_is_eval_pdf(),)*
                 }
             }
 

@@ -78,8 +78,11 @@ impl RoughConductor {
 
 impl BsdfPlugin for RoughConductor {
     const NAME: &'static str = "roughconductor";
-    // (Its sample evaluates `evaluate::<true, true>` at the drawn direction.)
-    const SAMPLE_IS_EVAL_PDF: bool = true;
+
+    fn sample_is_eval_pdf(&self) -> bool {
+        // (Its sample evaluates `evaluate::<true, true>` at the drawn direction.)
+        true
+    }
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
         let (distribution, alpha_textures) = Microfacet::from_props_textured(l, p, true)?;

@@ -254,8 +254,11 @@ impl RoughPlastic {
 
 impl BsdfPlugin for RoughPlastic {
     const NAME: &'static str = "roughplastic";
-    // (Its sample evaluates `evaluate::<true, true>` at the drawn direction.)
-    const SAMPLE_IS_EVAL_PDF: bool = true;
+
+    fn sample_is_eval_pdf(&self) -> bool {
+        // (Its sample evaluates `evaluate::<true, true>` at the drawn direction.)
+        true
+    }
 
     fn from_props<'a>(l: &mut Loader<'a>, p: &mut Props<'a>) -> SceneResult<Self> {
         let distribution = Microfacet::from_props(p, false)?;

@@ -106,6 +106,11 @@ impl BsdfPlugin for TwoSided {
         self.front.is_delta() && self.back.is_delta()
     }
 
+    fn sample_is_eval_pdf(&self) -> bool {
+        // Either side's sample is its nested BSDF's (mirrored below), as its `eval_pdf`.
+        self.front.sample_is_eval_pdf() && self.back.sample_is_eval_pdf()
+    }
+
     fn has_null_lobe(&self) -> bool {
         self.front.has_null_lobe() || self.back.has_null_lobe()
     }
