@@ -67,6 +67,13 @@ impl Microfacet {
         if v.dot(m) * v.z <= 0.0 {
             return 0.0;
         }
+        self.g1_along(v)
+    }
+
+    /// [`g1`](Self::g1) for a normal `m` that `v` sees (`(v·m) v.z > 0`): a function of
+    /// `v` alone, which a quadrature over many normals computes once.
+    #[inline]
+    pub fn g1_along(&self, v: Vec3) -> f64 {
         let xy2 = v.x * v.x + v.y * v.y;
         if xy2 == 0.0 {
             return 1.0;
