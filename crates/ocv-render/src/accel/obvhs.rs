@@ -17,35 +17,62 @@ use crate::shape::Geometry;
 
 /// One BVH primitive as traversal reads it, in BVH order: a triangle's vertex indices
 /// (read straight from the mesh's positions, one load fewer than through its index
-/// array), or an analytic shape, tested through its [`Geometry`]. 20 bytes; copying each
-/// triangle's f64 vertices into the record instead (80 bytes) measured 0.77× on a
-/// 1M-triangle mesh (cache misses; shared vertices stay in cache). See ARCHITECTURE.md.
+/// array), a face of a mesh of parallelograms (a `rectangle`'s or a `cube`'s: one test
+/// where its two triangles took two), or an analytic shape, tested through its
+/// [`Geometry`]. 20 bytes; copying each triangle's f64 vertices into the record instead
+/// (80 bytes) measured 0.77× on a 1M-triangle mesh (cache misses; shared vertices stay in
+/// cache). See ARCHITECTURE.md.
 #[derive(Clone, Copy)]
 struct Prim {
-    /// The triangle's vertex indices (unused for analytic shapes).
+    /// The triangle's vertex indices (unused for faces and analytic shapes).
     v: [u32; 3],
-    /// Shape index; the high bit marks an analytic shape.
+    /// Shape index; the high bit marks an analytic shape, the next a face.
     shape: u32,
-    /// Primitive within the shape.
+    /// Primitive within the shape (a face's: the face).
     prim: u32,
 }
 
 const ANALYTIC: u32 = 1 << 31;
+const FACE: u32 = 1 << 30;
 
 impl Prim {
+    /// The distance to the primitive along `ray`, and the primitive of its shape hit (a
+    /// face's triangle), if hit.
     #[inline(always)]
-    fn hit(&self, shapes: &[Geometry], ray: &Ray) -> Option<f64> {
-        match &shapes[(self.shape & !ANALYTIC) as usize] {
-            Geometry::Mesh(m) if self.shape & ANALYTIC == 0 => {
-                m.intersect_indexed(self.v, ray, 0.0)
+    fn hit(&self, shapes: &[Geometry], ray: &Ray) -> Option<(f64, u32)> {
+        match &shapes[self.shape() as usize] {
+            Geometry::Mesh(m) if self.shape & (ANALYTIC | FACE) == 0 => m
+                .intersect_indexed(self.v, ray, 0.0)
+                .map(|t| (t, self.prim)),
+            Geometry::Mesh(m) if self.shape & FACE != 0 => {
+                m.intersect_face(self.prim as usize, ray, 0.0)
             }
-            g => g.intersect(self.prim as usize, ray, 0.0),
+            g => g
+                .intersect(self.prim as usize, ray, 0.0)
+                .map(|t| (t, self.prim)),
         }
     }
 
     #[inline(always)]
     fn shape(&self) -> u32 {
-        self.shape & !ANALYTIC
+        self.shape & !(ANALYTIC | FACE)
+    }
+}
+
+/// Primitives the BVH holds for `g`: a mesh of parallelograms its faces, any other shape
+/// its primitives.
+fn bvh_primitives(g: &Geometry) -> usize {
+    match g {
+        Geometry::Mesh(m) if m.faces() > 0 => m.faces(),
+        _ => g.primitive_count(),
+    }
+}
+
+/// Bounds of BVH primitive `p` of `g` (see [`bvh_primitives`]).
+fn bvh_bounds(g: &Geometry, p: usize) -> (Vec3, Vec3) {
+    match g {
+        Geometry::Mesh(m) if m.faces() > 0 => m.face_bounds(p),
+        _ => g.bounds(p),
     }
 }
 
@@ -63,7 +90,7 @@ fn shape_starts(shapes: &[Geometry], selected: Selected<'_>) -> (Vec<u32>, u32) 
     for (s, g) in shapes.iter().enumerate() {
         starts.push(next);
         if selected(s) {
-            next += g.primitive_count() as u32;
+            next += bvh_primitives(g) as u32;
         }
     }
     (starts, next)
@@ -92,7 +119,7 @@ fn locate(starts: &[u32], i: u32) -> (usize, u32) {
 /// pair merges per sweep and the build is quadratic (40k copies took 55 s). Distinct sides
 /// keep the unions of merged clusters distinct too.
 fn padded_box(g: &Geometry, p: u32, i: u32) -> PrimBox {
-    let (lo, hi) = g.bounds(p as usize);
+    let (lo, hi) = bvh_bounds(g, p as usize);
     let k = 6 * u64::from(i);
     let side = |v: Vec3, sign: f64, first: u64| {
         let j = |a: u64| sign * (1.0 + 10.0 * hash_unit(k + first + a));
@@ -118,6 +145,11 @@ fn padded_boxes(shapes: &[Geometry], starts: &[u32], ids: &[u32]) -> Vec<PrimBox
 fn prim_of(shapes: &[Geometry], starts: &[u32], i: u32) -> Prim {
     let (s, p) = locate(starts, i);
     match &shapes[s] {
+        Geometry::Mesh(m) if m.faces() > 0 => Prim {
+            v: [0; 3],
+            shape: s as u32 | FACE,
+            prim: p,
+        },
         Geometry::Mesh(m) => Prim {
             v: m.indices[p as usize],
             shape: s as u32,
@@ -172,7 +204,7 @@ fn chunk_order(
     let (mut slo, mut shi) = (clo, chi);
     for (g, &count) in shapes.iter().zip(&counts) {
         for p in 0..count {
-            let (lo, hi) = g.bounds(p);
+            let (lo, hi) = bvh_bounds(g, p);
             let c = (lo + hi) * 0.5;
             clo = clo.zip(c, f64::min);
             chi = chi.zip(c, f64::max);
@@ -187,7 +219,7 @@ fn chunk_order(
     let mut i = 0u64;
     for (g, &count) in shapes.iter().zip(&counts) {
         for p in 0..count {
-            let (lo, hi) = g.bounds(p);
+            let (lo, hi) = bvh_bounds(g, p);
             let q = ((lo + hi) * 0.5 - clo) * scale;
             let cell = |v: f64| (v.clamp(0.0, 1023.0) as u32).min(1023);
             let code = morton3(cell(q.x), cell(q.y), cell(q.z));
@@ -749,12 +781,12 @@ impl Intersector for ObvhsBvh {
         let mut r = *ray;
         if self.prims.len() <= FLAT {
             for prim in &self.prims {
-                if let Some(t) = prim.hit(shapes, &r) {
+                if let Some((t, p)) = prim.hit(shapes, &r) {
                     r.t_max = t;
                     best = Some(Hit {
                         t,
                         shape: prim.shape(),
-                        prim: prim.prim,
+                        prim: p,
                     });
                 }
             }
@@ -771,12 +803,12 @@ impl Intersector for ObvhsBvh {
             node.intersect_ray(&br, state.oct_inv4),
             {
                 let prim = &self.prims[state.primitive_id as usize];
-                if let Some(t) = prim.hit(shapes, &r) {
+                if let Some((t, p)) = prim.hit(shapes, &r) {
                     r.t_max = t;
                     best = Some(Hit {
                         t,
                         shape: prim.shape(),
-                        prim: prim.prim,
+                        prim: p,
                     });
                     let bound = t_bound(t + back);
                     if bound < br.tmax {
@@ -828,12 +860,8 @@ impl Intersector for ObvhsBvh {
         self.bvh.ray_traverse_anyhit(bvh_ray(ray).0, |_, id| {
             let prim = &self.prims[id];
             if prim.shape() == shape {
-                if let Some(t) = prim.hit(shapes, ray) {
-                    f(Hit {
-                        t,
-                        shape,
-                        prim: prim.prim,
-                    });
+                if let Some((t, p)) = prim.hit(shapes, ray) {
+                    f(Hit { t, shape, prim: p });
                 }
             }
         });
@@ -851,8 +879,13 @@ mod tests {
     use crate::shape::mesh::{Mesh, MeshData};
 
     fn mesh(triangles: u32) -> Geometry {
+        mesh_at(triangles, 0.0)
+    }
+
+    /// A strip of `triangles` triangles in the plane `z`.
+    fn mesh_at(triangles: u32, z: f64) -> Geometry {
         let positions = (0..triangles + 2)
-            .map(|i| Vec3::new(f64::from(i), f64::from(i % 2), 0.0))
+            .map(|i| Vec3::new(f64::from(i), f64::from(i % 2), z))
             .collect();
         let indices = (0..triangles).map(|t| [t, t + 1, t + 2]).collect();
         let data = MeshData {
@@ -948,22 +981,37 @@ mod tests {
                 orientation: Transform::IDENTITY,
             })
         };
+        // A cube and a rectangle, crossing the spheres: meshes of parallelograms, whose
+        // faces the BVH holds where brute force tests their triangles.
+        let placed = |data, s: f64| {
+            let t = Transform::translate(Vec3::new(0.2, 0.1, -0.3))
+                .then_after(&Transform::rotate(Vec3::new(1.0, 1.0, 0.3), 25.0).unwrap())
+                .then_after(&Transform::scale(Vec3::splat(s)).unwrap());
+            Geometry::Mesh(Mesh::new(data, &t, false, true).as_parallelograms())
+        };
         let pool = [
             sphere(0.0, 1.0),
             mesh(2),
             sphere(0.3, 0.5),
             sphere(1.5, 1.2),
-            mesh(1),
+            // (Above the first strip's first triangle: coincident primitives tie, and which
+            // of them a BVH reports depends on its order.)
+            mesh_at(1, 0.05),
             sphere(-1.0, 0.8),
             sphere(0.0, 2.5),
+            placed(crate::shape::primitives::cube(), 0.7),
+            placed(crate::shape::primitives::rectangle(), 1.6),
         ];
         let mut rng = ocv_estimators::testbed::Rng::new(7, 0);
         let mut next = || rng.uniform();
         for n in 1..=pool.len() {
             let shapes = &pool[..n];
             let bvh = ObvhsBvh::build(shapes);
-            let prims: usize = shapes.iter().map(Geometry::primitive_count).sum();
+            let prims: usize = shapes.iter().map(bvh_primitives).sum();
             assert_eq!(bvh.prims.len(), prims);
+            let triangles: usize = shapes.iter().map(Geometry::primitive_count).sum();
+            // The cube's faces: 6 primitives for its 12 triangles.
+            assert_eq!(triangles - prims, if n >= 8 { 6 + (n - 8) } else { 0 });
             let (mut hits, mut nearer) = (0, 0);
             for k in 0..400 {
                 let o = Vec3::new(6.0 * next() - 3.0, 6.0 * next() - 3.0, 4.0 * next() - 2.0);

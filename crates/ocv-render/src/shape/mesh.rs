@@ -79,6 +79,30 @@ impl Parallelogram {
         })
     }
 
+    /// The distance along `ray` to the face in `(t_min, ray.t_max)`, and whether the hit
+    /// lies in its second triangle (`[c, d, a]`, where `v > u`; the first, `[a, b, c]`,
+    /// holds `v ≤ u` and so the diagonal), if hit: the plane's distance, then `(u, v)` by
+    /// the dual basis, both in `[0, 1]`.
+    #[inline]
+    fn intersect(&self, ray: &Ray, t_min: f64) -> Option<(f64, bool)> {
+        // (A ray parallel to the plane divides by zero: an infinite or NaN `t` fails.)
+        let t = (self.p0 - ray.o).dot(self.n) / ray.d.dot(self.n);
+        if !(t > t_min && t < ray.t_max) {
+            return None;
+        }
+        let q = ray.o - self.p0 + ray.d * t;
+        let (u, v) = (q.dot(self.a1), q.dot(self.a2));
+        ((0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)).then_some((t, v > u))
+    }
+
+    /// The face's bounds: its four corners'.
+    fn bounds(&self) -> (Vec3, Vec3) {
+        let corners = [self.e1, self.e2, self.e1 + self.e2].map(|e| self.p0 + e);
+        corners.iter().fold((self.p0, self.p0), |(lo, hi), c| {
+            (lo.zip(*c, f64::min), hi.zip(*c, f64::max))
+        })
+    }
+
     /// The surface point at `p` (on the plane).
     #[inline]
     fn surface(&self, p: Vec3) -> SurfacePoint {
@@ -202,10 +226,37 @@ impl Mesh {
         )
     }
 
-    /// Möller–Trumbore intersection with triangle `i`.
+    /// Möller–Trumbore intersection with triangle `i`; on a mesh of parallelograms, the
+    /// hits of its face ([`intersect_face`](Self::intersect_face)) that lie in it, so that
+    /// every consumer of triangles (brute force, Embree's refinement, the per-shape tests)
+    /// sees each hit of a face once, at the distance the BVH finds it.
     #[inline]
     pub fn intersect_triangle(&self, i: usize, ray: &Ray, t_min: f64) -> Option<f64> {
+        if !self.parallelograms.is_empty() {
+            return self
+                .intersect_face(i / 2, ray, t_min)
+                .and_then(|(t, tri)| (tri as usize == i).then_some(t));
+        }
         self.intersect_indexed(self.indices[i], ray, t_min)
+    }
+
+    /// Faces of a mesh of parallelograms (see `as_parallelograms`; 0 for any other mesh):
+    /// a BVH holds a face as one primitive, where it would hold its two triangles.
+    pub fn faces(&self) -> usize {
+        self.parallelograms.len()
+    }
+
+    /// Bounds of face `f` (`f < faces()`).
+    pub fn face_bounds(&self, f: usize) -> (Vec3, Vec3) {
+        self.parallelograms[f].bounds()
+    }
+
+    /// The distance along `ray` to face `f` in `(t_min, ray.t_max)` and the triangle
+    /// (`2f` or `2f + 1`) the hit lies in, if hit (`f < faces()`).
+    #[inline]
+    pub fn intersect_face(&self, f: usize, ray: &Ray, t_min: f64) -> Option<(f64, u32)> {
+        let (t, second) = self.parallelograms[f].intersect(ray, t_min)?;
+        Some((t, 2 * f as u32 + u32::from(second)))
     }
 
     /// Möller–Trumbore intersection with the triangle of vertex indices `tri` (the BVH
@@ -494,6 +545,75 @@ mod tests {
                 assert_eq!(mesh.sample_area(u), triangles.sample_area(u));
             }
         }
+    }
+
+    /// A face of a mesh of parallelograms is hit where its two triangles are: random rays
+    /// at a placed cube (flipped and not) and a rectangle hit a face exactly when
+    /// Möller–Trumbore hits one of its triangles (but within 1e-9 of an edge), at the
+    /// same distance to 1e-12 (relative, or absolute below 1) and on the same triangle (but within 1e-9 of the
+    /// diagonal); and of the two triangles' tests exactly one gives the face's hit.
+    #[test]
+    fn a_face_is_hit_where_its_triangles_are() {
+        let t = placed();
+        let mut rng = ocv_estimators::testbed::Rng::new(23, 0);
+        let mut next = || rng.uniform();
+        let (mut hits, mut diagonal) = (0, 0);
+        for (data, flip) in [(cube(), false), (cube(), true), (rectangle(), false)] {
+            let mesh = Mesh::new(data.clone(), &t, flip, true).as_parallelograms();
+            let triangles = Mesh::new(data, &t, flip, true);
+            assert_eq!(mesh.faces() * 2, mesh.indices.len());
+            let centre = t.point(Vec3::ZERO);
+            for _ in 0..20_000 {
+                let o = centre + Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 8.0;
+                let target = centre + Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 3.0;
+                let ray = Ray::new(o, (target - o).normalize());
+                for f in 0..mesh.faces() {
+                    let face = mesh.intersect_face(f, &ray, 0.0);
+                    let tris = [2 * f, 2 * f + 1]
+                        .map(|i| triangles.intersect_triangle(i, &ray, 0.0).map(|d| (d, i)));
+                    let mt = tris[0].or(tris[1]);
+                    // Where the hit point lies in the face's (u, v).
+                    let uv = |d: f64| {
+                        let q = ray.at(d) - mesh.parallelograms[f].p0;
+                        let g = mesh.parallelograms[f];
+                        (q.dot(g.a1), q.dot(g.a2))
+                    };
+                    let near_edge = |(u, v): (f64, f64)| {
+                        [u, v, 1.0 - u, 1.0 - v].iter().any(|e| e.abs() < 1e-9)
+                    };
+                    match (face, mt) {
+                        (Some((d, i)), Some((dm, im))) => {
+                            hits += 1;
+                            // (Rounding scales with the coordinates, a few units here,
+                            // not with the distance: origins lie close to the faces too.)
+                            assert!(
+                                (d - dm).abs() <= 1e-12 * (1.0 + dm),
+                                "face {f}: {d} against {dm}"
+                            );
+                            let (u, v) = uv(d);
+                            if (u - v).abs() < 1e-9 {
+                                diagonal += 1;
+                            } else {
+                                assert_eq!(i as usize, im, "face {f} at uv {:?}", (u, v));
+                            }
+                        }
+                        (Some((d, _)), None) => assert!(near_edge(uv(d)), "{f}: {:?}", uv(d)),
+                        (None, Some((dm, _))) => {
+                            assert!(near_edge(uv(dm)), "{f}: {:?}", uv(dm))
+                        }
+                        (None, None) => {}
+                    }
+                    let given: Vec<_> = (0..2)
+                        .filter_map(|k| mesh.intersect_triangle(2 * f + k, &ray, 0.0))
+                        .collect();
+                    assert_eq!(given, face.map(|(d, _)| d).into_iter().collect::<Vec<_>>());
+                }
+            }
+        }
+        assert!(
+            hits > 20_000 && diagonal < 10,
+            "{hits} hits, {diagonal} on a diagonal"
+        );
     }
 
     /// Under a projective `to_world` the four corners are no parallelogram: the mesh is
