@@ -132,10 +132,10 @@ fn albedo<const REFLECT: bool, const TRANSMIT: bool>(
 /// The transmittance table of the interface and its internal (diffuse) reflectance: a pure
 /// function of the distribution and `eta`, so it is computed once per process for each
 /// distinct pair (real scenes reuse a few roughnesses across many materials), its entries
-/// in parallel. About 2 million microfacet terms (the transmittance table sums only
-/// transmission, the internal reflectance only reflection: summing both for each halved
-/// nothing but the time, 436 → 210 M instructions); it was a third of a second of every
-/// load with a rough plastic.
+/// in parallel. About 2 million microfacet terms: the transmittance table sums only
+/// transmission and the internal reflectance only reflection (each once summed both and
+/// dropped one, twice the work: 436 → 210 M instructions a load); it was a third of a
+/// second of every load with a rough plastic.
 fn interface_tables(distribution: &Microfacet, eta: f64) -> (Vec<f64>, f64) {
     use rayon::prelude::*;
     use std::collections::HashMap;

@@ -37,7 +37,8 @@ pub struct Mesh {
     /// `rectangle` and `cube` under an affine `to_world`, texture coordinates `(u, v)` at
     /// `p0 + u·e1 + v·e2`, flat normals); empty for any other mesh. A hit's surface point
     /// is `(u, v)` read off its face's plane, with the constant normal and derivatives
-    /// `e1`, `e2`, where a general mesh interpolates its triangle's vertices; and a mesh
+    /// `e1`, `e2`, where a general mesh interpolates its triangle's vertices; the obvhs
+    /// BVH holds each face as one primitive ([`Mesh::intersect_face`]); and a mesh
     /// of one face is sampled by area directly, as Mitsuba samples a rectangle, where a
     /// general mesh picks a triangle from its areas and warps a square onto it.
     parallelograms: Vec<Parallelogram>,
@@ -452,6 +453,14 @@ mod tests {
         Transform::translate(Vec3::new(0.3, -2.0, 5.0)).then_after(&r.then_after(&s))
     }
 
+    /// `data` placed by [`placed`] as the loader builds a `rectangle` or `cube` (its
+    /// faces as parallelograms) and as plain triangles, for comparing the two.
+    fn faces_and_triangles(data: MeshData, flip: bool) -> (Mesh, Mesh) {
+        let t = placed();
+        let faces = Mesh::new(data.clone(), &t, flip, true).as_parallelograms();
+        (faces, Mesh::new(data, &t, flip, true))
+    }
+
     /// The parallelogram's surface point `a` on triangle `i` is the triangles' `b` to
     /// rounding: normals, uv derivatives (1e-9 relative) and uv (1e-9).
     fn assert_same_surface(a: &SurfacePoint, b: &SurfacePoint, i: usize) {
@@ -475,8 +484,7 @@ mod tests {
     fn a_rectangle_is_sampled_as_its_parallelogram() {
         let t = placed();
         for flip in [false, true] {
-            let mesh = Mesh::new(rectangle(), &t, flip, true).as_parallelograms();
-            let triangles = Mesh::new(rectangle(), &t, flip, true);
+            let (mesh, triangles) = faces_and_triangles(rectangle(), flip);
             assert!(mesh.parallelograms.len() == 1 && triangles.parallelograms.is_empty());
             for (u, corner) in [
                 ([0.0, 0.0], [-1.0, -1.0]),
@@ -527,10 +535,8 @@ mod tests {
     /// triangles (the same points bit for bit).
     #[test]
     fn a_cube_is_shaded_as_six_parallelograms() {
-        let t = placed();
         for flip in [false, true] {
-            let mesh = Mesh::new(cube(), &t, flip, true).as_parallelograms();
-            let triangles = Mesh::new(cube(), &t, flip, true);
+            let (mesh, triangles) = faces_and_triangles(cube(), flip);
             assert_eq!(mesh.parallelograms.len(), 6);
             for i in 0..mesh.indices.len() {
                 for b in [[0.2, 0.3, 0.5], [0.6, 0.3, 0.1], [0.1, 0.1, 0.8]] {
@@ -559,8 +565,7 @@ mod tests {
         let mut next = || rng.uniform();
         let (mut hits, mut diagonal) = (0, 0);
         for (data, flip) in [(cube(), false), (cube(), true), (rectangle(), false)] {
-            let mesh = Mesh::new(data.clone(), &t, flip, true).as_parallelograms();
-            let triangles = Mesh::new(data, &t, flip, true);
+            let (mesh, triangles) = faces_and_triangles(data, flip);
             assert_eq!(mesh.faces() * 2, mesh.indices.len());
             let centre = t.point(Vec3::ZERO);
             for _ in 0..20_000 {

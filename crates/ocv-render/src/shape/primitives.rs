@@ -71,15 +71,16 @@ pub fn cube() -> MeshData {
     d
 }
 
-/// `rectangle`: `to_world`, `flip_normals`. Sampled by area and shaded as a
-/// parallelogram, as Mitsuba's.
+/// `rectangle`: `to_world`, `flip_normals`. Sampled by area, shaded and held by the BVH
+/// as one parallelogram, as Mitsuba's.
 pub fn rectangle_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
     Ok(Geometry::Mesh(
         Mesh::new(rectangle(), &c.to_world, c.flip, true).as_parallelograms(),
     ))
 }
 
-/// `cube`: `to_world`, `flip_normals`. Each face shaded as a parallelogram.
+/// `cube`: `to_world`, `flip_normals`. Each face shaded as a parallelogram and held by
+/// the BVH as one primitive.
 pub fn cube_from_props(_p: &mut Props<'_>, c: &ShapeCommon) -> SceneResult<Geometry> {
     Ok(Geometry::Mesh(
         Mesh::new(cube(), &c.to_world, c.flip, true).as_parallelograms(),
