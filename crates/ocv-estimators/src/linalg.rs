@@ -31,6 +31,11 @@ const INLINE: usize = 5;
 /// The storage of a problem's sums: held inline when they are [`INLINE`] numbers (the
 /// one-regressor fits of a two-technique mixture: a pixel's pool is then one allocation
 /// instead of three, 48 bytes smaller), on the heap otherwise. The length never changes.
+///
+/// Inline exactly when there is one regressor: `d + d² + 3d` (a [`NormalEquations`]) and
+/// `d² + 3d + d` (a [`PooledEquations`]) are 5 only at `d = 1`. So matching
+/// `Store::Inline` is the one-regressor test of the fused paths, with no check of `d`
+/// besides.
 #[derive(Debug, Clone, PartialEq)]
 enum Store {
     Inline([f64; INLINE]),
@@ -218,7 +223,7 @@ impl NormalEquations {
         // One regressor (a two-technique mixture, the renderer's usual case): inline in the
         // caller, on the inline sums, with `add_fixed::<1>`'s operations in its order per
         // sum (so the same sums to the bit).
-        if let (1, Store::Inline(buf), Some(&column)) = (self.d, &mut self.buf, columns.first()) {
+        if let (Store::Inline(buf), Some(&column)) = (&mut self.buf, columns.first()) {
             let x = s.control(column, alphas);
             let y = s.y();
             self.n += 1.0;
@@ -578,6 +583,28 @@ impl NormalEquations {
 }
 
 impl NormalEquations {
+    /// `ocv`'s whole estimate of one regressor with a free intercept, on the inline sums,
+    /// in one pass: [`Self::solve`]`(λ, Intercept::Free, ..)` into `out`, the estimate
+    /// `b_0 + b_1`, and the sums reset. It runs `solve`'s one-regressor path (inlined), so
+    /// the same solution and estimate to the bit, without `solve`'s call and its frame
+    /// (sized for the penalised and general fits). `None` for any other problem, or
+    /// without samples: the sums are left as they were (and at most `out.dropped` zeroed,
+    /// which `solve` writes anyway).
+    #[inline(always)]
+    pub(crate) fn free_estimate_one(&mut self, lambda: f64, out: &mut Solution) -> Option<Rgb> {
+        if self.n == 0.0 {
+            return None;
+        }
+        out.dropped = 0;
+        if !self.fit_one(lambda, out) {
+            return None;
+        }
+        let b = out.beta.first().copied().unwrap_or_default();
+        let v = std::array::from_fn(|c| out.intercept[c] + b[c]);
+        self.reset_fixed::<1>();
+        Some(v)
+    }
+
     /// The free-intercept fit of [`Self::solve`] (`n > 0`) of a one-regressor problem, on
     /// its inline sums without slices or scratch: `centred_fit`'s operations (the centred
     /// system, `solve_psd`'s pivot test and one-column division, the mean residual) in their
@@ -585,8 +612,7 @@ impl NormalEquations {
     /// problem.
     #[inline(always)]
     fn fit_one(&self, lambda: f64, out: &mut Solution) -> bool {
-        let (1, Store::Inline([sx, sxx, sxy @ ..]), Some(beta)) =
-            (self.d, &self.buf, out.beta.first_mut())
+        let (Store::Inline([sx, sxx, sxy @ ..]), Some(beta)) = (&self.buf, out.beta.first_mut())
         else {
             return false;
         };
@@ -791,8 +817,8 @@ impl PooledEquations {
     /// problem.
     #[inline(always)]
     fn absorb_one(&mut self, eq: &NormalEquations) -> bool {
-        let (1, Store::Inline([gxx, gxy @ .., diag]), Store::Inline(e), Store::Inline(all)) =
-            (self.d, &mut self.buf, &eq.buf, &mut self.total.buf)
+        let (Store::Inline([gxx, gxy @ .., diag]), Store::Inline(e), Store::Inline(all)) =
+            (&mut self.buf, &eq.buf, &mut self.total.buf)
         else {
             return false;
         };
@@ -887,7 +913,7 @@ impl PooledEquations {
             (&self.buf, &self.total.buf, &eq.buf),
             (Store::Inline(_), Store::Inline(_), Store::Inline(_))
         );
-        if !(inline && self.d == 1 && eq.d == 1 && out.beta.len() == 1) {
+        if !(inline && out.beta.len() == 1) {
             return None;
         }
         // The slopes: `solve`'s one-regressor paths, called without its dispatch.
@@ -1044,7 +1070,7 @@ impl NormalEquations {
         if self.n == 0.0 {
             return [0.0; 3];
         }
-        if let (1, Store::Inline([sx, ..]), [b]) = (self.d, &self.buf, beta) {
+        if let (Store::Inline([sx, ..]), [b]) = (&self.buf, beta) {
             // One regressor on the inline sums: `residual_mean`'s operations, then `+ β`.
             let mut v = self.sy;
             for c in 0..3 {
@@ -1297,7 +1323,8 @@ mod tests {
             PooledEquations::new(1).total.buf,
             Store::Inline(_)
         ));
-        for d in [0, 2, 3] {
+        // Inline exactly at one regressor: the fused paths test the store alone.
+        for d in [0, 2, 3, 4, 5, 8, 16] {
             assert!(
                 matches!(NormalEquations::new(d).buf, Store::Heap(_)),
                 "d {d}"
@@ -1419,6 +1446,22 @@ mod tests {
                         assert!(same(fit.intercept[c], any.intercept[c]), "{case}");
                         assert!(same(fit.beta[0][c], any.beta[0][c]), "{case}");
                     }
+                    // `ocv`'s one-pass estimate: this solution, `b_0 + b_1`, and the sums
+                    // reset (into a solution holding garbage).
+                    let mut once = fused.clone();
+                    let mut one_fit = Solution::new(1);
+                    one_fit.intercept = [f64::NAN; 3];
+                    one_fit.beta[0] = [f64::NAN; 3];
+                    one_fit.dropped = 7;
+                    let v = once.free_estimate_one(lambda, &mut one_fit);
+                    let v = v.unwrap_or_else(|| panic!("{case}: not fused"));
+                    assert_eq!(one_fit.dropped, fit.dropped, "{case}");
+                    for c in 0..3 {
+                        assert!(same(one_fit.intercept[c], fit.intercept[c]), "{case}");
+                        assert!(same(one_fit.beta[0][c], fit.beta[0][c]), "{case}");
+                        assert!(same(v[c], fit.intercept[c] + fit.beta[0][c]), "{case}");
+                    }
+                    assert_eq!(bits(&once), bits(&NormalEquations::new(1)), "{case}");
                     // The control-variate estimate with these slopes, and the sums a
                     // pool absorbs, against the general paths.
                     let mut cv = general.residual_mean(&any.beta);
@@ -1451,6 +1494,29 @@ mod tests {
             cases[0] > 20 && cases[1] > 20,
             "real fits and dropped columns: {cases:?}"
         );
+    }
+
+    /// `ocv`'s one-pass estimate declines what it does not fuse: no samples, more than
+    /// one regressor, sums on the heap; and leaves them as they were.
+    #[test]
+    fn the_free_one_regressor_estimate_declines_other_problems() {
+        let mut sol = Solution::new(1);
+        let mut empty = NormalEquations::new(1);
+        assert_eq!(empty.free_estimate_one(1.0, &mut sol), None);
+        let mut two = NormalEquations::new(2);
+        two.add_any(&[0.5, 1.5], [1.0, 2.0, 3.0]);
+        let before = two.clone();
+        let mut sol2 = Solution::new(2);
+        assert_eq!(two.free_estimate_one(1.0, &mut sol2), None);
+        assert_eq!(two.n, before.n);
+        assert_eq!(*two.buf, *before.buf);
+        let mut heap = NormalEquations {
+            buf: Store::Heap(vec![0.0; 5]),
+            ..NormalEquations::new(1)
+        };
+        heap.add_any(&[0.5], [1.0, 2.0, 3.0]);
+        assert_eq!(heap.free_estimate_one(1.0, &mut sol), None);
+        assert_eq!(heap.n, 1.0);
     }
 
     /// `ocv-carry`'s one-pass estimate of one regressor against the calls it fuses

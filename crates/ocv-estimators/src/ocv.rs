@@ -98,39 +98,53 @@ impl Ocv {
     /// solver would, bit for bit (the same operations on the same values), and returns the
     /// estimate; `None` (nothing written) where some `x y` is not finite (NaN slopes).
     fn one_sample_fit(&mut self, y: Rgb) -> Option<Rgb> {
-        let lambda = self.lambda;
-        // The sums of one row, as `NormalEquations` would hold them.
-        let sy = y.map(|v| 0.0 + v);
-        if !self
-            .row
-            .iter()
-            .all(|x| sy.iter().all(|v| (0.0 + x * v).is_finite()))
-        {
-            return None;
-        }
-        let mut dropped = 0;
-        let mut intercept = sy;
-        for (x, b) in self.row.iter().zip(&mut self.sol.beta) {
-            // The solver's pivot is `λ`, its reference `x² + λ`, its diagonal `λ`.
-            if !pivot_kept(lambda, (0.0 + x * x) + lambda, lambda) {
-                dropped += 1;
-            }
-            *b = [0.0; 3];
-            for c in 0..3 {
-                intercept[c] -= 0.0 * (0.0 + x);
-            }
-        }
-        let intercept = intercept.map(|v| v / 1.0);
-        self.sol.intercept = intercept;
-        self.sol.dropped = dropped;
-        let mut v = intercept;
-        for b in &self.sol.beta {
-            for c in 0..3 {
-                v[c] += b[c];
-            }
-        }
+        let (lambda, sol) = (self.lambda, &mut self.sol);
+        // One regressor (the usual two-technique mixture): slices the compiler knows to be
+        // of length one, so that the loops below unroll; the same operations.
+        let fit = match (self.row.as_slice(), sol.beta.as_mut_slice()) {
+            ([x], [b]) => held_fit(lambda, std::slice::from_ref(x), std::slice::from_mut(b), y),
+            (row, beta) => held_fit(lambda, row, beta, y),
+        };
+        let (intercept, dropped, v) = fit?;
+        sol.intercept = intercept;
+        sol.dropped = dropped;
         Some(v)
     }
+}
+
+/// [`Ocv::one_sample_fit`] on the held controls `row` into the coefficients `beta`:
+/// `(intercept, dropped, estimate)`, or `None` (nothing written) where some `x y` is not
+/// finite.
+#[inline(always)]
+fn held_fit(lambda: f64, row: &[f64], beta: &mut [Rgb], y: Rgb) -> Option<(Rgb, usize, Rgb)> {
+    // The sums of one row, as `NormalEquations` would hold them.
+    let sy = y.map(|v| 0.0 + v);
+    if !row
+        .iter()
+        .all(|x| sy.iter().all(|v| (0.0 + x * v).is_finite()))
+    {
+        return None;
+    }
+    let mut dropped = 0;
+    let mut intercept = sy;
+    for (x, b) in row.iter().zip(beta.iter_mut()) {
+        // The solver's pivot is `λ`, its reference `x² + λ`, its diagonal `λ`.
+        if !pivot_kept(lambda, (0.0 + x * x) + lambda, lambda) {
+            dropped += 1;
+        }
+        *b = [0.0; 3];
+        for c in 0..3 {
+            intercept[c] -= 0.0 * (0.0 + x);
+        }
+    }
+    let intercept = intercept.map(|v| v / 1.0);
+    let mut v = intercept;
+    for b in beta.iter() {
+        for c in 0..3 {
+            v[c] += b[c];
+        }
+    }
+    Some((intercept, dropped, v))
 }
 
 impl Accumulator for Ocv {
@@ -166,7 +180,11 @@ impl Accumulator for Ocv {
     #[inline]
     fn add(&mut self, s: &Prepared<'_>) {
         if self.one_sample && self.pending.is_none() && self.eq.count() == 0.0 {
-            s.controls(&self.columns, &self.alphas, &mut self.row);
+            if let ([x], [j]) = (self.row.as_mut_slice(), self.columns.as_slice()) {
+                *x = s.control(*j, &self.alphas);
+            } else {
+                s.controls(&self.columns, &self.alphas, &mut self.row);
+            }
             self.pending = Some(s.y());
             return;
         }
@@ -184,6 +202,13 @@ impl Accumulator for Ocv {
                 return v;
             }
             self.eq.add_any(&self.row, y);
+        }
+        // One regressor with a free intercept (the usual two-technique mixture): the
+        // calls below in one pass, the same estimate to the bit.
+        if self.intercept == Intercept::Free {
+            if let Some(v) = self.eq.free_estimate_one(self.lambda, &mut self.sol) {
+                return v;
+            }
         }
         self.eq.solve(
             self.lambda,

@@ -203,9 +203,12 @@ impl Pooled {
     /// Sums a sample's row; `Σy²` only for `ocv-shrink`, the one mode whose pool's
     /// residual variance is read (`PooledEquations::residual_variance`, which alone reads
     /// the pooled `Σy²`; in the other modes' pools it is then meaningless, and unread).
+    /// `mode` is `self.mode`, passed by the accumulator of each mode as a constant, so
+    /// that the test folds away on the per-sample path.
     #[inline(always)]
-    fn add_sample(&mut self, s: &Prepared<'_>) {
-        if self.mode == Mode::Shrink {
+    fn add_sample(&mut self, mode: Mode, s: &Prepared<'_>) {
+        debug_assert_eq!(mode, self.mode);
+        if mode == Mode::Shrink {
             self.eq
                 .add_sample::<false, true>(s, &self.columns, &self.alphas, &mut self.row);
         } else {
@@ -217,9 +220,11 @@ impl Pooled {
     /// `ocv-carry`'s one-regressor estimate in a small frame of its own; every other case
     /// in [`Self::estimate_any`] (whose stack frame, sized for the general fits, is
     /// several kilobytes).
+    /// `mode` is `self.mode`, a constant as in [`Self::add_sample`].
     #[inline]
-    fn estimate(&mut self) -> Rgb {
-        if self.mode == Mode::Carry {
+    fn estimate(&mut self, mode: Mode) -> Rgb {
+        debug_assert_eq!(mode, self.mode);
+        if mode == Mode::Carry {
             if let Some(v) = self
                 .pool
                 .eq
@@ -371,12 +376,12 @@ macro_rules! pooled_accumulator {
 
             #[inline]
             fn add(&mut self, s: &Prepared<'_>) {
-                self.0.add_sample(s);
+                self.0.add_sample($mode, s);
             }
 
             #[inline]
             fn finish(&mut self, _layout: &MixtureLayout) -> Rgb {
-                self.0.estimate()
+                self.0.estimate($mode)
             }
 
             fn fit(&self) -> Option<Fit<'_>> {
