@@ -10,7 +10,7 @@ use crate::film::Block;
 use crate::image::Image;
 use crate::integrator::Integrator;
 use crate::math::Color;
-use crate::sampler::PixelSampler;
+use crate::sampler::SampleStreams;
 use crate::scene::Scene;
 
 /// Tile edge in pixels.
@@ -281,10 +281,10 @@ fn render_tile(
         tiles_total: 1,
     };
     let (fw, fh) = (w as f64, h as f64);
-    let spec = crate::sampler::SamplerSpec {
+    let streams = SampleStreams::new(&crate::sampler::SamplerSpec {
         sample_count: pass.count,
         ..scene.sampler
-    };
+    });
     // Deferred corrections (pixel-pooled estimators): a pixel's samples of the pass wait
     // for its slopes, then are completed and splatted in sample order.
     let d = integrator.deferred_controls();
@@ -310,7 +310,7 @@ fn render_tile(
                 None
             };
             for s in pass.first..pass.first + pass.spp {
-                let mut sampler = PixelSampler::new(&spec, pixel, s, pass.stream);
+                let mut sampler = streams.stream(pixel, s, pass.stream);
                 let u = sampler.next_2d();
                 let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
                 let ray = scene.camera.ray(px / fw, py / fh);

@@ -61,6 +61,43 @@ pub struct PixelSampler {
     dim: u32,
 }
 
+/// The pixel streams of one sampler spec ([`PixelSampler::new`]'s), with what they share
+/// computed once: the multi-jittered grid of the sample count and its divisions.
+#[derive(Debug, Clone)]
+pub struct SampleStreams {
+    spec: SamplerSpec,
+    grid: MjGrid,
+}
+
+impl SampleStreams {
+    /// The streams of `spec`.
+    pub fn new(spec: &SamplerSpec) -> Self {
+        Self {
+            spec: *spec,
+            grid: MjGrid::new(spec.sample_count.max(1)),
+        }
+    }
+
+    /// [`PixelSampler::new`]`(spec, pixel, sample, stream)`.
+    #[inline]
+    pub fn stream(&self, pixel: u64, sample: u32, stream: u64) -> PixelSampler {
+        let spec = &self.spec;
+        let key =
+            mix(spec.seed
+                ^ mix(pixel.wrapping_add(mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)))));
+        PixelSampler {
+            kind: spec.kind,
+            jitter: spec.jitter,
+            pixel,
+            key,
+            sample,
+            count: spec.sample_count.max(1),
+            grid: self.grid,
+            dim: 0,
+        }
+    }
+}
+
 #[inline]
 fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -73,8 +110,49 @@ fn to_unit(bits: u64) -> f64 {
     (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
+/// Division of 32-bit numbers by a fixed `d ≥ 1` as multiplications (Lemire, Kaser and
+/// Kurz 2019, "Faster remainder by direct computation"): with `c = ⌈2⁶⁴ / d⌉`, `x / d` is
+/// the high half of `c·x` and `x mod d` that of `(c·x mod 2⁶⁴)·d`, exact for every 32-bit
+/// `x`. The sampler divides by a pixel's sample count and its grid's sides in every 2D
+/// draw, where a `div` instruction's latency was a fifth of the draw's time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Divisor {
+    d: u32,
+    /// `⌈2⁶⁴ / d⌉` mod 2⁶⁴ (0 for `d = 1`).
+    c: u64,
+}
+
+impl Divisor {
+    /// Division by `d` (`max(d, 1)`).
+    fn new(d: u32) -> Self {
+        let d = d.max(1);
+        Self {
+            d,
+            c: (u64::MAX / u64::from(d)).wrapping_add(1),
+        }
+    }
+
+    /// `x / d`.
+    #[inline(always)]
+    fn div(self, x: u32) -> u32 {
+        if self.d == 1 {
+            return x;
+        }
+        ((u128::from(self.c) * u128::from(x)) >> 64) as u32
+    }
+
+    /// `x mod d`.
+    #[inline(always)]
+    fn rem(self, x: u32) -> u32 {
+        let low = self.c.wrapping_mul(u64::from(x));
+        ((u128::from(low) * u128::from(self.d)) >> 64) as u32
+    }
+}
+
 /// Kensler's permutation of `i` in `0..n` keyed by `key` (bijective for any `n`).
-fn permute(mut i: u32, n: u32, key: u32) -> u32 {
+#[inline(always)]
+fn permute(mut i: u32, by: Divisor, key: u32) -> u32 {
+    let n = by.d;
     if n <= 1 {
         return 0;
     }
@@ -103,26 +181,16 @@ fn permute(mut i: u32, n: u32, key: u32) -> u32 {
             break;
         }
     }
-    (i.wrapping_add(key)) % n
+    by.rem(i.wrapping_add(key))
 }
 
 impl PixelSampler {
     /// The stream of sample `sample` (of `spec.sample_count`) of pixel `pixel`, with a
-    /// `stream` index to separate independent uses (e.g. several passes).
+    /// `stream` index to separate independent uses (e.g. several passes). A renderer
+    /// making many streams of one spec makes them with [`SampleStreams`] (the spec's
+    /// grid and divisions computed once).
     pub fn new(spec: &SamplerSpec, pixel: u64, sample: u32, stream: u64) -> Self {
-        let key =
-            mix(spec.seed
-                ^ mix(pixel.wrapping_add(mix(stream.wrapping_add(0x5851_f42d_4c95_7f2d)))));
-        Self {
-            kind: spec.kind,
-            jitter: spec.jitter,
-            pixel,
-            key,
-            sample,
-            count: spec.sample_count.max(1),
-            grid: MjGrid::new(spec.sample_count.max(1)),
-            dim: 0,
-        }
+        SampleStreams::new(spec).stream(pixel, sample, stream)
     }
 
     /// The pixel this stream belongs to (`y · width + x`): integrators that keep state per
@@ -150,7 +218,12 @@ impl PixelSampler {
         Some(DrawGroup {
             members,
             count,
-            grid: MjGrid::new(count),
+            // One member: the pixel's own set (its grid already made).
+            grid: if members == 1 {
+                self.grid
+            } else {
+                MjGrid::new(count)
+            },
             shared_dim,
         })
     }
@@ -193,7 +266,7 @@ impl PixelSampler {
         match self.kind {
             SamplerKind::Independent => to_unit(mix(dim_key ^ u64::from(self.sample))),
             SamplerKind::Stratified => {
-                let stratum = permute(self.sample, self.count, dim_key as u32);
+                let stratum = permute(self.sample, self.grid.n, dim_key as u32);
                 let jitter = if self.jitter {
                     to_unit(mix(dim_key ^ (u64::from(self.sample) << 32 | 0xffff)))
                 } else {
@@ -225,12 +298,19 @@ impl PixelSampler {
         let d = self.dim;
         self.dim += 2;
         let dim_key = mix(self.key ^ u64::from(d).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let MjGrid { m, k } = self.grid;
+        let MjGrid {
+            m,
+            k,
+            n: by_n,
+            by_m,
+            by_k,
+            by_r,
+        } = self.grid;
         let n = self.count;
-        let point = permute(self.sample, n, dim_key as u32);
-        let (i, j) = (point % m, point / m);
+        let point = permute(self.sample, by_n, dim_key as u32);
+        let (i, j) = (by_m.rem(point), by_m.div(point));
         let shuffles = mix(dim_key ^ 0x2545_f491_4f6c_dd1d);
-        let sy = permute(j, k, (shuffles >> 32) as u32);
+        let sy = permute(j, by_k, (shuffles >> 32) as u32);
         let (jx, jy) = if self.jitter {
             let s = u64::from(self.sample) << 32;
             (
@@ -243,17 +323,17 @@ impl PixelSampler {
         let cells = m * k;
         let (column, sub_y) = if cells == n {
             // A full grid: every column holds k points and every row m.
-            (i, permute(i, m, shuffles as u32))
+            (i, permute(i, by_m, shuffles as u32))
         } else {
             // The last row holds only r = n − (k − 1)·m points: the columns are shuffled so
             // that each point's x is uniform (they hold k or k − 1 points), and the last
             // row's points take the r strata of y left to it.
-            let column = permute(i, m, (shuffles >> 16) as u32);
+            let column = permute(i, by_m, (shuffles >> 16) as u32);
             if j + 1 < k {
-                (column, permute(i, m, shuffles as u32))
+                (column, permute(i, by_m, shuffles as u32))
             } else {
-                let r = n - (k - 1) * m;
-                (column, permute(i, r, (shuffles >> 8) as u32))
+                // The last row's r = n − (k − 1)·m points.
+                (column, permute(i, by_r, (shuffles >> 8) as u32))
             }
         };
         let across = ((f64::from(column * k + sy) + jx) / f64::from(cells)).min(1.0 - f64::EPSILON);
@@ -297,12 +377,26 @@ struct MjGrid {
     m: u32,
     /// Rows.
     k: u32,
+    /// Division by the count n (also without a pattern: the 1D draws' permutation).
+    n: Divisor,
+    /// By `m`, by `k`, and by the last row's count `r = n − (k − 1)·m`.
+    by_m: Divisor,
+    by_k: Divisor,
+    by_r: Divisor,
 }
 
 impl MjGrid {
     fn new(n: u32) -> Self {
         if n < 2 {
-            return Self { m: 0, k: 0 };
+            let one = Divisor::new(1);
+            return Self {
+                m: 0,
+                k: 0,
+                n: Divisor::new(n),
+                by_m: one,
+                by_k: one,
+                by_r: one,
+            };
         }
         let mut m = f64::from(n).sqrt() as u32;
         // Guard the float square root at the edges of exact squares.
@@ -312,9 +406,14 @@ impl MjGrid {
         while (m + 1) * (m + 1) <= n {
             m += 1;
         }
+        let k = n.div_ceil(m);
         Self {
             m,
-            k: n.div_ceil(m),
+            k,
+            n: Divisor::new(n),
+            by_m: Divisor::new(m),
+            by_k: Divisor::new(k),
+            by_r: Divisor::new(n - (k - 1) * m),
         }
     }
 }
@@ -363,13 +462,50 @@ mod tests {
             .sum()
     }
 
+    /// Division and remainder by multiplication equal `/` and `%` for divisors and
+    /// numbers at the edges (1, powers of two and their neighbours, the largest) and for
+    /// random ones.
+    #[test]
+    fn divisions_by_multiplication_are_exact() {
+        let mut z = 0x1234_5678_9abc_def0u64;
+        let mut random = || {
+            z = mix(z.wrapping_add(0x9e37_79b9_7f4a_7c15));
+            z as u32
+        };
+        let mut edges = vec![0u32, 1, 2, 3, 5, 7, 1000, u32::MAX - 1, u32::MAX];
+        for b in [4, 8, 15, 16, 24, 31] {
+            edges.extend([(1u32 << b) - 1, 1 << b, (1 << b) + 1]);
+        }
+        let divisors: Vec<u32> = edges
+            .iter()
+            .copied()
+            .filter(|d| *d > 0)
+            .chain((0..200).map(|_| random() >> (random() % 32)))
+            .map(|d| d.max(1))
+            .collect();
+        for &d in &divisors {
+            let by = Divisor::new(d);
+            let xs: Vec<u32> = edges
+                .iter()
+                .copied()
+                .chain([d - 1, d, d.wrapping_add(1), d.wrapping_mul(3)])
+                .chain((0..500).map(|_| random()))
+                .collect();
+            for x in xs {
+                assert_eq!(by.div(x), x / d, "{x} / {d}");
+                assert_eq!(by.rem(x), x % d, "{x} % {d}");
+            }
+        }
+        assert_eq!(Divisor::new(0), Divisor::new(1));
+    }
+
     #[test]
     fn permutation_is_bijective() {
         for n in [1u32, 2, 3, 7, 16, 100] {
             for key in [0u32, 1, 0xdead_beef] {
                 let mut seen = vec![false; n as usize];
                 for i in 0..n {
-                    let p = permute(i, n, key) as usize;
+                    let p = permute(i, Divisor::new(n), key) as usize;
                     assert!(!seen[p]);
                     seen[p] = true;
                 }
@@ -416,7 +552,7 @@ mod tests {
         // along it when the last row is not full), so a choice made from it is stratified
         // as a 1D number's. The same numbers again for the same (pixel, sample, draw).
         for n in [2u32, 3, 4, 5, 7, 8, 12, 16, 63, 64, 128, 256, 380] {
-            let MjGrid { m, k } = MjGrid::new(n);
+            let MjGrid { m, k, .. } = MjGrid::new(n);
             assert!(m * m <= n && (m + 1) * (m + 1) > n && m * k >= n && m * (k - 1) < n);
             let (m, k) = (m as usize, k as usize);
             let full = m * k == n as usize;
