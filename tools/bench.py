@@ -55,7 +55,9 @@ def scenes(bench_dir, smoke):
         ("cbox", cbox, {}, "direct", [], 64, 256, 256, "shared Cornell box (Tungsten's, 32 triangles)"),
         ("bunny", os.path.join(builtin, "buddha.xml"), {"statue": bunny}, "direct", [], 16, 256, 512,
          "the buddha scene with the Stanford bunny (69k triangles), roughplastic"),
-        ("veach-plates", os.path.join(builtin, "veach-plates.xml"), {}, "direct", [], 16, None, None,
+        # At 384×256 (16× the scene's default pixels): at 96×64 a render took 0.04–0.1 s, too
+        # short for a ratio on a shared machine.
+        ("veach-plates", os.path.join(builtin, "veach-plates.xml"), {}, "direct", [], 16, 384, 256,
          "glossy plates, three sphere lights and a small one"),
         ("checkers", os.path.join(builtin, "checkers.xml"), {}, "direct", [], 16, None, None,
          "textured floor, glossy objects"),

@@ -139,12 +139,12 @@ impl Scene {
     /// two steps, for callers that look at the hit shape first).
     pub fn interaction(&self, ray: &Ray, hit: &crate::accel::Hit) -> Interaction {
         let shape = hit.shape as usize;
-        let sp = self.geometry[shape].surface(hit.prim as usize, ray, hit.t);
+        let (sp, frame) = self.geometry[shape].surface_frame(hit.prim as usize, ray, hit.t);
         Interaction {
             t: hit.t,
             sp,
             shape,
-            frame: Frame::from_normal_tangent(sp.ns, sp.dpdu),
+            frame,
         }
     }
 

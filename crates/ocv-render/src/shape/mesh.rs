@@ -9,7 +9,7 @@
 use std::sync::OnceLock;
 
 use super::{SurfaceNormals, SurfacePoint};
-use crate::math::{Ray, Transform, Vec3};
+use crate::math::{Frame, Ray, Transform, Vec3};
 use crate::sampling::{sample_discrete, square_to_triangle};
 use crate::scene::props::Props;
 use crate::scene::source::Loc;
@@ -56,6 +56,9 @@ struct Parallelogram {
     /// for `q = p0 + u·e1 + v·e2`.
     a1: Vec3,
     a2: Vec3,
+    /// The shading frame of every point of the face: [`Frame::from_normal_tangent`] of its
+    /// normal and `dp/du` (`e1`), as a hit would build it, made once.
+    frame: Frame,
 }
 
 impl Parallelogram {
@@ -70,13 +73,15 @@ impl Parallelogram {
             return None;
         }
         let n2 = normal.length_squared();
+        let n = if flip { -n } else { n };
         Some(Self {
             p0,
             e1,
             e2,
-            n: if flip { -n } else { n },
+            n,
             a1: e2.cross(normal) / n2,
             a2: normal.cross(e1) / n2,
+            frame: Frame::from_normal_tangent(n, e1),
         })
     }
 
@@ -360,6 +365,17 @@ impl Mesh {
         sp
     }
 
+    /// [`Self::surface`] and its shading frame (`Frame::from_normal_tangent(ns, dpdu)`): a
+    /// parallelogram's, made once, where a hit elsewhere builds it.
+    #[inline]
+    pub fn surface_frame(&self, i: usize, ray: &Ray, t: f64) -> (SurfacePoint, Frame) {
+        if let Some(face) = self.parallelograms.get(i / 2) {
+            return (face.surface(ray.at(t)), face.frame);
+        }
+        let sp = self.surface(i, ray, t);
+        (sp, Frame::from_normal_tangent(sp.ns, sp.dpdu))
+    }
+
     /// A point uniform by area.
     pub fn sample_area(&self, u: [f64; 2]) -> SurfaceNormals {
         if let [Parallelogram { p0, e1, e2, n, .. }] = self.parallelograms[..] {
@@ -595,6 +611,13 @@ mod tests {
                                 (d - dm).abs() <= 1e-12 * (1.0 + dm),
                                 "face {f}: {d} against {dm}"
                             );
+                            // The face's frame, made once, is the one its hit's surface
+                            // point gives (exactly: no NaN here), as the triangles' is.
+                            for (m, i, d) in [(&mesh, i as usize, d), (&triangles, im, dm)] {
+                                let (sp, frame) = m.surface_frame(i, &ray, d);
+                                assert_eq!(sp, m.surface(i, &ray, d));
+                                assert_eq!(frame, Frame::from_normal_tangent(sp.ns, sp.dpdu));
+                            }
                             let (u, v) = uv(d);
                             if (u - v).abs() < 1e-9 {
                                 diagonal += 1;

@@ -11,7 +11,7 @@ pub mod primitives;
 pub mod serialized;
 pub mod sphere;
 
-use crate::math::{Ray, Transform, Vec3};
+use crate::math::{Frame, Ray, Transform, Vec3};
 use crate::scene::props::Props;
 use crate::scene::SceneResult;
 
@@ -151,6 +151,18 @@ impl Geometry {
             Self::Sphere(s) => s.surface(ray.at(t)),
             Self::Disk(d) => d.surface(ray.at(t)),
         }
+    }
+
+    /// [`Self::surface`] and its shading frame, `Frame::from_normal_tangent(ns, dpdu)`
+    /// (a rectangle's or cube's face holds its own, made once).
+    #[inline]
+    pub fn surface_frame(&self, i: usize, ray: &Ray, t: f64) -> (SurfacePoint, Frame) {
+        let sp = match self {
+            Self::Mesh(m) => return m.surface_frame(i, ray, t),
+            Self::Sphere(s) => s.surface(ray.at(t)),
+            Self::Disk(d) => d.surface(ray.at(t)),
+        };
+        (sp, Frame::from_normal_tangent(sp.ns, sp.dpdu))
     }
 
     /// Total surface area.
