@@ -214,8 +214,12 @@ fn render_in_bands(
         // for every tile's.
         let spare = std::sync::Mutex::new(Vec::<Block>::new());
         for band in tiles.chunks(band.max(1)) {
+            // One tile per rayon job: rayon splits a range only a few times unless a part is
+            // stolen, so a thread could run a part of 32–64 tiles alone while the other,
+            // done, waited at the band's end (bunny, 2 threads: 1.30 → 1.16 s).
             let blocks: Vec<Option<(Block, RenderStats)>> = band
                 .par_iter()
+                .with_max_len(1)
                 .map(|&(tx, ty)| {
                     if cancel.load(Ordering::Relaxed) {
                         return None;
