@@ -1371,7 +1371,17 @@ def markdown(report, variants):
               "+3.26% → +2.49%, +2.65% → +2.29%, +2.41% → +2.20% and `ocv-carry` +3.18% → +2.90%, "
               "+2.57% → +2.16%, +2.23% → +1.89%, +2.11% → +1.79% at SPE 1, 4, 16, 64: **≤ 3% in every "
               "cell again** (in time, 256², 16 spp, 1 thread, 9 alternating rounds: `ocv-carry` at SPE 1 "
-              "1.041 fastest / 1.023 median pair, `ocv` at SPE 4 1.026 / 1.028).", ""]
+              "1.041 fastest / 1.023 median pair, `ocv` at SPE 4 1.026 / 1.028). *Each tile one rayon "
+              "job* (`with_max_len(1)`; rayon splits a range only a few times unless a part is stolen, "
+              "so at a band's end one thread could run a part of 32–64 tiles alone while the other "
+              "waited): bunny at 2 threads 1.30 → 1.16 s, checkers 0.96×, veach-plates 0.98×, 1 thread "
+              "and the Cornell box unchanged. *The table's rerun on that code* (2692b54, "
+              "`2026-12-25-peers12.json`, every row but bunny-1m): cbox 1.36× and 1.46× `scalar_rgb`, "
+              "bunny 0.92× and 0.96× (0.85× at 2 threads before), checkers 1.03× and 1.01×, cbox-path "
+              "1.10× and 1.16×, veach-plates 1.18× and 1.12×; `llvm_ad_rgb` 0.30–0.56×. bunny-1m's "
+              "rerun (`2026-12-25-peers12b.json`) met a busier host (Mitsuba's times 1.08–1.24× the run "
+              "before; `ocv` 0.87× and 0.80× `scalar_rgb`) and is not shown: the tile change measured "
+              "1.004× and 0.994× there (7 alternating rounds, 2 threads).", ""]
     lines += ["", "Scenes:", ""]
     for row in report["results"]:
         extra = f", `{' '.join(row['params'])}`" if row["params"] else ""
