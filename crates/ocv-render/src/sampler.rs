@@ -55,8 +55,8 @@ pub struct PixelSampler {
     pixel: u64,
     key: u64,
     sample: u32,
-    count: u32,
-    /// The grid of the multi-jittered 2D draws.
+    /// The grid of the multi-jittered 2D draws, and the sample count `n` (`grid.n.d`: the
+    /// set's points, the pixel's samples or a group's).
     grid: MjGrid,
     dim: u32,
 }
@@ -91,7 +91,6 @@ impl SampleStreams {
             pixel,
             key,
             sample,
-            count: spec.sample_count.max(1),
             grid: self.grid,
             dim: 0,
         }
@@ -193,6 +192,13 @@ impl PixelSampler {
         SampleStreams::new(spec).stream(pixel, sample, stream)
     }
 
+    /// The number of points of the set this stream's draws belong to (the pixel's samples,
+    /// or a draw group's).
+    #[inline(always)]
+    fn count(&self) -> u32 {
+        self.grid.n.d
+    }
+
     /// The pixel this stream belongs to (`y · width + x`): integrators that keep state per
     /// pixel (the pooled estimators of `dms`) index it with this.
     pub fn pixel(&self) -> u64 {
@@ -203,7 +209,7 @@ impl PixelSampler {
     /// stratified sampler, 1 with the independent one.
     pub fn strata(&self) -> u32 {
         match self.kind {
-            SamplerKind::Stratified => self.count,
+            SamplerKind::Stratified => self.count(),
             SamplerKind::Independent => 1,
         }
     }
@@ -214,10 +220,12 @@ impl PixelSampler {
     /// be too large for the sampler's index (over 2³⁰ points): each member then reads its
     /// own dimensions.
     pub fn draw_group(&self, members: u32, shared_dim: u32) -> Option<DrawGroup> {
-        let count = self.count.checked_mul(members).filter(|n| *n <= 1 << 30)?;
+        let count = self
+            .count()
+            .checked_mul(members)
+            .filter(|n| *n <= 1 << 30)?;
         Some(DrawGroup {
             members,
-            count,
             // One member: the pixel's own set (its grid already made).
             grid: if members == 1 {
                 self.grid
@@ -242,7 +250,6 @@ impl PixelSampler {
         match group {
             Some(g) if member < g.members => {
                 s.sample = self.sample * g.members + member;
-                s.count = g.count;
                 s.grid = g.grid;
                 s.dim += g.shared_dim;
             }
@@ -272,7 +279,7 @@ impl PixelSampler {
                 } else {
                     0.5
                 };
-                ((f64::from(stratum) + jitter) / f64::from(self.count)).min(1.0 - f64::EPSILON)
+                ((f64::from(stratum) + jitter) / f64::from(self.count())).min(1.0 - f64::EPSILON)
             }
         }
     }
@@ -306,7 +313,7 @@ impl PixelSampler {
             by_k,
             by_r,
         } = self.grid;
-        let n = self.count;
+        let n = self.count();
         let point = permute(self.sample, by_n, dim_key as u32);
         let (i, j) = (by_m.rem(point), by_m.div(point));
         let shuffles = mix(dim_key ^ 0x2545_f491_4f6c_dd1d);
@@ -356,8 +363,8 @@ impl PixelSampler {
 pub struct DrawGroup {
     /// Members per pixel sample.
     members: u32,
-    /// Points of the set: the pixel's samples × `members`.
-    count: u32,
+    /// The set's grid; its count (`grid.n.d`) is its points, the pixel's samples ×
+    /// `members`.
     grid: MjGrid,
     shared_dim: u32,
 }

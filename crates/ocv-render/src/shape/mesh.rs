@@ -359,21 +359,28 @@ impl Mesh {
         if let Some(face) = self.parallelograms.get(i / 2) {
             return face.surface(p);
         }
-        let b = self.barycentrics(i, p);
-        let mut sp = self.point_at(i, b);
-        sp.p = p;
-        sp
+        self.triangle_surface(i, p)
     }
 
     /// [`Self::surface`] and its shading frame (`Frame::from_normal_tangent(ns, dpdu)`): a
     /// parallelogram's, made once, where a hit elsewhere builds it.
     #[inline]
     pub fn surface_frame(&self, i: usize, ray: &Ray, t: f64) -> (SurfacePoint, Frame) {
+        let p = ray.at(t);
         if let Some(face) = self.parallelograms.get(i / 2) {
-            return (face.surface(ray.at(t)), face.frame);
+            return (face.surface(p), face.frame);
         }
-        let sp = self.surface(i, ray, t);
+        let sp = self.triangle_surface(i, p);
         (sp, Frame::from_normal_tangent(sp.ns, sp.dpdu))
+    }
+
+    /// The surface point at `p` on triangle `i` (not a parallelogram's): barycentrics,
+    /// then the interpolated normals and uv.
+    fn triangle_surface(&self, i: usize, p: Vec3) -> SurfacePoint {
+        let b = self.barycentrics(i, p);
+        let mut sp = self.point_at(i, b);
+        sp.p = p;
+        sp
     }
 
     /// A point uniform by area.
